@@ -1,0 +1,1 @@
+//! coop_msgs: see README.

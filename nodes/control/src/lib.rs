@@ -1,0 +1,1 @@
+//! coop_control: see README.

@@ -1,0 +1,1 @@
+//! coop_model: see README.

@@ -1,0 +1,1 @@
+//! coop_runtime: see README.

@@ -1,0 +1,1 @@
+//! coop_world: see README.
