@@ -1,0 +1,260 @@
+//! Topic names and types (DESIGN.md section 2). Names are templates: `{arm}` is an arm's
+//! namespace (`arm1`), `{platform}` a platform's (`platform1`), `{robot}` a robot's (`robot1`).
+
+/// QoS preset of a topic, as the runtime maps it onto DDS.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Qos {
+    /// Best effort, keep last 5, volatile: high-rate sensor data.
+    SensorData,
+    /// Reliable, keep last 10, volatile: commands and state.
+    Reliable,
+    /// Reliable, transient local, keep last 1: descriptions late joiners need.
+    Latched,
+}
+
+impl Qos {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Qos::SensorData => "sensor data (best effort, depth 5)",
+            Qos::Reliable => "reliable (depth 10)",
+            Qos::Latched => "latched (reliable, transient local, depth 1)",
+        }
+    }
+}
+
+/// One topic of the graph.
+#[derive(Clone, Copy, Debug)]
+pub struct TopicSpec {
+    /// Name template (absolute after substitution).
+    pub name: &'static str,
+    /// ROS 2 type name, `pkg/msg/Type`.
+    pub type_name: &'static str,
+    pub publisher: &'static str,
+    pub subscribers: &'static str,
+    pub qos: Qos,
+    /// What it carries, with the paper's equation.
+    pub content: &'static str,
+}
+
+pub const CLOCK: &str = "/clock";
+pub const OBJECT_DESIRED_POSE: &str = "/object/desired_pose";
+pub const OBJECT_DESIRED_TWIST: &str = "/object/desired_twist";
+pub const OBJECT_POSE: &str = "/object/pose";
+pub const OBJECT_INTERNAL_WRENCH: &str = "/object/internal_wrench";
+pub const TEAM_STATUS: &str = "/team/status";
+pub const TF: &str = "/tf";
+
+/// `/{arm}/joint_states`
+pub fn joint_states(arm: &str) -> String {
+    format!("/{arm}/joint_states")
+}
+/// `/{arm}/wrench`
+pub fn wrench(arm: &str) -> String {
+    format!("/{arm}/wrench")
+}
+/// `/{arm}/joint_reference`
+pub fn joint_reference(arm: &str) -> String {
+    format!("/{arm}/joint_reference")
+}
+/// `/{arm}/ee_pose`
+pub fn ee_pose(arm: &str) -> String {
+    format!("/{arm}/ee_pose")
+}
+/// `/{platform}/cmd_vel`
+pub fn cmd_vel(platform: &str) -> String {
+    format!("/{platform}/cmd_vel")
+}
+/// `/{platform}/ee_compensation`
+pub fn ee_compensation(platform: &str) -> String {
+    format!("/{platform}/ee_compensation")
+}
+/// `/{platform}/odom`
+pub fn odom(platform: &str) -> String {
+    format!("/{platform}/odom")
+}
+/// `/{robot}/robot_description`
+pub fn robot_description(robot: &str) -> String {
+    format!("/{robot}/robot_description")
+}
+
+/// The whole graph.
+pub const TOPICS: &[TopicSpec] = &[
+    TopicSpec {
+        name: CLOCK,
+        type_name: "rosgraph_msgs/msg/Clock",
+        publisher: "sim_bridge",
+        subscribers: "all",
+        qos: Qos::Reliable,
+        content: "simulated time",
+    },
+    TopicSpec {
+        name: OBJECT_DESIRED_POSE,
+        type_name: "geometry_msgs/msg/PoseStamped",
+        publisher: "object_trajectory",
+        subscribers: "arms",
+        qos: Qos::Reliable,
+        content: "desired object pose x_obj,d (5)",
+    },
+    TopicSpec {
+        name: OBJECT_DESIRED_TWIST,
+        type_name: "geometry_msgs/msg/TwistStamped",
+        publisher: "object_trajectory",
+        subscribers: "arms",
+        qos: Qos::Reliable,
+        content: "desired object twist in the object frame (5)",
+    },
+    TopicSpec {
+        name: "/{arm}/joint_states",
+        type_name: "sensor_msgs/msg/JointState",
+        publisher: "sim_bridge",
+        subscribers: "arm",
+        qos: Qos::Reliable,
+        content: "q_i, q_i-dot (encoders)",
+    },
+    TopicSpec {
+        name: "/{arm}/wrench",
+        type_name: "geometry_msgs/msg/WrenchStamped",
+        publisher: "sim_bridge",
+        subscribers: "arm",
+        qos: Qos::Reliable,
+        content: "wrist F/T sensor: wrench on the end effector, sensor frame",
+    },
+    TopicSpec {
+        name: "/{arm}/joint_reference",
+        type_name: "trajectory_msgs/msg/JointTrajectory",
+        publisher: "arm",
+        subscribers: "sim_bridge",
+        qos: Qos::Reliable,
+        content: "q_r, q_r-dot, q_r-ddot (15), tracked by computed torque (12)-(13)",
+    },
+    TopicSpec {
+        name: "/{arm}/ee_pose",
+        type_name: "geometry_msgs/msg/PoseStamped",
+        publisher: "arm",
+        subscribers: "base_coordinator",
+        qos: Qos::Reliable,
+        content: "x_i in the platform frame",
+    },
+    TopicSpec {
+        name: "/{platform}/cmd_vel",
+        type_name: "geometry_msgs/msg/Twist",
+        publisher: "base_coordinator",
+        subscribers: "sim_bridge",
+        qos: Qos::Reliable,
+        content: "platform velocity (32)",
+    },
+    TopicSpec {
+        name: "/{platform}/ee_compensation",
+        type_name: "geometry_msgs/msg/TwistStamped",
+        publisher: "base_coordinator",
+        subscribers: "its two arms",
+        qos: Qos::Reliable,
+        content: "delta x-dot_i,b (33)",
+    },
+    TopicSpec {
+        name: "/{platform}/odom",
+        type_name: "nav_msgs/msg/Odometry",
+        publisher: "sim_bridge",
+        subscribers: "anyone",
+        qos: Qos::Reliable,
+        content: "platform pose (30)",
+    },
+    TopicSpec {
+        name: OBJECT_POSE,
+        type_name: "geometry_msgs/msg/PoseStamped",
+        publisher: "sim_bridge",
+        subscribers: "anyone",
+        qos: Qos::Reliable,
+        content: "true object pose",
+    },
+    TopicSpec {
+        name: TF,
+        type_name: "tf2_msgs/msg/TFMessage",
+        publisher: "sim_bridge",
+        subscribers: "anyone",
+        qos: Qos::Reliable,
+        content: "world, platforms, arm links, object",
+    },
+    TopicSpec {
+        name: "/{robot}/robot_description",
+        type_name: "std_msgs/msg/String",
+        publisher: "sim_bridge",
+        subscribers: "Foxglove, RViz",
+        qos: Qos::Latched,
+        content: "URDF of each robot",
+    },
+    TopicSpec {
+        name: OBJECT_INTERNAL_WRENCH,
+        type_name: "coop_msgs/msg/InternalWrenchArray",
+        publisher: "internal_wrench",
+        subscribers: "anyone",
+        qos: Qos::Reliable,
+        content: "f_int per arm (24)",
+    },
+    TopicSpec {
+        name: TEAM_STATUS,
+        type_name: "coop_msgs/msg/TeamStatus",
+        publisher: "sim_bridge",
+        subscribers: "object_trajectory, anyone",
+        qos: Qos::Latched,
+        content: "team state (waiting, running, holding, stopped) and why",
+    },
+];
+
+/// The README's topic table.
+pub fn topic_table() -> String {
+    let rows: Vec<Vec<String>> = TOPICS
+        .iter()
+        .map(|t| {
+            vec![
+                format!("`{}`", t.name),
+                format!("`{}`", t.type_name),
+                format!("{} -> {}", t.publisher, t.subscribers),
+                t.qos.as_str().to_string(),
+                t.content.to_string(),
+            ]
+        })
+        .collect();
+    crate::markdown_table(&["topic", "type", "from -> to", "QoS", "content (paper eq.)"], &rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_absolute() {
+        let mut names: Vec<&str> = TOPICS.iter().map(|t| t.name).collect();
+        assert!(names.iter().all(|n| n.starts_with('/')));
+        names.sort();
+        let n = names.len();
+        names.dedup();
+        assert_eq!(n, names.len());
+    }
+
+    #[test]
+    fn templates_match_builders() {
+        let has = |n: &str| TOPICS.iter().any(|t| t.name == n);
+        for built in [
+            joint_states("{arm}"),
+            wrench("{arm}"),
+            joint_reference("{arm}"),
+            ee_pose("{arm}"),
+            cmd_vel("{platform}"),
+            ee_compensation("{platform}"),
+            odom("{platform}"),
+            robot_description("{robot}"),
+        ] {
+            assert!(has(&built), "{built} missing from TOPICS");
+        }
+    }
+
+    #[test]
+    fn type_names_are_ros2_style() {
+        for t in TOPICS {
+            let parts: Vec<&str> = t.type_name.split('/').collect();
+            assert_eq!(parts.len(), 3, "{}", t.type_name);
+            assert_eq!(parts[1], "msg");
+        }
+    }
+}
