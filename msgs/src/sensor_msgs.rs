@@ -1,0 +1,16 @@
+//! `sensor_msgs`: JointState.
+
+use crate::macros::ros_message;
+use crate::std_msgs::Header;
+
+ros_message! {
+    /// `sensor_msgs/msg/JointState`: per joint name, position (rad or m), velocity, effort.
+    pub struct JointState ("sensor_msgs/msg/JointState",
+        include_str!("../interfaces/sensor_msgs/msg/JointState.msg"), derive_default) {
+        pub header: Header = "std_msgs/Header",
+        pub name: Vec<String> = "string[]",
+        pub position: Vec<f64> = "float64[]",
+        pub velocity: Vec<f64> = "float64[]",
+        pub effort: Vec<f64> = "float64[]",
+    }
+}
