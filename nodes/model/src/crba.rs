@@ -1,0 +1,32 @@
+//! Composite-rigid-body algorithm for the joint-space mass matrix (Featherstone ch. 6.2, table 6.2),
+//! with composite inertias and motion subspaces expressed in the base frame (as Pinocchio does), so that
+//! each entry `M[j, i] = S_j . (Ic_i S_i)` is a 6-dot product.
+
+use crate::data::Data;
+use crate::model::Model;
+use nalgebra::DMatrix;
+
+/// Full symmetric mass matrix `M(q)` (in `data.m`). Also fills `data.li_m_i` and `data.o_m_i`.
+pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64> {
+    crate::kinematics::forward_kinematics(model, data, q);
+    for (i, j) in model.joints.iter().enumerate() {
+        let m = &data.o_m_i[i];
+        data.o_ycrb[i] = model.inertias[i].transformed(m);
+        data.o_s[i] = m.act_motion(&j.motion_subspace());
+    }
+    data.m.fill(0.0);
+    for i in (0..model.joints.len()).rev() {
+        let f = data.o_ycrb[i].mul_motion(&data.o_s[i]);
+        let mut k = Some(i);
+        while let Some(j) = k {
+            let mij = data.o_s[j].dot(&f);
+            data.m[(j, i)] = mij;
+            data.m[(i, j)] = mij;
+            k = model.joints[j].parent;
+        }
+        if let Some(p) = model.joints[i].parent {
+            data.o_ycrb[p] = data.o_ycrb[p].add(&data.o_ycrb[i]);
+        }
+    }
+    &data.m
+}
