@@ -137,11 +137,11 @@ pub const TOPICS: &[TopicSpec] = &[
     },
     TopicSpec {
         name: "/{platform}/cmd_vel",
-        type_name: "geometry_msgs/msg/Twist",
+        type_name: "geometry_msgs/msg/TwistStamped",
         publisher: "base_coordinator",
         subscribers: "sim_bridge",
         qos: Qos::Reliable,
-        content: "platform velocity (32)",
+        content: "platform velocity (32), stamped with its step",
     },
     TopicSpec {
         name: "/{platform}/ee_compensation",
@@ -215,7 +215,10 @@ pub fn topic_table() -> String {
             ]
         })
         .collect();
-    crate::markdown_table(&["topic", "type", "from -> to", "QoS", "content (paper eq.)"], &rows)
+    crate::markdown_table(
+        &["topic", "type", "from -> to", "QoS", "content (paper eq.)"],
+        &rows,
+    )
 }
 
 #[cfg(test)]
@@ -256,5 +259,28 @@ mod tests {
             assert_eq!(parts.len(), 3, "{}", t.type_name);
             assert_eq!(parts[1], "msg");
         }
+    }
+}
+
+#[cfg(test)]
+mod readme {
+    /// The README's topic table is the generated one, letter for letter.
+    #[test]
+    fn readme_holds_the_generated_topic_table() {
+        let readme =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"))
+                .expect("README.md at the workspace root");
+        let begin = readme
+            .find("<!-- topics:begin -->\n")
+            .expect("topics:begin marker");
+        let end = readme
+            .find("<!-- topics:end -->")
+            .expect("topics:end marker");
+        let table = &readme[begin + "<!-- topics:begin -->\n".len()..end];
+        assert_eq!(
+            table,
+            super::topic_table(),
+            "README topic table is stale: regenerate with `cargo run -p coop_graph -- topics`"
+        );
     }
 }
