@@ -10,9 +10,9 @@
   </link>
   <link name="torso_link">
     <inertial>
-      <origin xyz="-0.1 0.0 0.65" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.35 0.0 0.65" rpy="0.0 0.0 0.0"/>
       <mass value="15.0"/>
-      <inertia ixx="0.8124999999999999" ixy="0.0" ixz="0.0" iyy="0.6624999999999999" iyz="0.0" izz="0.25000000000000006"/>
+      <inertia ixx="0.8124999999999999" ixy="0.0" ixz="0.0" iyy="0.725" iyz="0.0" izz="0.3125"/>
     </inertial>
   </link>
   <joint name="torso_joint" type="fixed">
@@ -144,7 +144,7 @@
     <child link="left_iiwa_ee"/>
   </joint>
   <joint name="left_iiwa_mount_joint" type="fixed">
-    <origin xyz="0.05 0.26 1.0" rpy="0.0 1.5707963267948966 0.0"/>
+    <origin xyz="-0.45 0.26 1.0" rpy="0.0 1.5707963267948966 0.0"/>
     <parent link="torso_link"/>
     <child link="left_iiwa_base_link"/>
   </joint>
@@ -272,7 +272,7 @@
     <child link="right_iiwa_ee"/>
   </joint>
   <joint name="right_iiwa_mount_joint" type="fixed">
-    <origin xyz="0.05 -0.26 1.0" rpy="0.0 1.5707963267948966 0.0"/>
+    <origin xyz="-0.45 -0.26 1.0" rpy="0.0 1.5707963267948966 0.0"/>
     <parent link="torso_link"/>
     <child link="right_iiwa_base_link"/>
   </joint>
