@@ -30,6 +30,9 @@ pub mod std_msgs;
 pub mod tf2_msgs;
 pub mod trajectory_msgs;
 
+#[cfg(feature = "bag")]
+pub mod bag;
+
 pub use cdr::{from_cdr, to_cdr, to_cdr_into};
 pub use errors::{CdrError, SchemaError};
 
