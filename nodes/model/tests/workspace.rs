@@ -2,6 +2,8 @@
 //! |y| = 0.24..0.28 m, gripper pointing forward) well inside each arm's workspace: damped least-squares IK
 //! on our own FK / Jacobian converges there with every joint at least 10 degrees inside its limits.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use coop_model::{forward_kinematics, frame_jacobian, frame_placement, Data, Model};
