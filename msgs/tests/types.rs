@@ -266,6 +266,7 @@ fn an_independent_decoder_agrees() {
     let res: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(res.len(), samples.len());
     let mut hashes_checked = 0;
+    let mut rclpy_checked = 0;
     for (s, r) in samples.iter().zip(&res) {
         assert_eq!(r["type"], s.type_name);
         assert_eq!(
@@ -304,7 +305,29 @@ fn an_independent_decoder_agrees() {
             assert_eq!(consts[*n], *v, "{}: constant {n}", s.type_name);
         }
         hashes_checked += 1;
+        if !r["rclpy"].is_null() {
+            assert_eq!(
+                r["rclpy"], s.json,
+                "{}: rclpy decoded differently",
+                s.type_name
+            );
+            // what Fast DDS writes (its padding bytes are not zeroed, and it pads before an
+            // empty float64 sequence) decodes in Rust to the same value
+            let hex = r["rclpy_cdr_hex"].as_str().unwrap();
+            let bytes: Vec<u8> = (0..hex.len())
+                .step_by(2)
+                .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+                .collect();
+            assert!(
+                (s.round_trip)(&bytes, &s.json),
+                "{}: Rust decodes rclpy's bytes differently",
+                s.type_name
+            );
+            rclpy_checked += 1;
+        }
     }
+    // every official type the venv ships as a Python package (all but tf2_msgs)
+    assert_eq!(rclpy_checked, 28);
     assert_eq!(hashes_checked, 33);
     // tf2_msgs is not in the venv's share/: its field list and text come from rosbags' store
     let tf = res

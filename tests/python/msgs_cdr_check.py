@@ -9,11 +9,15 @@ Output (stdout): a JSON list, per input entry:
   rosbags_cdr_hex (rosbags' re-serialization of its decoded message),
   rosbags_hash (RIHS01 computed by rosbags from the definition),
   rosbags_constants (the root type's constants as rosbags parsed them),
-  jazzy_store_hash (RIHS01 from rosbags' built-in ROS 2 Jazzy store, when it has the type).
+  jazzy_store_hash (RIHS01 from rosbags' built-in ROS 2 Jazzy store, when it has the type),
+  rclpy, rclpy_cdr_hex (decoded by rclpy's rosidl typesupport with Fast CDR, the real ROS 2
+  Jazzy one, and its re-serialization; only for packages installed in the venv).
 Decoded messages are plain JSON: field name -> value, arrays as lists, bytes as int lists.
 """
 
+import array
 import dataclasses
+import importlib
 import json
 import sys
 
@@ -71,6 +75,31 @@ def plain_rosbags(obj, store):
     return obj
 
 
+def rclpy_class(name):
+    """The rclpy (rosidl typesupport) class of `pkg/msg/Type`, or None if not installed."""
+    pkg, _, ty = name.split("/")
+    try:
+        return getattr(importlib.import_module(f"{pkg}.msg"), ty)
+    except ImportError:
+        return None
+
+
+def plain_rclpy(obj):
+    if hasattr(obj, "get_fields_and_field_types"):
+        return {k: plain_rclpy(getattr(obj, k)) for k in obj.get_fields_and_field_types()}
+    if isinstance(obj, bytes) and len(obj) == 1:  # scalar `byte`
+        return obj[0]
+    if isinstance(obj, (bytes, bytearray)):
+        return list(obj)
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, array.array):
+        return obj.tolist()
+    if isinstance(obj, (list, tuple)):
+        return [plain_rclpy(x) for x in obj]
+    return obj
+
+
 def main():
     with open(sys.argv[1], encoding="utf-8") as f:
         entries = json.load(f)
@@ -98,6 +127,13 @@ def main():
             "rosbags_hash": store.hash_rihs01(name),
             "rosbags_constants": {c[0]: c[2] for c in store.fielddefs[name][0]},
         }
+        cls = rclpy_class(name)
+        if cls is not None:
+            from rclpy.serialization import deserialize_message, serialize_message
+
+            m3 = deserialize_message(data, cls)
+            res["rclpy"] = plain_rclpy(m3)
+            res["rclpy_cdr_hex"] = serialize_message(m3).hex()
         if name in jazzy.fielddefs:
             res["jazzy_store_hash"] = jazzy.hash_rihs01(name)
         results.append(res)
