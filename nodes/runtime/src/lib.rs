@@ -1,1 +1,66 @@
-//! coop_runtime: see README.
+//! coop_runtime: the ros2-client plumbing every node binary of the suite is built on.
+//!
+//! - [`RosArgs`]: the ROS 2 command line (`--ros-args -p/-r/--params-file/--log-level`).
+//! - [`params`]: typed declarations with descriptors and ranges, ROS 2 YAML files,
+//!   rcl precedence, validation, rcl_interfaces parameter services, lock-free reads.
+//! - [`Container`]: one DDS participant per process (domain from `ROS_DOMAIN_ID`,
+//!   loopback discovery on `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`), many
+//!   [`NodeHandle`]s on it, in-memory delivery between them, DDS for everyone else.
+//! - [`Publisher`]/[`Subscription`] with explicit [`qos`] presets; a subscription is a
+//!   channel a loop can `select!` on with other inputs and a timeout.
+//! - [`Clock`] (wall or /clock sim time), [`Logger`] (/rosout + stderr, throttled),
+//!   [`Shutdown`] (SIGINT/SIGTERM).
+//!
+//! ```no_run
+//! use coop_runtime::{params::Param, qos, Container, RuntimeError};
+//! # #[derive(Clone, serde::Serialize, serde::Deserialize)] struct Wrench;
+//! # impl coop_runtime::Message for Wrench { fn type_name() -> &'static str { "geometry_msgs/msg/Wrench" } }
+//! fn run() -> Result<(), RuntimeError> {
+//!     let c = Container::from_env()?;
+//!     let node = c
+//!         .node("arm")
+//!         .declare(Param::f64("stiffness", 200.0).range(0.0, 1e4, 0.0).description("K [N/m]"))
+//!         .build()?;
+//!     let k = node.param::<f64>("stiffness")?;
+//!     let input = node.subscription::<Wrench>("wrench", qos::sensor_data())?;
+//!     let output = node.publisher::<Wrench>("wrench_out", qos::reliable_state())?;
+//!     let stop = node.shutdown().clone();
+//!     loop {
+//!         coop_runtime::select! {
+//!             recv(stop.receiver()) -> _ => break,
+//!             recv(input.receiver()) -> m => { let _gain = k.get(); output.publish(m.unwrap())?; }
+//!             default(std::time::Duration::from_millis(100)) => {}
+//!         }
+//!     }
+//!     c.close(std::time::Duration::from_millis(200));
+//!     Ok(())
+//! }
+//! ```
+
+pub mod args;
+pub mod builtin_msgs;
+pub mod clock;
+pub mod container;
+pub mod errors;
+pub mod logging;
+pub mod message;
+pub mod names;
+pub mod node;
+pub mod params;
+pub mod pubsub;
+pub mod qos;
+pub mod shutdown;
+
+mod param_services;
+mod pump;
+
+pub use args::{LogLevel, RosArgs};
+pub use clock::Clock;
+pub use container::{Container, ContainerOptions};
+pub use crossbeam_channel::{never, select, Receiver};
+pub use errors::{ArgsError, NameError, ParamError, RuntimeError};
+pub use logging::Logger;
+pub use message::Message;
+pub use node::{NodeBuilder, NodeHandle};
+pub use pubsub::{Publisher, Subscription};
+pub use shutdown::Shutdown;

@@ -1,0 +1,171 @@
+//! The container: one DDS participant per process, many ROS nodes on it, messages between
+//! them in memory, every topic still on DDS for outside peers.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use ros2_client::dds::rustdds::{DomainParticipantBuilder, RTPSEntity};
+
+use crate::args::RosArgs;
+use crate::clock::SimTime;
+use crate::errors::RuntimeError;
+use crate::node::NodeBuilder;
+use crate::params::yaml::{load_file, FileSection};
+use crate::pubsub::{prefix_of, LocalRegistry};
+use crate::pump::Pump;
+use crate::shutdown::Shutdown;
+
+/// How to build the participant.
+#[derive(Debug, Clone, Default)]
+pub struct ContainerOptions {
+    /// Domain (default: ROS_DOMAIN_ID, else 0).
+    pub domain_id: Option<u16>,
+    /// Keep discovery on 127.0.0.1 (default: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or
+    /// ROS_LOCALHOST_ONLY=1).
+    pub localhost_only: Option<bool>,
+    /// Trigger the shutdown on SIGINT/SIGTERM (binaries: yes; tests: no).
+    pub signal_handlers: bool,
+}
+
+impl ContainerOptions {
+    /// Options for a node binary: environment defaults, signal handlers on.
+    pub fn for_binary() -> Self {
+        ContainerOptions {
+            signal_handlers: true,
+            ..Default::default()
+        }
+    }
+}
+
+/// `ROS_DOMAIN_ID` (unset or empty: 0).
+pub fn domain_from_env() -> Result<u16, RuntimeError> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(v) if v.trim().is_empty() => Ok(0),
+        Ok(v) => match v.trim().parse::<u16>() {
+            Ok(d) if d <= 232 => Ok(d),
+            _ => Err(RuntimeError::Env {
+                var: "ROS_DOMAIN_ID",
+                value: v,
+                reason: "expected an integer in 0..=232".into(),
+            }),
+        },
+    }
+}
+
+/// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` or `ROS_LOCALHOST_ONLY=1`.
+pub fn localhost_from_env() -> bool {
+    let range = std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").unwrap_or_default();
+    let only = std::env::var("ROS_LOCALHOST_ONLY").unwrap_or_default();
+    range.eq_ignore_ascii_case("LOCALHOST") || only.trim() == "1"
+}
+
+pub(crate) struct ContainerInner {
+    pub(crate) ctx: ros2_client::Context,
+    pub(crate) pump: Pump,
+    pub(crate) registry: LocalRegistry,
+    pub(crate) args: RosArgs,
+    pub(crate) files: Vec<FileSection>,
+    pub(crate) own_prefix: [u8; 12],
+    pub(crate) shutdown: Shutdown,
+    pub(crate) sim: Arc<SimTime>,
+    pub(crate) clock_sub: Mutex<Option<crate::pubsub::Subscription<crate::builtin_msgs::ClockMsg>>>,
+    pub(crate) nodes: Mutex<Vec<String>>,
+    domain_id: u16,
+    localhost: bool,
+}
+
+/// One participant, many nodes. Cheap to clone.
+#[derive(Clone)]
+pub struct Container {
+    pub(crate) inner: Arc<ContainerInner>,
+}
+
+impl Container {
+    /// For a node binary: arguments from the command line, domain and discovery range
+    /// from the environment, signal handlers installed.
+    pub fn from_env() -> Result<Container, RuntimeError> {
+        Container::new(RosArgs::from_env()?, ContainerOptions::for_binary())
+    }
+
+    /// A container with the given arguments. Parameter files are read here: a malformed
+    /// file is an error naming it.
+    pub fn new(args: RosArgs, opts: ContainerOptions) -> Result<Container, RuntimeError> {
+        let mut files = vec![];
+        for f in &args.params_files {
+            files.extend(load_file(f)?);
+        }
+        let domain_id = match opts.domain_id {
+            Some(d) => d,
+            None => domain_from_env()?,
+        };
+        let localhost = opts.localhost_only.unwrap_or_else(localhost_from_env);
+        let mut b = DomainParticipantBuilder::new(domain_id);
+        if localhost {
+            b = b.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
+        }
+        let dp = b.build().map_err(RuntimeError::dds)?;
+        let own_prefix = prefix_of(ros2_client::Gid::from(dp.guid()));
+        let ctx = ros2_client::Context::from_domain_participant(dp).map_err(RuntimeError::dds)?;
+        let shutdown = Shutdown::new();
+        if opts.signal_handlers {
+            shutdown.install_signal_handlers()?;
+        }
+        Ok(Container {
+            inner: Arc::new(ContainerInner {
+                ctx,
+                pump: Pump::start()?,
+                registry: LocalRegistry::default(),
+                args,
+                files,
+                own_prefix,
+                shutdown,
+                sim: Arc::new(SimTime::default()),
+                clock_sub: Mutex::new(None),
+                nodes: Mutex::new(vec![]),
+                domain_id,
+                localhost,
+            }),
+        })
+    }
+
+    /// Starts declaring a node (default name; `-r __node:=`/`__ns:=` apply).
+    pub fn node(&self, default_name: &str) -> NodeBuilder {
+        NodeBuilder::new(self.clone(), default_name)
+    }
+
+    pub fn shutdown(&self) -> &Shutdown {
+        &self.inner.shutdown
+    }
+
+    pub fn args(&self) -> &RosArgs {
+        &self.inner.args
+    }
+
+    pub fn domain_id(&self) -> u16 {
+        self.inner.domain_id
+    }
+
+    pub fn localhost_only(&self) -> bool {
+        self.inner.localhost
+    }
+
+    /// Parameter files given on the command line.
+    pub fn params_files(&self) -> Vec<PathBuf> {
+        self.inner.args.params_files.clone()
+    }
+
+    /// Fully qualified names of the nodes built so far.
+    pub fn node_names(&self) -> Vec<String> {
+        self.inner.nodes.lock().unwrap().clone()
+    }
+
+    /// Ends DDS work: stops the pump, then waits `linger` so reliable writers can deliver
+    /// what is still unacknowledged. Nodes and the participant go when the last handle is
+    /// dropped.
+    pub fn close(&self, linger: Duration) {
+        self.inner.pump.stop();
+        std::thread::sleep(linger);
+    }
+}

@@ -1,0 +1,168 @@
+//! Node logging: to /rosout (rcl_interfaces/msg/Log) and to stderr in rclcpp's format
+//! `[LEVEL] [sec.nanosec] [logger]: message`, with a minimum level and a rate-limited
+//! variant. Use the macros: `log_info!(node.logger(), "x = {}", x)`,
+//! `log_throttle!(node.logger(), LogLevel::Warn, Duration::from_secs(1), "late")`.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicI64, AtomicU8, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use ros2_client::rosout::{NodeLoggingHandle, RosoutRaw};
+
+use crate::args::LogLevel;
+use crate::clock::{to_sec_nanosec, Clock};
+
+struct Inner {
+    name: String,
+    level: AtomicU8,
+    rosout: Option<NodeLoggingHandle>,
+    stderr: bool,
+    clock: Clock,
+}
+
+/// A node's logger (cheap to clone, usable from any thread).
+#[derive(Clone)]
+pub struct Logger {
+    inner: Arc<Inner>,
+}
+
+fn to_rc(l: LogLevel) -> ros2_client::ros2::LogLevel {
+    use ros2_client::ros2::LogLevel as R;
+    match l {
+        LogLevel::Debug => R::Debug,
+        LogLevel::Info => R::Info,
+        LogLevel::Warn => R::Warn,
+        LogLevel::Error => R::Error,
+        LogLevel::Fatal => R::Fatal,
+    }
+}
+
+impl Logger {
+    pub(crate) fn new(
+        name: String,
+        level: LogLevel,
+        rosout: Option<NodeLoggingHandle>,
+        stderr: bool,
+        clock: Clock,
+    ) -> Logger {
+        Logger {
+            inner: Arc::new(Inner {
+                name,
+                level: AtomicU8::new(level as u8),
+                rosout,
+                stderr,
+                clock,
+            }),
+        }
+    }
+
+    /// Logger name (`ns.node`).
+    pub fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    pub fn level(&self) -> LogLevel {
+        LogLevel::from_u8(self.inner.level.load(Ordering::Relaxed))
+    }
+
+    pub fn set_level(&self, l: LogLevel) {
+        self.inner.level.store(l as u8, Ordering::Relaxed);
+    }
+
+    pub fn enabled(&self, l: LogLevel) -> bool {
+        l as u8 >= self.inner.level.load(Ordering::Relaxed)
+    }
+
+    /// Logs a message (the macros fill in file and line).
+    pub fn log(&self, level: LogLevel, file: &str, line: u32, msg: &str) {
+        if !self.enabled(level) {
+            return;
+        }
+        let now = self.inner.clock.now_nanos();
+        if self.inner.stderr {
+            let (s, ns) = to_sec_nanosec(now);
+            let _ = writeln!(
+                std::io::stderr().lock(),
+                "[{}] [{}.{:09}] [{}]: {}",
+                level.as_str(),
+                s,
+                ns,
+                self.inner.name,
+                msg
+            );
+        }
+        if let Some(h) = &self.inner.rosout {
+            h.rosout_raw(
+                ros2_client::builtin_interfaces::Time::from_nanos(now),
+                to_rc(level),
+                &self.inner.name,
+                msg,
+                file,
+                "",
+                line,
+            );
+        }
+    }
+
+    /// Logs at most once per `period` for the call site whose state is `last` (the
+    /// `log_throttle!` macro keeps one per call site). Uses the node's clock, as rclcpp.
+    pub fn log_throttle(
+        &self,
+        level: LogLevel,
+        period: Duration,
+        last: &AtomicI64,
+        file: &str,
+        line: u32,
+        msg: impl FnOnce() -> String,
+    ) {
+        if !self.enabled(level) {
+            return;
+        }
+        let now = self.inner.clock.now_nanos();
+        let prev = last.load(Ordering::Relaxed);
+        let due = prev == i64::MIN || now.saturating_sub(prev) >= period.as_nanos() as i64;
+        if due
+            && last
+                .compare_exchange(prev, now, Ordering::AcqRel, Ordering::Relaxed)
+                .is_ok()
+        {
+            self.log(level, file, line, &msg());
+        }
+    }
+}
+
+/// State of one `log_throttle!` call site.
+pub const THROTTLE_INIT: i64 = i64::MIN;
+
+#[macro_export]
+macro_rules! log_at {
+    ($logger:expr, $lvl:expr, $($arg:tt)+) => {{
+        let l: &$crate::Logger = &$logger;
+        if l.enabled($lvl) {
+            l.log($lvl, file!(), line!(), &format!($($arg)+));
+        }
+    }};
+}
+#[macro_export]
+macro_rules! log_debug { ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logger, $crate::LogLevel::Debug, $($arg)+) }; }
+#[macro_export]
+macro_rules! log_info { ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logger, $crate::LogLevel::Info, $($arg)+) }; }
+#[macro_export]
+macro_rules! log_warn { ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logger, $crate::LogLevel::Warn, $($arg)+) }; }
+#[macro_export]
+macro_rules! log_error { ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logger, $crate::LogLevel::Error, $($arg)+) }; }
+#[macro_export]
+macro_rules! log_fatal { ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logger, $crate::LogLevel::Fatal, $($arg)+) }; }
+
+/// `log_throttle!(logger, level, period, "fmt", args...)`: at most once per period per
+/// call site.
+#[macro_export]
+macro_rules! log_throttle {
+    ($logger:expr, $lvl:expr, $period:expr, $($arg:tt)+) => {{
+        static LAST: ::std::sync::atomic::AtomicI64 =
+            ::std::sync::atomic::AtomicI64::new($crate::logging::THROTTLE_INIT);
+        let l: &$crate::Logger = &$logger;
+        l.log_throttle($lvl, $period, &LAST, file!(), line!(), || format!($($arg)+));
+    }};
+}

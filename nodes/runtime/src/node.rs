@@ -1,0 +1,329 @@
+//! A ROS node inside a container: its names, parameters and parameter services, clock,
+//! logger, publishers and subscriptions.
+
+use std::sync::{Arc, Mutex, Weak};
+
+use ros2_client::parameters::raw;
+use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions};
+
+use crate::builtin_msgs::{clock_nanos, ClockMsg};
+use crate::clock::Clock;
+use crate::container::Container;
+use crate::errors::{NameError, RuntimeError};
+use crate::logging::Logger;
+use crate::message::{split_type_name, Message};
+use crate::names;
+use crate::params::{CellValue, Param, ParamCell, ParamStore, ParamView, ParamWatcher};
+use crate::pubsub::{attach_local, make_subscription, DdsSubItem, Publisher, Subscription};
+use crate::qos::QosProfile;
+use crate::shutdown::Shutdown;
+
+/// Declares a node: namespace, parameters, validator.
+pub struct NodeBuilder {
+    c: Container,
+    default_name: String,
+    namespace: String,
+    decls: Vec<Param>,
+    validator: Option<Box<crate::params::Validator>>,
+}
+
+impl NodeBuilder {
+    pub(crate) fn new(c: Container, default_name: &str) -> Self {
+        NodeBuilder {
+            c,
+            default_name: default_name.to_string(),
+            namespace: "/".to_string(),
+            decls: vec![],
+            validator: None,
+        }
+    }
+
+    /// Default namespace (`-r __ns:=` overrides it).
+    pub fn namespace(mut self, ns: &str) -> Self {
+        self.namespace = ns.to_string();
+        self
+    }
+
+    /// Declares a parameter.
+    pub fn declare(mut self, p: Param) -> Self {
+        self.decls.push(p);
+        self
+    }
+
+    /// Node-level check of every proposed parameter state (start-up and each set):
+    /// cross-parameter rules. Return `Err(reason)` to refuse.
+    pub fn validator(
+        mut self,
+        f: impl Fn(&ParamView<'_>) -> Result<(), String> + Send + Sync + 'static,
+    ) -> Self {
+        self.validator = Some(Box::new(f));
+        self
+    }
+
+    /// Resolves names and parameters (errors name the file/parameter/reason), creates the
+    /// ROS node on the container's participant and starts its parameter services.
+    pub fn build(self) -> Result<NodeHandle, RuntimeError> {
+        let ci = &self.c.inner;
+        let args = &ci.args;
+        let (ns, name) = names::resolve_node(&self.default_name, &self.namespace, &args.remaps)?;
+        let fqn = names::fully_qualified(&ns, &name);
+        {
+            let mut nodes = ci.nodes.lock().unwrap();
+            if nodes.contains(&fqn) {
+                return Err(NameError {
+                    name: fqn,
+                    reason: "a node of this name already exists in this container".into(),
+                }
+                .into());
+            }
+            nodes.push(fqn.clone());
+        }
+        let store = Arc::new(ParamStore::build(
+            &fqn,
+            &[self.default_name.as_str(), name.as_str()],
+            self.decls,
+            self.validator,
+            &ci.files,
+            &args.params,
+        )?);
+        let opts = NodeOptions::new()
+            .enable_rosout(args.rosout_logs)
+            .start_parameter_services(false);
+        let node_name = NodeName::new(&ns, &name).map_err(|e| NameError {
+            name: fqn.clone(),
+            reason: e.to_string(),
+        })?;
+        let mut rn = ci
+            .ctx
+            .new_node(node_name, opts)
+            .map_err(RuntimeError::dds)?;
+        crate::param_services::start(&mut rn, &fqn, &store, &ci.pump)?;
+        let pe_topic = ci.ctx.get_parameter_events_topic();
+        let pe_pub: ros2_client::Publisher<raw::ParameterEvent> = rn
+            .create_publisher(&pe_topic, None)
+            .map_err(RuntimeError::dds)?;
+        let clock = Clock {
+            use_sim: store.cell::<bool>(crate::params::store::USE_SIM_TIME)?,
+            sim: Arc::clone(&ci.sim),
+        };
+        let lname = names::logger_name(&ns, &name);
+        let rosout = if args.rosout_logs {
+            Some(rn.logging_handle())
+        } else {
+            None
+        };
+        let logger = Logger::new(
+            lname.clone(),
+            args.level_for(&lname),
+            rosout,
+            args.stdout_logs,
+            clock.clone(),
+        );
+        let inner = Arc::new(NodeInner {
+            ros: Mutex::new(rn),
+            container: self.c.clone(),
+            name,
+            namespace: ns,
+            fqn: fqn.clone(),
+            original: self.default_name,
+            params: Arc::clone(&store),
+            logger,
+            clock: clock.clone(),
+        });
+        let weak: Weak<NodeInner> = Arc::downgrade(&inner);
+        let hook_clock = clock.clone();
+        store.set_hook(Box::new(move |changes| {
+            let ev = raw::ParameterEvent {
+                stamp: ros2_client::builtin_interfaces::Time::from_nanos(hook_clock.now_nanos()),
+                node: fqn.clone(),
+                new_parameters: vec![],
+                changed_parameters: changes
+                    .iter()
+                    .map(|c| raw::Parameter {
+                        name: c.name.clone(),
+                        value: c.value.clone().into(),
+                    })
+                    .collect(),
+                deleted_parameters: vec![],
+            };
+            let _ = pe_pub.publish(ev);
+            let sim_on = changes.iter().any(|c| {
+                c.name == crate::params::store::USE_SIM_TIME
+                    && c.value == crate::params::ParamValue::Boolean(true)
+            });
+            if sim_on {
+                // Runs on the pump thread: subscribe from another thread.
+                let w = weak.clone();
+                std::thread::spawn(move || {
+                    if let Some(n) = w.upgrade() {
+                        let h = NodeHandle { inner: n };
+                        if let Err(e) = h.ensure_clock_subscription() {
+                            crate::log_error!(h.logger(), "cannot subscribe to /clock: {e}");
+                        }
+                    }
+                });
+            }
+        }));
+        let h = NodeHandle { inner };
+        if clock.is_sim() {
+            h.ensure_clock_subscription()?;
+        }
+        Ok(h)
+    }
+}
+
+pub(crate) struct NodeInner {
+    ros: Mutex<ros2_client::Node>,
+    container: Container,
+    name: String,
+    namespace: String,
+    fqn: String,
+    original: String,
+    params: Arc<ParamStore>,
+    logger: Logger,
+    clock: Clock,
+}
+
+/// A ROS node of a container. Cheap to clone; usable from any thread.
+#[derive(Clone)]
+pub struct NodeHandle {
+    inner: Arc<NodeInner>,
+}
+
+impl NodeHandle {
+    pub fn name(&self) -> &str {
+        &self.inner.name
+    }
+    pub fn namespace(&self) -> &str {
+        &self.inner.namespace
+    }
+    pub fn fully_qualified_name(&self) -> &str {
+        &self.inner.fqn
+    }
+    pub fn logger(&self) -> &Logger {
+        &self.inner.logger
+    }
+    pub fn clock(&self) -> &Clock {
+        &self.inner.clock
+    }
+    pub fn shutdown(&self) -> &Shutdown {
+        self.inner.container.shutdown()
+    }
+    pub fn container(&self) -> &Container {
+        &self.inner.container
+    }
+    /// The node's parameters (values, descriptors, local sets, change channel).
+    pub fn params(&self) -> &Arc<ParamStore> {
+        &self.inner.params
+    }
+    /// Lock-free handle on a scalar parameter: `param::<f64>("stiffness")?.get()`.
+    pub fn param<T: CellValue>(&self, name: &str) -> Result<ParamCell<T>, RuntimeError> {
+        Ok(self.inner.params.cell::<T>(name)?)
+    }
+    /// Tells the loop (one atomic load) that parameters changed since the last check.
+    pub fn param_watcher(&self) -> ParamWatcher {
+        self.inner.params.watcher()
+    }
+
+    /// Resolves a topic name with this node's namespace, name and the remap rules.
+    pub fn resolve_topic(&self, topic: &str) -> Result<String, RuntimeError> {
+        Ok(names::resolve_topic(
+            topic,
+            &self.inner.namespace,
+            &self.inner.name,
+            &self.inner.original,
+            &self.inner.container.inner.args.remaps,
+        )?)
+    }
+
+    fn dds_topic<T: Message>(
+        &self,
+        rn: &mut ros2_client::Node,
+        resolved: &str,
+        qos: &QosProfile,
+    ) -> Result<ros2_client::dds::rustdds::Topic, RuntimeError> {
+        let (pkg, ty) = split_type_name(T::type_name()).ok_or_else(|| RuntimeError::Topic {
+            topic: resolved.to_string(),
+            reason: format!("type name '{}' is not pkg/msg/Type", T::type_name()),
+        })?;
+        let name = Name::parse(resolved).map_err(|e| NameError {
+            name: resolved.to_string(),
+            reason: e.to_string(),
+        })?;
+        rn.create_topic(&name, MessageTypeName::new(pkg, ty), qos)
+            .map_err(RuntimeError::dds)
+    }
+
+    /// A publisher on `topic` (relative, `~/x` or absolute; remaps apply).
+    pub fn publisher<T: Message>(
+        &self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<T>, RuntimeError> {
+        let resolved = self.resolve_topic(topic)?;
+        let bus = self.inner.container.inner.registry.bus::<T>(&resolved)?;
+        let mut rn = self.inner.ros.lock().unwrap();
+        let t = self.dds_topic::<T>(&mut rn, &resolved, &qos)?;
+        let transient_local = qos.durability == ros2_client::qos::Durability::TransientLocal;
+        let dds = rn
+            .create_publisher::<T>(&t, Some(qos))
+            .map_err(RuntimeError::dds)?;
+        Ok(Publisher {
+            dds,
+            bus,
+            topic: resolved,
+            transient_local,
+        })
+    }
+
+    /// A subscription on `topic`: fed in memory by publishers of this container and over
+    /// DDS by everyone else. Queue depth and keep-last come from `qos`.
+    pub fn subscription<T: Message>(
+        &self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Subscription<T>, RuntimeError> {
+        self.subscription_with(topic, qos, None)
+    }
+
+    fn subscription_with<T: Message>(
+        &self,
+        topic: &str,
+        qos: QosProfile,
+        tap: Option<crate::pubsub::Tap<T>>,
+    ) -> Result<Subscription<T>, RuntimeError> {
+        let resolved = self.resolve_topic(topic)?;
+        let ci = &self.inner.container.inner;
+        let bus = ci.registry.bus::<T>(&resolved)?;
+        let (sub, sink) = make_subscription::<T>(&resolved, &qos, tap);
+        let reader = {
+            let mut rn = self.inner.ros.lock().unwrap();
+            let t = self.dds_topic::<T>(&mut rn, &resolved, &qos)?;
+            rn.create_subscription::<T>(&t, Some(qos.clone()))
+                .map_err(RuntimeError::dds)?
+        };
+        attach_local(&bus, sink.clone(), &qos);
+        ci.pump.add(Box::new(DdsSubItem {
+            reader,
+            sink,
+            own_prefix: ci.own_prefix,
+            topic: resolved,
+        }))?;
+        Ok(sub)
+    }
+
+    /// Subscribes the container's sim time to /clock (once per container).
+    fn ensure_clock_subscription(&self) -> Result<(), RuntimeError> {
+        let ci = &self.inner.container.inner;
+        let mut slot = ci.clock_sub.lock().unwrap();
+        if slot.is_some() {
+            return Ok(());
+        }
+        let sim = Arc::clone(&ci.sim);
+        let tap: crate::pubsub::Tap<ClockMsg> =
+            Arc::new(move |m: &ClockMsg| sim.set(clock_nanos(m)));
+        *slot =
+            Some(self.subscription_with::<ClockMsg>("/clock", crate::qos::clock(), Some(tap))?);
+        Ok(())
+    }
+}
