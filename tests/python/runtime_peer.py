@@ -9,6 +9,7 @@ script still prints what it saw, with "ok": false.
   echo    --input T --output T [--extra T]       publish String, wait for the echo(es)
   params  --node /ns/name                        the calls `ros2 param` makes
   log     --node-logger NAME                     /rosout records of a logger
+  clock   --topic T --count N                    publish /clock, get sim-stamped wrenches
 """
 import argparse
 import json
@@ -149,6 +150,29 @@ def cmd_params(node, a):
     return out
 
 
+def cmd_clock(node, a):
+    """Publishes /clock from 1000 s on and collects wrenches stamped with it."""
+    from geometry_msgs.msg import WrenchStamped
+    from rosgraph_msgs.msg import Clock
+    pub = node.create_publisher(Clock, "/clock", QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    got = []
+    node.create_subscription(WrenchStamped, a.topic, got.append, reliable())
+    sim = 1000.0
+    t0 = time.monotonic()
+    sim_stamped = lambda: [m for m in got if m.header.stamp.sec >= 1000]
+    while time.monotonic() - t0 < a.timeout and len(sim_stamped()) < a.count:
+        c = Clock()
+        c.clock.sec = int(sim)
+        c.clock.nanosec = int(round((sim - int(sim)) * 1e9))
+        pub.publish(c)
+        sim += 0.01
+        spin_until(node, lambda: False, 0.01)
+    ms = sim_stamped()
+    return {"ok": len(ms) >= a.count, "seconds": time.monotonic() - t0, "last_sim": sim,
+            "stamps": [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in ms],
+            "wall_stamped": len(got) - len(ms)}
+
+
 def cmd_log(node, a):
     from rcl_interfaces.msg import Log
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
@@ -180,7 +204,7 @@ def main():
     node = Node("runtime_peer")
     try:
         res = {"graph": cmd_graph, "sub": cmd_sub, "echo": cmd_echo, "params": cmd_params,
-               "log": cmd_log}[a.cmd](node, a)
+               "log": cmd_log, "clock": cmd_clock}[a.cmd](node, a)
     except Exception as e:  # reported to the Rust test, which fails with it
         res = {"ok": False, "error": f"{type(e).__name__}: {e}"}
     print(json.dumps(res), flush=True)

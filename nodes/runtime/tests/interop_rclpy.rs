@@ -411,3 +411,37 @@ fn malformed_parameters_stop_the_node_with_exit_code_2() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn use_sim_time_follows_rclpy_clock() {
+    let d = domain(8);
+    let _demo = Demo::spawn(
+        d,
+        &["--ros-args", "-r", "__ns:=/sim", "-p", "use_sim_time:=true"],
+    );
+    let r = peer(
+        d,
+        &[
+            "clock",
+            "--topic",
+            "/sim/wrench",
+            "--count",
+            "5",
+            "--timeout",
+            "30",
+        ],
+        PEER_TIMEOUT,
+    );
+    assert_eq!(r["ok"], true, "{r}");
+    let stamps: Vec<f64> = r["stamps"].as_array().unwrap().iter().map(f).collect();
+    let last_sim = f(&r["last_sim"]);
+    for w in stamps.windows(2) {
+        assert!(w[1] >= w[0], "sim time runs forward: {stamps:?}");
+    }
+    for s in &stamps {
+        assert!(
+            *s >= 1000.0 && *s <= last_sim + 1e-6,
+            "{s} not in [1000, {last_sim}]"
+        );
+    }
+}
