@@ -88,6 +88,9 @@ def cmd_params(node, a):
     from rclpy.parameter_client import AsyncParameterClient
     from rcl_interfaces.msg import ParameterType
 
+    from rcl_interfaces.msg import ParameterEvent
+    events = []
+    node.create_subscription(ParameterEvent, "/parameter_events", events.append, reliable(1000))
     client = AsyncParameterClient(node, a.node)
     t0 = time.monotonic()
     ready = client.wait_for_services(timeout_sec=a.timeout)
@@ -146,6 +149,12 @@ def cmd_params(node, a):
     out["atomic_bad"] = {"successful": r.successful, "reason": r.reason}
     after = call(client.get_parameters(["stiffness", "damping", "robot_name", "gains"])).values
     out["after"] = {n: value(v) for n, v in zip(["stiffness", "damping", "robot_name", "gains"], after)}
+    spin_until(node, lambda: len([e for e in events if e.node == a.node]) >= 2, 5.0)
+    out["events"] = [{"node": e.node,
+                      "changed": [[p.name, value(p.value)] for p in e.changed_parameters],
+                      "new": [p.name for p in e.new_parameters],
+                      "deleted": [p.name for p in e.deleted_parameters]}
+                     for e in events if e.node == a.node]
     out["ok"] = True
     return out
 

@@ -47,6 +47,9 @@ fn nodes_of_one_container_talk_in_memory_synchronously() {
         assert_eq!(sub.try_recv().unwrap().data, format!("m{i}"));
     }
     assert!(sub.try_recv().is_none());
+    // The DDS copy of our own participant's samples is never delivered a second time.
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(sub.try_recv().is_none());
     drop(sub);
     publ.publish(s("after")).unwrap();
     assert_eq!(publ.local_subscription_count(), 0);

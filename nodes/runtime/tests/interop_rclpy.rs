@@ -266,6 +266,20 @@ fn parameters_list_get_set_describe_refuse_like_ros2_param() {
     assert_eq!(r["after"]["damping"], 20.0);
     assert_eq!(r["after"]["robot_name"], "demo_robot");
     assert_eq!(r["after"]["gains"], serde_json::json!([4.0, 5.0]));
+    // Accepted sets, and only those, were announced on /parameter_events.
+    let ev = r["events"].as_array().unwrap();
+    let changed: Vec<&Value> = ev
+        .iter()
+        .flat_map(|e| e["changed"].as_array().unwrap())
+        .collect();
+    assert_eq!(
+        changed,
+        vec![
+            &serde_json::json!(["stiffness", 350.0]),
+            &serde_json::json!(["gains", [4.0, 5.0]])
+        ],
+        "{r}"
+    );
     // The running loop uses the new stiffness without a restart.
     let w = peer(
         d,
@@ -444,4 +458,19 @@ fn use_sim_time_follows_rclpy_clock() {
             "{s} not in [1000, {last_sim}]"
         );
     }
+}
+
+#[test]
+fn log_level_from_the_command_line() {
+    let mut demo = Demo::spawn(domain(9), &["--ros-args", "--log-level", "warn"]);
+    // The node logs at INFO only: nothing may reach stderr, yet it runs.
+    std::thread::sleep(Duration::from_secs(2));
+    demo.signal("-TERM");
+    let st = demo.wait_exit(Duration::from_secs(10)).expect("exit");
+    assert_eq!(st.code(), Some(0));
+    let err = demo.stderr_text();
+    assert!(!err.contains("[INFO]"), "{err}");
+    let (code, err) = start_failure(&["--ros-args", "--log-level", "loud"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("bad log level 'loud'"), "{err}");
 }
