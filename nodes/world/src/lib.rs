@@ -1,1 +1,40 @@
-//! coop_world: see README.
+//! # coop_world: the simulated world of the cooperative mobile manipulation experiment
+//!
+//! A pure Rust (no ROS) simulation of the paper's section II model, the world the sim-bridge runs:
+//! N 7-DoF arms on K omnidirectional platforms rigidly grasping one object.
+//!
+//! | module | what | paper |
+//! | --- | --- | --- |
+//! | [`object`] | rigid object, body-frame dynamics on SE(3) | (1)-(3) |
+//! | [`grasp`] | grasp spring-damper between end effector and TRUE grasp frame | (4), II-A |
+//! | [`sensor`] | wrist F/T sensor (convention: wrench on the ee by the object, sensor frame) | IV-A |
+//! | [`platform`] | omnidirectional platform with delay and lag | (30) |
+//! | [`arm`] | joint dynamics (ABA) under computed torque + J^T f | (11)-(13) |
+//! | [`uncertainty`] | estimated grasps, arm geometry, encoder offsets | (6)-(9), (15)-(17) |
+//! | [`world`] | construction (IK, settling) and the 1 ms step | |
+//! | [`config`] | the world as data, [`WorldConfig::paper_team`] | IV |
+//!
+//! Conventions: SI units; twists and wrenches (linear; angular); quaternions in config files (w, x, y, z).
+//! Frames: `world` (z up), platform frame = the robot's `base_link` (x forward, z up, origin on the floor),
+//! `object` (principal axes, origin at the centre of mass), arm chains rooted at their platform's base_link.
+
+pub mod arm;
+pub mod config;
+pub mod errors;
+pub mod grasp;
+pub mod ik;
+pub mod object;
+pub mod platform;
+pub mod rng;
+pub mod sensor;
+pub mod uncertainty;
+pub mod world;
+
+pub use arm::JointReference;
+pub use config::{ArmConfig, GraspConfig, JointGains, ObjectConfig, PlatformConfig, WorldConfig};
+pub use errors::WorldError;
+pub use grasp::{GraspGeometry, GraspSpring};
+pub use platform::PlatformDynamics;
+pub use sensor::SensorConfig;
+pub use uncertainty::{ArmUncertainty, GraspEstimate};
+pub use world::World;

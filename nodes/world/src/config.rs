@@ -1,0 +1,345 @@
+//! The world as data: a serde-deserialisable [`WorldConfig`] and the paper's team ([`WorldConfig::paper_team`]).
+//!
+//! A team is N arms on K platforms. Each arm is a serial chain cut out of its robot's URDF from the platform's
+//! `base_link` (so the fixed torso mount is part of the chain) to its end-effector link. Another team (two arms
+//! on one platform, six arms on three) is another config, no code change.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::grasp::GraspSpring;
+use crate::object::rectangular_frame_inertia;
+use crate::platform::PlatformDynamics;
+use crate::sensor::SensorConfig;
+use crate::uncertainty::{paper_grasp_estimates, ArmUncertainty};
+
+/// Whole-world configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldConfig {
+    /// Step of `World::step`, s (the paper's Ts = 1 ms).
+    #[serde(default = "default_ts")]
+    pub ts: f64,
+    /// Integration substeps per step.
+    #[serde(default = "default_substeps")]
+    pub substeps: usize,
+    /// Gravity, world frame, m/s^2.
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
+    /// Seed of all noise streams.
+    #[serde(default)]
+    pub seed: u64,
+    /// Warm-up run by `World::new` with the arms holding their initial configuration, s; the clock is reset
+    /// to 0 afterwards (0: start unsettled, springs unloaded).
+    #[serde(default = "default_settle")]
+    pub settle_time: f64,
+    /// Directory against which relative URDF paths are resolved (default: the current directory).
+    #[serde(default)]
+    pub urdf_dir: Option<PathBuf>,
+    /// The grasped object.
+    pub object: ObjectConfig,
+    /// Spring-damper of every grasp.
+    #[serde(default)]
+    pub grasp_spring: GraspSpring,
+    /// Mobile platforms.
+    pub platforms: Vec<PlatformConfig>,
+    /// Arms.
+    pub arms: Vec<ArmConfig>,
+}
+
+fn default_ts() -> f64 {
+    1e-3
+}
+/// 2 x 0.5 ms: the coupled system (grasp springs 2e4 N/m, 2e2 N m/rad on the wrists) stays stable with a
+/// single 1 ms substep up to about 10x the default stiffness, with two up to at least 25x.
+fn default_substeps() -> usize {
+    2
+}
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+fn default_settle() -> f64 {
+    0.5
+}
+fn default_orientation() -> [f64; 4] {
+    [1.0, 0.0, 0.0, 0.0]
+}
+
+/// The rigid object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectConfig {
+    /// Mass m_o, kg.
+    pub mass: f64,
+    /// Principal moments of inertia J_o (object frame = principal axes), kg m^2.
+    pub inertia: [f64; 3],
+    /// Initial position of the centre of mass, world, m.
+    pub position: [f64; 3],
+    /// Initial orientation (w, x, y, z).
+    #[serde(default = "default_orientation")]
+    pub orientation: [f64; 4],
+    /// Initial linear velocity, world, m/s.
+    #[serde(default)]
+    pub linear_velocity: [f64; 3],
+    /// Initial angular velocity, world, rad/s.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+}
+
+/// One omnidirectional platform (one robot).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformConfig {
+    /// Name (e.g. "platform1").
+    pub name: String,
+    /// Robot description of the platform and its arms.
+    pub urdf: PathBuf,
+    /// Initial planar pose (x, y, phi) in the world.
+    pub pose: [f64; 3],
+    /// Wheel actuation.
+    #[serde(default)]
+    pub dynamics: PlatformDynamics,
+}
+
+/// Computed-torque gains (12)-(13), the same for every joint: u = qdd_r + kp (q_r - q) + kd (qd_r - qd).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointGains {
+    /// K_P, 1/s^2.
+    pub kp: f64,
+    /// K_D, 1/s.
+    pub kd: f64,
+}
+
+impl Default for JointGains {
+    /// Critically damped at 50 rad/s.
+    fn default() -> Self {
+        Self {
+            kp: 2500.0,
+            kd: 100.0,
+        }
+    }
+}
+
+/// The TRUE grasp of an arm on the object.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspConfig {
+    /// Grasp point rho* in the object frame, m.
+    pub rho: [f64; 3],
+    /// Orientation eta* of the end-effector frame in the object frame, (w, x, y, z).
+    pub eta: [f64; 4],
+}
+
+/// One arm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmConfig {
+    /// Name (e.g. "arm1").
+    pub name: String,
+    /// Index of the platform carrying the arm.
+    pub platform: usize,
+    /// URDF of the chain (default: the platform's).
+    #[serde(default)]
+    pub urdf: Option<PathBuf>,
+    /// Chain root: the platform frame link (`base_link`: origin on the floor, z up, x forward).
+    pub root_link: String,
+    /// Chain tip: the end-effector (grasp) link.
+    pub tip_link: String,
+    /// F/T sensor frame link.
+    pub sensor_link: String,
+    /// The TRUE grasp.
+    pub grasp: GraspConfig,
+    /// Joint-space gains of the computed-torque tracker.
+    #[serde(default)]
+    pub gains: JointGains,
+    /// Seed configuration of the initial inverse kinematics (empty: zeros).
+    #[serde(default)]
+    pub initial_guess: Vec<f64>,
+    /// Wrist F/T sensor.
+    #[serde(default)]
+    pub sensor: SensorConfig,
+    /// Gripper-closing squeeze: wrench on the end effector by the object, in the end-effector frame at its
+    /// origin (force; torque), present from the closed gripper on (the paper's "initial tension").
+    #[serde(default)]
+    pub grip_closing_wrench: [f64; 6],
+    /// Kinematic uncertainty of the arm's controllers.
+    #[serde(default)]
+    pub uncertainty: ArmUncertainty,
+}
+
+impl WorldConfig {
+    /// Resolves a (possibly relative) URDF path against `urdf_dir`.
+    pub fn resolve(&self, path: &Path) -> PathBuf {
+        match (&self.urdf_dir, path.is_relative()) {
+            (Some(dir), true) => dir.join(path),
+            _ => path.to_path_buf(),
+        }
+    }
+
+    /// URDF of an arm's chain (its own or its platform's).
+    pub fn arm_urdf(&self, arm: &ArmConfig) -> Option<PathBuf> {
+        let p = match &arm.urdf {
+            Some(p) => p.clone(),
+            None => self.platforms.get(arm.platform)?.urdf.clone(),
+        };
+        Some(self.resolve(&p))
+    }
+
+    /// Directory of this workspace's `urdf/` (for configs built in code).
+    pub fn workspace_urdf_dir() -> PathBuf {
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf"))
+    }
+
+    /// The paper's experiment (section IV, DESIGN.md section 4).
+    ///
+    /// Object: 1.2 m x 0.8 m frame, 3.2 kg, centre of mass at the world origin in x-y at the grasp height
+    /// 0.90 m. Robot 1 (`robot1.urdf`, two iiwa7) stands at +x facing -x, robot 2 (`robot2.urdf`, two LWR 4+)
+    /// at -x facing +x, each platform centre `d_x = 0.80 m` behind the centre of its two grasps. Arm numbering
+    /// follows the grasps: arm1 grasps rho1 = (0.39, -0.24, 0), which is on robot 1's LEFT (robot 1 faces -x,
+    /// its left is world -y): arm1 = robot 1 left, arm2 = robot 1 right, arm3 = robot 2 right,
+    /// arm4 = robot 2 left. True grasps = the paper's estimates; arm 4 closes its gripper with a 2 N squeeze
+    /// along its jaw axis (ee y); robot 1's arms have small incremental-encoder offsets (assumed values).
+    pub fn paper_team() -> Self {
+        Self::paper_team_with_urdf_dir(Self::workspace_urdf_dir())
+    }
+
+    /// [`WorldConfig::paper_team`] with the URDFs taken from `dir`.
+    pub fn paper_team_with_urdf_dir(dir: impl Into<PathBuf>) -> Self {
+        let height = 0.90;
+        let d_x = 0.80;
+        let grasps = paper_grasp_estimates();
+        let arm =
+            |name: &str, platform: usize, side: &str, kind: &str, g: usize, guess: [f64; 7]| {
+                ArmConfig {
+                    name: name.to_string(),
+                    platform,
+                    urdf: None,
+                    root_link: "base_link".to_string(),
+                    tip_link: format!("{side}_{kind}_ee"),
+                    sensor_link: format!("{side}_{kind}_ft_sensor"),
+                    grasp: GraspConfig {
+                        rho: grasps[g].rho,
+                        eta: grasps[g].eta,
+                    },
+                    gains: JointGains::default(),
+                    initial_guess: guess.to_vec(),
+                    sensor: SensorConfig::default(),
+                    grip_closing_wrench: [0.0; 6],
+                    uncertainty: ArmUncertainty::default(),
+                }
+            };
+        // IK seeds (elbow bent, gripper pointing forward), found by a multi-start search maximising the
+        // distance to the joint limits.
+        let mut arms = vec![
+            arm(
+                "arm1",
+                0,
+                "left",
+                "iiwa",
+                0,
+                [0.07, -0.48, -0.07, -1.28, -0.05, -0.80, 0.02],
+            ),
+            arm(
+                "arm2",
+                0,
+                "right",
+                "iiwa",
+                1,
+                [-0.27, -0.49, 0.12, -1.28, 0.08, -0.79, 0.11],
+            ),
+            arm(
+                "arm3",
+                1,
+                "right",
+                "lwr",
+                2,
+                [-1.18, 0.55, 0.23, 1.34, 0.16, 0.80, 0.87],
+            ),
+            arm(
+                "arm4",
+                1,
+                "left",
+                "lwr",
+                3,
+                [-1.19, 0.61, 0.27, 1.34, 0.22, 0.76, 0.81],
+            ),
+        ];
+        arms[0].uncertainty = ArmUncertainty::incremental_encoders(1.0);
+        arms[1].uncertainty = ArmUncertainty::incremental_encoders(-1.0);
+        arms[3].grip_closing_wrench = [0.0, 2.0, 0.0, 0.0, 0.0, 0.0];
+        let centre_x = |a: usize, b: usize| 0.5 * (grasps[a].rho[0] + grasps[b].rho[0]);
+        let centre_y = |a: usize, b: usize| 0.5 * (grasps[a].rho[1] + grasps[b].rho[1]);
+        let inertia = rectangular_frame_inertia(3.2, 1.2, 0.8);
+        Self {
+            ts: 1e-3,
+            substeps: default_substeps(),
+            gravity: default_gravity(),
+            seed: 1,
+            settle_time: default_settle(),
+            urdf_dir: Some(dir.into()),
+            object: ObjectConfig {
+                mass: 3.2,
+                inertia: [inertia.x, inertia.y, inertia.z],
+                position: [0.0, 0.0, height],
+                orientation: [1.0, 0.0, 0.0, 0.0],
+                linear_velocity: [0.0; 3],
+                angular_velocity: [0.0; 3],
+            },
+            grasp_spring: GraspSpring::default(),
+            platforms: vec![
+                PlatformConfig {
+                    name: "platform1".to_string(),
+                    urdf: PathBuf::from("robot1.urdf"),
+                    pose: [centre_x(0, 1) + d_x, centre_y(0, 1), std::f64::consts::PI],
+                    dynamics: PlatformDynamics::default(),
+                },
+                PlatformConfig {
+                    name: "platform2".to_string(),
+                    urdf: PathBuf::from("robot2.urdf"),
+                    pose: [centre_x(2, 3) - d_x, centre_y(2, 3), 0.0],
+                    dynamics: PlatformDynamics::default(),
+                },
+            ],
+            arms,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_team_round_trips_through_yaml_and_json() {
+        let c = WorldConfig::paper_team();
+        let y = serde_yaml::to_string(&c).unwrap();
+        let back: WorldConfig = serde_yaml::from_str(&y).unwrap();
+        assert_eq!(back, c);
+        let j = serde_json::to_string(&c).unwrap();
+        let back: WorldConfig = serde_json::from_str(&j).unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn paper_team_geometry() {
+        let c = WorldConfig::paper_team();
+        assert_eq!(c.arms.len(), 4);
+        assert_eq!(c.platforms.len(), 2);
+        assert!((c.platforms[0].pose[0] - 1.19).abs() < 1e-12);
+        assert!((c.platforms[1].pose[0] + 1.19).abs() < 1e-12);
+        assert_eq!(c.arms[0].tip_link, "left_iiwa_ee");
+        assert_eq!(c.arms[2].tip_link, "right_lwr_ee");
+        assert!(c.arm_urdf(&c.arms[3]).unwrap().ends_with("robot2.urdf"));
+    }
+
+    #[test]
+    fn unknown_field_is_rejected_with_its_name() {
+        let y = "object: {mass: 1.0, inertia: [1,1,1], position: [0,0,0], colour: red}\nplatforms: []\narms: []\n";
+        let e = serde_yaml::from_str::<WorldConfig>(y)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("colour"), "{e}");
+    }
+}

@@ -1,0 +1,291 @@
+//! Omnidirectional mobile platform, planar pose `x_k,b = (x, y, phi)` (30), Jacobian I3.
+//!
+//! The platform tracks the commanded body-frame velocity `cmd_vel = (vx, vy, wz)` through the wheel actuation:
+//! a pure transport delay (the command applied now is the one received `delay` seconds ago, quantised to the
+//! step `Ts`), then a first-order lag `v_dot = (v_cmd - v) / lag`, with limits on the commanded velocity
+//! (linear norm and |wz|) and on the acceleration (linear norm and |wz_dot|). Delay and lag are the source of the
+//! paper's force peaks at the trajectory reversal points (section IV-B). The platform is kinematic: the arms'
+//! reaction forces do not move it.
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::errors::WorldError;
+
+/// Wheel actuation model of one platform.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlatformDynamics {
+    /// Pure delay of the wheel actuation, s.
+    pub delay: f64,
+    /// First-order lag time constant, s (0: none).
+    pub lag: f64,
+    /// Limit on the norm of the linear velocity, m/s.
+    pub max_linear_velocity: f64,
+    /// Limit on |wz|, rad/s.
+    pub max_angular_velocity: f64,
+    /// Limit on the norm of the linear acceleration, m/s^2.
+    pub max_linear_acceleration: f64,
+    /// Limit on |wz_dot|, rad/s^2.
+    pub max_angular_acceleration: f64,
+}
+
+impl Default for PlatformDynamics {
+    fn default() -> Self {
+        Self {
+            delay: 0.030,
+            lag: 0.150,
+            max_linear_velocity: 0.5,
+            max_angular_velocity: 1.0,
+            max_linear_acceleration: 1.0,
+            max_angular_acceleration: 2.0,
+        }
+    }
+}
+
+impl PlatformDynamics {
+    fn validate(&self, what: &str) -> Result<(), WorldError> {
+        let all = [
+            ("delay", self.delay),
+            ("lag", self.lag),
+            ("max_linear_velocity", self.max_linear_velocity),
+            ("max_angular_velocity", self.max_angular_velocity),
+            ("max_linear_acceleration", self.max_linear_acceleration),
+            ("max_angular_acceleration", self.max_angular_acceleration),
+        ];
+        for (name, v) in all {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(WorldError::Config(format!(
+                    "{what}.{name} must be finite and >= 0, got {v}"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Omnidirectional platform state and its actuation pipeline.
+#[derive(Debug, Clone)]
+pub struct OmniPlatform {
+    dynamics: PlatformDynamics,
+    /// (x, y, phi) in the world.
+    pose: Vector3<f64>,
+    /// Body-frame velocity (vx, vy, wz).
+    velocity: Vector3<f64>,
+    /// Body-frame time derivative of `velocity` in the last substep.
+    acceleration: Vector3<f64>,
+    /// Ring buffer of the last commands, one per step; `delay_steps` long.
+    delay_line: Vec<Vector3<f64>>,
+    head: usize,
+    /// Command currently applied to the wheels (after delay and limits).
+    applied: Vector3<f64>,
+}
+
+impl OmniPlatform {
+    /// Platform at `pose = (x, y, phi)`, at rest, stepping at `ts`.
+    pub fn new(
+        dynamics: PlatformDynamics,
+        pose: [f64; 3],
+        ts: f64,
+        what: &str,
+    ) -> Result<Self, WorldError> {
+        dynamics.validate(what)?;
+        if pose.iter().any(|v| !v.is_finite()) {
+            return Err(WorldError::Config(format!(
+                "{what}.pose must be finite, got {pose:?}"
+            )));
+        }
+        let delay_steps = (dynamics.delay / ts).round() as usize;
+        Ok(Self {
+            dynamics,
+            pose: Vector3::from(pose),
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+            delay_line: vec![Vector3::zeros(); delay_steps],
+            head: 0,
+            applied: Vector3::zeros(),
+        })
+    }
+
+    /// Feeds the command of this step (`cmd_vel`, body frame) into the delay line; called once per step `Ts`.
+    pub fn command(&mut self, cmd_vel: &Vector3<f64>) {
+        let cmd = if cmd_vel.iter().all(|v| v.is_finite()) {
+            *cmd_vel
+        } else {
+            Vector3::zeros()
+        };
+        let out = if self.delay_line.is_empty() {
+            cmd
+        } else {
+            let out = self.delay_line[self.head];
+            self.delay_line[self.head] = cmd;
+            self.head = (self.head + 1) % self.delay_line.len();
+            out
+        };
+        // Velocity limits on the command.
+        let mut lin = Vector2::new(out.x, out.y);
+        let n = lin.norm();
+        if n > self.dynamics.max_linear_velocity {
+            lin *= self.dynamics.max_linear_velocity / n;
+        }
+        let w = out.z.clamp(
+            -self.dynamics.max_angular_velocity,
+            self.dynamics.max_angular_velocity,
+        );
+        self.applied = Vector3::new(lin.x, lin.y, w);
+    }
+
+    /// Advances the platform by `h` (a substep). Allocation free.
+    pub fn integrate(&mut self, h: f64) {
+        let lag = self.dynamics.lag.max(h);
+        let mut acc = (self.applied - self.velocity) / lag;
+        let mut lin = Vector2::new(acc.x, acc.y);
+        let n = lin.norm();
+        if n > self.dynamics.max_linear_acceleration {
+            lin *= self.dynamics.max_linear_acceleration / n;
+        }
+        acc.x = lin.x;
+        acc.y = lin.y;
+        acc.z = acc.z.clamp(
+            -self.dynamics.max_angular_acceleration,
+            self.dynamics.max_angular_acceleration,
+        );
+        self.acceleration = acc;
+        self.velocity += acc * h;
+        // Body velocity to world at the mid-step heading.
+        let phi_mid = self.pose.z + 0.5 * self.velocity.z * h;
+        let (s, c) = phi_mid.sin_cos();
+        self.pose.x += (c * self.velocity.x - s * self.velocity.y) * h;
+        self.pose.y += (s * self.velocity.x + c * self.velocity.y) * h;
+        self.pose.z += self.velocity.z * h;
+    }
+
+    /// Planar pose (x, y, phi).
+    pub fn pose(&self) -> Vector3<f64> {
+        self.pose
+    }
+    /// Platform frame in the world (origin on the floor, z up).
+    pub fn isometry(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(self.pose.x, self.pose.y, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.pose.z),
+        )
+    }
+    /// Body-frame velocity (vx, vy, wz), what nav_msgs/Odometry carries as twist.
+    pub fn velocity(&self) -> Vector3<f64> {
+        self.velocity
+    }
+    /// Command currently applied to the wheels (delayed and limited).
+    pub fn applied_command(&self) -> Vector3<f64> {
+        self.applied
+    }
+    /// World linear velocity of the platform origin.
+    pub fn linear_velocity_world(&self) -> Vector3<f64> {
+        let (s, c) = self.pose.z.sin_cos();
+        Vector3::new(
+            c * self.velocity.x - s * self.velocity.y,
+            s * self.velocity.x + c * self.velocity.y,
+            0.0,
+        )
+    }
+    /// World angular velocity (0, 0, wz).
+    pub fn angular_velocity_world(&self) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.velocity.z)
+    }
+    /// World linear acceleration of the platform origin: R (a_b + w x v_b).
+    pub fn linear_acceleration_world(&self) -> Vector3<f64> {
+        let (s, c) = self.pose.z.sin_cos();
+        let ax = self.acceleration.x - self.velocity.z * self.velocity.y;
+        let ay = self.acceleration.y + self.velocity.z * self.velocity.x;
+        Vector3::new(c * ax - s * ay, s * ax + c * ay, 0.0)
+    }
+    /// The actuation model.
+    pub fn dynamics(&self) -> &PlatformDynamics {
+        &self.dynamics
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TS: f64 = 1e-3;
+
+    fn run(p: &mut OmniPlatform, cmd: Vector3<f64>, steps: usize, sub: usize) -> Vec<Vector3<f64>> {
+        (0..steps)
+            .map(|_| {
+                p.command(&cmd);
+                for _ in 0..sub {
+                    p.integrate(TS / sub as f64);
+                }
+                p.velocity()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn step_response_shows_delay_then_first_order_lag() {
+        let dyn_ = PlatformDynamics {
+            max_linear_acceleration: 100.0,
+            ..Default::default()
+        };
+        let mut p = OmniPlatform::new(dyn_, [0.0, 0.0, 0.0], TS, "p").unwrap();
+        let v = run(&mut p, Vector3::new(0.1, 0.0, 0.0), 1000, 4);
+        // Nothing moves during the 30 ms delay.
+        for (k, vk) in v.iter().enumerate().take(30) {
+            assert_eq!(vk.x, 0.0, "moved at step {k}");
+        }
+        assert!(v[30].x > 0.0);
+        // One lag time constant after the delay: 1 - 1/e of the step (discretisation ~0.5 %).
+        let at_tau = v[30 + 150 - 1].x / 0.1;
+        assert!((at_tau - (1.0 - (-1.0f64).exp())).abs() < 0.005, "{at_tau}");
+        // Settled after delay + 6 tau.
+        assert!((v[999].x - 0.1).abs() < 0.1 * 0.01);
+    }
+
+    #[test]
+    fn acceleration_and_velocity_limits() {
+        let mut p =
+            OmniPlatform::new(PlatformDynamics::default(), [0.0, 0.0, 0.0], TS, "p").unwrap();
+        let v = run(&mut p, Vector3::new(3.0, 4.0, 5.0), 2000, 1);
+        // Limited to 0.5 m/s and 1 rad/s.
+        let last = v[1999];
+        assert!((Vector2::new(last.x, last.y).norm() - 0.5).abs() < 1e-3);
+        assert!((last.z - 1.0).abs() < 1e-3);
+        for w in v.windows(2) {
+            let dv = Vector2::new(w[1].x - w[0].x, w[1].y - w[0].y).norm() / TS;
+            assert!(dv <= 1.0 + 1e-9, "linear acceleration {dv}");
+            assert!((w[1].z - w[0].z).abs() / TS <= 2.0 + 1e-9);
+        }
+    }
+
+    #[test]
+    fn pose_integrates_body_velocity_in_world() {
+        // Facing -x (phi = pi), driving forward at 0.1 m/s moves the platform along world -x.
+        let dyn_ = PlatformDynamics {
+            delay: 0.0,
+            lag: 0.0,
+            max_linear_acceleration: 1e9,
+            ..Default::default()
+        };
+        let mut p = OmniPlatform::new(dyn_, [1.19, 0.0, std::f64::consts::PI], TS, "p").unwrap();
+        run(&mut p, Vector3::new(0.1, 0.0, 0.0), 1000, 2);
+        assert!((p.pose().x - (1.19 - 0.1)).abs() < 1e-6, "{}", p.pose());
+        assert!(p.pose().y.abs() < 1e-9);
+        assert!((p.linear_velocity_world() - Vector3::new(-0.1, 0.0, 0.0)).norm() < 1e-9);
+    }
+
+    #[test]
+    fn turning_on_the_spot_integrates_heading() {
+        let dyn_ = PlatformDynamics {
+            delay: 0.0,
+            lag: 0.0,
+            max_angular_acceleration: 1e9,
+            ..Default::default()
+        };
+        let mut p = OmniPlatform::new(dyn_, [0.0, 0.0, 0.0], TS, "p").unwrap();
+        run(&mut p, Vector3::new(0.0, 0.0, 0.5), 2000, 1);
+        assert!((p.pose().z - 1.0).abs() < 1e-9);
+        assert!(p.pose().xy().norm() < 1e-12);
+    }
+}
