@@ -363,6 +363,16 @@ impl BagWriter {
         Ok(())
     }
 
+    /// Flushes if `flush_interval` has passed since the last flush; call it from a timer so
+    /// the last chunk reaches the file even when no messages arrive. Returns whether it flushed.
+    pub fn flush_if_due(&mut self) -> Result<bool, BagError> {
+        if self.last_flush.elapsed() >= self.options.flush_interval {
+            self.flush()?;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
     /// Messages written so far.
     pub fn message_count(&self) -> u64 {
         self.count
