@@ -4,6 +4,8 @@
 //! wrench convention (world coupling wrench moved to the sensor frame and origin), for the settled paper
 //! world and after 0.3 s of platform motion.
 
+#![allow(clippy::needless_range_loop)] // index-wise comparisons of poses and wrenches
+
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
