@@ -653,3 +653,43 @@ fn a_full_disk_is_reported_not_swallowed() {
     assert!(e.contains("small_0.mcap"), "error names the file: {e}");
     let _ = std::fs::remove_dir_all(root);
 }
+
+#[test]
+fn chunks_reach_the_file_after_flush_interval_without_explicit_flushes() {
+    let root = common::scratch("bag_interval");
+    let dir = root.join("timed");
+    let defs = topics();
+    let mut w = BagWriter::create_with(
+        &dir,
+        BagOptions {
+            chunk_size: 1 << 30, // never by size
+            flush_interval: std::time::Duration::from_millis(100),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let ids = add_all(&mut w, &defs);
+    let mut exp = write_steps(&mut w, &ids, 0..3);
+    let snap0 = root.join("snap0.mcap");
+    std::fs::copy(w.mcap_path(), &snap0).unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    // the first write after the interval finishes the chunk, itself included
+    exp.extend(write_steps(&mut w, &ids, 3..4));
+    let snap1 = root.join("snap1.mcap");
+    std::fs::copy(w.mcap_path(), &snap1).unwrap();
+    exp.extend(write_steps(&mut w, &ids, 4..5));
+    assert!(!w.flush_if_due().unwrap(), "just flushed, not due yet");
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    assert!(w.flush_if_due().unwrap());
+    let snap2 = root.join("snap2.mcap");
+    std::fs::copy(w.mcap_path(), &snap2).unwrap();
+    w.finish().unwrap();
+
+    assert_eq!(check_prefix(&stream(&snap0), &exp, &defs), 0);
+    assert_eq!(
+        check_prefix(&stream(&snap1), &exp, &defs),
+        3 * defs.len() + 1
+    );
+    assert_eq!(check_prefix(&stream(&snap2), &exp, &defs), 5 * defs.len());
+    let _ = std::fs::remove_dir_all(root);
+}
