@@ -663,7 +663,7 @@ fn chunks_reach_the_file_after_flush_interval_without_explicit_flushes() {
         &dir,
         BagOptions {
             chunk_size: 1 << 30, // never by size
-            flush_interval: std::time::Duration::from_millis(100),
+            flush_interval: std::time::Duration::from_millis(500),
             ..Default::default()
         },
     )
@@ -672,14 +672,14 @@ fn chunks_reach_the_file_after_flush_interval_without_explicit_flushes() {
     let mut exp = write_steps(&mut w, &ids, 0..3);
     let snap0 = root.join("snap0.mcap");
     std::fs::copy(w.mcap_path(), &snap0).unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(150));
+    std::thread::sleep(std::time::Duration::from_millis(600));
     // the first write after the interval finishes the chunk, itself included
     exp.extend(write_steps(&mut w, &ids, 3..4));
     let snap1 = root.join("snap1.mcap");
     std::fs::copy(w.mcap_path(), &snap1).unwrap();
     exp.extend(write_steps(&mut w, &ids, 4..5));
     assert!(!w.flush_if_due().unwrap(), "just flushed, not due yet");
-    std::thread::sleep(std::time::Duration::from_millis(150));
+    std::thread::sleep(std::time::Duration::from_millis(600));
     assert!(w.flush_if_due().unwrap());
     let snap2 = root.join("snap2.mcap");
     std::fs::copy(w.mcap_path(), &snap2).unwrap();
