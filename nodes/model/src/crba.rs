@@ -8,9 +8,16 @@ use nalgebra::DMatrix;
 
 /// Full symmetric mass matrix `M(q)` (in `data.m`). Also fills `data.li_m_i` and `data.o_m_i`.
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64> {
-    crate::kinematics::forward_kinematics(model, data, q);
+    crate::kinematics::check_len(model, "q", q);
     for (i, j) in model.joints.iter().enumerate() {
-        let m = &data.o_m_i[i];
+        let li = j.parent_to_child(q[i]);
+        data.li_m_i[i] = li;
+        let m = match j.parent {
+            Some(p) => data.o_m_i[p].compose(&li),
+            None => li,
+        };
+        data.o_m_i[i] = m;
+        let m = &m;
         data.o_ycrb[i] = model.inertias[i].transformed(m);
         data.o_s[i] = m.act_motion(&j.motion_subspace());
     }

@@ -291,12 +291,18 @@ impl Inertia {
     pub fn transformed(&self, m: &Se3) -> Inertia {
         let h_r = m.rot * self.h;
         let i_r = m.rot * self.i_o * m.rot.transpose();
-        let p = skew(&m.trans);
-        let hs = skew(&h_r);
+        let p = &m.trans;
+        // -[h]x[p]x - [p]x[h]x - m [p]x^2, using [a]x[b]x = b a^T - (a.b) I
+        let ph = p * h_r.transpose();
+        let diag = 2.0 * h_r.dot(p) + self.mass * p.norm_squared();
+        let mut i_o = i_r - ph - ph.transpose() - (p * p.transpose()) * self.mass;
+        i_o[(0, 0)] += diag;
+        i_o[(1, 1)] += diag;
+        i_o[(2, 2)] += diag;
         Inertia {
             mass: self.mass,
-            h: h_r + m.trans * self.mass,
-            i_o: i_r - hs * p - p * hs - p * p * self.mass,
+            h: h_r + p * self.mass,
+            i_o,
         }
     }
 
