@@ -1,0 +1,1 @@
+//! coop_analysis: offline analysis of recorded runs.
