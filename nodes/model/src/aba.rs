@@ -55,8 +55,7 @@ pub fn aba<'a>(
             let ia = data.ia[i] - u * (u.transpose() * dinv);
             let pa = data.pa[i] + ia * data.c[i].to_vector() + u * (uu * dinv);
             let li = &data.li_m_i[i];
-            let xf = li.force_matrix();
-            data.ia[p] += xf * ia * xf.transpose();
+            data.ia[p] += li.transform_inertia_matrix(&ia);
             let fp = li.act_force(&Force::from_vector(&pa));
             data.pa[p] += fp.to_vector();
         }

@@ -104,6 +104,29 @@ impl Se3 {
         x
     }
 
+    /// `X* I X*^T` for a 6x6 (articulated) inertia `ia` expressed in b, i.e. the same inertia expressed
+    /// in a (Featherstone eq. 2.66), with 3x3 blocks instead of two 6x6 products.
+    #[inline(always)]
+    pub fn transform_inertia_matrix(&self, ia: &Matrix6<f64>) -> Matrix6<f64> {
+        let r = &self.rot;
+        let rt = r.transpose();
+        let a = r * ia.fixed_view::<3, 3>(0, 0) * rt;
+        let b = r * ia.fixed_view::<3, 3>(0, 3) * rt;
+        let c = r * ia.fixed_view::<3, 3>(3, 3) * rt;
+        let p = skew(&self.trans);
+        // [[I 0] [P I]] [[A B] [B^T C]] [[I -P] [0 I]]  (P^T = -P)
+        let ap = a * p;
+        let tr = b - ap;
+        let bt = b.transpose();
+        let br = c - p * ap + p * b - bt * p;
+        let mut x = Matrix6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&tr);
+        x.fixed_view_mut::<3, 3>(3, 0).copy_from(&tr.transpose());
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&br);
+        x
+    }
+
     /// As an nalgebra isometry.
     pub fn to_isometry(&self) -> Isometry3<f64> {
         let r = Rotation3::from_matrix_unchecked(self.rot);
@@ -375,6 +398,15 @@ mod tests {
         };
         assert!((i.mul_motion(&v).to_vector() - i.to_matrix() * v.to_vector()).norm() < 1e-12);
         assert!((i.transformed(&m).com() - m.act_point(&i.com())).norm() < 1e-12);
+        // block congruence of a general symmetric 6x6 (articulated inertia)
+        let mut ia = i.to_matrix();
+        ia[(0, 4)] += 0.3;
+        ia[(4, 0)] += 0.3;
+        ia[(1, 1)] -= 0.2;
+        ia[(2, 5)] += 0.1;
+        ia[(5, 2)] += 0.1;
+        let expected = xf * ia * xf.transpose();
+        assert!((m.transform_inertia_matrix(&ia) - expected).norm() < 1e-12);
     }
 
     #[test]
