@@ -8,6 +8,7 @@ use nalgebra::{DVector, Vector3};
 
 /// Joint accelerations `ddq = M(q)^-1 (tau - C(q, v) v - g(q))` (in `data.ddq`), in O(n).
 /// Also fills `data.li_m_i`, `data.o_m_i`, `data.v`, `data.a`.
+/// Needs M(q) positive definite: a joint that moves no mass or inertia about its axis gives non-finite output.
 pub fn aba<'a>(
     model: &Model,
     data: &'a mut Data,

@@ -31,6 +31,7 @@
 pub mod aba;
 pub mod crba;
 pub mod data;
+mod diagnose;
 pub mod errors;
 pub mod gravity;
 pub mod jacobian;

@@ -90,9 +90,15 @@ pub(crate) fn build(
     file: &str,
     chain: Option<(&str, &str)>,
 ) -> Result<Model, ModelError> {
-    let robot = urdf_rs::read_from_string(xml).map_err(|e| ModelError::Xml {
-        file: file.into(),
-        reason: e.to_string(),
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| {
+        let reason = match crate::diagnose::diagnose(xml) {
+            Some((line, element, why)) => format!("line {line}: {element}: {why} ({e})"),
+            None => e.to_string(),
+        };
+        ModelError::Xml {
+            file: file.into(),
+            reason,
+        }
     })?;
     let nl = robot.links.len();
     if nl == 0 {

@@ -31,7 +31,21 @@ fn malformed_xml() {
 fn unknown_joint_type_is_a_parse_error_naming_it() {
     let (e, msg) = err(&robot(&format!("{LINKS}{}", joint("j", "bogus", ""))));
     assert!(matches!(e, ModelError::Xml { .. }));
-    assert!(msg.contains("bogus"), "{msg}");
+    assert!(
+        msg.contains("joint `j`: unknown joint type `bogus`"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn bad_number_names_line_element_and_attribute() {
+    let xml = "<robot name=\"t\">\n<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\">\n<parent link=\"a\"/><child link=\"b\"/>\n<limit lower=\"-1\" upper=\"one\" effort=\"1\" velocity=\"1\"/></joint></robot>";
+    let (e, msg) = err(xml);
+    assert!(matches!(e, ModelError::Xml { .. }));
+    assert!(
+        msg.contains("line 5: joint `j` <limit>: attribute `upper`"),
+        "{msg}"
+    );
 }
 
 #[test]
