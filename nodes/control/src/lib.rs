@@ -1,1 +1,39 @@
-//! coop_control: see README.
+//! # coop_control
+//!
+//! The control laws of "An impedance-based control architecture for multi-robot cooperative dual-arm
+//! mobile manipulation" (equations (4)-(34)) as a pure Rust crate: no ROS, fixed-size nalgebra types,
+//! nothing on the per-cycle path allocates. Each concept is one module; every public function carries
+//! the paper's name and equation number.
+//!
+//! ## Conventions (derived in the module docs, summarised here)
+//! - Twists and wrenches are `(linear; angular)` (eq. 1).
+//! - The estimated grasp orientation `eta_i` is the orientation of the end-effector (grasp) frame
+//!   `Sigma_i` expressed in the object frame `Sigma_o` (`R_oi`, maps `Sigma_i` coordinates to
+//!   `Sigma_o` coordinates). The paper's `R(eta)` "transformation from `Sigma_o` to `Sigma_i`" is
+//!   therefore `R_oi^T`; see [`grasp`].
+//! - `G_i(rho) = [I 0; S(rho) I]` (4) maps a wrench at the grasp point to the object centre of mass;
+//!   `G_i^T` maps the object twist to the grasp-point twist (`v + omega x rho`).
+//! - Wrench sign: the arm uses the wrench the object exerts **on the end effector** (what a wrist
+//!   sensor reports as load); the impedance (28) yields in the direction of that wrench. See [`object`].
+//! - Arm quantities (poses, twists, Jacobians, impedance) are expressed in the arm base frame (the
+//!   root of the arm model), twists referenced at the end-effector origin (Pinocchio
+//!   `LOCAL_WORLD_ALIGNED`).
+//! - Orientation errors and deflections are rotation vectors (`log` of a rotation), never Euler angles.
+
+// Index loops over joints/arms mirror the equations; iterator chains would obscure them.
+#![allow(clippy::needless_range_loop)]
+
+pub mod arm_step;
+pub mod base;
+pub mod clik;
+pub mod errors;
+pub mod grasp;
+pub mod impedance;
+pub mod internal;
+pub mod kinematics;
+pub mod object;
+pub mod so3;
+pub mod trajectory;
+pub mod tuning;
+
+pub use errors::ControlError;
