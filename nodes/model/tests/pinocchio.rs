@@ -273,3 +273,51 @@ fn binary_rejects_bad_input() {
         "{err}"
     );
 }
+
+/// A branched tree with prismatic joints, unaligned (and unnormalised) axes, rotated inertials and
+/// fixed joints in the middle of branches.
+#[test]
+fn generic_tree_with_prismatic_and_unaligned_axes_matches_pinocchio() {
+    let inertial = |m: f64, xyz: &str, rpy: &str| {
+        format!(
+            r#"<inertial><origin xyz="{xyz}" rpy="{rpy}"/><mass value="{m}"/>
+               <inertia ixx="0.05" ixy="0.004" ixz="-0.003" iyy="0.04" iyz="0.002" izz="0.03"/></inertial>"#
+        )
+    };
+    let xml = format!(
+        r#"<robot name="tree">
+        <link name="root">{}</link>
+        <link name="slider">{}</link><link name="arm_a">{}</link><link name="arm_b">{}</link>
+        <link name="bracket">{}</link><link name="tip_a">{}</link><link name="tip_b"/>
+        <joint name="slide" type="prismatic"><parent link="root"/><child link="slider"/>
+          <origin xyz="0.1 0.2 0.3" rpy="0.1 -0.2 0.3"/><axis xyz="1 1 0"/>
+          <limit lower="-0.5" upper="0.5" effort="100" velocity="1"/></joint>
+        <joint name="ra" type="revolute"><parent link="slider"/><child link="arm_a"/>
+          <origin xyz="0 0.1 0.05" rpy="0.5 0 0"/><axis xyz="0.3 -0.4 0.86"/>
+          <limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+        <joint name="fix" type="fixed"><parent link="slider"/><child link="bracket"/>
+          <origin xyz="0.2 -0.1 0" rpy="0 0.4 -0.2"/></joint>
+        <joint name="rb" type="revolute"><parent link="bracket"/><child link="arm_b"/>
+          <origin xyz="0 0 0.2" rpy="0 0 0.7"/><axis xyz="0 1 0"/>
+          <limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+        <joint name="pa" type="prismatic"><parent link="arm_a"/><child link="tip_a"/>
+          <origin xyz="0.3 0 0" rpy="0 0 0"/><axis xyz="0 0 -2"/>
+          <limit lower="0" upper="0.3" effort="50" velocity="2"/></joint>
+        <joint name="tb" type="fixed"><parent link="arm_b"/><child link="tip_b"/><origin xyz="0.25 0 0"/></joint>
+        </robot>"#,
+        inertial(3.0, "0 0 0.1", "0 0 0"),
+        inertial(2.0, "0.05 0.02 -0.01", "0.2 0.1 0"),
+        inertial(1.5, "0.15 0 0.01", "0 0.3 0.1"),
+        inertial(1.2, "0.1 0.01 0", "-0.2 0 0.4"),
+        inertial(0.8, "0 0.03 0.02", "0 0 0"),
+        inertial(0.5, "0 0 -0.05", "0.1 0.2 0.3"),
+    );
+    let file = std::env::temp_dir().join(format!("coop_model_tree_{}.urdf", std::process::id()));
+    std::fs::write(&file, &xml).unwrap();
+    let p = file.to_string_lossy().into_owned();
+    let model = Model::from_urdf_file(&p).unwrap();
+    assert_eq!(model.nv(), 4);
+    compare(&model, &p, "tip_a", None, 10);
+    compare(&model, &p, "tip_b", None, 11);
+    std::fs::remove_file(&file).ok();
+}
