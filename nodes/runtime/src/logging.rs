@@ -4,7 +4,7 @@
 //! `log_throttle!(node.logger(), LogLevel::Warn, Duration::from_secs(1), "late")`.
 
 use std::io::Write;
-use std::sync::atomic::{AtomicI64, AtomicU8, Ordering};
+use std::sync::atomic::{AtomicI64, AtomicU64, AtomicU8, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -19,6 +19,7 @@ struct Inner {
     rosout: Option<NodeLoggingHandle>,
     stderr: bool,
     clock: Clock,
+    emitted: AtomicU64,
 }
 
 /// A node's logger (cheap to clone, usable from any thread).
@@ -53,6 +54,7 @@ impl Logger {
                 rosout,
                 stderr,
                 clock,
+                emitted: AtomicU64::new(0),
             }),
         }
     }
@@ -70,6 +72,11 @@ impl Logger {
         self.inner.level.store(l as u8, Ordering::Relaxed);
     }
 
+    /// Records emitted so far (after level filtering and throttling).
+    pub fn emitted(&self) -> u64 {
+        self.inner.emitted.load(Ordering::Relaxed)
+    }
+
     pub fn enabled(&self, l: LogLevel) -> bool {
         l as u8 >= self.inner.level.load(Ordering::Relaxed)
     }
@@ -80,6 +87,7 @@ impl Logger {
             return;
         }
         let now = self.inner.clock.now_nanos();
+        self.inner.emitted.fetch_add(1, Ordering::Relaxed);
         if self.inner.stderr {
             let (s, ns) = to_sec_nanosec(now);
             let _ = writeln!(
@@ -165,4 +173,64 @@ macro_rules! log_throttle {
         let l: &$crate::Logger = &$logger;
         l.log_throttle($lvl, $period, &LAST, file!(), line!(), || format!($($arg)+));
     }};
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::clock::SimTime;
+    use crate::params::{ParamStore, ParamValue};
+
+    fn logger() -> (Logger, Arc<ParamStore>, Arc<SimTime>) {
+        let store = Arc::new(ParamStore::build("/n", &["n"], vec![], None, &[], &[]).unwrap());
+        let sim = Arc::new(SimTime::default());
+        let clock = Clock {
+            use_sim: store.cell::<bool>("use_sim_time").unwrap(),
+            sim: Arc::clone(&sim),
+        };
+        (
+            Logger::new("n".into(), LogLevel::Info, None, false, clock),
+            store,
+            sim,
+        )
+    }
+
+    #[test]
+    fn levels_filter() {
+        let (l, _, _) = logger();
+        crate::log_debug!(l, "hidden {}", 1);
+        crate::log_info!(l, "shown");
+        crate::log_error!(l, "shown");
+        assert_eq!(l.emitted(), 2);
+        l.set_level(LogLevel::Error);
+        crate::log_warn!(l, "hidden");
+        assert_eq!(l.emitted(), 2);
+        assert_eq!(l.level(), LogLevel::Error);
+    }
+
+    #[test]
+    fn throttle_once_per_period_per_call_site_on_the_node_clock() {
+        let (l, store, sim) = logger();
+        store
+            .set("use_sim_time", ParamValue::Boolean(true))
+            .unwrap();
+        sim.set(1_000_000_000);
+        let site = |l: &Logger| {
+            crate::log_throttle!(l, LogLevel::Info, Duration::from_millis(100), "tick");
+        };
+        for _ in 0..50 {
+            site(&l);
+        }
+        assert_eq!(l.emitted(), 1);
+        sim.set(1_050_000_000);
+        site(&l);
+        assert_eq!(l.emitted(), 1, "50 ms later: still throttled");
+        sim.set(1_100_000_000);
+        site(&l);
+        site(&l);
+        assert_eq!(l.emitted(), 2, "100 ms later: once more");
+        // Another call site has its own state.
+        crate::log_throttle!(l, LogLevel::Info, Duration::from_millis(100), "other");
+        assert_eq!(l.emitted(), 3);
+    }
 }
