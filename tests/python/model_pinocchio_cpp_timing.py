@@ -42,16 +42,31 @@ def main():
         fr = model.frames[model.getFrameId("lwr_ee")]
         f.write(f"lwr_ee {fr.parentJoint} " + " ".join(repr(float(x)) for x in [*fr.placement.rotation.flatten(),
                                                                                  *fr.placement.translation]) + "\n")
-    exe = os.path.join(tmp, "bench")
+    # compiling Pinocchio takes minutes: keep the executable between runs
+    build = os.path.join(tempfile.gettempdir(), "coop_model_pinocchio_cpp")
+    os.makedirs(build, exist_ok=True)
+    exe = os.path.join(build, "bench")
+    src = os.path.join(ROOT, "nodes/model/benches/pinocchio_cpp/bench.cpp")
     cmd = ["g++", "-O3", "-march=native", "-DNDEBUG", "-std=c++17",
            # the compile definitions of pinocchio::pinocchio_headers (lib/cmake/pinocchio/pinocchioTargets.cmake)
            "-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30", "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
            "-DBOOST_FUSION_INVOKE_MAX_ARITY=12", f"-I{PREFIX}/include", "-I/usr/include/eigen3",
-           os.path.join(ROOT, "nodes/model/benches/pinocchio_cpp/bench.cpp"), f"-L{PREFIX}/lib",
+           src, f"-L{PREFIX}/lib",
            "-lpinocchio_default", f"-Wl,-rpath,{PREFIX}/lib", "-o", exe]
-    subprocess.run(cmd, check=True)
-    print(f"Pinocchio {pin.__version__} C++ (g++ -O3 -march=native), LWR 4+:")
-    subprocess.run([exe, txt], check=True)
+    if not os.path.exists(exe) or os.path.getmtime(exe) < os.path.getmtime(src):
+        subprocess.run(cmd + ["-w"], check=True)
+    out = subprocess.run([exe, txt], check=True, capture_output=True, text=True).stdout
+    lines = out.splitlines()
+    # the rebuilt C++ model must be the URDF model
+    q = np.array([0.3, -0.7, 1.1, 1.4, -0.5, 0.9, -1.2])
+    v = np.array([0.5, -0.2, 0.8, -1.0, 0.3, 0.6, -0.4])
+    a = np.array([1.0, 0.4, -0.3, 0.2, -0.9, 0.5, 0.7])
+    ref = pin.rnea(model, model.createData(), q, v, a)
+    cpp = np.array([float(x) for x in lines[0].split(":")[1].split()])
+    assert np.allclose(cpp, ref, atol=1e-10), (cpp, ref)
+    print(f"Pinocchio {pin.__version__} C++ (g++ -O3 -march=native, header-only), LWR 4+ "
+          f"(rebuilt model checked: RNEA equal to Python's to {np.abs(cpp - ref).max():.1e}):")
+    print("\n".join(lines[1:]))
 
 
 if __name__ == "__main__":

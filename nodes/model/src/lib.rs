@@ -15,6 +15,14 @@
 //! | [`aba`] | forward dynamics `ddq` | ch. 7.3 |
 //! | [`gravity_torque`], [`nonlinear_effects`] | `g(q)`, `C(q, v) v + g(q)` | ch. 5.3 |
 //!
+//! Conventions: the model's world frame is the URDF root link (or the `root_link` of
+//! [`Model::from_urdf_chain`]); gravity defaults to (0, 0, -9.81) in the URDF root frame (a chain gets it
+//! rotated into its root frame). Joint order = depth-first over the URDF tree, parents first; use
+//! [`Model::joint_names`]. URDF `continuous` joints are revolute joints without limits and one
+//! coordinate (nq == nv, unlike Pinocchio's (cos, sin) pair). Every URDF link is a frame
+//! ([`Model::frame_id`]); fixed joints are folded into frames and their links' inertias into the
+//! carrying body. Floating, planar, spherical and mimic joints are rejected.
+//!
 //! ```
 //! use coop_model::{Model, Data, rnea, frame_jacobian};
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/lwr4plus.urdf");

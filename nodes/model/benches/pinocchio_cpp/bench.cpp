@@ -86,6 +86,12 @@ int main(int argc, char **argv) {
   a << 1.0, 0.4, -0.3, 0.2, -0.9, 0.5, 0.7;
   const auto ee = model.getFrameId("lwr_ee");
   pinocchio::Data::Matrix6x J(6, model.nv);
+  {
+    const Eigen::VectorXd tau = pinocchio::rnea(model, data, q, v, a);
+    std::printf("check rnea:");
+    for (int i = 0; i < tau.size(); ++i) std::printf(" %.17g", tau[i]);
+    std::printf("\n");
+  }
   timeit("dynamics/rnea_lwr4plus", [&] { return pinocchio::rnea(model, data, q, v, a)[0]; });
   timeit("dynamics/crba_lwr4plus", [&] { return pinocchio::crba(model, data, q)(0, 0); });
   timeit("dynamics/aba_lwr4plus", [&] { return pinocchio::aba(model, data, q, v, a)[0]; });
