@@ -40,9 +40,14 @@ def cmd_graph(node, a):
     ns = ns or "/"
     t0 = time.monotonic()
     ok = spin_until(node, lambda: (name, ns) in node.get_node_names_and_namespaces(), a.timeout)
-    return {"ok": ok, "seconds": time.monotonic() - t0,
-            "nodes": [list(x) for x in node.get_node_names_and_namespaces()],
-            "topics": [[t, ty] for t, ty in node.get_topic_names_and_types()]}
+    res = {"ok": ok, "seconds": time.monotonic() - t0,
+           "nodes": [list(x) for x in node.get_node_names_and_namespaces()],
+           "topics": [[t, ty] for t, ty in node.get_topic_names_and_types()]}
+    if ok:  # what `ros2 node info` shows
+        res["publishers"] = [[t, ty] for t, ty in node.get_publisher_names_and_types_by_node(name, ns)]
+        res["subscribers"] = [[t, ty] for t, ty in node.get_subscriber_names_and_types_by_node(name, ns)]
+        res["services"] = [[t, ty] for t, ty in node.get_service_names_and_types_by_node(name, ns)]
+    return res
 
 
 def cmd_sub(node, a):

@@ -140,6 +140,55 @@ fn node_graph_shows_namespace_name_and_topics() {
     );
     assert!(has("/arm7/input", "std_msgs/msg/String"), "{g}");
     assert!(has("/arm7/output", "std_msgs/msg/String"), "{g}");
+    // `ros2 node info`: endpoints attributed to our node.
+    let by = |k: &str, t: &str, ty: &str| {
+        g[k].as_array()
+            .unwrap()
+            .contains(&serde_json::json!([t, [ty]]))
+    };
+    assert!(
+        by(
+            "publishers",
+            "/sensors/left_wrench",
+            "geometry_msgs/msg/WrenchStamped"
+        ),
+        "{g}"
+    );
+    assert!(
+        by("publishers", "/arm7/output", "std_msgs/msg/String"),
+        "{g}"
+    );
+    assert!(by("publishers", "/rosout", "rcl_interfaces/msg/Log"), "{g}");
+    assert!(
+        by("subscribers", "/arm7/input", "std_msgs/msg/String"),
+        "{g}"
+    );
+    for srv in [
+        "get_parameters",
+        "set_parameters",
+        "list_parameters",
+        "describe_parameters",
+        "get_parameter_types",
+        "set_parameters_atomically",
+    ] {
+        let ty = format!(
+            "rcl_interfaces/srv/{}",
+            srv.split('_')
+                .map(|w| {
+                    let mut c = w.chars();
+                    c.next()
+                        .unwrap()
+                        .to_uppercase()
+                        .chain(c)
+                        .collect::<String>()
+                })
+                .collect::<String>()
+        );
+        assert!(
+            by("services", &format!("/arm7/left/{srv}"), &ty),
+            "{srv} ({ty}) missing: {g}"
+        );
+    }
 }
 
 #[test]
