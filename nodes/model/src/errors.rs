@@ -99,7 +99,7 @@ pub enum ModelError {
     BadValue {
         /// File name.
         file: String,
-        /// Element, e.g. "joint `j1` <limit>".
+        /// Element, e.g. "joint `j1` `<limit>`".
         element: String,
         /// Reason.
         reason: String,

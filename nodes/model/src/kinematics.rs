@@ -28,7 +28,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
 }
 
 /// Placement of a frame in the base frame, from the joint placements of the last
-/// [`forward_kinematics`] (also filled by [`crate::frame_jacobian`], [`crate::crba`], [`crate::rnea`], [`crate::aba`]).
+/// [`forward_kinematics`] (also filled by [`crate::frame_jacobian`], [`crate::crba()`], [`crate::rnea()`], [`crate::aba()`]).
 pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Isometry3<f64> {
     frame_se3(model, data, frame).to_isometry()
 }

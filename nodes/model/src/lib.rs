@@ -10,14 +10,14 @@
 //! | --- | --- | --- |
 //! | [`forward_kinematics`], [`frame_placement`] | joint and frame placements | ch. 4 |
 //! | [`frame_jacobian`] | 6 x nv Jacobian, base-aligned at the frame origin | ch. 4.2 |
-//! | [`rnea`] | inverse dynamics `tau = M a + C v + g` | ch. 5.3 |
-//! | [`crba`] | mass matrix `M(q)` | ch. 6.2 |
-//! | [`aba`] | forward dynamics `ddq` | ch. 7.3 |
+//! | [`rnea()`] | inverse dynamics `tau = M a + C v + g` | ch. 5.3 |
+//! | [`crba()`] | mass matrix `M(q)` | ch. 6.2 |
+//! | [`aba()`] | forward dynamics `ddq` | ch. 7.3 |
 //! | [`gravity_torque`], [`nonlinear_effects`] | `g(q)`, `C(q, v) v + g(q)` | ch. 5.3 |
 //!
 //! Conventions: the model's world frame is the URDF root link (or the `root_link` of
 //! [`Model::from_urdf_chain`]); gravity defaults to (0, 0, -9.81) in the URDF root frame (a chain gets it
-//! rotated into its root frame). Joint order = depth-first over the URDF tree, parents first; use
+//! rotated into its root frame). Joint order: parents before children, branches in URDF file order; use
 //! [`Model::joint_names`]. URDF `continuous` joints are revolute joints without limits and one
 //! coordinate (nq == nv, unlike Pinocchio's (cos, sin) pair). Every URDF link is a frame
 //! ([`Model::frame_id`]); fixed joints are folded into frames and their links' inertias into the
