@@ -12,9 +12,8 @@
 //!   [`Shutdown`] (SIGINT/SIGTERM).
 //!
 //! ```no_run
+//! use coop_msgs::geometry_msgs::WrenchStamped as Wrench;
 //! use coop_runtime::{params::Param, qos, Container, RuntimeError};
-//! # #[derive(Clone, serde::Serialize, serde::Deserialize)] struct Wrench;
-//! # impl coop_runtime::Message for Wrench { fn type_name() -> &'static str { "geometry_msgs/msg/Wrench" } }
 //! fn run() -> Result<(), RuntimeError> {
 //!     let c = Container::from_env()?;
 //!     let node = c
