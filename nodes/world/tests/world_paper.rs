@@ -138,6 +138,10 @@ fn sensor_convention_pushing_the_object_plus_x() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "40 s of simulated time (40 000 steps): run with --release, as CI does"
+)]
 fn paper_duration_with_constant_references_and_moving_platforms_is_stable() {
     let mut c = WorldConfig::paper_team();
     c.seed = 7;
