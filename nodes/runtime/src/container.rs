@@ -2,6 +2,7 @@
 //! them in memory, every topic still on DDS for outside peers.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -61,7 +62,75 @@ pub fn localhost_from_env() -> bool {
     range.eq_ignore_ascii_case("LOCALHOST") || only.trim() == "1"
 }
 
+/// Which published topics have a reader outside this participant (polled from the DDS
+/// discovery database every 100 ms). A volatile publisher skips the DDS write (CDR
+/// serialisation and a wake-up of the rustdds event loop) while nobody outside listens.
+pub(crate) struct RemoteGate {
+    watched: Arc<Mutex<Vec<(String, Arc<AtomicBool>)>>>,
+    stop: Arc<AtomicBool>,
+    dp: ros2_client::dds::rustdds::DomainParticipant,
+}
+
+const GATE_PERIOD: Duration = Duration::from_millis(100);
+
+impl RemoteGate {
+    fn start(ctx: &ros2_client::Context) -> std::io::Result<RemoteGate> {
+        let watched: Arc<Mutex<Vec<(String, Arc<AtomicBool>)>>> = Arc::default();
+        let stop = Arc::new(AtomicBool::new(false));
+        let (w, st, dp) = (
+            Arc::clone(&watched),
+            Arc::clone(&stop),
+            ctx.domain_participant(),
+        );
+        std::thread::Builder::new()
+            .name("coop_remote_gate".into())
+            .spawn(move || {
+                while !st.load(Ordering::Acquire) {
+                    std::thread::sleep(GATE_PERIOD);
+                    let list = w.lock().unwrap().clone();
+                    if list.is_empty() {
+                        continue;
+                    }
+                    let readers = dp.discovered_readers();
+                    for (name, flag) in list {
+                        let any = readers
+                            .iter()
+                            .any(|r| r.subscription_topic_data.topic_name == name);
+                        flag.store(any, Ordering::Release);
+                    }
+                }
+            })?;
+        Ok(RemoteGate {
+            watched,
+            stop,
+            dp: ctx.domain_participant(),
+        })
+    }
+
+    /// A flag that is true while `dds_topic` has a remote reader.
+    pub(crate) fn watch(&self, dds_topic: &str) -> Arc<AtomicBool> {
+        let now = self
+            .dp
+            .discovered_readers()
+            .iter()
+            .any(|r| r.subscription_topic_data.topic_name == dds_topic);
+        let flag = Arc::new(AtomicBool::new(now));
+        self.watched
+            .lock()
+            .unwrap()
+            .push((dds_topic.to_string(), Arc::clone(&flag)));
+        flag
+    }
+}
+
+impl Drop for RemoteGate {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Release);
+    }
+}
+
 pub(crate) struct ContainerInner {
+    pub(crate) gate: RemoteGate,
     pub(crate) ctx: ros2_client::Context,
     pub(crate) pump: Pump,
     pub(crate) registry: LocalRegistry,
@@ -114,6 +183,7 @@ impl Container {
         }
         Ok(Container {
             inner: Arc::new(ContainerInner {
+                gate: RemoteGate::start(&ctx)?,
                 ctx,
                 pump: Pump::start()?,
                 registry: LocalRegistry::default(),

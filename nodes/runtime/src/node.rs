@@ -268,11 +268,18 @@ impl NodeHandle {
         let dds = rn
             .create_publisher::<T>(&t, Some(qos))
             .map_err(RuntimeError::dds)?;
+        let remote = self
+            .inner
+            .container
+            .inner
+            .gate
+            .watch(&format!("rt{resolved}"));
         Ok(Publisher {
             dds,
             bus,
             topic: resolved,
             transient_local,
+            remote,
         })
     }
 

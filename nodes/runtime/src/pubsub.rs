@@ -160,15 +160,22 @@ pub struct Publisher<T: Message> {
     pub(crate) bus: Arc<LocalBus<T>>,
     pub(crate) topic: String,
     pub(crate) transient_local: bool,
+    /// True while a reader outside this container's participant exists on the topic.
+    pub(crate) remote: Arc<AtomicBool>,
 }
 
 impl<T: Message> Publisher<T> {
-    /// Publishes a message. Local subscriptions get a clone each; DDS gets the original.
+    /// Publishes a message. Local subscriptions get a clone each, synchronously; DDS gets
+    /// the original when a reader outside the container exists (always for transient-local
+    /// publishers, whose history late joiners need).
     pub fn publish(&self, msg: T) -> Result<(), RuntimeError> {
         if self.transient_local {
             *self.bus.latched.lock().unwrap() = Some(msg.clone());
         }
         self.bus.deliver(&msg);
+        if !self.transient_local && !self.remote.load(Ordering::Acquire) {
+            return Ok(());
+        }
         self.dds.publish(msg).map_err(|e| RuntimeError::Topic {
             topic: self.topic.clone(),
             reason: format!("DDS write failed: {e}"),
@@ -178,6 +185,11 @@ impl<T: Message> Publisher<T> {
     /// The resolved topic name.
     pub fn topic(&self) -> &str {
         &self.topic
+    }
+
+    /// Is a reader outside this container known (DDS discovery, polled every 100 ms)?
+    pub fn has_remote_subscribers(&self) -> bool {
+        self.remote.load(Ordering::Acquire)
     }
 
     /// Number of in-memory subscriptions currently attached.

@@ -41,6 +41,10 @@ fn nodes_of_one_container_talk_in_memory_synchronously() {
         .publisher::<StringMsg>("/x", qos::reliable_state())
         .unwrap();
     assert_eq!(publ.local_subscription_count(), 1);
+    assert!(
+        !publ.has_remote_subscribers(),
+        "no one outside: DDS write skipped"
+    );
     for i in 0..5 {
         publ.publish(s(&format!("m{i}"))).unwrap();
         // Delivered inside publish(): no DDS round trip could be this immediate.
@@ -283,4 +287,17 @@ fn two_containers_talk_over_dds() {
     }
     let m = got.expect("DDS delivery between two participants within 20 s");
     assert_eq!(m.header.frame_id, "f");
+    assert!(publ.has_remote_subscribers());
+    // The remote reader goes away: the gate closes again (bounded wait).
+    drop(sub);
+    drop(nb);
+    drop(b);
+    let t0 = std::time::Instant::now();
+    while publ.has_remote_subscribers() && t0.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(
+        !publ.has_remote_subscribers(),
+        "reader loss not seen in 20 s"
+    );
 }
