@@ -1,1 +1,224 @@
-fn main() {}
+//! `coop-analyze`: analysis of recorded runs (see `--help`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use coop_analysis::{analyze_to_dir, report_to_dir, AnalysisConfig, AnalysisError, TeamParams};
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+
+const HELP: &str = "\
+coop-analyze: internal wrenches (24), tracking and end-effector drift (9) of a recorded run
+
+USAGE:
+  coop-analyze --bag BAG --params FILE [--params FILE ...] --out DIR [options]
+  coop-analyze report --runs DIR1,DIR2[,...] --out DIR
+
+  BAG      a rosbag2 bag folder (metadata.yaml + .mcap) or a bare .mcap file
+  FILE     ROS 2 parameter file(s) of the run (e.g. params/paper_biased.yaml; the arms' grasp.rho,
+           grasp.eta, urdf/root_link/tip_link/sensor_link, the sim bridge's world.grasp_*) or a
+           plain analysis file (arms: [{name, rho, eta, ...}])
+
+OPTIONS (run):
+  --run-name NAME          name of the run (files NAME.json, NAME.md, NAME_*.png/svg); default: bag folder name
+  --rho ARM=X,Y,Z          grasp point estimate of ARM (object frame, m), overrides the files
+  --eta ARM=W,X,Y,Z        grasp orientation estimate of ARM (w x y z)
+  --ma-window S            moving-average window in seconds (default 0.3)
+  --peak-threshold N       peak threshold in N (default: mean + 2 std of each arm's smoothed norm)
+  --peak-separation S      minimum time between two peaks (default 2.0)
+  --loop-deadband M        |y_d - y_d(t_s)| below this is neither loop (default 0.02)
+  --window A,B             statistics window in seconds from the trajectory start (default: the motion)
+  --no-plots               JSON and markdown only
+
+Exit codes: 0 ok, 2 bad arguments or input, 1 failure while writing.
+";
+
+fn parse_floats(arg: &str, s: &str, n: usize) -> Result<Vec<f64>, AnalysisError> {
+    let v: Result<Vec<f64>, _> = s.split(',').map(|x| x.trim().parse::<f64>()).collect();
+    let v = v.map_err(|e| AnalysisError::Args {
+        arg: arg.into(),
+        reason: format!("`{s}`: {e}"),
+    })?;
+    if v.len() != n {
+        return Err(AnalysisError::Args {
+            arg: arg.into(),
+            reason: format!("`{s}`: expected {n} comma-separated numbers"),
+        });
+    }
+    Ok(v)
+}
+
+fn run(args: Vec<String>) -> Result<(), (u8, AnalysisError)> {
+    let bad = |e| (2u8, e);
+    if args.iter().any(|a| a == "-h" || a == "--help") || args.is_empty() {
+        print!("{HELP}");
+        return Ok(());
+    }
+    let mut it = args.iter().peekable();
+    let report_mode = args.first().map(|s| s.as_str()) == Some("report");
+    if report_mode {
+        it.next();
+    }
+    let mut bag = None;
+    let mut params = Vec::new();
+    let mut out = None;
+    let mut runs = Vec::new();
+    let mut cfg = AnalysisConfig::default();
+    let mut name = None;
+    let mut plots = true;
+    let mut rho_over = Vec::new();
+    let mut eta_over = Vec::new();
+    while let Some(a) = it.next() {
+        let mut val = |what: &str| -> Result<String, (u8, AnalysisError)> {
+            it.next().cloned().ok_or_else(|| {
+                bad(AnalysisError::Args {
+                    arg: a.clone(),
+                    reason: format!("needs {what}"),
+                })
+            })
+        };
+        match a.as_str() {
+            "--bag" => bag = Some(PathBuf::from(val("a bag folder or .mcap file")?)),
+            "--params" => params.push(PathBuf::from(val("a YAML file")?)),
+            "--out" => out = Some(PathBuf::from(val("an output folder")?)),
+            "--runs" => runs.extend(
+                val("comma-separated folders")?
+                    .split(',')
+                    .filter(|s| !s.is_empty())
+                    .map(PathBuf::from),
+            ),
+            "--run-name" => name = Some(val("a name")?),
+            "--rho" | "--eta" => {
+                let v = val("ARM=values")?;
+                let (arm, nums) = v.split_once('=').ok_or_else(|| {
+                    bad(AnalysisError::Args {
+                        arg: a.clone(),
+                        reason: format!("`{v}`: expected ARM=values"),
+                    })
+                })?;
+                if a == "--rho" {
+                    let f = parse_floats(a, nums, 3).map_err(bad)?;
+                    rho_over.push((arm.to_string(), Vector3::new(f[0], f[1], f[2])));
+                } else {
+                    let f = parse_floats(a, nums, 4).map_err(bad)?;
+                    let q = Quaternion::new(f[0], f[1], f[2], f[3]);
+                    if q.norm() < 1e-9 {
+                        return Err(bad(AnalysisError::Args {
+                            arg: a.clone(),
+                            reason: "zero quaternion".into(),
+                        }));
+                    }
+                    eta_over.push((arm.to_string(), UnitQuaternion::from_quaternion(q)));
+                }
+            }
+            "--ma-window" => cfg.moving_average_s = parse_floats(a, &val("seconds")?, 1).map_err(bad)?[0],
+            "--peak-threshold" => cfg.peak_threshold = Some(parse_floats(a, &val("newtons")?, 1).map_err(bad)?[0]),
+            "--peak-separation" => cfg.peak_min_separation_s = parse_floats(a, &val("seconds")?, 1).map_err(bad)?[0],
+            "--loop-deadband" => cfg.loop_deadband_m = parse_floats(a, &val("metres")?, 1).map_err(bad)?[0],
+            "--window" => {
+                let w = parse_floats(a, &val("A,B")?, 2).map_err(bad)?;
+                cfg.window = Some((w[0], w[1]));
+            }
+            "--no-plots" => plots = false,
+            other => {
+                return Err(bad(AnalysisError::Args {
+                    arg: other.into(),
+                    reason: "unknown option (see --help)".into(),
+                }))
+            }
+        }
+    }
+    let out = out.ok_or_else(|| {
+        bad(AnalysisError::Args {
+            arg: "--out".into(),
+            reason: "missing".into(),
+        })
+    })?;
+    if report_mode {
+        if runs.is_empty() {
+            return Err(bad(AnalysisError::Args {
+                arg: "--runs".into(),
+                reason: "missing".into(),
+            }));
+        }
+        let (md, json, rep) = report_to_dir(&runs, &out).map_err(bad)?;
+        println!(
+            "coop-analyze: {} comparison(s) of {} run(s): {}, {}",
+            rep.comparisons.len(),
+            rep.runs.len(),
+            md.display(),
+            json.display()
+        );
+        return Ok(());
+    }
+    let bag = bag.ok_or_else(|| {
+        bad(AnalysisError::Args {
+            arg: "--bag".into(),
+            reason: "missing".into(),
+        })
+    })?;
+    if cfg.moving_average_s <= 0.0 || cfg.peak_min_separation_s < 0.0 || cfg.loop_deadband_m < 0.0 {
+        return Err(bad(AnalysisError::Args {
+            arg: "--ma-window/--peak-separation/--loop-deadband".into(),
+            reason: "must be positive".into(),
+        }));
+    }
+    let mut tp = if params.is_empty() {
+        TeamParams::default()
+    } else {
+        TeamParams::from_files(&params).map_err(bad)?
+    };
+    let mut names: Vec<String> = rho_over.iter().map(|x| x.0.clone()).collect();
+    names.extend(eta_over.iter().map(|x| x.0.clone()));
+    names.dedup();
+    for n in names {
+        let r = rho_over.iter().rev().find(|x| x.0 == n).map(|x| x.1);
+        let e = eta_over.iter().rev().find(|x| x.0 == n).map(|x| x.1);
+        tp.set_estimate(&n, r, e).map_err(bad)?;
+    }
+    tp.resolve_offsets_from_urdf().map_err(bad)?;
+    cfg.run_name = name.unwrap_or_else(|| {
+        bag.file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("run")
+            .to_string()
+    });
+    let o = analyze_to_dir(&bag, &tp, &cfg, &out, plots).map_err(|e| match e {
+        AnalysisError::Io { .. } | AnalysisError::Plot { .. } => (1, e),
+        other => (2, other),
+    })?;
+    for w in &o.report.warnings {
+        eprintln!("coop-analyze: warning: {w}");
+    }
+    println!(
+        "coop-analyze: run `{}`: {} steps, {} arms -> {}, {}, {} figure files",
+        o.report.run_name,
+        o.report.timing.steps,
+        o.report.arms.len(),
+        o.json.display(),
+        o.markdown.display(),
+        o.figures.len()
+    );
+    for a in &o.report.arms {
+        println!(
+            "  arm {} ({}): sigma(f_int) = {:.3} N, mean = ({:.3}, {:.3}, {:.3}) N, peaks at {:?} s",
+            a.arm_id,
+            a.name,
+            a.internal_force.std_vector,
+            a.internal_force.mean[0],
+            a.internal_force.mean[1],
+            a.internal_force.mean[2],
+            a.peaks.iter().map(|p| (p.t * 100.0).round() / 100.0).collect::<Vec<_>>()
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(std::env::args().skip(1).collect()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err((code, e)) => {
+            eprintln!("coop-analyze: {e}");
+            ExitCode::from(code)
+        }
+    }
+}

@@ -1,0 +1,258 @@
+//! The JSON written per run (`<run>.json`, schema `coop_analysis/run/v1`) and by `report`
+//! (`report.json`, schema `coop_analysis/report/v1`). Optional values are `null`, never left out,
+//! so the key set is stable (checked by a test against `tests/run_schema_keys.txt`).
+//! Units: SI (N, N m, m, s, rad unless a name ends in `_deg`); times in seconds from the
+//! trajectory start t_s; forces are internal wrenches (24) in the object frame, with the wrist
+//! sensor's sign (the wrench the object exerts on the end effector).
+
+use serde::{Deserialize, Serialize};
+
+use crate::recording::TopicSummary;
+use crate::stats::Peak;
+
+pub const RUN_SCHEMA: &str = "coop_analysis/run/v1";
+pub const REPORT_SCHEMA: &str = "coop_analysis/report/v1";
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct RunReport {
+    pub schema: String,
+    pub run_name: String,
+    pub source: Source,
+    pub settings: Settings,
+    pub timing: Timing,
+    pub variant: Variant,
+    pub arms: Vec<ArmReport>,
+    /// Largest |sum_i f_int,i| (N) over the analysed steps: zero up to rounding by (24).
+    pub internal_force_sum_max: f64,
+    pub object_tracking: Option<Tracking>,
+    pub trajectory: TrajectoryReport,
+    pub platforms: Vec<PlatformReport>,
+    /// Figures written (file names in the output folder).
+    pub figures: Vec<String>,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Source {
+    pub bag: String,
+    pub files: Vec<String>,
+    #[serde(default)]
+    pub topics: Vec<TopicCount>,
+    pub params_files: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct TopicCount {
+    pub name: String,
+    #[serde(rename = "type")]
+    pub type_name: String,
+    pub count: u64,
+}
+
+impl From<&TopicSummary> for TopicCount {
+    fn from(t: &TopicSummary) -> Self {
+        TopicCount {
+            name: t.name.clone(),
+            type_name: t.type_name.clone(),
+            count: t.count,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Settings {
+    /// Sample period of the wrench series (s).
+    pub ts: f64,
+    /// Moving-average window (s) and in samples.
+    pub moving_average_s: f64,
+    pub moving_average_samples: usize,
+    /// Peak threshold (N) if given; else per arm mean + 2 std of the smoothed norm.
+    pub peak_threshold: Option<f64>,
+    pub peak_min_separation_s: f64,
+    /// |y_d - y_d(t_s)| below this belongs to neither loop (m).
+    pub loop_deadband_m: f64,
+    /// How the sensor wrench was taken into the object frame.
+    pub wrench_transform: String,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Timing {
+    /// Trajectory start t_s, absolute stamp (s).
+    pub t_start_abs: f64,
+    /// `team_status` (first RUNNING), `desired_twist` (first non-zero) or `first_sample`.
+    pub t_start_source: String,
+    /// Statistics window [from, to] (s from t_s).
+    pub window: [f64; 2],
+    /// Steps with a wrench of every arm, in the window.
+    pub steps: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Variant {
+    /// Some arm's estimated grasp orientation differs from its true one by more than 1 deg.
+    pub biased: bool,
+    pub max_grasp_orientation_error_deg: f64,
+    /// Arm with the largest orientation error.
+    pub biased_arm: Option<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Vec3Stats {
+    pub mean: [f64; 3],
+    pub std: [f64; 3],
+    pub mean_norm: f64,
+    pub std_norm: f64,
+    /// sqrt(std_x^2 + std_y^2 + std_z^2): the spread of the force vector.
+    pub std_vector: f64,
+    pub rms_norm: f64,
+    pub max_norm: f64,
+    pub t_max_norm: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct LoopMeans {
+    /// Mean over the upper loop (y_d > y_d(t_s) + deadband) and its sample count.
+    pub upper: [f64; 3],
+    pub upper_samples: usize,
+    pub lower: [f64; 3],
+    pub lower_samples: usize,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct GraspReport {
+    pub rho: [f64; 3],
+    pub eta_wxyz: [f64; 4],
+    pub true_rho: [f64; 3],
+    pub true_eta_wxyz: [f64; 4],
+    /// `params` (the sim bridge's world.grasp_*) or `recorded_at_start` (object and end-effector
+    /// poses at t_s).
+    pub true_source: String,
+    pub orientation_error_deg: f64,
+    pub position_error_m: f64,
+    /// Sensor frame in the end-effector frame: translation (m) and rotation vector (rad).
+    pub sensor_in_ee_xyz: [f64; 3],
+    pub sensor_in_ee_rotvec: [f64; 3],
+    pub sensor_offset_source: String,
+}
+
+/// Deviation of an end-effector path from the ideal path x*_i,d (world axes).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Deviation {
+    pub samples: usize,
+    pub mean: [f64; 3],
+    pub rms_norm: f64,
+    pub max_norm: f64,
+    pub t_max: f64,
+    pub loops: LoopMeans,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct EeReport {
+    /// Commanded desired path x_i,d of (9) (integrated from the desired object twist with the
+    /// estimated grasp) minus the ideal x*_i,d: Delta x_i of (9).
+    pub commanded_drift: Option<Deviation>,
+    /// Reference path x_i,r (forward kinematics of /armI/joint_reference, through the platform
+    /// odometry) minus the ideal path.
+    pub reference: Option<Deviation>,
+    /// Actual path (/armI/ee_pose through the platform odometry) minus the ideal path.
+    pub actual: Option<Deviation>,
+    /// Actual path minus the path compatible with the actual object pose (grasp deflection).
+    pub actual_vs_object: Option<Deviation>,
+    /// Largest |FK(joint_states) - ee_pose| (m): checks that root_link is the ee_pose frame.
+    pub fk_check_max_m: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ArmReport {
+    pub name: String,
+    pub arm_id: u32,
+    pub platform: Option<String>,
+    pub grasp: GraspReport,
+    /// Smoothed internal force (24), the paper's Fig. 7/8 signal.
+    pub internal_force: Vec3Stats,
+    /// Before smoothing.
+    pub internal_force_raw: Vec3Stats,
+    pub internal_torque: Vec3Stats,
+    /// Motion-inducing part (26) per arm, smoothed (its z mean carries the weight share).
+    pub external_force: Vec3Stats,
+    /// Local maxima of the smoothed internal force norm above the threshold.
+    pub peaks: Vec<Peak>,
+    pub peak_threshold: f64,
+    /// Mean smoothed internal force per loop of the figure eight.
+    pub loops: LoopMeans,
+    /// Largest |f_int (ours) - f_int (/object/internal_wrench)| (N), if that topic was recorded.
+    pub recorded_internal_max_diff: Option<f64>,
+    pub ee: EeReport,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Tracking {
+    pub samples: usize,
+    pub rms_m: f64,
+    pub max_m: f64,
+    pub t_max: f64,
+    pub rms_xyz: [f64; 3],
+    pub max_orientation_deg: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct TrajectoryReport {
+    /// Last time the desired twist is non-zero (s from t_s).
+    pub motion_end: f64,
+    /// Extent of the desired object path (m): [min x, max x, min y, max y] relative to start.
+    pub extent: [f64; 4],
+    /// Sign changes of the desired object velocity in x and y (s).
+    pub x_reversals: Vec<f64>,
+    pub y_reversals: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct PlatformReport {
+    pub name: String,
+    pub samples: usize,
+    pub path_length_m: f64,
+    pub displacement_m: f64,
+    pub max_speed: f64,
+    pub max_yaw_rate: f64,
+    pub yaw_range_deg: f64,
+    /// Sign changes of the platform's world x velocity (s), with a 2 mm/s hysteresis.
+    pub x_reversals: Vec<f64>,
+    /// Centre of its arms' end effectors in the platform frame (x, y): mean and std (m); the
+    /// base potential (31) keeps it at (d_x, d_y) when decoupling works.
+    pub ee_centre_mean: Option<[f64; 2]>,
+    pub ee_centre_std: Option<[f64; 2]>,
+}
+
+// ---- report.json ----
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Report {
+    pub schema: String,
+    pub runs: Vec<ReportRun>,
+    pub comparisons: Vec<Comparison>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ReportRun {
+    pub run_name: String,
+    pub dir: String,
+    pub biased: bool,
+    pub json: String,
+}
+
+/// One of the paper's claims next to our number and a sentence computed from the data.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Comparison {
+    pub id: String,
+    pub run_name: String,
+    pub quantity: String,
+    pub paper: String,
+    pub ours: String,
+    /// Our value where there is one number.
+    pub ours_value: Option<f64>,
+    pub paper_value: Option<f64>,
+    /// Whether our data show the paper's qualitative claim (null where there is nothing to agree
+    /// on, e.g. a magnitude).
+    pub agrees: Option<bool>,
+    pub sentence: String,
+}
