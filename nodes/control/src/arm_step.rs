@@ -56,6 +56,36 @@ pub struct ArmParams<const N: usize> {
 }
 
 impl<const N: usize> ArmParams<N> {
+    /// Section IV settings for one arm: `Ts`, the paper's impedance gains (exact discretisation), object
+    /// mass 3.2 kg shared by `n_arms`, gravity `(0, 0, -9.81)` in the base frame, the base mounted at the
+    /// platform origin (change `base_in_platform` / `gravity_base` for a real mount), default CLIK.
+    pub fn paper(
+        ts: f64,
+        grasp: GraspGeometry,
+        n_arms: usize,
+        limits: crate::kinematics::JointLimits<N>,
+    ) -> Result<Self, ControlError> {
+        let p = ArmParams {
+            ts,
+            grasp,
+            n_arms,
+            object_mass: 3.2,
+            gravity_compensation: true,
+            gravity_base: Vector3::new(0.0, 0.0, -9.81),
+            base_in_platform: Isometry3::identity(),
+            tool_mass: 0.0,
+            tool_com: Vector3::zeros(),
+            impedance: DiscreteImpedance::new(
+                crate::impedance::ImpedanceGains::paper(),
+                ts,
+                crate::impedance::Discretisation::ExactZoh,
+            )?,
+            clik: ClikParams::new(ts, limits),
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
     /// Validate (clear reasons, no panics).
     pub fn validate(&self) -> Result<(), ControlError> {
         if !(self.ts.is_finite() && self.ts > 0.0) {

@@ -176,4 +176,125 @@ mod tests {
         );
         assert!(x0.translation.vector.norm() > 0.1);
     }
+
+    /// The URDF model (coop_model) agrees with the DESIGN.md DH parameters up to the flange.
+    #[test]
+    fn model_adapter_matches_dh_arm() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/lwr4plus.urdf");
+        let mut m = ModelKinematics::<7>::from_urdf_file(path, "lwr_flange").unwrap();
+        let mut dh = DhArm::lwr4plus(Isometry3::identity());
+        for q in [
+            [0.0; 7],
+            [0.3, -0.5, 0.8, 1.2, -0.4, 0.7, 0.2],
+            [-1.0, 1.1, -0.3, -1.5, 2.0, -0.9, 1.4],
+        ] {
+            let q = SVector::<f64, 7>::from(q);
+            let (pm, jm) = m.pose_and_jacobian(&q);
+            let (pd, jd) = dh.pose_and_jacobian(&q);
+            assert!(
+                (pm.translation.vector - pd.translation.vector).norm() < 1e-9,
+                "{} vs {}",
+                pm.translation.vector,
+                pd.translation.vector
+            );
+            assert!(pm.rotation.angle_to(&pd.rotation) < 1e-9);
+            assert!((jm - jd).amax() < 1e-9);
+        }
+        assert!((m.limits().upper[1] - 120f64.to_radians()).abs() < 1e-9);
+        assert!(ModelKinematics::<6>::from_urdf_file(path, "lwr_ee").is_err());
+        assert!(ModelKinematics::<7>::from_urdf_file(path, "nope").is_err());
+    }
+}
+
+/// [`ArmKinematics`] over a `coop_model` [`coop_model::Model`] (URDF): holds the model, its
+/// preallocated [`coop_model::Data`], the end-effector frame and a preallocated 6 x nv Jacobian, and
+/// copies into the fixed-size outputs. No allocation per call.
+#[derive(Debug, Clone)]
+pub struct ModelKinematics<const N: usize> {
+    pub model: coop_model::Model,
+    data: coop_model::Data,
+    frame: coop_model::FrameId,
+    jac: nalgebra::DMatrix<f64>,
+    limits: JointLimits<N>,
+}
+
+impl<const N: usize> ModelKinematics<N> {
+    /// Adapter for `model` with end-effector frame `tip_frame`; the model must have exactly `N` joints.
+    pub fn new(model: coop_model::Model, tip_frame: &str) -> Result<Self, crate::ControlError> {
+        if model.nv() != N {
+            return Err(crate::ControlError::Kinematics {
+                reason: format!(
+                    "model `{}` has {} joints, the controller is built for {N}",
+                    model.name(),
+                    model.nv()
+                ),
+            });
+        }
+        let frame = model
+            .frame_id(tip_frame)
+            .ok_or_else(|| crate::ControlError::Kinematics {
+                reason: format!("model `{}` has no frame `{tip_frame}`", model.name()),
+            })?;
+        let limits = JointLimits {
+            lower: SVector::from_column_slice(model.lower_position_limits()),
+            upper: SVector::from_column_slice(model.upper_position_limits()),
+            velocity: SVector::from_column_slice(model.velocity_limits()),
+        };
+        let data = coop_model::Data::new(&model);
+        let jac = nalgebra::DMatrix::zeros(6, N);
+        Ok(ModelKinematics {
+            model,
+            data,
+            frame,
+            jac,
+            limits,
+        })
+    }
+    /// Load a URDF file and use `tip_frame` as the end effector.
+    pub fn from_urdf_file(
+        path: impl AsRef<std::path::Path>,
+        tip_frame: &str,
+    ) -> Result<Self, crate::ControlError> {
+        let m = coop_model::Model::from_urdf_file(path).map_err(|e| {
+            crate::ControlError::Kinematics {
+                reason: e.to_string(),
+            }
+        })?;
+        Self::new(m, tip_frame)
+    }
+    /// Pose of another frame of the model at `q` (e.g. the F/T sensor).
+    pub fn frame_pose(
+        &mut self,
+        q: &SVector<f64, N>,
+        frame: coop_model::FrameId,
+    ) -> Isometry3<f64> {
+        coop_model::forward_kinematics(&self.model, &mut self.data, q.as_slice());
+        coop_model::frame_placement(&self.model, &self.data, frame)
+    }
+    pub fn frame(&self) -> coop_model::FrameId {
+        self.frame
+    }
+}
+
+impl<const N: usize> ArmKinematics<N> for ModelKinematics<N> {
+    fn pose_and_jacobian(&mut self, q: &SVector<f64, N>) -> (Isometry3<f64>, SMatrix<f64, 6, N>) {
+        coop_model::frame_jacobian(
+            &self.model,
+            &mut self.data,
+            q.as_slice(),
+            self.frame,
+            &mut self.jac,
+        );
+        let pose = coop_model::frame_placement(&self.model, &self.data, self.frame);
+        let mut j = SMatrix::<f64, 6, N>::zeros();
+        j.copy_from(&self.jac);
+        (pose, j)
+    }
+    fn pose(&mut self, q: &SVector<f64, N>) -> Isometry3<f64> {
+        coop_model::forward_kinematics(&self.model, &mut self.data, q.as_slice());
+        coop_model::frame_placement(&self.model, &self.data, self.frame)
+    }
+    fn limits(&self) -> JointLimits<N> {
+        self.limits
+    }
 }
