@@ -30,7 +30,7 @@ fn bench(c: &mut Criterion) {
             // a 2 s circle of the object (1.6 cm radius) and a slowly turning platform: the arm stays
             // in its workspace however many iterations criterion runs; restart every 20 s of control time
             let t = (k % 20_000) as f64 * 0.001;
-            if k % 20_000 == 0 {
+            if k.is_multiple_of(20_000) {
                 state = state0;
                 inp.q = q0;
             }

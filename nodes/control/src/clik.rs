@@ -215,7 +215,7 @@ fn smallest_eigenvalue(a: &Matrix6<f64>, v: &mut Vector6<f64>, iters: usize) -> 
     let Some(ch) = m.cholesky() else {
         return 0.0;
     };
-    if !(v.norm() > 1e-6) || !v.iter().all(|x| x.is_finite()) {
+    if !v.iter().all(|x| x.is_finite()) || v.norm() <= 1e-6 {
         *v = Vector6::repeat(1.0 / 6f64.sqrt());
     }
     for _ in 0..iters {
