@@ -66,16 +66,19 @@ pub fn localhost_from_env() -> bool {
 /// discovery database every 100 ms). A volatile publisher skips the DDS write (CDR
 /// serialisation and a wake-up of the rustdds event loop) while nobody outside listens.
 pub(crate) struct RemoteGate {
-    watched: Arc<Mutex<Vec<(String, Arc<AtomicBool>)>>>,
+    watched: Arc<Mutex<Vec<Watched>>>,
     stop: Arc<AtomicBool>,
     dp: ros2_client::dds::rustdds::DomainParticipant,
 }
+
+/// A DDS topic name and its "has a remote reader" flag.
+type Watched = (String, Arc<AtomicBool>);
 
 const GATE_PERIOD: Duration = Duration::from_millis(100);
 
 impl RemoteGate {
     fn start(ctx: &ros2_client::Context) -> std::io::Result<RemoteGate> {
-        let watched: Arc<Mutex<Vec<(String, Arc<AtomicBool>)>>> = Arc::default();
+        let watched: Arc<Mutex<Vec<Watched>>> = Arc::default();
         let stop = Arc::new(AtomicBool::new(false));
         let (w, st, dp) = (
             Arc::clone(&watched),
