@@ -25,6 +25,7 @@ pub struct NodeBuilder {
     namespace: String,
     decls: Vec<Param>,
     validator: Option<Box<crate::params::Validator>>,
+    skip_unknown_in_wildcard: bool,
 }
 
 impl NodeBuilder {
@@ -35,6 +36,7 @@ impl NodeBuilder {
             namespace: "/".to_string(),
             decls: vec![],
             validator: None,
+            skip_unknown_in_wildcard: false,
         }
     }
 
@@ -60,9 +62,26 @@ impl NodeBuilder {
         self
     }
 
+    /// Skip (instead of refusing) parameters of wildcard file sections (`/**`) this node
+    /// does not declare: for a parameter file shared by the different nodes of a container.
+    pub fn skip_unknown_in_wildcard(mut self, yes: bool) -> Self {
+        self.skip_unknown_in_wildcard = yes;
+        self
+    }
+
     /// Resolves names and parameters (errors name the file/parameter/reason), creates the
     /// ROS node on the container's participant and starts its parameter services.
     pub fn build(self) -> Result<NodeHandle, RuntimeError> {
+        let c = self.c.clone();
+        let mut reserved = None;
+        let r = self.build_inner(&mut reserved);
+        if let (Err(_), Some(fqn)) = (&r, reserved) {
+            c.inner.nodes.lock().unwrap().retain(|n| *n != fqn);
+        }
+        r
+    }
+
+    fn build_inner(self, reserved: &mut Option<String>) -> Result<NodeHandle, RuntimeError> {
         let ci = &self.c.inner;
         let args = &ci.args;
         let (ns, name) = names::resolve_node(&self.default_name, &self.namespace, &args.remaps)?;
@@ -77,14 +96,16 @@ impl NodeBuilder {
                 .into());
             }
             nodes.push(fqn.clone());
+            *reserved = Some(fqn.clone());
         }
-        let store = Arc::new(ParamStore::build(
+        let store = Arc::new(ParamStore::build_with(
             &fqn,
             &[self.default_name.as_str(), name.as_str()],
             self.decls,
             self.validator,
             &ci.files,
             &args.params,
+            self.skip_unknown_in_wildcard,
         )?);
         let opts = NodeOptions::new()
             .enable_rosout(args.rosout_logs)

@@ -166,6 +166,13 @@ fn names_remaps_and_conflicts() {
     ));
     // Same name twice in one container.
     assert!(matches!(c.node("a").build(), Err(RuntimeError::Name(_))));
+    // A node that failed to build does not keep its name.
+    let bad = c
+        .node("c")
+        .declare(Param::f64("x", 5.0).range(0.0, 1.0, 0.0))
+        .build();
+    assert!(matches!(bad, Err(RuntimeError::Param(_))));
+    assert!(c.node("c").build().is_ok());
     // One topic, two Rust types: refused with the topic named.
     a.publisher::<StringMsg>("/t", qos::reliable_state())
         .unwrap();

@@ -150,6 +150,22 @@ impl ParamStore {
         files: &[FileSection],
         cli: &[ParamRule],
     ) -> Result<ParamStore, ParamError> {
+        Self::build_with(fqn, names_for_rules, decls, validator, files, cli, false)
+    }
+
+    /// As [`ParamStore::build`]; with `skip_unknown_in_wildcard`, parameters of wildcard
+    /// sections (`/**`) that this node does not declare are skipped instead of refused
+    /// (one file shared by the different nodes of a container). Unknown parameters in
+    /// sections naming this node, and wrong types or ranges anywhere, stay errors.
+    pub fn build_with(
+        fqn: &str,
+        names_for_rules: &[&str],
+        decls: Vec<Param>,
+        validator: Option<Box<Validator>>,
+        files: &[FileSection],
+        cli: &[ParamRule],
+        skip_unknown_in_wildcard: bool,
+    ) -> Result<ParamStore, ParamError> {
         let mut descriptors = BTreeMap::new();
         let mut values = BTreeMap::new();
         let mut all = decls;
@@ -196,9 +212,11 @@ impl ParamStore {
                     param: name.clone(),
                     reason: format!("{reason} (section '{}')", sec.pattern),
                 };
-                let d = descriptors
-                    .get(name)
-                    .ok_or_else(|| err(undeclared_reason(&descriptors)))?;
+                let d = match descriptors.get(name) {
+                    Some(d) => d,
+                    None if skip_unknown_in_wildcard && sec.is_wildcard() => continue,
+                    None => return Err(err(undeclared_reason(&descriptors))),
+                };
                 check_value(d, v).map_err(err)?;
                 values.insert(name.clone(), v.clone());
             }
@@ -573,6 +591,22 @@ mod tests {
         let e = ParamStore::build("/demo", &["demo"], decls(), Some(validator()), &[], &cli)
             .unwrap_err();
         assert!(matches!(e, ParamError::Validation { .. }), "{e}");
+    }
+
+    #[test]
+    fn shared_wildcard_sections_can_be_lenient() {
+        let f = "/**:\n  ros__parameters:\n    other_nodes_param: 1\n    stiffness: 100.0\n";
+        let files = parse_file(Path::new("shared.yaml"), f).unwrap();
+        assert!(ParamStore::build("/demo", &["demo"], decls(), None, &files, &[]).is_err());
+        let s =
+            ParamStore::build_with("/demo", &["demo"], decls(), None, &files, &[], true).unwrap();
+        assert_eq!(s.get_f64("stiffness"), Some(100.0));
+        let f = "demo:\n  ros__parameters:\n    other_nodes_param: 1\n";
+        let files = parse_file(Path::new("own.yaml"), f).unwrap();
+        assert!(
+            ParamStore::build_with("/demo", &["demo"], decls(), None, &files, &[], true).is_err(),
+            "unknown in the node's own section stays an error"
+        );
     }
 
     #[test]
