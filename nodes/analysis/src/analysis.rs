@@ -59,6 +59,8 @@ pub struct ArmSeries {
     pub t: Vec<f64>,
     pub internal_raw: Vec<Vector6<f64>>,
     pub internal: Vec<Vector6<f64>>,
+    /// External part (26), before and after smoothing.
+    pub external_raw: Vec<Vector6<f64>>,
     pub external: Vec<Vector6<f64>>,
     /// World positions: commanded x_i,d (9), reference x_i,r, actual x_i, ideal x*_i,d.
     pub commanded: Vec<(f64, Vector3<f64>)>,
@@ -716,6 +718,7 @@ pub fn analyze(
             t: t_rel.clone(),
             internal_raw: int_raw[i].clone(),
             internal: int_s[i].clone(),
+            external_raw: ext_raw[i].clone(),
             external: ext_s[i].clone(),
             commanded: to_s(&commanded),
             reference: to_s(&reference),
