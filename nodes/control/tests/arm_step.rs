@@ -248,11 +248,10 @@ fn platform_compensation_keeps_ee_fixed_in_world() {
         q = out.q_r;
         // platform moves by its twist over the step
         let dv = Vector3::new(u.x, u.y, 0.0) * 0.001;
-        platform = platform
-            * Isometry3::from_parts(
-                dv.into(),
-                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), u.z * 0.001),
-            );
+        platform *= Isometry3::from_parts(
+            dv.into(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), u.z * 0.001),
+        );
         let w = platform * p.base_in_platform * kin.pose(&q);
         worst = worst.max((w.translation.vector - w0.translation.vector).norm());
         worst = worst.max(w.rotation.angle_to(&w0.rotation) * 0.1);
