@@ -1,0 +1,28 @@
+//! coop_recorder: a ROS 2 recorder node writing rosbag2 bag folders with MCAP storage, as
+//! `ros2 bag record -s mcap` does (profile `ros2`, `ros2msg` schemas, `cdr` messages,
+//! per-channel `offered_qos_profiles`, zstd chunks, summary, `metadata.yaml`).
+//!
+//! - [`config`]: ROS parameters (`output`, `topics`, `all`, `regex`, `exclude`, ...) and the
+//!   short command line `recorder_node -o DIR [-a] [-e REGEX] [TOPIC...]`.
+//! - [`discovery`]: DDS names to ROS names, offered QoS of discovered writers (rosbag2's
+//!   spelling), the reader QoS that matches them (reliable/transient-local only when every
+//!   publisher offers it).
+//! - [`raw`]: a rustdds deserializer adapter that keeps the serialized bytes: messages are
+//!   stored exactly as received, never re-serialised.
+//! - [`definitions`]: schema texts from coop_msgs, or from `.msg` files under `msg_paths`.
+//! - [`recorder`]: the poll/discovery loop and the writer thread (the DDS side never waits on
+//!   the disk).
+//!
+//! Topics of types neither coop_msgs nor `msg_paths` define are reported and skipped.
+
+pub mod config;
+pub mod definitions;
+pub mod discovery;
+pub mod errors;
+pub mod node;
+pub mod raw;
+pub mod recorder;
+
+pub use config::{declarations, RecorderConfig, Selection, DEFAULT_NAME};
+pub use errors::RecorderError;
+pub use recorder::{RecordSummary, Recorder};
