@@ -1,0 +1,61 @@
+//! # coop_arm_node: the controller of one arm (paper Fig. 5, one box per arm)
+//!
+//! Reads its joint states `q_i`, its wrist wrench (the wrench the object exerts **on** the end effector,
+//! sensor frame at the sensor origin: exactly the load `h_i` that `coop_control::arm_step` expects, so no
+//! sign change at the boundary), the object's desired twist (object frame, input of (5)) and its
+//! platform's compensation (33); runs `coop_control::arm_step::arm_step` (impedance (28), (5), (33),
+//! (34), CLIK (15)) once per step; publishes `joint_reference` (q_r, qdot_r, qddot_r) and `ee_pose`
+//! (x_i, platform frame).
+//!
+//! Protocol (nodes_protocol.md): in `lockstep` step k is computed once when joint_states(k), wrench(k),
+//! desired_twist(k) and ee_compensation(k-1) are all there (first step: zero compensation); a resend of
+//! step k's inputs republishes the cached outputs; past steps are dropped, future ones buffered. `ee_pose(k)`
+//! is FK of the measured `q(k)` and goes out as soon as joint_states(k) arrives. In `realtime` each
+//! joint_states+wrench pair of one step is computed with the latest twist and compensation; when those are
+//! older than `stale_timeout` (in step time) the arm holds its last reference (zero velocity) and says so.
+//! Non-finite values, wrong lengths and unknown joint names are dropped, counted and reported.
+//!
+//! ```no_run
+//! let c = coop_runtime::Container::from_env().unwrap();
+//! let node = coop_arm_node::declare(c.node(coop_arm_node::DEFAULT_NAME)).build().unwrap();
+//! coop_arm_node::ArmNode::new(node).unwrap().run().unwrap();
+//! ```
+
+pub mod kinematics;
+pub mod node;
+pub mod params;
+pub mod steps;
+
+pub use kinematics::{ModelKinematics, ARM_DOF};
+pub use node::{ArmNode, DropCounters};
+pub use params::{declare, Mode, Tunables};
+
+/// Default node name (`-r __node:=` renames it).
+pub const DEFAULT_NAME: &str = "arm";
+
+/// Start-up or run-time failure of a node.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// Bad configuration (exit code 2).
+    #[error("parameter '{param}': {reason}")]
+    Config { param: String, reason: String },
+    /// Runtime/DDS failure (exit code 1).
+    #[error("{0}")]
+    Runtime(String),
+}
+
+impl From<coop_runtime::RuntimeError> for NodeError {
+    fn from(e: coop_runtime::RuntimeError) -> Self {
+        NodeError::Runtime(e.to_string())
+    }
+}
+
+impl NodeError {
+    /// Process exit code: 2 for configuration errors, 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            NodeError::Config { .. } => 2,
+            NodeError::Runtime(_) => 1,
+        }
+    }
+}

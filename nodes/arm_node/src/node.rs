@@ -1,0 +1,628 @@
+//! The arm node component: lockstep/realtime protocol around `coop_control::arm_step::arm_step`.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use coop_control::arm_step::{arm_step, ArmInputs, ArmParams, ArmState};
+use coop_control::clik::ClikParams;
+use coop_control::kinematics::ArmKinematics;
+use coop_graph::topics;
+use coop_model::Model;
+use coop_msgs::builtin_interfaces::Duration as RosDuration;
+use coop_msgs::geometry_msgs::{
+    Point, Pose, PoseStamped, Quaternion as QuatMsg, TwistStamped, WrenchStamped,
+};
+use coop_msgs::sensor_msgs::JointState;
+use coop_msgs::std_msgs::Header;
+use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use coop_runtime::params::ParamStore;
+use coop_runtime::{
+    log_info, log_throttle, qos, select, LogLevel, NodeHandle, Publisher, Receiver, Subscription,
+};
+use crossbeam_channel::{bounded, Sender};
+use nalgebra::{Isometry3, SVector, Vector6};
+
+use crate::kinematics::{ModelKinematics, ARM_DOF};
+use crate::params::{validate, Mode, Tunables};
+use crate::steps::{stamp_of, step_of, ts_nanos, StepRing};
+use crate::NodeError;
+
+/// Why inputs were dropped (counted; reported by the throttled log).
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct DropCounters {
+    pub joint_state_non_finite: u64,
+    pub joint_state_length: u64,
+    pub joint_state_names: u64,
+    pub wrench_non_finite: u64,
+    pub twist_non_finite: u64,
+    pub compensation_non_finite: u64,
+    pub past_step: u64,
+    pub held_steps: u64,
+    pub output_non_finite: u64,
+}
+
+impl DropCounters {
+    pub fn bad_inputs(&self) -> u64 {
+        self.joint_state_non_finite
+            + self.joint_state_length
+            + self.joint_state_names
+            + self.wrench_non_finite
+            + self.twist_non_finite
+            + self.compensation_non_finite
+    }
+}
+
+/// Relative name of a topic of this node's own namespace (`/{ns}/x` -> `x`), from `coop_graph`.
+pub fn own_topic(f: fn(&str) -> String) -> String {
+    f("").trim_start_matches('/').to_string()
+}
+
+fn twist6(m: &TwistStamped) -> Vector6<f64> {
+    let (l, a) = (&m.twist.linear, &m.twist.angular);
+    Vector6::new(l.x, l.y, l.z, a.x, a.y, a.z)
+}
+
+fn wrench6(m: &WrenchStamped) -> Vector6<f64> {
+    let (f, t) = (&m.wrench.force, &m.wrench.torque);
+    Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+}
+
+pub(crate) fn pose_msg(p: &Isometry3<f64>) -> Pose {
+    let t = &p.translation.vector;
+    let q = p.rotation.quaternion();
+    Pose {
+        position: Point {
+            x: t.x,
+            y: t.y,
+            z: t.z,
+        },
+        orientation: QuatMsg {
+            x: q.i,
+            y: q.j,
+            z: q.k,
+            w: q.w,
+        },
+    }
+}
+
+/// Maps a JointState onto the model's joint order. `Err` names the problem.
+pub fn parse_joint_state(
+    m: &JointState,
+    names: &[String],
+    q: &mut [f64; ARM_DOF],
+) -> Result<(), JointStateProblem> {
+    if m.position.len() != m.name.len() || m.name.len() != ARM_DOF {
+        return Err(JointStateProblem::Length);
+    }
+    for (j, want) in names.iter().enumerate() {
+        let i = if m.name[j] == *want {
+            j
+        } else {
+            match m.name.iter().position(|n| n == want) {
+                Some(i) => i,
+                None => return Err(JointStateProblem::Names),
+            }
+        };
+        q[j] = m.position[i];
+    }
+    if q.iter().any(|x| !x.is_finite()) {
+        return Err(JointStateProblem::NonFinite);
+    }
+    Ok(())
+}
+
+/// What is wrong with a joint state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointStateProblem {
+    Length,
+    Names,
+    NonFinite,
+}
+
+struct Cached {
+    step: i64,
+    reference: JointTrajectory,
+    ee_pose: PoseStamped,
+}
+
+/// The arm node: one `arm_step` per step.
+pub struct ArmNode {
+    node: NodeHandle,
+    mode: Mode,
+    ts_ns: i64,
+    platform: String,
+    kin: ModelKinematics,
+    params: ArmParams<ARM_DOF>,
+    stale_timeout: f64,
+    state: Option<ArmState<ARM_DOF>>,
+    sensor_in_ee: Isometry3<f64>,
+    joint_names: Vec<String>,
+    js_sub: Subscription<JointState>,
+    wr_sub: Subscription<WrenchStamped>,
+    tw_sub: Subscription<TwistStamped>,
+    comp_sub: Subscription<TwistStamped>,
+    ref_pub: Publisher<JointTrajectory>,
+    pose_pub: Publisher<PoseStamped>,
+    tunables: Receiver<Tunables>,
+    js: StepRing<[f64; ARM_DOF], 8>,
+    wr: StepRing<Vector6<f64>, 8>,
+    tw: StepRing<Vector6<f64>, 16>,
+    comp: StepRing<Vector6<f64>, 8>,
+    last: Option<Cached>,
+    counters: DropCounters,
+    reported: DropCounters,
+    drop_log: std::sync::atomic::AtomicI64,
+}
+
+fn tuner(
+    store: Arc<ParamStore>,
+    tx: Sender<Tunables>,
+    rx_own: Receiver<Tunables>,
+    node: NodeHandle,
+) {
+    let changes = store.subscribe();
+    let stop = node.shutdown().clone();
+    loop {
+        select! {
+            recv(stop.receiver()) -> _ => return,
+            recv(changes) -> c => {
+                if c.is_err() { return; }
+                while changes.try_recv().is_ok() {}
+                match validate(&*store) {
+                    Ok(t) => {
+                        let _ = rx_own.try_recv(); // replace a not yet applied set
+                        let _ = tx.try_send(t);
+                    }
+                    Err(e) => coop_runtime::log_error!(node.logger(), "accepted parameters do not validate: {e}"),
+                }
+            }
+        }
+    }
+}
+
+impl ArmNode {
+    /// Validates the parameters, loads the arm chain from the URDF, creates topics.
+    pub fn new(node: NodeHandle) -> Result<ArmNode, NodeError> {
+        let store = Arc::clone(node.params());
+        let bad = |param: &str, reason: String| NodeError::Config {
+            param: param.to_string(),
+            reason,
+        };
+        let s = |n: &str| store.get_string(n).unwrap_or_default();
+        let mode = Mode::parse(&s("mode")).map_err(|r| bad("mode", r))?;
+        let ts = store.get_f64("ts").unwrap_or(0.001);
+        let t = validate(&*store).map_err(|r| bad("(validation)", r))?;
+        let urdf = s("urdf");
+        if urdf.is_empty() {
+            return Err(bad(
+                "urdf",
+                "no robot description given (-p urdf:=path/robotN.urdf)".into(),
+            ));
+        }
+        let (root, tip, sensor) = (s("root_link"), s("tip_link"), s("sensor_link"));
+        let chain =
+            Model::from_urdf_chain(&urdf, &root, &tip).map_err(|e| bad("urdf", e.to_string()))?;
+        let gravity_base = chain.gravity();
+        let mut kin = ModelKinematics::new(chain, &urdf, &root, &tip)
+            .map_err(|e| bad("root_link/tip_link", e.to_string()))?;
+        let sensor_in_ee = kin
+            .link_in_tip(&urdf, &sensor, &root)
+            .map_err(|e| bad("sensor_link", e.to_string()))?;
+        // mount of the chain root in the platform (URDF root) frame: must not move
+        let full = Model::from_urdf_file(&urdf).map_err(|e| bad("urdf", e.to_string()))?;
+        let rf = full
+            .frame_id(&root)
+            .ok_or_else(|| bad("root_link", format!("{urdf}: no link '{root}'")))?;
+        if full.frames()[rf].parent.is_some() {
+            return Err(bad("root_link", format!("{urdf}: '{root}' moves with a joint; the chain root must be fixed to the platform")));
+        }
+        let base_in_platform = full.frames()[rf].placement.to_isometry();
+        let joint_names = kin.joint_names().to_vec();
+        let mut clik = ClikParams::new(ts, kin.limits());
+        clik.kp = Vector6::repeat(t.ik_gain);
+        clik.damping_max = t.ik_damping_max;
+        clik.sigma_threshold = t.ik_sigma_threshold;
+        clik.k_joint_limit = t.ik_nullspace_gain;
+        let params = ArmParams {
+            ts,
+            grasp: t.grasp,
+            n_arms: t.n_arms,
+            object_mass: t.object_mass,
+            gravity_compensation: t.gravity_compensation,
+            gravity_base,
+            base_in_platform,
+            tool_mass: t.tool_mass,
+            tool_com: t.tool_com,
+            impedance: t.impedance.clone(),
+            clik,
+        };
+        params
+            .validate()
+            .map_err(|e| bad("(arm parameters)", e.to_string()))?;
+        let platform = s("platform");
+        let rel = qos::reliable_state();
+        let js_sub =
+            node.subscription::<JointState>(&own_topic(topics::joint_states), rel.clone())?;
+        let wr_sub = node.subscription::<WrenchStamped>(&own_topic(topics::wrench), rel.clone())?;
+        let tw_sub =
+            node.subscription::<TwistStamped>(topics::OBJECT_DESIRED_TWIST, rel.clone())?;
+        let comp_sub =
+            node.subscription::<TwistStamped>(&topics::ee_compensation(&platform), rel.clone())?;
+        let ref_pub =
+            node.publisher::<JointTrajectory>(&own_topic(topics::joint_reference), rel.clone())?;
+        let pose_pub = node.publisher::<PoseStamped>(&own_topic(topics::ee_pose), rel)?;
+        let (tx, rx) = bounded::<Tunables>(1);
+        {
+            let (store, rx2, n2) = (Arc::clone(&store), rx.clone(), node.clone());
+            std::thread::Builder::new()
+                .name("arm_tuner".into())
+                .spawn(move || tuner(store, tx, rx2, n2))
+                .map_err(|e| {
+                    NodeError::Runtime(format!("cannot start the parameter thread: {e}"))
+                })?;
+        }
+        log_info!(
+            node.logger(),
+            "{} up ({mode:?}, ts {ts} s): chain {root} -> {tip} of {urdf}, joints {joint_names:?}, sensor {sensor}, platform {platform}",
+            node.fully_qualified_name()
+        );
+        Ok(ArmNode {
+            ts_ns: ts_nanos(ts),
+            mode,
+            platform,
+            stale_timeout: t.stale_timeout,
+            kin,
+            params,
+            state: None,
+            sensor_in_ee,
+            joint_names,
+            js_sub,
+            wr_sub,
+            tw_sub,
+            comp_sub,
+            ref_pub,
+            pose_pub,
+            tunables: rx,
+            js: StepRing::default(),
+            wr: StepRing::default(),
+            tw: StepRing::default(),
+            comp: StepRing::default(),
+            last: None,
+            counters: DropCounters::default(),
+            reported: DropCounters::default(),
+            drop_log: std::sync::atomic::AtomicI64::new(coop_runtime::logging::THROTTLE_INIT),
+            node,
+        })
+    }
+
+    /// Inputs dropped so far.
+    pub fn counters(&self) -> DropCounters {
+        self.counters
+    }
+
+    /// Loops until shutdown.
+    pub fn run(mut self) -> Result<(), NodeError> {
+        let stop = self.node.shutdown().clone();
+        let (js, wr, tw, comp) = (
+            self.js_sub.receiver().clone(),
+            self.wr_sub.receiver().clone(),
+            self.tw_sub.receiver().clone(),
+            self.comp_sub.receiver().clone(),
+        );
+        loop {
+            select! {
+                recv(stop.receiver()) -> _ => break,
+                recv(js) -> m => if let Ok(m) = m { self.on_joint_state(&m)? },
+                recv(wr) -> m => if let Ok(m) = m { self.on_wrench(&m)? },
+                recv(tw) -> m => if let Ok(m) = m { self.on_twist(&m) },
+                recv(comp) -> m => if let Ok(m) = m { self.on_compensation(&m) },
+                default(Duration::from_millis(500)) => self.report_waiting(),
+            }
+            if let Ok(t) = self.tunables.try_recv() {
+                self.apply(t);
+            }
+            while self.try_compute()? {}
+            self.report_drops();
+        }
+        Ok(())
+    }
+
+    fn apply(&mut self, t: Tunables) {
+        let p = &mut self.params;
+        p.grasp = t.grasp;
+        p.n_arms = t.n_arms;
+        p.object_mass = t.object_mass;
+        p.gravity_compensation = t.gravity_compensation;
+        p.impedance = t.impedance;
+        p.tool_mass = t.tool_mass;
+        p.tool_com = t.tool_com;
+        p.clik.kp = Vector6::repeat(t.ik_gain);
+        p.clik.damping_max = t.ik_damping_max;
+        p.clik.sigma_threshold = t.ik_sigma_threshold;
+        p.clik.k_joint_limit = t.ik_nullspace_gain;
+        self.stale_timeout = t.stale_timeout;
+        log_info!(
+            self.node.logger(),
+            "new gains applied from step {}: K {:?}, D {:?}, M {:?}",
+            self.last.as_ref().map_or(0, |c| c.step + 1),
+            p.impedance.gains.k.diagonal().as_slice(),
+            p.impedance.gains.d.diagonal().as_slice(),
+            p.impedance.gains.m.diagonal().as_slice()
+        );
+    }
+
+    fn last_step(&self) -> Option<i64> {
+        self.last.as_ref().map(|c| c.step)
+    }
+
+    /// Republishes the cached outputs when a resend of the computed step arrives; true if `k` is
+    /// not new (already computed or in the past).
+    fn old_step(&mut self, k: i64) -> Result<bool, NodeError> {
+        match &self.last {
+            Some(c) if c.step == k => {
+                self.ref_pub.publish(c.reference.clone())?;
+                self.pose_pub.publish(c.ee_pose.clone())?;
+                Ok(true)
+            }
+            Some(c) if k < c.step => {
+                self.counters.past_step += 1;
+                Ok(true)
+            }
+            _ => Ok(false),
+        }
+    }
+
+    fn ee_pose_msg(&mut self, k: i64, q: &[f64; ARM_DOF]) -> PoseStamped {
+        let x = self.params.base_in_platform * self.kin.pose(&SVector::from(*q));
+        PoseStamped {
+            header: Header {
+                stamp: stamp_of(k, self.ts_ns),
+                frame_id: self.platform.clone(),
+            },
+            pose: pose_msg(&x),
+        }
+    }
+
+    fn on_joint_state(&mut self, m: &JointState) -> Result<(), NodeError> {
+        let k = step_of(&m.header.stamp, self.ts_ns);
+        let mut q = [0.0; ARM_DOF];
+        if let Err(p) = parse_joint_state(m, &self.joint_names, &mut q) {
+            match p {
+                JointStateProblem::Length => self.counters.joint_state_length += 1,
+                JointStateProblem::Names => self.counters.joint_state_names += 1,
+                JointStateProblem::NonFinite => self.counters.joint_state_non_finite += 1,
+            }
+            return Ok(());
+        }
+        if self.old_step(k)? {
+            return Ok(());
+        }
+        self.js.insert(k, q);
+        // x_i is FK of the measured q: published at once, so the coordinator need not wait for the step
+        let pose = self.ee_pose_msg(k, &q);
+        self.pose_pub.publish(pose)?;
+        Ok(())
+    }
+
+    fn on_wrench(&mut self, m: &WrenchStamped) -> Result<(), NodeError> {
+        let k = step_of(&m.header.stamp, self.ts_ns);
+        let w = wrench6(m);
+        if w.iter().any(|x| !x.is_finite()) {
+            self.counters.wrench_non_finite += 1;
+            return Ok(());
+        }
+        if self.old_step(k)? {
+            return Ok(());
+        }
+        self.wr.insert(k, w);
+        Ok(())
+    }
+
+    fn on_twist(&mut self, m: &TwistStamped) {
+        let v = twist6(m);
+        if v.iter().any(|x| !x.is_finite()) {
+            self.counters.twist_non_finite += 1;
+            return;
+        }
+        self.tw.insert(step_of(&m.header.stamp, self.ts_ns), v);
+    }
+
+    fn on_compensation(&mut self, m: &TwistStamped) {
+        let v = twist6(m);
+        if v.iter().any(|x| !x.is_finite()) {
+            self.counters.compensation_non_finite += 1;
+            return;
+        }
+        self.comp.insert(step_of(&m.header.stamp, self.ts_ns), v);
+    }
+
+    /// Computes the next step whose inputs are complete. Returns true if a step was computed.
+    fn try_compute(&mut self) -> Result<bool, NodeError> {
+        let last = self.last_step();
+        // the oldest not yet computed step with its joint state and wrench
+        let mut k = match self.js.first_after(last) {
+            Some(k) => k,
+            None => return Ok(false),
+        };
+        if !self.wr.contains(k) {
+            match self.mode {
+                Mode::Lockstep => return Ok(false),
+                Mode::Realtime => {
+                    // realtime: the newest step with both
+                    match (k..=k + 8)
+                        .rev()
+                        .find(|s| self.js.contains(*s) && self.wr.contains(*s))
+                    {
+                        Some(s) => k = s,
+                        None => return Ok(false),
+                    }
+                }
+            }
+        }
+        let q = self.js.get(k).expect("checked");
+        let w = self.wr.get(k).expect("checked");
+        let (twist, comp, hold) = match self.mode {
+            Mode::Lockstep => {
+                let tw = match self.tw.get(k) {
+                    Some(t) => t,
+                    None => return Ok(false),
+                };
+                let comp = if last.is_none() {
+                    Vector6::zeros() // first step: no coordinator output yet (k = 0: zero)
+                } else {
+                    match self.comp.get(k - 1) {
+                        Some(c) => c,
+                        None => return Ok(false),
+                    }
+                };
+                (tw, comp, None)
+            }
+            Mode::Realtime => {
+                let age = |s: i64| (k - s) as f64 * self.ts_ns as f64 * 1e-9;
+                let stale = self.stale_timeout;
+                match (self.tw.latest(), self.comp.latest()) {
+                    (None, _) => (
+                        Vector6::zeros(),
+                        Vector6::zeros(),
+                        Some("no desired twist received yet".to_string()),
+                    ),
+                    (Some((st, _)), _) if age(st) > stale => (
+                        Vector6::zeros(),
+                        Vector6::zeros(),
+                        Some(format!("desired twist is {:.3} s old", age(st))),
+                    ),
+                    (_, Some((sc, _))) if age(sc) > stale => (
+                        Vector6::zeros(),
+                        Vector6::zeros(),
+                        Some(format!("compensation is {:.3} s old", age(sc))),
+                    ),
+                    (Some((_, t)), c) => (t, c.map_or(Vector6::zeros(), |c| c.1), None),
+                }
+            }
+        };
+        let qv = SVector::<f64, ARM_DOF>::from(q);
+        if self.state.is_none() {
+            self.state = Some(ArmState::new(&mut self.kin, qv)); // q_r(0) from the first joint state
+        }
+        let state = self.state.as_mut().expect("set above");
+        let (pos, vel, acc) = match hold {
+            Some(why) => {
+                self.counters.held_steps += 1;
+                log_throttle!(
+                    self.node.logger(),
+                    LogLevel::Warn,
+                    Duration::from_secs(1),
+                    "step {k}: holding the last reference: {why} (stale_timeout {} s)",
+                    self.stale_timeout
+                );
+                (state.clik.q_r, SVector::zeros(), SVector::zeros())
+            }
+            None => {
+                let inputs = ArmInputs {
+                    q: qv,
+                    wrench_sensor: w,
+                    sensor_in_ee: self.sensor_in_ee,
+                    object_twist: twist,
+                    platform_compensation: comp,
+                };
+                let before = *state;
+                let out = arm_step(&self.params, state, &mut self.kin, &inputs);
+                let finite = out
+                    .q_r
+                    .iter()
+                    .chain(out.q_r_dot.iter())
+                    .chain(out.q_r_ddot.iter())
+                    .all(|x| x.is_finite());
+                if finite {
+                    (out.q_r, out.q_r_dot, out.q_r_ddot)
+                } else {
+                    *state = before;
+                    self.counters.output_non_finite += 1;
+                    log_throttle!(
+                        self.node.logger(),
+                        LogLevel::Error,
+                        Duration::from_secs(1),
+                        "step {k}: arm_step gave a non-finite reference; holding"
+                    );
+                    (state.clik.q_r, SVector::zeros(), SVector::zeros())
+                }
+            }
+        };
+        let header = Header {
+            stamp: stamp_of(k, self.ts_ns),
+            frame_id: String::new(),
+        };
+        let reference = JointTrajectory {
+            header,
+            joint_names: self.joint_names.clone(),
+            points: vec![JointTrajectoryPoint {
+                positions: pos.as_slice().to_vec(),
+                velocities: vel.as_slice().to_vec(),
+                accelerations: acc.as_slice().to_vec(),
+                effort: vec![],
+                time_from_start: RosDuration { sec: 0, nanosec: 0 },
+            }],
+        };
+        let ee_pose = self.ee_pose_msg(k, &q);
+        self.ref_pub.publish(reference.clone())?;
+        self.last = Some(Cached {
+            step: k,
+            reference,
+            ee_pose,
+        });
+        Ok(true)
+    }
+
+    fn report_waiting(&self) {
+        let next = self.js.first_after(self.last_step());
+        if let Some(k) = next {
+            let mut missing = vec![];
+            if !self.wr.contains(k) {
+                missing.push(format!("wrench({k})"));
+            }
+            if !self.tw.contains(k) {
+                missing.push(format!("{}({k})", topics::OBJECT_DESIRED_TWIST));
+            }
+            if self.last.is_some() && !self.comp.contains(k - 1) {
+                missing.push(format!(
+                    "{}({})",
+                    topics::ee_compensation(&self.platform),
+                    k - 1
+                ));
+            }
+            if self.mode == Mode::Lockstep && !missing.is_empty() {
+                log_throttle!(
+                    self.node.logger(),
+                    LogLevel::Info,
+                    Duration::from_secs(2),
+                    "step {k}: waiting for {}",
+                    missing.join(", ")
+                );
+            }
+        }
+    }
+
+    fn report_drops(&mut self) {
+        let c = self.counters;
+        let r = self.reported;
+        if c.bad_inputs() == r.bad_inputs() && c.output_non_finite == r.output_non_finite {
+            return;
+        }
+        let before = self.drop_log.load(std::sync::atomic::Ordering::Relaxed);
+        self.node.logger().log_throttle(LogLevel::Warn, Duration::from_secs(1), &self.drop_log, file!(), line!(), || {
+            format!(
+                "dropped inputs so far: joint_states non-finite {}, wrong length {}, unknown/missing joint names {}; wrench non-finite {}; desired twist non-finite {}; compensation non-finite {}; non-finite outputs held {}",
+                c.joint_state_non_finite,
+                c.joint_state_length,
+                c.joint_state_names,
+                c.wrench_non_finite,
+                c.twist_non_finite,
+                c.compensation_non_finite,
+                c.output_non_finite
+            )
+        });
+        if self.drop_log.load(std::sync::atomic::Ordering::Relaxed) != before {
+            self.reported = c;
+        }
+    }
+}

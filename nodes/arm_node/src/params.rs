@@ -1,0 +1,216 @@
+//! The arm node's ROS 2 parameters (nodes_protocol.md), their validation and the live-tunable set.
+//!
+//! Structural parameters (mode, ts, arm_id, platform, urdf, links) are read-only. Everything else
+//! (grasp estimate, object mass, gravity compensation, impedance (28), CLIK gains, stale timeout, tool)
+//! can be set live: the node-level validator refuses a proposed state with the reason (e.g. a stiffness
+//! that makes the discretised impedance unstable at `ts`, via `coop_control::impedance::impedance_stability`),
+//! and the accepted state is prepared off the control thread ([`Tunables`]) and handed to the loop.
+
+use coop_control::grasp::GraspGeometry;
+use coop_control::impedance::{DiscreteImpedance, Discretisation, ImpedanceGains};
+use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::NodeBuilder;
+use nalgebra::{Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
+
+/// Reads parameter values from the validator's proposed view or from the committed store.
+pub trait ParamSource {
+    fn f64(&self, n: &str) -> Option<f64>;
+    fn f64s(&self, n: &str) -> Option<Vec<f64>>;
+    fn i64(&self, n: &str) -> Option<i64>;
+    fn bool(&self, n: &str) -> Option<bool>;
+    fn string(&self, n: &str) -> Option<String>;
+}
+
+impl ParamSource for ParamView<'_> {
+    fn f64(&self, n: &str) -> Option<f64> {
+        ParamView::f64(self, n)
+    }
+    fn f64s(&self, n: &str) -> Option<Vec<f64>> {
+        self.f64_array(n).map(|s| s.to_vec())
+    }
+    fn i64(&self, n: &str) -> Option<i64> {
+        ParamView::i64(self, n)
+    }
+    fn bool(&self, n: &str) -> Option<bool> {
+        ParamView::bool(self, n)
+    }
+    fn string(&self, n: &str) -> Option<String> {
+        self.str(n).map(|s| s.to_string())
+    }
+}
+
+impl ParamSource for ParamStore {
+    fn f64(&self, n: &str) -> Option<f64> {
+        self.get_f64(n)
+    }
+    fn f64s(&self, n: &str) -> Option<Vec<f64>> {
+        self.get_f64_array(n)
+    }
+    fn i64(&self, n: &str) -> Option<i64> {
+        self.get_i64(n)
+    }
+    fn bool(&self, n: &str) -> Option<bool> {
+        self.get_bool(n)
+    }
+    fn string(&self, n: &str) -> Option<String> {
+        self.get_string(n)
+    }
+}
+
+/// Clocking mode of the suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Lockstep,
+    Realtime,
+}
+
+impl Mode {
+    pub fn parse(s: &str) -> Result<Mode, String> {
+        match s {
+            "lockstep" => Ok(Mode::Lockstep),
+            "realtime" => Ok(Mode::Realtime),
+            o => Err(format!("mode must be 'lockstep' or 'realtime', got '{o}'")),
+        }
+    }
+}
+
+/// Paper section IV-B impedance: `M = diag(6 I3, 0.5 I3)`, `D = diag(200 I3, 10 I3)`, `K = diag(200 I3, 10 I3)`.
+pub const PAPER_MASS: [f64; 6] = [6.0, 6.0, 6.0, 0.5, 0.5, 0.5];
+pub const PAPER_DAMPING: [f64; 6] = [200.0, 200.0, 200.0, 10.0, 10.0, 10.0];
+pub const PAPER_STIFFNESS: [f64; 6] = [200.0, 200.0, 200.0, 10.0, 10.0, 10.0];
+
+/// Declares every parameter of the arm node, and the validator.
+pub fn declare(b: NodeBuilder) -> NodeBuilder {
+    b.declare(Param::string("mode", "lockstep").read_only().description("lockstep | realtime"))
+        .declare(Param::f64("ts", 0.001).range(1e-5, 0.1, 0.0).read_only().description("Sample time Ts [s] (same in every node)"))
+        .declare(Param::i64("arm_id", 1).int_range(1, 64, 0).read_only().description("1-based paper index i"))
+        .declare(Param::string("platform", "platform1").read_only().description("Platform namespace: compensation from /{platform}/ee_compensation, ee_pose frame_id"))
+        .declare(Param::string("urdf", "").read_only().description("Robot description file (URDF path)"))
+        .declare(Param::string("root_link", "base_link").read_only().description("Arm chain root (the platform frame)"))
+        .declare(Param::string("tip_link", "left_lwr_ee").read_only().description("End-effector (grasp) link"))
+        .declare(Param::string("sensor_link", "left_lwr_ft_sensor").read_only().description("F/T sensor link (frame of the wrench)"))
+        .declare(Param::f64_array("grasp.rho", &[0.39, -0.24, 0.0]).description("Estimated grasp point rho_i [m], object frame").constraints("3 finite values"))
+        .declare(Param::f64_array("grasp.eta", &[0.0, 0.0, 0.0, 1.0]).description("Estimated grasp orientation eta_i (w, x, y, z), end effector in the object frame").constraints("unit quaternion (norm within 1e-2 of 1)"))
+        .declare(Param::i64("n_arms", 4).int_range(1, 64, 0).description("Number of arms holding the object (N of (25))"))
+        .declare(Param::f64("object.mass", 3.2).range(0.0, 1000.0, 0.0).description("Object mass m_o [kg]"))
+        .declare(Param::bool("gravity_compensation", true).description("Subtract the object weight share f_i,g (section III-A)"))
+        .declare(Param::f64_array("impedance.mass", &PAPER_MASS).description("diag M_i of (28), (linear kg; angular kg m^2), arm root axes").constraints("6 values > 0; discrete impedance stable at ts"))
+        .declare(Param::f64_array("impedance.damping", &PAPER_DAMPING).description("diag D_i of (28), (N s/m; N m s/rad)").constraints("6 values >= 0; discrete impedance stable at ts"))
+        .declare(Param::f64_array("impedance.stiffness", &PAPER_STIFFNESS).description("diag K_i of (28), (N/m; N m/rad)").constraints("6 values > 0; discrete impedance stable at ts"))
+        .declare(Param::f64("ik.gain", 50.0).range(0.0, 1e5, 0.0).description("CLIK task error gain K_p [1/s]").constraints("ik.gain * ts < 2"))
+        .declare(Param::f64("ik.damping_max", 0.05).range(0.0, 10.0, 0.0).description("Maximum damped-least-squares damping lambda_max"))
+        .declare(Param::f64("ik.sigma_threshold", 0.05).range(1e-9, 10.0, 0.0).description("Smallest singular value below which damping starts"))
+        .declare(Param::f64("ik.nullspace_gain", 0.5).range(0.0, 1e3, 0.0).description("Gain of the joint-range criterion in the null space"))
+        .declare(Param::f64("stale_timeout", 0.1).range(0.0, 3600.0, 0.0).description("Realtime: hold the last reference when the desired twist or the compensation is older than this [s of step time]"))
+        .declare(Param::f64("tool.mass", 0.0).range(0.0, 100.0, 0.0).description("Mass between sensor and grasp counted in the wrench [kg], removed"))
+        .declare(Param::f64_array("tool.com", &[0.0, 0.0, 0.0]).description("Its centre of mass in the sensor frame [m]"))
+        .validator(|v: &ParamView<'_>| validate(v).map(|_| ()))
+}
+
+/// The live-tunable part of the arm's parameters, validated and prepared (impedance discretised):
+/// moved into the control loop without allocation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tunables {
+    pub grasp: GraspGeometry,
+    pub n_arms: usize,
+    pub object_mass: f64,
+    pub gravity_compensation: bool,
+    pub impedance: DiscreteImpedance,
+    pub ik_gain: f64,
+    pub ik_damping_max: f64,
+    pub ik_sigma_threshold: f64,
+    pub ik_nullspace_gain: f64,
+    pub stale_timeout: f64,
+    pub tool_mass: f64,
+    pub tool_com: Vector3<f64>,
+}
+
+fn arr<const L: usize>(s: &dyn ParamSource, n: &str) -> Result<[f64; L], String> {
+    let v = s
+        .f64s(n)
+        .ok_or_else(|| format!("parameter '{n}' missing"))?;
+    if v.len() != L {
+        return Err(format!("parameter '{n}' needs {L} values, got {}", v.len()));
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(format!("parameter '{n}'[{i}] is not finite"));
+    }
+    let mut a = [0.0; L];
+    a.copy_from_slice(&v);
+    Ok(a)
+}
+
+fn num(s: &dyn ParamSource, n: &str) -> Result<f64, String> {
+    let x = s.f64(n).ok_or_else(|| format!("parameter '{n}' missing"))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("parameter '{n}' is not finite"))
+    }
+}
+
+/// Validates a (proposed) parameter state and prepares the tunables.
+pub fn validate(s: &dyn ParamSource) -> Result<Tunables, String> {
+    Mode::parse(&s.string("mode").unwrap_or_default())?;
+    let ts = num(s, "ts")?;
+    let rho = arr::<3>(s, "grasp.rho")?;
+    let eta = arr::<4>(s, "grasp.eta")?;
+    let qn = Quaternion::new(eta[0], eta[1], eta[2], eta[3]);
+    if (qn.norm() - 1.0).abs() > 1e-2 {
+        return Err(format!(
+            "parameter 'grasp.eta' (w, x, y, z) = {eta:?} is not a unit quaternion (norm {:.4})",
+            qn.norm()
+        ));
+    }
+    let m = arr::<6>(s, "impedance.mass")?;
+    let d = arr::<6>(s, "impedance.damping")?;
+    let k = arr::<6>(s, "impedance.stiffness")?;
+    for (name, v, strict) in [
+        ("impedance.mass", &m, true),
+        ("impedance.damping", &d, false),
+        ("impedance.stiffness", &k, true),
+    ] {
+        if let Some(i) = v
+            .iter()
+            .position(|x| if strict { *x <= 0.0 } else { *x < 0.0 })
+        {
+            return Err(format!(
+                "parameter '{name}'[{i}] = {} must be {}",
+                v[i],
+                if strict { "> 0" } else { ">= 0" }
+            ));
+        }
+    }
+    let gains = ImpedanceGains {
+        m: Matrix6::from_diagonal(&Vector6::from(m)),
+        d: Matrix6::from_diagonal(&Vector6::from(d)),
+        k: Matrix6::from_diagonal(&Vector6::from(k)),
+    };
+    let impedance = DiscreteImpedance::new(gains, ts, Discretisation::ExactZoh).map_err(|e| {
+        format!("impedance (M {m:?}, D {d:?}, K {k:?}) refused at ts = {ts} s: {e}")
+    })?;
+    let ik_gain = num(s, "ik.gain")?;
+    if ik_gain * ts >= 2.0 {
+        return Err(format!("parameter 'ik.gain' = {ik_gain} makes the discrete CLIK loop unstable at ts = {ts} s (need ik.gain * ts < 2)"));
+    }
+    let n_arms = s.i64("n_arms").ok_or("parameter 'n_arms' missing")?;
+    if n_arms < 1 {
+        return Err(format!("parameter 'n_arms' must be >= 1, got {n_arms}"));
+    }
+    Ok(Tunables {
+        grasp: GraspGeometry::new(Vector3::from(rho), UnitQuaternion::from_quaternion(qn)),
+        n_arms: n_arms as usize,
+        object_mass: num(s, "object.mass")?,
+        gravity_compensation: s
+            .bool("gravity_compensation")
+            .ok_or("parameter 'gravity_compensation' missing")?,
+        impedance,
+        ik_gain,
+        ik_damping_max: num(s, "ik.damping_max")?,
+        ik_sigma_threshold: num(s, "ik.sigma_threshold")?,
+        ik_nullspace_gain: num(s, "ik.nullspace_gain")?,
+        stale_timeout: num(s, "stale_timeout")?,
+        tool_mass: num(s, "tool.mass")?,
+        tool_com: Vector3::from(arr::<3>(s, "tool.com")?),
+    })
+}

@@ -1,0 +1,382 @@
+//! # coop_base_coordinator_node: one platform's coordinator (paper section III-B)
+//!
+//! Reads the end-effector poses `x_i, x_j` of its two arms (platform frame, `/{arm}/ee_pose`), evaluates
+//! the base potential (31) with `coop_control::base`, publishes the gradient descent (32) as
+//! `/{platform}/cmd_vel` (TwistStamped in the platform frame, stamped with the step) and the compensation
+//! (33) `Delta xdot_b = -xdot_k,b` as `/{platform}/ee_compensation` (platform axes, at the platform origin).
+//!
+//! Lockstep: step k is computed once when both ee_pose(k) are there; a resend of an ee_pose of the
+//! computed step republishes the cached outputs; past steps are dropped, future ones buffered. Realtime:
+//! the same pairing by step (every step for which both poses arrive). Gains and offsets are scalar
+//! parameters read lock-free every step (`ros2 param set` takes effect at the next step).
+
+use std::time::Duration;
+
+use coop_control::base::{ee_compensation, platform_velocity, BasePotential};
+use coop_graph::topics;
+use coop_msgs::builtin_interfaces::Time;
+use coop_msgs::geometry_msgs::{PoseStamped, Twist, TwistStamped, Vector3 as V3};
+use coop_msgs::std_msgs::Header;
+use coop_runtime::params::{Param, ParamCell, ParamView};
+use coop_runtime::{
+    log_info, log_throttle, qos, select, LogLevel, NodeBuilder, NodeHandle, Publisher, Subscription,
+};
+use nalgebra::{Vector3, Vector6};
+
+pub const DEFAULT_NAME: &str = "base_coordinator";
+
+/// Start-up or run-time failure.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    #[error("parameter '{param}': {reason}")]
+    Config { param: String, reason: String },
+    #[error("{0}")]
+    Runtime(String),
+}
+
+impl From<coop_runtime::RuntimeError> for NodeError {
+    fn from(e: coop_runtime::RuntimeError) -> Self {
+        NodeError::Runtime(e.to_string())
+    }
+}
+
+impl NodeError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            NodeError::Config { .. } => 2,
+            NodeError::Runtime(_) => 1,
+        }
+    }
+}
+
+fn check(v: &ParamView<'_>) -> Result<(), String> {
+    match v.str("mode") {
+        Some("lockstep") | Some("realtime") => {}
+        o => return Err(format!("mode must be 'lockstep' or 'realtime', got {o:?}")),
+    }
+    match v.get("arms") {
+        Some(coop_runtime::params::ParamValue::StringArray(a))
+            if a.len() == 2 && a.iter().all(|s| !s.is_empty()) && a[0] != a[1] => {}
+        o => {
+            return Err(format!(
+                "arms must name two different arm namespaces [left, right], got {o:?}"
+            ))
+        }
+    }
+    for n in [
+        "c_x",
+        "c_y",
+        "c_phi",
+        "d_x",
+        "d_y",
+        "d_phi",
+        "max_linear_speed",
+        "max_angular_speed",
+    ] {
+        let x = v.f64(n).ok_or_else(|| format!("{n} missing"))?;
+        if !x.is_finite() {
+            return Err(format!("{n} must be finite, got {x}"));
+        }
+    }
+    Ok(())
+}
+
+/// Declares every parameter and the validator.
+pub fn declare(b: NodeBuilder) -> NodeBuilder {
+    let p = BasePotential::paper();
+    b.declare(
+        Param::string("mode", "lockstep")
+            .read_only()
+            .description("lockstep | realtime"),
+    )
+    .declare(
+        Param::f64("ts", 0.001)
+            .range(1e-5, 0.1, 0.0)
+            .read_only()
+            .description("Sample time Ts [s]"),
+    )
+    .declare(
+        Param::string("platform", "platform1")
+            .read_only()
+            .description("Platform namespace (cmd_vel, ee_compensation, frame id)"),
+    )
+    .declare(
+        Param::string_array("arms", &["arm1", "arm2"])
+            .read_only()
+            .description("[left, right] arm namespaces (left: +y of the platform)"),
+    )
+    .declare(
+        Param::f64("c_x", p.c_x)
+            .range(0.0, 1e3, 0.0)
+            .description("Gain c_x of (31) [1/s / 2]"),
+    )
+    .declare(
+        Param::f64("c_y", p.c_y)
+            .range(0.0, 1e3, 0.0)
+            .description("Gain c_y of (31)"),
+    )
+    .declare(
+        Param::f64("c_phi", p.c_phi)
+            .range(0.0, 1e3, 0.0)
+            .description("Gain c_phi of (31)"),
+    )
+    .declare(
+        Param::f64("d_x", p.d_x)
+            .range(-10.0, 10.0, 0.0)
+            .description("Desired offset d_x of the platform behind the EE centre [m]"),
+    )
+    .declare(
+        Param::f64("d_y", p.d_y)
+            .range(-10.0, 10.0, 0.0)
+            .description("Desired offset d_y [m]"),
+    )
+    .declare(
+        Param::f64("d_phi", p.d_phi)
+            .range(-3.2, 3.2, 0.0)
+            .description("Desired heading offset d_phi [rad]"),
+    )
+    .declare(
+        Param::f64("max_linear_speed", p.max_linear)
+            .range(0.0, 10.0, 0.0)
+            .description("Saturation of |(v_x, v_y)| [m/s]"),
+    )
+    .declare(
+        Param::f64("max_angular_speed", p.max_angular)
+            .range(0.0, 10.0, 0.0)
+            .description("Saturation of |omega_z| [rad/s]"),
+    )
+    .validator(check)
+}
+
+struct Cells {
+    c: [ParamCell<f64>; 8],
+}
+
+impl Cells {
+    fn potential(&self) -> BasePotential {
+        let g = |i: usize| self.c[i].get();
+        BasePotential {
+            c_x: g(0),
+            c_y: g(1),
+            c_phi: g(2),
+            d_x: g(3),
+            d_y: g(4),
+            d_phi: g(5),
+            max_linear: g(6),
+            max_angular: g(7),
+        }
+    }
+}
+
+const RING: usize = 8;
+
+/// Per-step poses of one arm (fixed ring).
+#[derive(Clone, Copy, Default)]
+struct Ring {
+    slots: [Option<(i64, Vector3<f64>)>; RING],
+}
+
+impl Ring {
+    fn insert(&mut self, k: i64, p: Vector3<f64>) {
+        let i = k.rem_euclid(RING as i64) as usize;
+        if !matches!(self.slots[i], Some((o, _)) if o > k) {
+            self.slots[i] = Some((k, p));
+        }
+    }
+    fn get(&self, k: i64) -> Option<Vector3<f64>> {
+        match self.slots[k.rem_euclid(RING as i64) as usize] {
+            Some((s, p)) if s == k => Some(p),
+            _ => None,
+        }
+    }
+    fn steps(&self) -> impl Iterator<Item = i64> + '_ {
+        self.slots.iter().flatten().map(|(k, _)| *k)
+    }
+}
+
+/// Step of a stamp `round(ns / Ts_ns)`.
+pub fn step_of(t: &Time, ts_ns: i64) -> i64 {
+    ((t.to_nanos() as i128 + ts_ns as i128 / 2).div_euclid(ts_ns as i128)) as i64
+}
+
+/// The coordinator component.
+pub struct BaseCoordinatorNode {
+    node: NodeHandle,
+    ts_ns: i64,
+    platform: String,
+    arms: [String; 2],
+    cells: Cells,
+    subs: [Subscription<PoseStamped>; 2],
+    cmd_pub: Publisher<TwistStamped>,
+    comp_pub: Publisher<TwistStamped>,
+    rings: [Ring; 2],
+    last: Option<(i64, TwistStamped, TwistStamped)>,
+    dropped_non_finite: u64,
+}
+
+fn twist_msg(stamp: Time, frame: &str, v: &Vector6<f64>) -> TwistStamped {
+    TwistStamped {
+        header: Header {
+            stamp,
+            frame_id: frame.to_string(),
+        },
+        twist: Twist {
+            linear: V3 {
+                x: v[0],
+                y: v[1],
+                z: v[2],
+            },
+            angular: V3 {
+                x: v[3],
+                y: v[4],
+                z: v[5],
+            },
+        },
+    }
+}
+
+impl BaseCoordinatorNode {
+    pub fn new(node: NodeHandle) -> Result<Self, NodeError> {
+        let st = node.params().clone();
+        let ts = st.get_f64("ts").unwrap_or(0.001);
+        let platform = st.get_string("platform").unwrap_or_default();
+        let arms = match st.get("arms") {
+            Some(coop_runtime::params::ParamValue::StringArray(a)) if a.len() == 2 => {
+                [a[0].clone(), a[1].clone()]
+            }
+            o => {
+                return Err(NodeError::Config {
+                    param: "arms".into(),
+                    reason: format!("need [left, right], got {o:?}"),
+                })
+            }
+        };
+        let cell = |n: &str| node.param::<f64>(n);
+        let cells = Cells {
+            c: [
+                cell("c_x")?,
+                cell("c_y")?,
+                cell("c_phi")?,
+                cell("d_x")?,
+                cell("d_y")?,
+                cell("d_phi")?,
+                cell("max_linear_speed")?,
+                cell("max_angular_speed")?,
+            ],
+        };
+        let rel = qos::reliable_state();
+        let subs = [
+            node.subscription::<PoseStamped>(&topics::ee_pose(&arms[0]), rel.clone())?,
+            node.subscription::<PoseStamped>(&topics::ee_pose(&arms[1]), rel.clone())?,
+        ];
+        let cmd_pub = node.publisher::<TwistStamped>(&topics::cmd_vel(&platform), rel.clone())?;
+        let comp_pub = node.publisher::<TwistStamped>(&topics::ee_compensation(&platform), rel)?;
+        log_info!(
+            node.logger(),
+            "{} up: {} + {} -> {}, {}",
+            node.fully_qualified_name(),
+            subs[0].topic(),
+            subs[1].topic(),
+            cmd_pub.topic(),
+            comp_pub.topic()
+        );
+        Ok(BaseCoordinatorNode {
+            ts_ns: (ts * 1e9).round().max(1.0) as i64,
+            platform,
+            arms,
+            cells,
+            subs,
+            cmd_pub,
+            comp_pub,
+            rings: [Ring::default(); 2],
+            last: None,
+            dropped_non_finite: 0,
+            node,
+        })
+    }
+
+    pub fn run(mut self) -> Result<(), NodeError> {
+        let stop = self.node.shutdown().clone();
+        let (l, r) = (
+            self.subs[0].receiver().clone(),
+            self.subs[1].receiver().clone(),
+        );
+        loop {
+            select! {
+                recv(stop.receiver()) -> _ => break,
+                recv(l) -> m => if let Ok(m) = m { self.on_pose(0, &m)? },
+                recv(r) -> m => if let Ok(m) = m { self.on_pose(1, &m)? },
+                default(Duration::from_millis(500)) => {}
+            }
+            while self.try_compute()? {}
+        }
+        Ok(())
+    }
+
+    fn on_pose(&mut self, side: usize, m: &PoseStamped) -> Result<(), NodeError> {
+        let k = step_of(&m.header.stamp, self.ts_ns);
+        let p = Vector3::new(m.pose.position.x, m.pose.position.y, m.pose.position.z);
+        if p.iter().any(|x| !x.is_finite()) {
+            self.dropped_non_finite += 1;
+            log_throttle!(
+                self.node.logger(),
+                LogLevel::Warn,
+                Duration::from_secs(1),
+                "dropped {} non-finite ee_pose message(s) (last from {})",
+                self.dropped_non_finite,
+                self.arms[side]
+            );
+            return Ok(());
+        }
+        if m.header.frame_id != self.platform {
+            log_throttle!(
+                self.node.logger(),
+                LogLevel::Warn,
+                Duration::from_secs(5),
+                "ee_pose of {} is in frame '{}', expected '{}' (used as is)",
+                self.arms[side],
+                m.header.frame_id,
+                self.platform
+            );
+        }
+        match &self.last {
+            Some((s, cmd, comp)) if *s == k => {
+                self.cmd_pub.publish(cmd.clone())?;
+                self.comp_pub.publish(comp.clone())?;
+                return Ok(());
+            }
+            Some((s, _, _)) if k < *s => return Ok(()),
+            _ => {}
+        }
+        self.rings[side].insert(k, p);
+        Ok(())
+    }
+
+    fn try_compute(&mut self) -> Result<bool, NodeError> {
+        let last = self.last.as_ref().map(|c| c.0);
+        let k = match self.rings[0]
+            .steps()
+            .filter(|k| last.is_none_or(|l| *k > l) && self.rings[1].get(*k).is_some())
+            .min()
+        {
+            Some(k) => k,
+            None => return Ok(false),
+        };
+        let (pl, pr) = (
+            self.rings[0].get(k).expect("checked"),
+            self.rings[1].get(k).expect("checked"),
+        );
+        let u = platform_velocity(&self.cells.potential(), &pl, &pr);
+        let stamp = Time::from_nanos(k * self.ts_ns);
+        let cmd = twist_msg(
+            stamp.clone(),
+            &self.platform,
+            &Vector6::new(u.x, u.y, 0.0, 0.0, 0.0, u.z),
+        );
+        let comp = twist_msg(stamp, &self.platform, &ee_compensation(&u));
+        self.cmd_pub.publish(cmd.clone())?;
+        self.comp_pub.publish(comp.clone())?;
+        self.last = Some((k, cmd, comp));
+        Ok(true)
+    }
+}

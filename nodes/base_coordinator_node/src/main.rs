@@ -1,0 +1,31 @@
+//! `base_coordinator_node --ros-args -r __ns:=/platform1 --params-file params/base_coordinator.yaml`
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let c = match coop_runtime::Container::from_env() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("base_coordinator_node: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let node =
+        match coop_base_coordinator_node::declare(c.node(coop_base_coordinator_node::DEFAULT_NAME))
+            .build()
+        {
+            Ok(n) => n,
+            Err(e) => {
+                eprintln!("base_coordinator_node: {e}");
+                return ExitCode::from(2);
+            }
+        };
+    let r = coop_base_coordinator_node::BaseCoordinatorNode::new(node).and_then(|n| n.run());
+    c.close(std::time::Duration::from_millis(100));
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("base_coordinator_node: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

@@ -1,0 +1,552 @@
+//! # coop_object_trajectory_node: the desired object motion x_obj,d(t) (paper section IV-B)
+//!
+//! On `/clock(t_k)` it publishes `/object/desired_pose` (world frame) and `/object/desired_twist` (the
+//! object **body** twist, object frame: the input of (5)) for step k (if not yet sent) and for step k+1,
+//! so the arms of step k+1 never wait on it. Until `/team/status` says RUNNING it holds the start pose
+//! with zero twist; the header stamp of the first RUNNING status is the start time `t_s`, and
+//! `desired(k) = trajectory(t_k - t_s)` for `t_k >= t_s`. After the end of the path (and on HOLDING /
+//! STOPPED after the start) it holds the last pose with zero twist. Kinds: `figure_eight` (the paper's),
+//! `line`, `waypoints` (`coop_control::trajectory`). Everything published is a function of the step and
+//! `t_s` only (no wall clock).
+
+use std::time::Duration;
+
+use coop_control::trajectory::{
+    FigureEight, StraightLine, Trajectory, TrajectorySample, WaypointPath,
+};
+use coop_graph::{frames, topics};
+use coop_msgs::builtin_interfaces::Time;
+use coop_msgs::geometry_msgs::{
+    Point, Pose, PoseStamped, Quaternion as QuatMsg, Twist, TwistStamped, Vector3 as V3,
+};
+use coop_msgs::msg::TeamStatus;
+use coop_msgs::rosgraph_msgs::Clock;
+use coop_msgs::std_msgs::Header;
+use coop_runtime::params::{Param, ParamStore, ParamValue, ParamView};
+use coop_runtime::{
+    log_info, log_warn, qos, select, NodeBuilder, NodeHandle, Publisher, Subscription,
+};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
+
+pub const DEFAULT_NAME: &str = "object_trajectory";
+
+/// Start-up or run-time failure.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    #[error("parameter '{param}': {reason}")]
+    Config { param: String, reason: String },
+    #[error("{0}")]
+    Runtime(String),
+}
+
+impl From<coop_runtime::RuntimeError> for NodeError {
+    fn from(e: coop_runtime::RuntimeError) -> Self {
+        NodeError::Runtime(e.to_string())
+    }
+}
+
+impl NodeError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            NodeError::Config { .. } => 2,
+            NodeError::Runtime(_) => 1,
+        }
+    }
+}
+
+/// Parameter values from the validator's view or the committed store.
+pub trait Source {
+    fn value(&self, n: &str) -> Option<ParamValue>;
+}
+impl Source for ParamView<'_> {
+    fn value(&self, n: &str) -> Option<ParamValue> {
+        self.get(n).cloned()
+    }
+}
+impl Source for ParamStore {
+    fn value(&self, n: &str) -> Option<ParamValue> {
+        self.get(n)
+    }
+}
+
+fn num(s: &dyn Source, n: &str) -> Result<f64, String> {
+    match s.value(n) {
+        Some(ParamValue::Double(x)) if x.is_finite() => Ok(x),
+        o => Err(format!(
+            "parameter '{n}' must be a finite double, got {o:?}"
+        )),
+    }
+}
+
+fn nums(s: &dyn Source, n: &str, len: Option<usize>) -> Result<Vec<f64>, String> {
+    match s.value(n) {
+        Some(ParamValue::DoubleArray(v))
+            if v.iter().all(|x| x.is_finite()) && len.is_none_or(|l| v.len() == l) =>
+        {
+            Ok(v)
+        }
+        o => Err(format!(
+            "parameter '{n}' must be {} finite doubles, got {o:?}",
+            len.map_or("a list of".to_string(), |l| l.to_string())
+        )),
+    }
+}
+
+fn string(s: &dyn Source, n: &str) -> String {
+    match s.value(n) {
+        Some(ParamValue::String(v)) => v,
+        _ => String::new(),
+    }
+}
+
+/// The trajectory the parameters describe (errors name the parameter and the reason).
+pub fn build_trajectory(s: &dyn Source) -> Result<Box<dyn Trajectory + Send>, String> {
+    let p0 = nums(s, "start.position", Some(3))?;
+    let start = Isometry3::from_parts(
+        Translation3::new(p0[0], p0[1], p0[2]),
+        UnitQuaternion::identity(),
+    );
+    let kind = string(s, "kind");
+    let e = |k: &str, r: coop_control::ControlError| format!("kind '{k}': {r}");
+    match kind.as_str() {
+        "figure_eight" => {
+            let t = FigureEight::new(
+                start,
+                num(s, "figure_eight.diameter")?,
+                num(s, "figure_eight.period")?,
+                num(s, "figure_eight.ramp")?,
+            )
+            .map_err(|r| e("figure_eight", r))?;
+            Ok(Box::new(t))
+        }
+        "line" => {
+            let d = Vector3::from_vec(nums(s, "line.direction", Some(3))?);
+            let len = num(s, "line.length")?;
+            if d.norm() < 1e-9 {
+                return Err("parameter 'line.direction' must not be zero".into());
+            }
+            if len <= 0.0 {
+                return Err(format!("parameter 'line.length' must be > 0, got {len}"));
+            }
+            let goal = Isometry3::from_parts(
+                Translation3::from(start.translation.vector + d.normalize() * len),
+                start.rotation,
+            );
+            let t = StraightLine::new(
+                start,
+                goal,
+                num(s, "line.speed")?,
+                num(s, "line.accel")?,
+                1.0,
+                1.0,
+            )
+            .map_err(|r| e("line", r))?;
+            Ok(Box::new(t))
+        }
+        "waypoints" => {
+            let pts = nums(s, "waypoints.points", None)?;
+            if pts.is_empty() || pts.len() % 3 != 0 {
+                return Err(format!("parameter 'waypoints.points' must hold x y z triples (a multiple of 3 values, at least 3), got {}", pts.len()));
+            }
+            let v = num(s, "waypoints.speed")?;
+            if v <= 0.0 {
+                return Err(format!("parameter 'waypoints.speed' must be > 0, got {v}"));
+            }
+            let mut prev = start.translation.vector;
+            let mut wps = Vec::with_capacity(pts.len() / 3);
+            for (i, c) in pts.chunks(3).enumerate() {
+                let p = Vector3::new(c[0], c[1], c[2]);
+                let dist = (p - prev).norm();
+                if dist < 1e-9 {
+                    return Err(format!(
+                        "parameter 'waypoints.points': waypoint {i} repeats the previous point"
+                    ));
+                }
+                // quintic timing: peak speed 1.875 dist / T = speed
+                wps.push((
+                    Isometry3::from_parts(Translation3::from(p), start.rotation),
+                    1.875 * dist / v,
+                ));
+                prev = p;
+            }
+            Ok(Box::new(
+                WaypointPath::new(start, &wps).map_err(|r| e("waypoints", r))?,
+            ))
+        }
+        o => Err(format!(
+            "parameter 'kind' must be figure_eight, line or waypoints, got '{o}'"
+        )),
+    }
+}
+
+fn check(v: &ParamView<'_>) -> Result<(), String> {
+    match v.str("mode") {
+        Some("lockstep") | Some("realtime") => {}
+        o => return Err(format!("mode must be 'lockstep' or 'realtime', got {o:?}")),
+    }
+    build_trajectory(v).map(|_| ())
+}
+
+/// Declares every parameter and the validator (the whole trajectory is built to check a change).
+pub fn declare(b: NodeBuilder) -> NodeBuilder {
+    b.declare(
+        Param::string("mode", "lockstep")
+            .read_only()
+            .description("lockstep | realtime"),
+    )
+    .declare(
+        Param::f64("ts", 0.001)
+            .range(1e-5, 0.1, 0.0)
+            .read_only()
+            .description("Sample time Ts [s]"),
+    )
+    .declare(
+        Param::string("kind", "figure_eight")
+            .read_only()
+            .description("figure_eight | line | waypoints"),
+    )
+    .declare(
+        Param::f64("figure_eight.diameter", 0.5)
+            .range(1e-3, 100.0, 0.0)
+            .read_only()
+            .description("Circle diameter d [m]"),
+    )
+    .declare(
+        Param::f64("figure_eight.period", 20.0)
+            .range(1e-3, 1e5, 0.0)
+            .read_only()
+            .description("Period T of one circle [s]"),
+    )
+    .declare(
+        Param::f64("figure_eight.ramp", 1.0)
+            .range(0.0, 1e5, 0.0)
+            .read_only()
+            .description("Smooth start/stop ramp [s] (<= period)"),
+    )
+    .declare(
+        Param::f64_array("line.direction", &[1.0, 0.0, 0.0])
+            .read_only()
+            .description("Direction of the line (world) [-]"),
+    )
+    .declare(
+        Param::f64("line.length", 0.5)
+            .range(0.0, 1e3, 0.0)
+            .read_only()
+            .description("Length [m]"),
+    )
+    .declare(
+        Param::f64("line.speed", 0.05)
+            .range(0.0, 10.0, 0.0)
+            .read_only()
+            .description("Cruise speed [m/s]"),
+    )
+    .declare(
+        Param::f64("line.accel", 0.05)
+            .range(0.0, 100.0, 0.0)
+            .read_only()
+            .description("Acceleration [m/s^2]"),
+    )
+    .declare(
+        Param::f64_array("waypoints.points", &[0.5, 0.0, 0.0])
+            .read_only()
+            .description("Waypoints x y z ... flattened (world) [m]"),
+    )
+    .declare(
+        Param::f64("waypoints.speed", 0.05)
+            .range(0.0, 10.0, 0.0)
+            .read_only()
+            .description("Peak speed on each segment [m/s]"),
+    )
+    .declare(
+        Param::f64_array("start.position", &[0.0, 0.0, 0.0])
+            .read_only()
+            .description("Object initial position (world) [m]"),
+    )
+    .declare(
+        Param::string_array("arms", &[])
+            .read_only()
+            .description("Arms that must be in the RUNNING team status (empty: no check)"),
+    )
+    .validator(check)
+}
+
+/// What the node publishes for a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Desired {
+    pub pose: Isometry3<f64>,
+    /// Body twist (object frame).
+    pub twist: Vector6<f64>,
+}
+
+/// Start/hold logic, a pure function of the steps (tested without DDS).
+pub struct Schedule {
+    traj: Box<dyn Trajectory + Send>,
+    start_pose: Isometry3<f64>,
+    ts_ns: i64,
+    /// Start time t_s (ns) once RUNNING was seen.
+    pub start_ns: Option<i64>,
+    /// First step held after a HOLDING/STOPPED status (after the start).
+    pub held_from: Option<(i64, Isometry3<f64>)>,
+}
+
+impl Schedule {
+    pub fn new(traj: Box<dyn Trajectory + Send>, ts_ns: i64) -> Self {
+        let start_pose = traj.sample(0.0).pose;
+        Schedule {
+            traj,
+            start_pose,
+            ts_ns,
+            start_ns: None,
+            held_from: None,
+        }
+    }
+    pub fn duration(&self) -> f64 {
+        self.traj.duration()
+    }
+    /// Desired motion of step k.
+    pub fn desired(&self, k: i64) -> Desired {
+        let tk = k as i128 * self.ts_ns as i128;
+        if let Some((k0, pose)) = self.held_from {
+            if k >= k0 {
+                return Desired {
+                    pose,
+                    twist: Vector6::zeros(),
+                };
+            }
+        }
+        match self.start_ns {
+            Some(ts) if tk >= ts as i128 => {
+                let t = (tk - ts as i128) as f64 * 1e-9;
+                let s: TrajectorySample = self.traj.sample(t);
+                let twist = if t >= self.traj.duration() {
+                    Vector6::zeros()
+                } else {
+                    s.body_twist()
+                };
+                Desired {
+                    pose: s.pose,
+                    twist,
+                }
+            }
+            _ => Desired {
+                pose: self.start_pose,
+                twist: Vector6::zeros(),
+            },
+        }
+    }
+}
+
+/// Step of a stamp `round(ns / Ts_ns)`.
+pub fn step_of_nanos(ns: i64, ts_ns: i64) -> i64 {
+    ((ns as i128 + ts_ns as i128 / 2).div_euclid(ts_ns as i128)) as i64
+}
+
+/// The trajectory component.
+pub struct ObjectTrajectoryNode {
+    node: NodeHandle,
+    schedule: Schedule,
+    arms: Vec<String>,
+    clock: Subscription<Clock>,
+    status: Subscription<TeamStatus>,
+    pose_pub: Publisher<PoseStamped>,
+    twist_pub: Publisher<TwistStamped>,
+    last_sent: Option<i64>,
+    finished_logged: bool,
+}
+
+impl ObjectTrajectoryNode {
+    pub fn new(node: NodeHandle) -> Result<Self, NodeError> {
+        let st = node.params().clone();
+        let ts = st.get_f64("ts").unwrap_or(0.001);
+        let traj = build_trajectory(&*st).map_err(|r| NodeError::Config {
+            param: "(trajectory)".into(),
+            reason: r,
+        })?;
+        let arms = match st.get("arms") {
+            Some(ParamValue::StringArray(a)) => a,
+            _ => vec![],
+        };
+        let rel = qos::reliable_state();
+        let clock = node.subscription::<Clock>(topics::CLOCK, qos::clock())?;
+        let status = node.subscription::<TeamStatus>(topics::TEAM_STATUS, qos::latched())?;
+        let pose_pub = node.publisher::<PoseStamped>(topics::OBJECT_DESIRED_POSE, rel.clone())?;
+        let twist_pub = node.publisher::<TwistStamped>(topics::OBJECT_DESIRED_TWIST, rel)?;
+        let schedule = Schedule::new(traj, (ts * 1e9).round().max(1.0) as i64);
+        log_info!(
+            node.logger(),
+            "{} up: kind {}, {:.3} s long, holding the start pose until {} is RUNNING",
+            node.fully_qualified_name(),
+            st.get_string("kind").unwrap_or_default(),
+            schedule.duration(),
+            topics::TEAM_STATUS
+        );
+        Ok(ObjectTrajectoryNode {
+            node,
+            schedule,
+            arms,
+            clock,
+            status,
+            pose_pub,
+            twist_pub,
+            last_sent: None,
+            finished_logged: false,
+        })
+    }
+
+    pub fn run(mut self) -> Result<(), NodeError> {
+        let stop = self.node.shutdown().clone();
+        let (clk, sts) = (
+            self.clock.receiver().clone(),
+            self.status.receiver().clone(),
+        );
+        loop {
+            select! {
+                recv(stop.receiver()) -> _ => break,
+                recv(sts) -> m => if let Ok(m) = m { self.on_status(&m) },
+                recv(clk) -> m => if let Ok(m) = m {
+                    // a status queued behind this clock tick is applied first
+                    while let Some(s) = self.status.try_recv() { self.on_status(&s); }
+                    self.on_clock(&m)?
+                },
+                default(Duration::from_millis(500)) => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn on_status(&mut self, m: &TeamStatus) {
+        let ts_ns = self.schedule.ts_ns;
+        let k = step_of_nanos(m.header.stamp.to_nanos(), ts_ns);
+        if m.state == TeamStatus::RUNNING && self.schedule.start_ns.is_none() {
+            if let Some(a) = self.arms.iter().find(|a| !m.arm_names.contains(a)) {
+                log_warn!(
+                    self.node.logger(),
+                    "RUNNING status without arm '{a}' (team {:?}): not starting",
+                    m.arm_names
+                );
+                return;
+            }
+            let ts = m.header.stamp.to_nanos();
+            if let Some(l) = self.last_sent {
+                if k <= l {
+                    log_warn!(self.node.logger(), "start time t_s = {:.3} s (step {k}) arrived after step {l} was already sent as a hold", ts as f64 * 1e-9);
+                }
+            }
+            self.schedule.start_ns = Some(ts);
+            log_info!(
+                self.node.logger(),
+                "RUNNING: trajectory starts at t_s = {:.3} s (step {k})",
+                ts as f64 * 1e-9
+            );
+        } else if (m.state == TeamStatus::HOLDING || m.state == TeamStatus::STOPPED)
+            && self.schedule.start_ns.is_some()
+            && self.schedule.held_from.is_none()
+        {
+            let from = self.last_sent.map_or(k, |l| l + 1).max(k);
+            let pose = self.schedule.desired(from - 1).pose;
+            self.schedule.held_from = Some((from, pose));
+            log_info!(
+                self.node.logger(),
+                "team status {} ({}): holding the pose from step {from}",
+                m.state,
+                m.reason
+            );
+        }
+    }
+
+    fn on_clock(&mut self, m: &Clock) -> Result<(), NodeError> {
+        let k = step_of_nanos(m.clock.to_nanos(), self.schedule.ts_ns);
+        for j in [k, k + 1] {
+            if self.last_sent.is_some_and(|l| j <= l) {
+                continue;
+            }
+            let d = self.schedule.desired(j);
+            let stamp = Time::from_nanos(j * self.schedule.ts_ns);
+            let p = &d.pose.translation.vector;
+            let q = d.pose.rotation.quaternion();
+            self.pose_pub.publish(PoseStamped {
+                header: Header {
+                    stamp: stamp.clone(),
+                    frame_id: frames::WORLD.to_string(),
+                },
+                pose: Pose {
+                    position: Point {
+                        x: p.x,
+                        y: p.y,
+                        z: p.z,
+                    },
+                    orientation: QuatMsg {
+                        x: q.i,
+                        y: q.j,
+                        z: q.k,
+                        w: q.w,
+                    },
+                },
+            })?;
+            let t = &d.twist;
+            self.twist_pub.publish(TwistStamped {
+                header: Header {
+                    stamp,
+                    frame_id: frames::OBJECT.to_string(),
+                },
+                twist: Twist {
+                    linear: V3 {
+                        x: t[0],
+                        y: t[1],
+                        z: t[2],
+                    },
+                    angular: V3 {
+                        x: t[3],
+                        y: t[4],
+                        z: t[5],
+                    },
+                },
+            })?;
+            self.last_sent = Some(j);
+            if let Some(ts) = self.schedule.start_ns {
+                let t = (j as f64 * self.schedule.ts_ns as f64 - ts as f64) * 1e-9;
+                if !self.finished_logged && t >= self.schedule.duration() {
+                    self.finished_logged = true;
+                    log_info!(
+                        self.node.logger(),
+                        "trajectory finished at step {j}: holding the final pose"
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedule_holds_then_follows_then_holds() {
+        let f = FigureEight::new(Isometry3::translation(1.0, 2.0, 0.5), 0.5, 20.0, 1.0).unwrap();
+        let mut s = Schedule::new(Box::new(f), 1_000_000);
+        let d = s.desired(100);
+        assert_eq!(d.twist, Vector6::zeros());
+        assert!((d.pose.translation.vector - Vector3::new(1.0, 2.0, 0.5)).norm() < 1e-12);
+        s.start_ns = Some(50_000_000); // t_s = 0.05 s = step 50
+        assert_eq!(s.desired(49).twist, Vector6::zeros());
+        // 10 s after the start: mid-loop, speed v_max
+        let d = s.desired(50 + 10_000);
+        assert!(
+            (d.twist.fixed_rows::<3>(0).norm() - f.v_max()).abs() < 1e-9,
+            "{}",
+            d.twist
+        );
+        assert!(
+            (d.pose.translation.vector - f.sample(10.0).pose.translation.vector).norm() < 1e-12
+        );
+        // after 41 s: the final pose (the start point), zero twist
+        let d = s.desired(50 + 45_000);
+        assert_eq!(d.twist, Vector6::zeros());
+        assert!((d.pose.translation.vector - Vector3::new(1.0, 2.0, 0.5)).norm() < 1e-9);
+        s.held_from = Some((3000, s.desired(2999).pose));
+        assert_eq!(s.desired(5000).twist, Vector6::zeros());
+        assert_eq!(s.desired(5000).pose, s.desired(2999).pose);
+    }
+}

@@ -1,0 +1,32 @@
+//! `object_trajectory_node --ros-args --params-file params/object_trajectory.yaml`
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let c = match coop_runtime::Container::from_env() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("object_trajectory_node: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let node = match coop_object_trajectory_node::declare(
+        c.node(coop_object_trajectory_node::DEFAULT_NAME),
+    )
+    .build()
+    {
+        Ok(n) => n,
+        Err(e) => {
+            eprintln!("object_trajectory_node: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let r = coop_object_trajectory_node::ObjectTrajectoryNode::new(node).and_then(|n| n.run());
+    c.close(std::time::Duration::from_millis(100));
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("object_trajectory_node: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
