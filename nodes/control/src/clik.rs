@@ -207,13 +207,24 @@ pub fn joint_range_gradient<const N: usize>(
 /// Rayleigh quotient (an upper bound of the smallest eigenvalue that converges fast near a
 /// singularity, where it matters) and the Cholesky factor of `a + shift I` (reused by the caller).
 fn smallest_eigenvalue(a: &Matrix6<f64>, v: &mut Vector6<f64>, iters: usize) -> f64 {
+    smallest_eigenvalue_factor(a, v, iters).0
+}
+
+type Chol6 = nalgebra::Cholesky<f64, nalgebra::Const<6>>;
+
+/// [`smallest_eigenvalue`] that also returns the factor of `a + shift I` and the shift.
+fn smallest_eigenvalue_factor(
+    a: &Matrix6<f64>,
+    v: &mut Vector6<f64>,
+    iters: usize,
+) -> (f64, Option<Chol6>, f64) {
     let shift = 1e-9 * (1.0 + a.trace());
     let mut m = *a;
     for k in 0..6 {
         m[(k, k)] += shift;
     }
     let Some(ch) = m.cholesky() else {
-        return 0.0;
+        return (0.0, None, shift);
     };
     if !v.iter().all(|x| x.is_finite()) || v.norm() <= 1e-6 {
         *v = Vector6::repeat(1.0 / 6f64.sqrt());
@@ -226,7 +237,7 @@ fn smallest_eigenvalue(a: &Matrix6<f64>, v: &mut Vector6<f64>, iters: usize) -> 
         }
         *v = w / n;
     }
-    (v.dot(&(a * *v))).max(0.0)
+    ((v.dot(&(a * *v))).max(0.0), Some(ch), shift)
 }
 
 /// Smallest singular value of `J` (square root of the smallest eigenvalue of `J J^T`), exact
@@ -255,14 +266,21 @@ fn dls<const N: usize>(
         }
     }
     let jjt: Matrix6<f64> = jw * jw.transpose();
-    let sigma_min = smallest_eigenvalue(&jjt, dir, iters).sqrt();
-    let l2 = adaptive_damping_sq(sigma_min, p.sigma_threshold, p.damping_max).max(1e-12);
-    let mut a = jjt;
-    for k in 0..6 {
-        a[(k, k)] += l2;
-    }
+    let (ev, shifted, shift) = smallest_eigenvalue_factor(&jjt, dir, iters);
+    let sigma_min = ev.sqrt();
+    let l2 = adaptive_damping_sq(sigma_min, p.sigma_threshold, p.damping_max);
     let v0w = v0.component_mul(mask);
-    match a.cholesky() {
+    // well-conditioned (no damping needed): reuse the factor of J J^T + shift I (shift ~1e-9)
+    let (factor, l2) = if l2 <= shift && shifted.is_some() {
+        (shifted, shift)
+    } else {
+        let mut a = jjt;
+        for k in 0..6 {
+            a[(k, k)] += l2.max(1e-12);
+        }
+        (a.cholesky(), l2.max(1e-12))
+    };
+    match factor {
         Some(ch) => {
             let y = ch.solve(rhs);
             let yn = ch.solve(&(jw * v0w));
