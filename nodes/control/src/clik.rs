@@ -204,9 +204,9 @@ pub fn joint_range_gradient<const N: usize>(
 
 /// Smallest eigenvalue of the symmetric positive semi-definite 6x6 `a` by shifted inverse iteration
 /// warm-started from `v` (updated in place with the new estimate of the eigenvector). Returns the
-/// Rayleigh quotient (an upper bound of the smallest eigenvalue that converges fast near a
-/// singularity, where it matters) and the Cholesky factor of `a + shift I` (reused by the caller).
-fn smallest_eigenvalue(a: &Matrix6<f64>, v: &mut Vector6<f64>, iters: usize) -> f64 {
+/// Rayleigh quotient, an upper bound of the smallest eigenvalue that converges fast near a
+/// singularity, where it matters. No allocation.
+pub fn smallest_eigenvalue(a: &Matrix6<f64>, v: &mut Vector6<f64>, iters: usize) -> f64 {
     smallest_eigenvalue_factor(a, v, iters).0
 }
 
