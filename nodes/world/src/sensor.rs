@@ -7,6 +7,9 @@
 //! tared with the gripper mounted).
 //!
 //! Reading = true coupling wrench + constant bias + Gaussian white noise (per component, seeded).
+//! The gripper-closing offset (the paper's "initial tension" of arm 4) is not a sensor artefact here but a
+//! physical squeeze between gripper and object (`ArmConfig::grip_closing_wrench`, see `grasp`): the sensor
+//! reads it, and the other arms feel its reaction through the object, as in the paper's Fig. 7.
 
 use nalgebra::{Isometry3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};

@@ -437,3 +437,56 @@ fn controller_side_link_scale_changes_the_controller_model_only() {
     let sum: f64 = (0..4).map(|i| w.coupling_wrench_world(i)[2]).sum();
     assert!((sum + 3.2 * G).abs() < 1e-2);
 }
+
+#[test]
+fn reported_twists_are_the_time_derivatives_of_the_reported_poses() {
+    // Platforms driving and turning, arms held: the end effectors move with the platform (and slide a
+    // little on their springs); the published twists must match finite differences of the poses.
+    let mut w = World::new(&quiet(WorldConfig::paper_team())).unwrap();
+    let refs = holds(&w);
+    let cmd = [
+        Vector3::new(0.05, 0.02, 0.2),
+        Vector3::new(-0.03, 0.04, -0.15),
+    ];
+    run(&mut w, &refs, &cmd, 400);
+    let dt = w.ts();
+    let before: Vec<_> = (0..4).map(|i| (w.ee_pose(i), w.ee_twist(i))).collect();
+    let obj0 = (w.object_pose(), w.object_twist());
+    w.step(&refs, &cmd).unwrap();
+    for (i, (p0, t0)) in before.iter().enumerate() {
+        let p1 = w.ee_pose(i);
+        let t_mid = 0.5 * (t0 + w.ee_twist(i));
+        let v = (p1.translation.vector - p0.translation.vector) / dt;
+        let om = (p1.rotation * p0.rotation.inverse()).scaled_axis() / dt;
+        assert!(
+            (v - t_mid.fixed_rows::<3>(0)).norm() < 1e-4 + 1e-3 * v.norm(),
+            "arm {i}: {v} vs {t_mid}"
+        );
+        assert!(
+            (om - t_mid.fixed_rows::<3>(3)).norm() < 1e-4 + 1e-3 * om.norm(),
+            "arm {i}: {om} vs {t_mid}"
+        );
+        // They really move (platform motion is included in the twist).
+        assert!(v.norm() > 0.01, "arm {i} at rest?");
+    }
+    let (o0, ot0) = obj0;
+    let o1 = w.object_pose();
+    let v = (o1.translation.vector - o0.translation.vector) / dt;
+    let t_mid = 0.5 * (ot0 + w.object_twist());
+    assert!(
+        (v - t_mid.fixed_rows::<3>(0)).norm() < 1e-4 + 1e-3 * v.norm(),
+        "object {v} vs {t_mid}"
+    );
+    // Platform odometry: body-frame velocity rotated into the world is the pose derivative.
+    let p0 = w.platform_pose(0);
+    w.step(&refs, &cmd).unwrap();
+    let p1 = w.platform_pose(0);
+    let vb = w.platform_velocity(0);
+    let (s, c) = p1.z.sin_cos();
+    let vw = Vector3::new(c * vb.x - s * vb.y, s * vb.x + c * vb.y, vb.z);
+    assert!(
+        ((p1 - p0) / dt - vw).norm() < 1e-3,
+        "{} vs {vw}",
+        (p1 - p0) / dt
+    );
+}
