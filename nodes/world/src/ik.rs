@@ -86,3 +86,48 @@ pub fn solve_pose(
     }
     report
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coop_model::forward_kinematics;
+
+    fn lwr() -> Model {
+        Model::from_urdf_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../urdf/lwr4plus.urdf"
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn reaches_a_pose_of_another_configuration() {
+        let m = lwr();
+        let mut d = Data::new(&m);
+        let ee = m.frame_id("lwr_ee").unwrap();
+        let q_goal = [0.4, 0.7, -0.3, -1.2, 0.5, 0.9, -0.2];
+        forward_kinematics(&m, &mut d, &q_goal);
+        let target = frame_placement(&m, &d, ee);
+        let mut q = DVector::from_column_slice(&[0.0, 0.5, 0.0, -1.0, 0.0, 0.5, 0.0]);
+        let r = solve_pose(&m, &mut d, ee, &target, &mut q, 1e-10, 2000);
+        assert!(r.converged, "{r:?}");
+        forward_kinematics(&m, &mut d, q.as_slice());
+        let e = pose_error(&target, &frame_placement(&m, &d, ee));
+        assert!(e.norm() < 1e-9);
+        for k in 0..7 {
+            assert!(q[k] >= m.lower_position_limits()[k] && q[k] <= m.upper_position_limits()[k]);
+        }
+    }
+
+    #[test]
+    fn reports_an_unreachable_pose() {
+        let m = lwr();
+        let mut d = Data::new(&m);
+        let ee = m.frame_id("lwr_ee").unwrap();
+        let target = Isometry3::translation(3.0, 0.0, 0.5);
+        let mut q = DVector::zeros(7);
+        let r = solve_pose(&m, &mut d, ee, &target, &mut q, 1e-10, 300);
+        assert!(!r.converged);
+        assert!(r.position_error > 1.5, "{r:?}");
+    }
+}
