@@ -69,6 +69,9 @@ pub struct ArmSeries {
     pub ideal: Vec<(f64, Vector3<f64>)>,
 }
 
+/// (t, x, y, yaw) of a platform.
+pub type PlatformSample = (f64, f64, f64, f64);
+
 /// Everything the plots need.
 #[derive(Debug, Clone, Default)]
 pub struct RunSeries {
@@ -79,7 +82,7 @@ pub struct RunSeries {
     pub object_actual: Vec<(f64, Vector3<f64>)>,
     pub tracking_error: Vec<(f64, f64)>,
     /// (t, x, y, yaw) per platform.
-    pub platforms: Vec<(String, Vec<(f64, f64, f64, f64)>)>,
+    pub platforms: Vec<(String, Vec<PlatformSample>)>,
     pub window: (f64, f64),
 }
 
@@ -373,8 +376,8 @@ pub fn analyze(
     let mut fk = vec![Vector6::zeros(); n];
     let mut sum_max = 0.0f64;
     for k in 0..steps {
-        for i in 0..n {
-            fk[i] = f_o[i][k];
+        for (dst, src) in fk.iter_mut().zip(&f_o) {
+            *dst = src[k];
         }
         internal_wrench(&rho, &fk, &mut out);
         let s: Vector3<f64> = out.iter().map(lin).sum();
@@ -428,11 +431,9 @@ pub fn analyze(
                 continue;
             };
             for (i, a) in params.arms.iter().enumerate() {
-                if let Some(w) = m
-                    .arms
-                    .iter()
-                    .find(|w| w.arm_name == a.name || (w.arm_name.is_empty() && w.arm_id == a.arm_id))
-                {
+                if let Some(w) = m.arms.iter().find(|w| {
+                    w.arm_name == a.name || (w.arm_name.is_empty() && w.arm_id == a.arm_id)
+                }) {
                     let f = &w.internal.force;
                     let d = (lin(&int_raw[i][k]) - Vector3::new(f.x, f.y, f.z)).norm();
                     rec_diff[i] = Some(rec_diff[i].map_or(d, |x: f64| x.max(d)));
@@ -473,11 +474,7 @@ pub fn analyze(
             max_m: norms[imax],
             t_max: ctx.secs(trk_win[imax].0),
             rms_xyz: [c(0), c(1), c(2)],
-            max_orientation_deg: trk_win
-                .iter()
-                .map(|x| x.2)
-                .fold(0.0, f64::max)
-                .to_degrees(),
+            max_orientation_deg: trk_win.iter().map(|x| x.2).fold(0.0, f64::max).to_degrees(),
         })
     };
 
@@ -500,7 +497,12 @@ pub fn analyze(
     let p0 = lookup(&rec.object_desired_pose, t0, i64::MAX)
         .map(|p| p.translation.vector)
         .unwrap_or_else(Vector3::zeros);
-    let mut extent = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    let mut extent = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for (t, p) in &rec.object_desired_pose {
         let s = ctx.secs(*t);
         if s < window.0 || s > window.1 {
@@ -531,9 +533,10 @@ pub fn analyze(
     let mut max_err = (0.0f64, None::<String>);
     for (i, a) in params.arms.iter().enumerate() {
         let ar = &rec.arms[&a.name];
-        let platform = a.platform.clone().or_else(|| {
-            (!ar.ee_frame.is_empty()).then(|| ar.ee_frame.clone())
-        });
+        let platform = a
+            .platform
+            .clone()
+            .or_else(|| (!ar.ee_frame.is_empty()).then(|| ar.ee_frame.clone()));
         // actual EE world poses
         let mut actual: Vec<(Nanos, Isometry3<f64>)> = Vec::new();
         if let Some(pl) = &platform {
@@ -545,7 +548,10 @@ pub fn analyze(
         }
         // true grasp
         let (true_grasp, true_src) = match (a.true_rho, a.true_eta) {
-            (Some(r), Some(e)) => (Some(Isometry3::from_parts(Translation3::from(r), e)), "params"),
+            (Some(r), Some(e)) => (
+                Some(Isometry3::from_parts(Translation3::from(r), e)),
+                "params",
+            ),
             _ => {
                 let at0 = actual
                     .iter()
@@ -622,7 +628,9 @@ pub fn analyze(
                     let mut bad = 0usize;
                     for (t, q) in &ar.joint_reference {
                         match (fkp(q), ctx.platform_pose(pl, *t)) {
-                            (Some(pe), Some(wp)) => reference.push((*t, (wp * pe).translation.vector)),
+                            (Some(pe), Some(wp)) => {
+                                reference.push((*t, (wp * pe).translation.vector))
+                            }
                             (None, _) => bad += 1,
                             _ => {}
                         }
@@ -652,12 +660,19 @@ pub fn analyze(
                 .filter_map(|(t, p)| ideal_at(*t).map(|id| (*t, p - id.translation.vector)))
                 .collect()
         };
-        let actual_pos: Vec<(Nanos, Vector3<f64>)> =
-            actual.iter().map(|(t, p)| (*t, p.translation.vector)).collect();
+        let actual_pos: Vec<(Nanos, Vector3<f64>)> = actual
+            .iter()
+            .map(|(t, p)| (*t, p.translation.vector))
+            .collect();
         let vs_object: Vec<(Nanos, Vector3<f64>)> = actual
             .iter()
             .filter_map(|(t, p)| {
-                obj_at(*t).map(|wo| (*t, p.translation.vector - (wo * true_grasp).translation.vector))
+                obj_at(*t).map(|wo| {
+                    (
+                        *t,
+                        p.translation.vector - (wo * true_grasp).translation.vector,
+                    )
+                })
             })
             .collect();
         let ee = EeReport {
@@ -747,7 +762,9 @@ pub fn analyze(
         }
         let mut len = 0.0;
         for w in sel.windows(2) {
-            len += (w[1].1.translation.vector - w[0].1.translation.vector).xy().norm();
+            len += (w[1].1.translation.vector - w[0].1.translation.vector)
+                .xy()
+                .norm();
         }
         let yaw: Vec<f64> = sel.iter().map(|x| x.1.rotation.euler_angles().2).collect();
         let yaw_min = yaw.iter().copied().fold(f64::INFINITY, f64::min);
@@ -825,7 +842,10 @@ pub fn analyze(
                 .unwrap_or_default();
             by.entry(k).or_default().push(&a.name);
         }
-        let srcs: Vec<String> = by.iter().map(|(k, v)| format!("{k}: {}", v.join(", "))).collect();
+        let srcs: Vec<String> = by
+            .iter()
+            .map(|(k, v)| format!("{k}: {}", v.join(", ")))
+            .collect();
         format!(
             "f^o = R_os f_s, tau^o = R_os tau_s + (R_oe p_es) x f^o with R_oe = R(eta_hat_i) \
              (estimated grasp orientation) and T_es = sensor frame in the end-effector frame \
@@ -841,7 +861,11 @@ pub fn analyze(
             bag: rec.source.display().to_string(),
             files: rec.files.iter().map(|f| f.display().to_string()).collect(),
             topics: rec.topics.iter().map(TopicCount::from).collect(),
-            params_files: params.files.iter().map(|f| f.display().to_string()).collect(),
+            params_files: params
+                .files
+                .iter()
+                .map(|f| f.display().to_string())
+                .collect(),
         },
         settings: Settings {
             ts,
@@ -906,7 +930,11 @@ mod tests {
 
     #[test]
     fn loop_means_split() {
-        let v = [Vector3::new(1.0, 0.0, 0.0), Vector3::new(3.0, 0.0, 0.0), Vector3::new(-2.0, 0.0, 0.0)];
+        let v = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(3.0, 0.0, 0.0),
+            Vector3::new(-2.0, 0.0, 0.0),
+        ];
         let l = loop_means(&v, &[Loop::Upper, Loop::Upper, Loop::Lower]);
         assert_eq!(l.upper[0], 2.0);
         assert_eq!(l.lower[0], -2.0);

@@ -56,8 +56,13 @@ pub fn internal_wrench(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vect
 /// `R_os = R_oe R_es`. The reference point moves from the sensor origin to the end-effector
 /// (grasp) point, which is where `G_i` (4) expects the wrench. The sign is the sensor's: the
 /// wrench the object exerts on the end effector.
-pub fn sensor_to_object_map(eta: &UnitQuaternion<f64>, sensor_in_ee: &Isometry3<f64>) -> Matrix6<f64> {
-    let r_os = (eta * sensor_in_ee.rotation).to_rotation_matrix().into_inner();
+pub fn sensor_to_object_map(
+    eta: &UnitQuaternion<f64>,
+    sensor_in_ee: &Isometry3<f64>,
+) -> Matrix6<f64> {
+    let r_os = (eta * sensor_in_ee.rotation)
+        .to_rotation_matrix()
+        .into_inner();
     let p = eta * sensor_in_ee.translation.vector;
     let mut m = Matrix6::zeros();
     m.fixed_view_mut::<3, 3>(0, 0).copy_from(&r_os);
@@ -72,16 +77,17 @@ mod tests {
     use coop_control::object::GraspMatrix;
 
     fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 
     fn check<const N: usize>(seed: &mut u64) {
         let rho: [Vector3<f64>; N] =
             core::array::from_fn(|_| Vector3::new(rnd(seed), rnd(seed), rnd(seed)));
-        let f: [Vector6<f64>; N] = core::array::from_fn(|_| {
-            Vector6::from_fn(|_, _| 30.0 * rnd(seed))
-        });
+        let f: [Vector6<f64>; N] =
+            core::array::from_fn(|_| Vector6::from_fn(|_, _| 30.0 * rnd(seed)));
         let g = GraspMatrix::new(rho);
         let want_int = coop_control::internal::internal_wrench(&g, &f);
         let want_ext = coop_control::internal::external_wrench(&g, &f);
@@ -121,10 +127,14 @@ mod tests {
             Vector3::new(-0.39, 0.28, 0.0),
         ];
         let g = GraspMatrix::new(rho);
-        let p = nalgebra::DMatrix::<f64>::identity(24, 24) - g.pseudo_inverse_dense() * g.to_dense();
+        let p =
+            nalgebra::DMatrix::<f64>::identity(24, 24) - g.pseudo_inverse_dense() * g.to_dense();
         let mut s = 3u64;
-        let f: Vec<Vector6<f64>> = (0..4).map(|_| Vector6::from_fn(|_, _| 10.0 * rnd(&mut s))).collect();
-        let stacked = nalgebra::DVector::from_iterator(24, f.iter().flat_map(|v| v.iter().copied()));
+        let f: Vec<Vector6<f64>> = (0..4)
+            .map(|_| Vector6::from_fn(|_, _| 10.0 * rnd(&mut s)))
+            .collect();
+        let stacked =
+            nalgebra::DVector::from_iterator(24, f.iter().flat_map(|v| v.iter().copied()));
         let want = p * stacked;
         let mut int = vec![Vector6::zeros(); 4];
         internal_wrench(&rho, &f, &mut int);

@@ -75,7 +75,10 @@ pub fn analyze_to_dir(
 }
 
 /// Combines run folders (or run JSON files) into `report.md` and `report.json` in `out`.
-pub fn report_to_dir(runs: &[PathBuf], out: &Path) -> Result<(PathBuf, PathBuf, Report), AnalysisError> {
+pub fn report_to_dir(
+    runs: &[PathBuf],
+    out: &Path,
+) -> Result<(PathBuf, PathBuf, Report), AnalysisError> {
     let mut all = Vec::new();
     for r in runs {
         all.extend(report::read_runs(r)?);

@@ -110,10 +110,18 @@ fn run(args: Vec<String>) -> Result<(), (u8, AnalysisError)> {
                     eta_over.push((arm.to_string(), UnitQuaternion::from_quaternion(q)));
                 }
             }
-            "--ma-window" => cfg.moving_average_s = parse_floats(a, &val("seconds")?, 1).map_err(bad)?[0],
-            "--peak-threshold" => cfg.peak_threshold = Some(parse_floats(a, &val("newtons")?, 1).map_err(bad)?[0]),
-            "--peak-separation" => cfg.peak_min_separation_s = parse_floats(a, &val("seconds")?, 1).map_err(bad)?[0],
-            "--loop-deadband" => cfg.loop_deadband_m = parse_floats(a, &val("metres")?, 1).map_err(bad)?[0],
+            "--ma-window" => {
+                cfg.moving_average_s = parse_floats(a, &val("seconds")?, 1).map_err(bad)?[0]
+            }
+            "--peak-threshold" => {
+                cfg.peak_threshold = Some(parse_floats(a, &val("newtons")?, 1).map_err(bad)?[0])
+            }
+            "--peak-separation" => {
+                cfg.peak_min_separation_s = parse_floats(a, &val("seconds")?, 1).map_err(bad)?[0]
+            }
+            "--loop-deadband" => {
+                cfg.loop_deadband_m = parse_floats(a, &val("metres")?, 1).map_err(bad)?[0]
+            }
             "--window" => {
                 let w = parse_floats(a, &val("A,B")?, 2).map_err(bad)?;
                 cfg.window = Some((w[0], w[1]));

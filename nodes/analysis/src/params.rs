@@ -160,7 +160,11 @@ struct Partial {
     sensor_link: Option<String>,
 }
 
-fn sensor_offset(file: &Path, el: &str, v: &BTreeMap<String, Value>) -> Result<Option<Isometry3<f64>>, AnalysisError> {
+fn sensor_offset(
+    file: &Path,
+    el: &str,
+    v: &BTreeMap<String, Value>,
+) -> Result<Option<Isometry3<f64>>, AnalysisError> {
     let xyz = match v.get(&format!("{el}.xyz")) {
         Some(x) => vec3(file, &format!("{el}.xyz"), x)?,
         None => return Ok(None),
@@ -189,11 +193,13 @@ impl TeamParams {
             let doc: Value = serde_yaml::from_str(&text)
                 .map_err(|e| AnalysisError::params(file, "document", format!("not YAML: {e}")))?;
             let Value::Mapping(top) = &doc else {
-                return Err(AnalysisError::params(file, "document", "expected a mapping"));
+                return Err(AnalysisError::params(
+                    file,
+                    "document",
+                    "expected a mapping",
+                ));
             };
-            let is_ros = top
-                .values()
-                .any(|v| v.get("ros__parameters").is_some());
+            let is_ros = top.values().any(|v| v.get("ros__parameters").is_some());
             if is_ros {
                 Self::read_ros(file, top, &mut arms, &mut tp)?;
             } else {
@@ -233,7 +239,8 @@ impl TeamParams {
                 sensor_link: p.sensor_link,
             });
         }
-        tp.arms.sort_by(|a, b| (a.arm_id, &a.name).cmp(&(b.arm_id, &b.name)));
+        tp.arms
+            .sort_by(|a, b| (a.arm_id, &a.name).cmp(&(b.arm_id, &b.name)));
         Ok(tp)
     }
 
@@ -318,7 +325,9 @@ impl TeamParams {
             }
         }
         let get_f = |m: &BTreeMap<String, Value>, k: &str| {
-            m.get(k).or_else(|| defaults.get(k)).and_then(|v| v.as_f64())
+            m.get(k)
+                .or_else(|| defaults.get(k))
+                .and_then(|v| v.as_f64())
         };
         for (name, flat) in &sections {
             let mut all = defaults.clone();
@@ -344,11 +353,8 @@ impl TeamParams {
                         "platform" => p.platform = string(v),
                         "grasp.rho" => p.rho = Some(vec3(file, &el(k), v)?),
                         "grasp.eta" => {
-                            p.eta = Some(quat_wxyz(
-                                file,
-                                &el(k),
-                                &floats(file, &el(k), v, Some(4))?,
-                            )?)
+                            p.eta =
+                                Some(quat_wxyz(file, &el(k), &floats(file, &el(k), v, Some(4))?)?)
                         }
                         "urdf" => p.urdf = string(v).map(|s| resolve(file, &s)),
                         "root_link" => p.root_link = string(v),
@@ -371,11 +377,16 @@ impl TeamParams {
                     None => None,
                 };
                 for (i, arm) in team.iter().enumerate() {
-                    let p = arms.entry(arm.trim_start_matches('/').to_string()).or_default();
+                    let p = arms
+                        .entry(arm.trim_start_matches('/').to_string())
+                        .or_default();
                     p.true_rho = Some(Vector3::new(rho[3 * i], rho[3 * i + 1], rho[3 * i + 2]));
                     if let Some(e) = &eta {
-                        p.true_eta =
-                            Some(quat_wxyz(file, &el("world.grasp_eta"), &e[4 * i..4 * i + 4])?);
+                        p.true_eta = Some(quat_wxyz(
+                            file,
+                            &el("world.grasp_eta"),
+                            &e[4 * i..4 * i + 4],
+                        )?);
                     }
                 }
             }
@@ -424,7 +435,8 @@ impl TeamParams {
             tip_link: None,
             sensor_link: None,
         });
-        self.arms.sort_by(|a, b| (a.arm_id, &a.name).cmp(&(b.arm_id, &b.name)));
+        self.arms
+            .sort_by(|a, b| (a.arm_id, &a.name).cmp(&(b.arm_id, &b.name)));
         Ok(())
     }
 
@@ -484,7 +496,10 @@ mod tests {
     }
 
     fn tmp(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("coop_analysis_params_{name}_{}", std::process::id()));
+        let d = std::env::temp_dir().join(format!(
+            "coop_analysis_params_{name}_{}",
+            std::process::id()
+        ));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
@@ -543,10 +558,21 @@ mod tests {
         let tp = TeamParams::from_files(&[f]).unwrap();
         assert_eq!(tp.arms[0].arm_id, 2);
         assert_eq!(tp.arms[0].offset_source, OffsetSource::Params);
-        let bad = write(&d, "b.yaml", "arms:\n  - {name: arm2, rho: [0.39, 0.24], eta: [0, 0, 0, 1]}\n");
+        let bad = write(
+            &d,
+            "b.yaml",
+            "arms:\n  - {name: arm2, rho: [0.39, 0.24], eta: [0, 0, 0, 1]}\n",
+        );
         let e = TeamParams::from_files(&[bad]).unwrap_err().to_string();
-        assert!(e.contains("b.yaml") && e.contains("arms[0].rho") && e.contains("expected 3"), "{e}");
-        let zero = write(&d, "c.yaml", "arms:\n  - {name: arm2, rho: [0, 0, 0], eta: [0, 0, 0, 0]}\n");
+        assert!(
+            e.contains("b.yaml") && e.contains("arms[0].rho") && e.contains("expected 3"),
+            "{e}"
+        );
+        let zero = write(
+            &d,
+            "c.yaml",
+            "arms:\n  - {name: arm2, rho: [0, 0, 0], eta: [0, 0, 0, 0]}\n",
+        );
         let e = TeamParams::from_files(&[zero]).unwrap_err().to_string();
         assert!(e.contains("zero quaternion"), "{e}");
     }
@@ -559,7 +585,10 @@ mod tests {
         // flange->sensor (0,0,0.015), flange->ee (0,0,0.15) rotated -90 deg about y:
         // sensor origin in the ee frame: R_y(-90)^T (0,0,-0.135) = (-0.135, 0, 0) (behind the
         // tool centre point along the approach axis x of the ee frame)
-        assert!((t.translation.vector - Vector3::new(-0.135, 0.0, 0.0)).norm() < 1e-12, "{t}");
+        assert!(
+            (t.translation.vector - Vector3::new(-0.135, 0.0, 0.0)).norm() < 1e-12,
+            "{t}"
+        );
         assert!((t.rotation.angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     }
 }

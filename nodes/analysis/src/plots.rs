@@ -213,10 +213,20 @@ pub fn write_figure(
         path: p.to_path_buf(),
         reason: e,
     };
-    draw_figure(BitMapBackend::new(&png, size).into_drawing_area(), title, panels, cols)
-        .map_err(|e| err(&png, e))?;
-    draw_figure(SVGBackend::new(&svg, size).into_drawing_area(), title, panels, cols)
-        .map_err(|e| err(&svg, e))?;
+    draw_figure(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        title,
+        panels,
+        cols,
+    )
+    .map_err(|e| err(&png, e))?;
+    draw_figure(
+        SVGBackend::new(&svg, size).into_drawing_area(),
+        title,
+        panels,
+        cols,
+    )
+    .map_err(|e| err(&svg, e))?;
     Ok(vec![png, svg])
 }
 
@@ -228,16 +238,21 @@ fn color(i: usize) -> RGBColor {
 fn force_panel(series: &RunSeries, i: usize) -> Panel {
     let a = &series.arms[i];
     let comp = |k: usize| -> Vec<(f64, f64)> {
-        a.t.iter().zip(&a.internal).map(|(t, f)| (*t, f[k])).collect()
+        a.t.iter()
+            .zip(&a.internal)
+            .map(|(t, f)| (*t, f[k]))
+            .collect()
     };
-    let norm: Vec<(f64, f64)> = a
-        .t
-        .iter()
-        .zip(&a.internal)
-        .map(|(t, f)| (*t, f.fixed_rows::<3>(0).norm()))
-        .collect();
+    let norm: Vec<(f64, f64)> =
+        a.t.iter()
+            .zip(&a.internal)
+            .map(|(t, f)| (*t, f.fixed_rows::<3>(0).norm()))
+            .collect();
     Panel {
-        title: format!("arm {} ({}): internal force f_int (24), 300 ms moving average", a.arm_id, a.name),
+        title: format!(
+            "arm {} ({}): internal force f_int (24), 300 ms moving average",
+            a.arm_id, a.name
+        ),
         x_label: "time from trajectory start t - t_s [s]".into(),
         y_label: "force, object frame [N]".into(),
         lines: vec![
@@ -261,9 +276,11 @@ pub fn run_figures(series: &RunSeries, out: &Path) -> Result<Vec<String>, Analys
         v.iter().map(|(_, p)| (p.x - p0.x, p.y - p0.y)).collect()
     };
     // Fig. 6: desired object path and commanded end-effector paths, relative to their starts
-    let mut lines = vec![Line::new("desired object path", BLACK, rel(&series.object_desired))
-        .dashed()
-        .width(3)];
+    let mut lines = vec![
+        Line::new("desired object path", BLACK, rel(&series.object_desired))
+            .dashed()
+            .width(3),
+    ];
     for (i, a) in series.arms.iter().enumerate() {
         if !a.commanded.is_empty() {
             lines.push(Line::new(
@@ -274,9 +291,13 @@ pub fn run_figures(series: &RunSeries, out: &Path) -> Result<Vec<String>, Analys
         }
         if !a.reference.is_empty() {
             lines.push(
-                Line::new(format!("x_{},r reference (FK)", a.arm_id), color(i), rel(&a.reference))
-                    .dashed()
-                    .width(1),
+                Line::new(
+                    format!("x_{},r reference (FK)", a.arm_id),
+                    color(i),
+                    rel(&a.reference),
+                )
+                .dashed()
+                .width(1),
             );
         }
     }
@@ -301,15 +322,23 @@ pub fn run_figures(series: &RunSeries, out: &Path) -> Result<Vec<String>, Analys
             idx.push(last);
         }
         let panels: Vec<Panel> = idx.iter().map(|&i| force_panel(series, i)).collect();
-        let ids: Vec<String> = idx.iter().map(|&i| series.arms[i].arm_id.to_string()).collect();
+        let ids: Vec<String> = idx
+            .iter()
+            .map(|&i| series.arms[i].arm_id.to_string())
+            .collect();
         files.extend(write_figure(
             &out.join(format!("{name}_fig78_internal_force")),
-            &format!("{name}: internal force of arms {} (Fig. 7/8)", ids.join(" and ")),
+            &format!(
+                "{name}: internal force of arms {} (Fig. 7/8)",
+                ids.join(" and ")
+            ),
             &panels,
             1,
             SIZE,
         )?);
-        let panels: Vec<Panel> = (0..series.arms.len()).map(|i| force_panel(series, i)).collect();
+        let panels: Vec<Panel> = (0..series.arms.len())
+            .map(|i| force_panel(series, i))
+            .collect();
         let cols = if panels.len() > 2 { 2 } else { 1 };
         files.extend(write_figure(
             &out.join(format!("{name}_internal_forces_all")),
@@ -323,14 +352,21 @@ pub fn run_figures(series: &RunSeries, out: &Path) -> Result<Vec<String>, Analys
     let mut lines = vec![Line::new(
         "object (actual)",
         BLACK,
-        series.object_actual.iter().map(|(_, p)| (p.x, p.y)).collect(),
+        series
+            .object_actual
+            .iter()
+            .map(|(_, p)| (p.x, p.y))
+            .collect(),
     )
     .dashed()];
     for (k, (pname, s)) in series.platforms.iter().enumerate() {
         lines.push(Line::new(
             pname.clone(),
             color(k + 4),
-            s.iter().filter(|x| x.0 >= 0.0).map(|x| (x.1, x.2)).collect(),
+            s.iter()
+                .filter(|x| x.0 >= 0.0)
+                .map(|x| (x.1, x.2))
+                .collect(),
         ));
     }
     files.extend(write_figure(
@@ -361,7 +397,11 @@ pub fn run_figures(series: &RunSeries, out: &Path) -> Result<Vec<String>, Analys
                     .map(|x| (*t, p.x - x.1.x))
             })
             .collect();
-        dev_lines.push(Line::new(format!("arm {} x_d - x*_d (x)", a.arm_id), color(i), d));
+        dev_lines.push(Line::new(
+            format!("arm {} x_d - x*_d (x)", a.arm_id),
+            color(i),
+            d,
+        ));
     }
     files.extend(write_figure(
         &out.join(format!("{name}_tracking")),
@@ -374,7 +414,12 @@ pub fn run_figures(series: &RunSeries, out: &Path) -> Result<Vec<String>, Analys
                 lines: vec![Line::new(
                     "|p_obj - p_obj,d|",
                     BLACK,
-                    series.tracking_error.iter().filter(|x| x.0 >= 0.0).copied().collect(),
+                    series
+                        .tracking_error
+                        .iter()
+                        .filter(|x| x.0 >= 0.0)
+                        .copied()
+                        .collect(),
                 )],
                 equal_aspect: false,
             },

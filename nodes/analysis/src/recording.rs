@@ -57,6 +57,9 @@ pub struct TopicSummary {
     pub count: u64,
 }
 
+/// `/platformK/odom` samples: time, pose in the world, twist (linear; angular) in the platform frame.
+pub type OdomSeries = Vec<(Nanos, Isometry3<f64>, Vector6<f64>)>;
+
 /// Everything decoded from a bag.
 #[derive(Debug, Clone, Default)]
 pub struct Recording {
@@ -66,7 +69,7 @@ pub struct Recording {
     pub files: Vec<PathBuf>,
     pub arms: BTreeMap<String, ArmRecording>,
     /// `/platformK/odom`: pose in the world and twist (linear; angular) in the platform frame.
-    pub platforms: BTreeMap<String, Vec<(Nanos, Isometry3<f64>, Vector6<f64>)>>,
+    pub platforms: BTreeMap<String, OdomSeries>,
     pub object_pose: Vec<(Nanos, Isometry3<f64>)>,
     pub object_desired_pose: Vec<(Nanos, Isometry3<f64>)>,
     /// Desired object body twist (object frame).
@@ -229,13 +232,11 @@ impl Recording {
         let mut counts: BTreeMap<String, (String, u64)> = BTreeMap::new();
         for file in &files {
             let bytes = std::fs::read(file).map_err(|e| AnalysisError::io(file, "read", e))?;
-            let stream =
-                mcap::MessageStream::new(&bytes).map_err(|e| AnalysisError::Mcap {
-                    path: file.clone(),
-                    reason: e.to_string(),
-                })?;
-            let mut n = 0u64;
-            for m in stream {
+            let stream = mcap::MessageStream::new(&bytes).map_err(|e| AnalysisError::Mcap {
+                path: file.clone(),
+                reason: e.to_string(),
+            })?;
+            for (n, m) in stream.enumerate() {
                 let m = match m {
                     Ok(m) => m,
                     Err(e) => {
@@ -252,7 +253,6 @@ impl Recording {
                         break;
                     }
                 };
-                n += 1;
                 let topic = m.channel.topic.clone();
                 let type_name = m
                     .channel
@@ -515,12 +515,21 @@ mod tests {
     #[test]
     fn classify_topics() {
         assert_eq!(classify("/arm3/wrench").0, Kind::Wrench("arm3".into()));
-        assert_eq!(classify("/platform2/odom").0, Kind::Odom("platform2".into()));
+        assert_eq!(
+            classify("/platform2/odom").0,
+            Kind::Odom("platform2".into())
+        );
         assert_eq!(classify("/object/pose").0, Kind::ObjectPose);
         assert_eq!(classify("/rosout").0, Kind::Other);
         assert_eq!(classify("/a/b/c").0, Kind::Other);
-        assert_eq!(canonical_type("geometry_msgs/Pose"), "geometry_msgs/msg/Pose");
-        assert_eq!(canonical_type("geometry_msgs/msg/Pose"), "geometry_msgs/msg/Pose");
+        assert_eq!(
+            canonical_type("geometry_msgs/Pose"),
+            "geometry_msgs/msg/Pose"
+        );
+        assert_eq!(
+            canonical_type("geometry_msgs/msg/Pose"),
+            "geometry_msgs/msg/Pose"
+        );
     }
 
     #[test]
@@ -536,6 +545,9 @@ mod tests {
     #[test]
     fn missing_bag_is_a_clear_error() {
         let e = Recording::read("/nonexistent/bag").unwrap_err().to_string();
-        assert!(e.contains("/nonexistent/bag") && e.contains("no such"), "{e}");
+        assert!(
+            e.contains("/nonexistent/bag") && e.contains("no such"),
+            "{e}"
+        );
     }
 }

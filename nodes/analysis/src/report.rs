@@ -91,7 +91,11 @@ pub fn run_markdown(r: &RunReport) -> String {
             f(st.std_norm, 3),
             f(st.max_norm, 2),
             f(st.t_max_norm, 2),
-            if pk.is_empty() { "none".into() } else { pk.join(", ") },
+            if pk.is_empty() {
+                "none".into()
+            } else {
+                pk.join(", ")
+            },
             v3(&a.loops.upper, 2),
             v3(&a.loops.lower, 2),
         );
@@ -106,7 +110,10 @@ pub fn run_markdown(r: &RunReport) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let _ = writeln!(s, "End-effector paths against the ideal path x*_i,d (world axes, m):\n");
+    let _ = writeln!(
+        s,
+        "End-effector paths against the ideal path x*_i,d (world axes, m):\n"
+    );
     let _ = writeln!(
         s,
         "| arm | grasp orientation error (deg) | drift (9) upper-loop mean | drift (9) lower-loop mean | drift (9) max | reference max | actual max | actual vs object max |"
@@ -211,7 +218,7 @@ pub fn run_markdown(r: &RunReport) -> String {
     s
 }
 
-fn arm_by_id<'a>(r: &'a RunReport, id: u32, fallback_last: bool) -> Option<&'a ArmReport> {
+fn arm_by_id(r: &RunReport, id: u32, fallback_last: bool) -> Option<&ArmReport> {
     r.arms.iter().find(|a| a.arm_id == id).or_else(|| {
         if fallback_last {
             r.arms.last()
@@ -233,7 +240,10 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
         .and_then(|b| r.arms.iter().find(|a| &a.name == b))
         .or_else(|| arm_by_id(r, 4, true));
     if !r.variant.biased {
-        for (id, arm, paper_v) in [("sigma_f1", a1, paper::SIGMA_F1), ("sigma_f4", a4, paper::SIGMA_F4)] {
+        for (id, arm, paper_v) in [
+            ("sigma_f1", a1, paper::SIGMA_F1),
+            ("sigma_f4", a4, paper::SIGMA_F4),
+        ] {
             let Some(a) = arm else { continue };
             let ours = a.internal_force.std_vector;
             out.push(Comparison {
@@ -256,9 +266,9 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
                     f(ours / paper_v, 2),
                     paper_v,
                     if ours < paper_v {
-                        " (smaller: our simulated team has less disturbance than the real robots)"
+                        ", smaller than on the real robots"
                     } else {
-                        " (larger than on the real robots)"
+                        ", larger than on the real robots"
                     }
                 ),
             });
@@ -301,7 +311,9 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
                 }
                 None => {
                     all_near = false;
-                    parts.push(format!("no peak of ours above the threshold for the paper's {tp} s"));
+                    parts.push(format!(
+                        "no peak of ours above the threshold for the paper's {tp} s"
+                    ));
                 }
             }
         }
@@ -344,7 +356,7 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
                 run_name: name.clone(),
                 quantity: format!("offset (mean) of the internal force of arm {}", a.arm_id),
                 paper: "a distinct offset on f4 (gripper jaw tension)".into(),
-                ours: format!("|mean| {} N, std {} N, largest other |mean| {} N", f(mn, 3), f(sd, 3), f(om, 3)),
+                ours: format!("norm of the mean {} N, std {} N, largest other norm of the mean {} N", f(mn, 3), f(sd, 3), f(om, 3)),
                 ours_value: Some(mn),
                 paper_value: None,
                 agrees: Some(has),
@@ -355,7 +367,7 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
                     )
                 } else {
                     format!(
-                        "Arm {} shows no distinct offset: |mean| {} N against a spread of {} N and other arms' means up to {} N (the simulation closes no gripper jaw on the object).",
+                        "Arm {} shows no distinct offset: norm of the mean {} N against a spread of {} N and other arms' means up to {} N (the simulation closes no gripper jaw on the object).",
                         a.arm_id, f(mn, 3), f(sd, 3), f(om, 3)
                     )
                 },
@@ -364,13 +376,13 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
     } else if let Some(a) = a4 {
         if let Some(d) = &a.ee.commanded_drift {
             let u = d.loops.upper[0];
-            let ok = u > 0.0 && u > 0.5 * paper::EE4_UPPER_X_DRIFT && u < 2.0 * paper::EE4_UPPER_X_DRIFT;
+            let ok = u > 0.5 * paper::EE4_UPPER_X_DRIFT && u < 2.0 * paper::EE4_UPPER_X_DRIFT;
             out.push(Comparison {
                 id: "ee4_upper_x_drift".into(),
                 run_name: name.clone(),
                 quantity: format!("mean x drift (9) of the commanded path of arm {} on the upper loop", a.arm_id),
                 paper: "about 2 cm too far in x".into(),
-                ours: format!("{} m (lower loop {} m, max |drift| {} m)", f(u, 4), f(d.loops.lower[0], 4), f(d.max_norm, 4)),
+                ours: format!("{} m (lower loop {} m, largest drift {} m)", f(u, 4), f(d.loops.lower[0], 4), f(d.max_norm, 4)),
                 ours_value: Some(u),
                 paper_value: Some(paper::EE4_UPPER_X_DRIFT),
                 agrees: Some(ok),
@@ -384,7 +396,10 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
             });
         }
         let (u, l) = (a.loops.upper[0], a.loops.lower[0]);
-        for (id, loop_name, v, want) in [("f4_x_sign_upper", "upper", u, -1.0), ("f4_x_sign_lower", "lower", l, 1.0)] {
+        for (id, loop_name, v, want) in [
+            ("f4_x_sign_upper", "upper", u, -1.0),
+            ("f4_x_sign_lower", "lower", l, 1.0),
+        ] {
             let ok = v * want > 0.0;
             out.push(Comparison {
                 id: id.into(),
@@ -417,10 +432,19 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
                 o.arm_id,
                 f(ou, 3),
                 f(ol, 3),
-                if ok { "" } else { " (not opposite on both loops)" }
+                if ok {
+                    ""
+                } else {
+                    " (not opposite on both loops)"
+                }
             ));
         }
-        let others_sum_u: f64 = r.arms.iter().filter(|x| x.name != a.name).map(|x| x.loops.upper[0]).sum();
+        let others_sum_u: f64 = r
+            .arms
+            .iter()
+            .filter(|x| x.name != a.name)
+            .map(|x| x.loops.upper[0])
+            .sum();
         out.push(Comparison {
             id: "others_opposite".into(),
             run_name: name.clone(),
@@ -463,10 +487,11 @@ pub fn read_runs(path: &Path) -> Result<Vec<(PathBuf, RunReport)>, AnalysisError
     let mut out = Vec::new();
     for p in files {
         let text = std::fs::read_to_string(&p).map_err(|e| AnalysisError::io(&p, "read", e))?;
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| AnalysisError::Json {
-            path: p.clone(),
-            source: e,
-        })?;
+        let v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| AnalysisError::Json {
+                path: p.clone(),
+                source: e,
+            })?;
         if v.get("schema").and_then(|s| s.as_str()) != Some(RUN_SCHEMA) {
             continue;
         }
@@ -497,7 +522,10 @@ pub fn combine(runs: &[(PathBuf, RunReport)]) -> (Report, String) {
             .iter()
             .map(|(p, r)| ReportRun {
                 run_name: r.run_name.clone(),
-                dir: p.parent().map(|d| d.display().to_string()).unwrap_or_default(),
+                dir: p
+                    .parent()
+                    .map(|d| d.display().to_string())
+                    .unwrap_or_default(),
                 biased: r.variant.biased,
                 json: p.display().to_string(),
             })
@@ -505,7 +533,10 @@ pub fn combine(runs: &[(PathBuf, RunReport)]) -> (Report, String) {
         comparisons: comps.clone(),
     };
     let mut md = String::new();
-    let _ = writeln!(md, "# Paper experiment (section IV): our runs against the paper\n");
+    let _ = writeln!(
+        md,
+        "# Paper experiment (section IV): our runs against the paper\n"
+    );
     let _ = writeln!(
         md,
         "Generated by `coop-analyze report` from {} run(s). Forces are the internal wrench (24) with the no-squeeze inverse (25) in the object frame, smoothed by a 300 ms moving average; sigma is the standard deviation of the smoothed force vector over the trajectory.\n",
@@ -513,27 +544,32 @@ pub fn combine(runs: &[(PathBuf, RunReport)]) -> (Report, String) {
     );
     let _ = writeln!(md, "| run | claim | paper | ours | agrees | why |");
     let _ = writeln!(md, "| --- | --- | --- | --- | --- | --- |");
+    let esc = |s: &str| s.replace('|', "\\|");
     for c in &comps {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} | {} |",
-            c.run_name,
-            c.quantity,
-            c.paper,
-            c.ours,
+            esc(&c.run_name),
+            esc(&c.quantity),
+            esc(&c.paper),
+            esc(&c.ours),
             match c.agrees {
                 Some(true) => "yes",
                 Some(false) => "no",
                 None => "-",
             },
-            c.sentence
+            esc(&c.sentence)
         );
     }
     let _ = writeln!(md);
     for (p, r) in runs {
         let mut sec = run_markdown(r);
         // figure links relative to the report: prefix with the run's folder name
-        if let Some(dir) = p.parent().and_then(|d| d.file_name()).and_then(|s| s.to_str()) {
+        if let Some(dir) = p
+            .parent()
+            .and_then(|d| d.file_name())
+            .and_then(|s| s.to_str())
+        {
             sec = sec.replace("](", &format!("]({dir}/"));
         }
         md.push_str(&sec);

@@ -43,7 +43,10 @@ pub fn peaks(t: &[f64], y: &[f64], threshold: f64, min_separation: f64) -> Vec<P
         }
         let right = if j >= n { f64::NEG_INFINITY } else { y[j] };
         if y[i] > threshold && y[i] > left && y[i] > right {
-            cand.push(Peak { t: t[i], value: y[i] });
+            cand.push(Peak {
+                t: t[i],
+                value: y[i],
+            });
         }
     }
     // non-maximum suppression: strongest first
@@ -64,10 +67,7 @@ pub fn peaks(t: &[f64], y: &[f64], threshold: f64, min_separation: f64) -> Vec<P
 
 /// Trailing moving average over `window` samples (the first samples average what there is), as
 /// coop_control's `MovingAverage` (which it uses) computes it in real time.
-pub fn moving_average6(
-    x: &[nalgebra::Vector6<f64>],
-    window: usize,
-) -> Vec<nalgebra::Vector6<f64>> {
+pub fn moving_average6(x: &[nalgebra::Vector6<f64>], window: usize) -> Vec<nalgebra::Vector6<f64>> {
     let mut ma = coop_control::internal::MovingAverage::<6>::new(window);
     x.iter().map(|v| ma.push(*v)).collect()
 }

@@ -51,14 +51,26 @@ fn desired(tau: f64) -> (Vector3<f64>, Vector3<f64>) {
     if !(0.0..40.0).contains(&tau) {
         return (Vector3::zeros(), Vector3::zeros());
     }
-    let (sgn, tt) = if tau < 20.0 { (1.0, tau) } else { (-1.0, tau - 20.0) };
+    let (sgn, tt) = if tau < 20.0 {
+        (1.0, tau)
+    } else {
+        (-1.0, tau - 20.0)
+    };
     let p = Vector3::new(R * (om * tt).sin(), sgn * (R - R * (om * tt).cos()), 0.0);
-    let vv = Vector3::new(R * om * (om * tt).cos(), sgn * R * om * (om * tt).sin(), 0.0);
+    let vv = Vector3::new(
+        R * om * (om * tt).cos(),
+        sgn * R * om * (om * tt).sin(),
+        0.0,
+    );
     (p, vv)
 }
 
 fn tracking_offset(t: f64) -> Vector3<f64> {
-    Vector3::new(0.001, 0.002 * (2.0 * std::f64::consts::PI * t / 5.0).sin(), 0.0)
+    Vector3::new(
+        0.001,
+        0.002 * (2.0 * std::f64::consts::PI * t / 5.0).sin(),
+        0.0,
+    )
 }
 
 fn bump(tau: f64, c: f64) -> f64 {
@@ -70,7 +82,8 @@ fn bump(tau: f64, c: f64) -> f64 {
 fn internal_truth(tau: f64) -> [Vector6<f64>; 4] {
     let rho: Vec<Vector3<f64>> = RHO.iter().map(|r| v(*r)).collect();
     let u = (rho[3] - rho[0]).normalize();
-    let s = 0.3 + 0.2 * (2.0 * std::f64::consts::PI * tau / 4.0).sin()
+    let s = 0.3
+        + 0.2 * (2.0 * std::f64::consts::PI * tau / 4.0).sin()
         + 20.0 * (bump(tau, 15.0) + bump(tau, 36.0));
     let g = 6.0 * desired(tau).0.y;
     let mut f = [Vector6::zeros(); 4];
@@ -90,7 +103,11 @@ fn internal_truth(tau: f64) -> [Vector6<f64>; 4] {
 
 /// External part: G^dagger of the weight (load on the grippers) plus a lateral push.
 fn external_truth(tau: f64) -> [Vector6<f64>; 4] {
-    let fo = Vector3::new(2.0 * (2.0 * std::f64::consts::PI * tau / 10.0).sin(), 0.0, -3.2 * 9.81);
+    let fo = Vector3::new(
+        2.0 * (2.0 * std::f64::consts::PI * tau / 10.0).sin(),
+        0.0,
+        -3.2 * 9.81,
+    );
     let to = Vector3::new(0.0, 0.0, 0.1);
     core::array::from_fn(|i| w6(fo / 4.0, (to - v(RHO[i]).cross(&fo)) / 4.0))
 }
@@ -114,7 +131,12 @@ fn pose_msg(p: &Isometry3<f64>) -> Pose {
     let r = p.rotation;
     Pose {
         position: Point::new(p.translation.x, p.translation.y, p.translation.z),
-        orientation: Quaternion { x: r.i, y: r.j, z: r.k, w: r.w },
+        orientation: Quaternion {
+            x: r.i,
+            y: r.j,
+            z: r.k,
+            w: r.w,
+        },
     }
 }
 
@@ -135,18 +157,35 @@ fn platform_offset(p: usize) -> Vector3<f64> {
 fn write_bag(dir: &Path) {
     let mut w = BagWriter::create(dir).unwrap();
     let wr: Vec<_> = (1..=4)
-        .map(|i| w.add_typed_topic::<WrenchStamped>(&format!("/arm{i}/wrench"), &[]).unwrap())
+        .map(|i| {
+            w.add_typed_topic::<WrenchStamped>(&format!("/arm{i}/wrench"), &[])
+                .unwrap()
+        })
         .collect();
     let ee: Vec<_> = (1..=4)
-        .map(|i| w.add_typed_topic::<PoseStamped>(&format!("/arm{i}/ee_pose"), &[]).unwrap())
+        .map(|i| {
+            w.add_typed_topic::<PoseStamped>(&format!("/arm{i}/ee_pose"), &[])
+                .unwrap()
+        })
         .collect();
     let od: Vec<_> = (1..=2)
-        .map(|i| w.add_typed_topic::<Odometry>(&format!("/platform{i}/odom"), &[]).unwrap())
+        .map(|i| {
+            w.add_typed_topic::<Odometry>(&format!("/platform{i}/odom"), &[])
+                .unwrap()
+        })
         .collect();
-    let op = w.add_typed_topic::<PoseStamped>("/object/pose", &[]).unwrap();
-    let dp = w.add_typed_topic::<PoseStamped>("/object/desired_pose", &[]).unwrap();
-    let dt = w.add_typed_topic::<TwistStamped>("/object/desired_twist", &[]).unwrap();
-    let st = w.add_typed_topic::<TeamStatus>("/team/status", &[]).unwrap();
+    let op = w
+        .add_typed_topic::<PoseStamped>("/object/pose", &[])
+        .unwrap();
+    let dp = w
+        .add_typed_topic::<PoseStamped>("/object/desired_pose", &[])
+        .unwrap();
+    let dt = w
+        .add_typed_topic::<TwistStamped>("/object/desired_twist", &[])
+        .unwrap();
+    let st = w
+        .add_typed_topic::<TeamStatus>("/team/status", &[])
+        .unwrap();
     let iw = w
         .add_typed_topic::<InternalWrenchArray>("/object/internal_wrench", &[])
         .unwrap();
@@ -175,41 +214,86 @@ fn write_bag(dir: &Path) {
             Translation3::from(pd + tracking_offset(t)),
             UnitQuaternion::identity(),
         );
-        w.write_msg(dp, ns, ns, &PoseStamped { header: hdr(t, "world"), pose: pose_msg(&pd_iso) }).unwrap();
-        w.write_msg(op, ns, ns, &PoseStamped { header: hdr(t, "world"), pose: pose_msg(&po) }).unwrap();
+        w.write_msg(
+            dp,
+            ns,
+            ns,
+            &PoseStamped {
+                header: hdr(t, "world"),
+                pose: pose_msg(&pd_iso),
+            },
+        )
+        .unwrap();
+        w.write_msg(
+            op,
+            ns,
+            ns,
+            &PoseStamped {
+                header: hdr(t, "world"),
+                pose: pose_msg(&po),
+            },
+        )
+        .unwrap();
         w.write_msg(
             dt,
             ns,
             ns,
             &TwistStamped {
                 header: hdr(t, "object"),
-                twist: Twist { linear: vec3m(vd), angular: Vector3Msg::default() },
+                twist: Twist {
+                    linear: vec3m(vd),
+                    angular: Vector3Msg::default(),
+                },
             },
         )
         .unwrap();
         let plats: Vec<Isometry3<f64>> = (0..2)
-            .map(|p| Isometry3::from_parts(Translation3::from(pd + platform_offset(p)), UnitQuaternion::identity()))
+            .map(|p| {
+                Isometry3::from_parts(
+                    Translation3::from(pd + platform_offset(p)),
+                    UnitQuaternion::identity(),
+                )
+            })
             .collect();
         for (p, id) in od.iter().enumerate() {
-            let mut m = Odometry { header: hdr(t, "world"), child_frame_id: format!("platform{}", p + 1), ..Default::default() };
+            let mut m = Odometry {
+                header: hdr(t, "world"),
+                child_frame_id: format!("platform{}", p + 1),
+                ..Default::default()
+            };
             m.pose.pose = pose_msg(&plats[p]);
             m.twist.twist.linear = vec3m(vd);
             w.write_msg(*id, ns, ns, &m).unwrap();
         }
         let fi = internal_truth(tau);
         let fe = external_truth(tau);
-        let mut iwm = InternalWrenchArray { header: hdr(t, "object"), arms: Vec::new() };
+        let mut iwm = InternalWrenchArray {
+            header: hdr(t, "object"),
+            arms: Vec::new(),
+        };
         for i in 0..4 {
             // true grasp pose of the end effector in the object frame
             let t_oe = Isometry3::from_parts(Translation3::from(v(RHO[i])), q(ETA[i]));
             let t_we = po * t_oe;
             let p = if i < 2 { 0 } else { 1 };
             let t_pe = plats[p].inverse() * t_we;
-            w.write_msg(ee[i], ns, ns, &PoseStamped { header: hdr(t, &format!("platform{}", p + 1)), pose: pose_msg(&t_pe) }).unwrap();
+            w.write_msg(
+                ee[i],
+                ns,
+                ns,
+                &PoseStamped {
+                    header: hdr(t, &format!("platform{}", p + 1)),
+                    pose: pose_msg(&t_pe),
+                },
+            )
+            .unwrap();
             // sensor reading: the wrench at the grasp point (object axes) re-expressed in the
             // sensor frame at the sensor origin
             let f_o = fi[i] + fe[i];
-            let (ff, tt) = (f_o.fixed_rows::<3>(0).into_owned(), f_o.fixed_rows::<3>(3).into_owned());
+            let (ff, tt) = (
+                f_o.fixed_rows::<3>(0).into_owned(),
+                f_o.fixed_rows::<3>(3).into_owned(),
+            );
             let t_os = t_oe * t_es;
             let s_from_e = t_os.translation.vector - t_oe.translation.vector;
             let f_s = t_os.rotation.inverse() * ff;
@@ -220,7 +304,10 @@ fn write_bag(dir: &Path) {
                 ns,
                 &WrenchStamped {
                     header: hdr(t, &format!("arm{}_ft_sensor", i + 1)),
-                    wrench: Wrench { force: vec3m(f_s), torque: vec3m(tau_s) },
+                    wrench: Wrench {
+                        force: vec3m(f_s),
+                        torque: vec3m(tau_s),
+                    },
                 },
             )
             .unwrap();
@@ -229,7 +316,10 @@ fn write_bag(dir: &Path) {
                 header: hdr(t, "object"),
                 arm_id: i as u32 + 1,
                 arm_name: format!("arm{}", i + 1),
-                internal: Wrench { force: vec3m(fint), torque: vec3m(fi[i].fixed_rows::<3>(3).into_owned()) },
+                internal: Wrench {
+                    force: vec3m(fint),
+                    torque: vec3m(fi[i].fixed_rows::<3>(3).into_owned()),
+                },
                 ..Default::default()
             });
         }
@@ -243,7 +333,11 @@ fn write_bag(dir: &Path) {
 fn params_file(dir: &Path, biased: bool) -> PathBuf {
     let mut s = String::from("ts: 0.005\narms:\n");
     for i in 0..4 {
-        let eta = if biased && i == 3 { ETA4_BIASED } else { ETA[i] };
+        let eta = if biased && i == 3 {
+            ETA4_BIASED
+        } else {
+            ETA[i]
+        };
         s += &format!(
             "  - name: arm{n}\n    arm_id: {n}\n    platform: platform{p}\n    rho: {:?}\n    eta: {:?}\n    sensor_to_ee: {{xyz: [-0.135, 0.0, 0.0], rpy: [0.0, {}, 0.0]}}\n",
             RHO[i],
@@ -253,7 +347,11 @@ fn params_file(dir: &Path, biased: bool) -> PathBuf {
             p = if i < 2 { 1 } else { 2 }
         );
     }
-    let p = dir.join(if biased { "biased.yaml" } else { "unbiased.yaml" });
+    let p = dir.join(if biased {
+        "biased.yaml"
+    } else {
+        "unbiased.yaml"
+    });
     std::fs::write(&p, s).unwrap();
     p
 }
@@ -308,7 +406,10 @@ fn synthetic_run_end_to_end() {
     let rec = Recording::read(&bag).unwrap();
     assert_eq!(rec.arms.len(), 4);
     assert_eq!(rec.platforms.len(), 2);
-    assert_eq!(rec.trajectory_start().unwrap(), ((T_S * 1e9) as i64, "team_status"));
+    assert_eq!(
+        rec.trajectory_start().unwrap(),
+        ((T_S * 1e9) as i64, "team_status")
+    );
     // a bare .mcap reads the same
     let mcap = std::fs::read_dir(&bag)
         .unwrap()
@@ -316,11 +417,17 @@ fn synthetic_run_end_to_end() {
         .map(|e| e.path())
         .find(|p| p.extension().is_some_and(|e| e == "mcap"))
         .unwrap();
-    assert_eq!(Recording::read(&mcap).unwrap().arms["arm2"].wrench.len(), STEPS);
+    assert_eq!(
+        Recording::read(&mcap).unwrap().arms["arm2"].wrench.len(),
+        STEPS
+    );
 
     let mut tp = TeamParams::from_files(&[params_file(&dir, false)]).unwrap();
     tp.resolve_offsets_from_urdf().unwrap();
-    let cfg = AnalysisConfig { run_name: "synthetic".into(), ..Default::default() };
+    let cfg = AnalysisConfig {
+        run_name: "synthetic".into(),
+        ..Default::default()
+    };
     let (rep, ser) = analyze(&rec, &tp, &cfg).unwrap();
 
     // (24)/(26) split recovered exactly before smoothing
@@ -340,7 +447,11 @@ fn synthetic_run_end_to_end() {
     assert!(rep.internal_force_sum_max < 1e-9);
 
     // window [0, 40 - Ts]: the motion
-    assert!((rep.timing.window[1] - (40.0 - TS)).abs() < 1e-9, "{:?}", rep.timing.window);
+    assert!(
+        (rep.timing.window[1] - (40.0 - TS)).abs() < 1e-9,
+        "{:?}",
+        rep.timing.window
+    );
     assert_eq!(rep.timing.steps, 8000);
     let win: Vec<usize> = (0..STEPS)
         .filter(|&k| ser.arms[0].t[k] >= -1e-9 && ser.arms[0].t[k] <= 40.0 - TS + 1e-9)
@@ -350,11 +461,13 @@ fn synthetic_run_end_to_end() {
     for i in 0..4 {
         let a = &rep.arms[i];
         for c in 0..3 {
-            let raw: Vec<f64> = (0..STEPS).map(|k| internal_truth(ser.arms[0].t[k])[i][c]).collect();
+            let raw: Vec<f64> = (0..STEPS)
+                .map(|k| internal_truth(ser.arms[0].t[k])[i][c])
+                .collect();
             let sm = naive_ma(&raw, wma);
             // smoothed series = naive trailing moving average of the truth
-            for k in 0..STEPS {
-                assert!((ser.arms[i].internal[k][c] - sm[k]).abs() < 1e-9);
+            for (got, want) in ser.arms[i].internal.iter().zip(&sm) {
+                assert!((got[c] - want).abs() < 1e-9);
             }
             let rw: Vec<f64> = win.iter().map(|&k| raw[k]).collect();
             let sw: Vec<f64> = win.iter().map(|&k| sm[k]).collect();
@@ -368,7 +481,7 @@ fn synthetic_run_end_to_end() {
         assert!(a.internal_force.max_norm < a.internal_force_raw.max_norm);
         // no offset left from the sensor offset transform: recorded internal wrench agrees
         assert!(a.recorded_internal_max_diff.unwrap() < 1e-9);
-        assert_eq!(a.ee.commanded_drift.as_ref().unwrap().max_norm < 1e-9, true);
+        assert!(a.ee.commanded_drift.as_ref().unwrap().max_norm < 1e-9);
         assert!(a.ee.actual_vs_object.as_ref().unwrap().max_norm < 1e-9);
         assert!(a.grasp.orientation_error_deg < 1e-6);
         assert_eq!(a.grasp.true_source, "recorded_at_start");
@@ -378,24 +491,37 @@ fn synthetic_run_end_to_end() {
     // peaks at the bumps: the trailing 0.3 s average turns a 0.1 s wide bump at c into a
     // plateau over [c + 0.05, c + 0.25] (the slow baseline picks a point on it)
     // (arm 4's bump at 15 s partly cancels its loop stress there, so only arm 1 has both)
-    let on_plateau = |t: f64| [15.0, 36.0].iter().any(|c| t >= c + 0.04 && t <= c + 0.25 + 1e-6);
+    let on_plateau = |t: f64| {
+        [15.0, 36.0]
+            .iter()
+            .any(|c| t >= c + 0.04 && t <= c + 0.25 + 1e-6)
+    };
     let t1: Vec<f64> = rep.arms[0].peaks.iter().map(|p| p.t).collect();
     assert_eq!(t1.len(), 2, "arm 1 peaks {t1:?}");
     assert!(t1[0] < 16.0 && t1.iter().all(|t| on_plateau(*t)), "{t1:?}");
     let t4: Vec<f64> = rep.arms[3].peaks.iter().map(|p| p.t).collect();
-    assert!(!t4.is_empty() && t4.iter().all(|t| on_plateau(*t)), "arm 4 peaks {t4:?}");
+    assert!(
+        !t4.is_empty() && t4.iter().all(|t| on_plateau(*t)),
+        "arm 4 peaks {t4:?}"
+    );
     // raw bump height 20 N in s; smoothed it is spread over 0.3 s: about 20 * 0.05 / 0.3
     let a1 = &ser.arms[0];
     let k15 = (16.15 / TS).round() as usize; // t = 15.15 from t_s
     let k14 = (15.0 / TS).round() as usize; // t = 14 from t_s
     let u = (v(RHO[3]) - v(RHO[0])).normalize();
-    let rise = u.dot(&(a1.internal[k15] - a1.internal[k14]).fixed_rows::<3>(0).into_owned());
+    let rise = u.dot(
+        &(a1.internal[k15] - a1.internal[k14])
+            .fixed_rows::<3>(0)
+            .into_owned(),
+    );
     assert!((rise - 20.0 * 0.05 / 0.3).abs() < 0.5, "rise {rise}");
 
     // loops: arm 4 pushes -x on the upper loop, +x on the lower loop; naive loop means
     let y0 = 0.0;
     for i in 0..4 {
-        let raw: Vec<f64> = (0..STEPS).map(|k| internal_truth(ser.arms[0].t[k])[i][0]).collect();
+        let raw: Vec<f64> = (0..STEPS)
+            .map(|k| internal_truth(ser.arms[0].t[k])[i][0])
+            .collect();
         let sm = naive_ma(&raw, wma);
         let (mut su, mut nu, mut sl, mut nl) = (0.0, 0, 0.0, 0);
         for &k in &win {
@@ -417,7 +543,11 @@ fn synthetic_run_end_to_end() {
 
     // tracking: rms of (1 mm, 2 mm sin) over whole periods, max at the sine's crest
     let t = rep.object_tracking.as_ref().unwrap();
-    assert!((t.rms_m - (1e-6f64 + 4e-6 / 2.0).sqrt()).abs() < 1e-9, "{}", t.rms_m);
+    assert!(
+        (t.rms_m - (1e-6f64 + 4e-6 / 2.0).sqrt()).abs() < 1e-9,
+        "{}",
+        t.rms_m
+    );
     assert!((t.max_m - (1e-6f64 + 4e-6).sqrt()).abs() < 1e-9);
     // actual EE minus ideal = tracking error
     assert!((rep.arms[0].ee.actual.as_ref().unwrap().max_norm - t.max_m).abs() < 1e-9);
@@ -428,10 +558,17 @@ fn synthetic_run_end_to_end() {
     for (a, b) in xr.iter().zip([5.0, 15.0, 25.0, 35.0]) {
         assert!((a - b).abs() < 2.0 * TS, "{xr:?}");
     }
-    assert!((rep.trajectory.extent[3] - 0.5).abs() < 1e-6 && (rep.trajectory.extent[2] + 0.5).abs() < 1e-6);
+    assert!(
+        (rep.trajectory.extent[3] - 0.5).abs() < 1e-6
+            && (rep.trajectory.extent[2] + 0.5).abs() < 1e-6
+    );
     // platforms follow the object: path length of two circles of 0.5 m
     for p in &rep.platforms {
-        assert!((p.path_length_m - 2.0 * std::f64::consts::PI * 0.5).abs() < 1e-3, "{}", p.path_length_m);
+        assert!(
+            (p.path_length_m - 2.0 * std::f64::consts::PI * 0.5).abs() < 1e-3,
+            "{}",
+            p.path_length_m
+        );
         let c = p.ee_centre_mean.unwrap();
         assert!(c[0].abs() > 0.7, "{c:?}");
     }
@@ -439,21 +576,31 @@ fn synthetic_run_end_to_end() {
     // files: JSON with a stable key set, markdown, PNG + SVG figures
     let out = dir.join("out_unbiased");
     let o = coop_analysis::analyze_to_dir(&bag, &tp, &cfg, &out, true).unwrap();
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&o.json).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&o.json).unwrap()).unwrap();
     let mut keys = Vec::new();
     collect_keys(&json, "", &mut keys);
     keys.sort();
     keys.dedup();
     let golden_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/run_schema_keys.txt");
     let golden = std::fs::read_to_string(&golden_path).unwrap_or_default();
-    let golden: Vec<String> = golden.lines().map(String::from).filter(|l| !l.is_empty()).collect();
+    let golden: Vec<String> = golden
+        .lines()
+        .map(String::from)
+        .filter(|l| !l.is_empty())
+        .collect();
     if std::env::var_os("COOP_ANALYSIS_BLESS").is_some() {
         std::fs::write(&golden_path, keys.join("\n") + "\n").unwrap();
     } else {
-        assert_eq!(keys, golden, "JSON key set changed: bump the schema version and re-bless (COOP_ANALYSIS_BLESS=1)");
+        assert_eq!(
+            keys, golden,
+            "JSON key set changed: bump the schema version and re-bless (COOP_ANALYSIS_BLESS=1)"
+        );
     }
     assert_eq!(json["schema"], "coop_analysis/run/v1");
-    assert!(std::fs::read_to_string(&o.markdown).unwrap().contains("| 4 (arm4) |"));
+    assert!(std::fs::read_to_string(&o.markdown)
+        .unwrap()
+        .contains("| 4 (arm4) |"));
     assert_eq!(o.figures.len(), 10);
     for f in &o.figures {
         let len = std::fs::metadata(f).unwrap().len();
@@ -471,7 +618,10 @@ fn synthetic_run_end_to_end() {
 
     // biased estimate of arm 4 (5 deg about z): commanded drift (9) and the report
     let tpb = TeamParams::from_files(&[params_file(&dir, true)]).unwrap();
-    let cfgb = AnalysisConfig { run_name: "synthetic_biased".into(), ..Default::default() };
+    let cfgb = AnalysisConfig {
+        run_name: "synthetic_biased".into(),
+        ..Default::default()
+    };
     let outb = dir.join("out_biased");
     let ob = coop_analysis::analyze_to_dir(&bag, &tpb, &cfgb, &outb, false).unwrap();
     let rb = &ob.report;
@@ -495,15 +645,34 @@ fn synthetic_run_end_to_end() {
     }
     let drift = rb.arms[3].ee.commanded_drift.as_ref().unwrap();
     assert_eq!(drift.loops.upper_samples, nu);
-    assert!((drift.loops.upper[0] - su.x / nu as f64).abs() < 1e-9, "{} vs {}", drift.loops.upper[0], su.x / nu as f64);
-    assert!(drift.loops.upper[0] > 0.015 && drift.loops.upper[0] < 0.03, "about 2 cm: {}", drift.loops.upper[0]);
+    assert!(
+        (drift.loops.upper[0] - su.x / nu as f64).abs() < 1e-9,
+        "{} vs {}",
+        drift.loops.upper[0],
+        su.x / nu as f64
+    );
+    assert!(
+        drift.loops.upper[0] > 0.015 && drift.loops.upper[0] < 0.03,
+        "about 2 cm: {}",
+        drift.loops.upper[0]
+    );
     assert!(rb.arms[0].ee.commanded_drift.as_ref().unwrap().max_norm < 1e-9);
 
-    let (md, js, report) = coop_analysis::report_to_dir(&[out.clone(), outb.clone()], &dir.join("report")).unwrap();
+    let (md, js, report) =
+        coop_analysis::report_to_dir(&[out.clone(), outb.clone()], &dir.join("report")).unwrap();
     let ids: Vec<&str> = report.comparisons.iter().map(|c| c.id.as_str()).collect();
     assert_eq!(
         ids,
-        ["sigma_f1", "sigma_f4", "peak_times", "offset_f4", "ee4_upper_x_drift", "f4_x_sign_upper", "f4_x_sign_lower", "others_opposite"]
+        [
+            "sigma_f1",
+            "sigma_f4",
+            "peak_times",
+            "offset_f4",
+            "ee4_upper_x_drift",
+            "f4_x_sign_upper",
+            "f4_x_sign_lower",
+            "others_opposite"
+        ]
     );
     let get = |id: &str| report.comparisons.iter().find(|c| c.id == id).unwrap();
     // the bumps at 15.15 and 36.15 s are within 2 s of the paper's 15 s and 36 s
@@ -515,7 +684,8 @@ fn synthetic_run_end_to_end() {
     let s1 = get("sigma_f1");
     assert_eq!(s1.ours_value, Some(rep.arms[0].internal_force.std_vector));
     assert!(std::fs::read_to_string(md).unwrap().contains("sigma(f1)"));
-    let rj: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(js).unwrap()).unwrap();
+    let rj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(js).unwrap()).unwrap();
     assert_eq!(rj["schema"], "coop_analysis/report/v1");
     if std::env::var_os("COOP_ANALYSIS_KEEP").is_some() {
         eprintln!("kept {}", dir.display());
