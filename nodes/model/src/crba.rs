@@ -22,16 +22,18 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64
         data.o_s[i] = m.act_motion(&j.motion_subspace());
     }
     data.m.fill(0.0);
-    for i in (0..model.joints.len()).rev() {
+    let n = model.joints.len();
+    let m = data.m.as_mut_slice(); // column-major n x n
+    for i in (0..n).rev() {
         let f = data.o_ycrb[i].mul_motion(&data.o_s[i]);
         let mut k = Some(i);
         while let Some(j) = k {
             let mij = data.o_s[j].dot(&f);
-            data.m[(j, i)] = mij;
-            data.m[(i, j)] = mij;
-            k = model.joints[j].parent;
+            m[i * n + j] = mij;
+            m[j * n + i] = mij;
+            k = model.parents[j];
         }
-        if let Some(p) = model.joints[i].parent {
+        if let Some(p) = model.parents[i] {
             data.o_ycrb[p] = data.o_ycrb[p].add(&data.o_ycrb[i]);
         }
     }

@@ -28,6 +28,7 @@ pub struct Frame {
 pub struct Model {
     pub(crate) name: String,
     pub(crate) joints: Vec<Joint>,
+    pub(crate) parents: Vec<Option<usize>>,
     pub(crate) inertias: Vec<Inertia>,
     pub(crate) base_inertia: Inertia,
     pub(crate) joint_names: Vec<String>,

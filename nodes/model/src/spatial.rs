@@ -313,7 +313,14 @@ impl Inertia {
     #[inline(always)]
     pub fn transformed(&self, m: &Se3) -> Inertia {
         let h_r = m.rot * self.h;
-        let i_r = m.rot * self.i_o * m.rot.transpose();
+        // R I R^T, symmetric: 6 entries of (R I) R^T
+        let r = &m.rot;
+        let t = r * self.i_o;
+        let e = |a: usize, b: usize| {
+            t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)]
+        };
+        let (xx, xy, xz, yy, yz, zz) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+        let i_r = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let p = &m.trans;
         // -[h]x[p]x - [p]x[h]x - m [p]x^2, using [a]x[b]x = b a^T - (a.b) I
         let ph = p * h_r.transpose();

@@ -275,6 +275,7 @@ pub(crate) fn build(
     let mut model = Model {
         name: robot.name.clone(),
         joints: Vec::new(),
+        parents: Vec::new(),
         inertias: Vec::new(),
         base_inertia: Inertia::zero(),
         joint_names: Vec::new(),
@@ -352,6 +353,7 @@ pub(crate) fn build(
             }
             // The joint index must match the traversal: children are pushed later, so they get larger ids.
             let id = model.joints.len();
+            model.parents.push(body);
             model.joints.push(Joint {
                 name: j.name.clone(),
                 kind,
