@@ -165,22 +165,8 @@ pub fn validate(s: &dyn ParamSource) -> Result<Tunables, String> {
     let m = arr::<6>(s, "impedance.mass")?;
     let d = arr::<6>(s, "impedance.damping")?;
     let k = arr::<6>(s, "impedance.stiffness")?;
-    for (name, v, strict) in [
-        ("impedance.mass", &m, true),
-        ("impedance.damping", &d, false),
-        ("impedance.stiffness", &k, true),
-    ] {
-        if let Some(i) = v
-            .iter()
-            .position(|x| if strict { *x <= 0.0 } else { *x < 0.0 })
-        {
-            return Err(format!(
-                "parameter '{name}'[{i}] = {} must be {}",
-                v[i],
-                if strict { "> 0" } else { ">= 0" }
-            ));
-        }
-    }
+    // signs, definiteness and the stability of the exact ZOH discretisation at ts are checked by
+    // coop_control (a singular K, i.e. a zero stiffness, is only marginally stable and refused)
     let gains = ImpedanceGains {
         m: Matrix6::from_diagonal(&Vector6::from(m)),
         d: Matrix6::from_diagonal(&Vector6::from(d)),

@@ -1,0 +1,150 @@
+//! arm_node as a real process over DDS, driven by this test playing the sim bridge in lockstep.
+
+#[path = "common/arm_sim.rs"]
+mod arm_sim;
+mod common;
+
+use std::time::Duration;
+
+use arm_sim::{ArmSim, StepInputs, Q0, SENSOR, TIP, URDF};
+use common::{harness, Proc};
+use nalgebra::{Vector3, Vector6};
+
+/// Test gains: critically damped (s + 20)^2, so the impedance settles within a few hundred steps.
+pub const TEST_GAINS: [&str; 3] = [
+    "impedance.mass:=[1.0, 1.0, 1.0, 0.1, 0.1, 0.1]",
+    "impedance.damping:=[40.0, 40.0, 40.0, 4.0, 4.0, 4.0]",
+    "impedance.stiffness:=[400.0, 400.0, 400.0, 40.0, 40.0, 40.0]",
+];
+
+pub fn arm_args(extra: &[&str]) -> Vec<String> {
+    let mut a: Vec<String> = [
+        "--ros-args",
+        "-r",
+        "__ns:=/arm1",
+        "--params-file",
+        "params/arm.yaml",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for p in [
+        format!("urdf:={URDF}"),
+        format!("tip_link:={TIP}"),
+        format!("sensor_link:={SENSOR}"),
+        "gravity_compensation:=false".into(),
+        "ik.nullspace_gain:=0.0".into(),
+    ] {
+        a.push("-p".into());
+        a.push(p);
+    }
+    for g in TEST_GAINS.iter().chain(extra) {
+        a.push("-p".into());
+        a.push(g.to_string());
+    }
+    a
+}
+
+#[test]
+fn lockstep_rest_impedance_and_bad_inputs() {
+    let domain = 121;
+    let args = arm_args(&[]);
+    let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    assert!(
+        arm.wait_for_log("/arm1/arm up", Duration::from_secs(20)),
+        "arm_node did not start:\n{}",
+        arm.text()
+    );
+    let mut sim = ArmSim::new(harness(domain));
+
+    // (a) zero wrench, zero twist: the reference stays at q0
+    let rest = StepInputs::default();
+    let r0 = sim.step(&rest, Duration::from_secs(30)); // discovery
+    assert_eq!(r0.header.stamp.sec, 0);
+    assert_eq!(r0.header.stamp.nanosec, 0);
+    let mut max_dev: f64 = 0.0;
+    for _ in 0..200 {
+        let r = sim.step(&rest, Duration::from_secs(5));
+        let p = &r.points[0];
+        for j in 0..7 {
+            max_dev = max_dev
+                .max((p.positions[j] - Q0[j]).abs())
+                .max(p.velocities[j].abs());
+        }
+        assert_eq!(
+            r.header.stamp.nanosec as i64,
+            ((sim.k - 1) * 1_000_000) % 1_000_000_000
+        );
+    }
+    println!("rest: max |q_r - q0|, |qdot_r| over 201 steps = {max_dev:.3e}");
+    assert!(max_dev < 1e-12, "reference moved at rest: {max_dev}");
+    // ee_pose of the step: FK of the measured q in the platform frame
+    let pose = std::iter::from_fn(|| sim.poses.try_recv())
+        .last()
+        .expect("ee_pose published");
+    assert_eq!(pose.header.frame_id, "platform1");
+    let x0 = sim.ee_position();
+    assert!(
+        (Vector3::new(
+            pose.pose.position.x,
+            pose.pose.position.y,
+            pose.pose.position.z
+        ) - x0)
+            .norm()
+            < 1e-9
+    );
+
+    // (b) constant 10 N along base x at the end effector: it yields along +x by f/K = 0.025 m
+    let push = StepInputs {
+        force_base: Vector3::new(10.0, 0.0, 0.0),
+        ..Default::default()
+    };
+    for _ in 0..700 {
+        sim.step(&push, Duration::from_secs(5));
+    }
+    let dx = sim.ee_position() - x0;
+    println!("10 N along x: EE of the reference moved by {dx:?} (f/K = 0.025 m)");
+    assert!(
+        (dx.x - 0.025).abs() < 2e-4 && dx.y.abs() < 2e-4 && dx.z.abs() < 2e-4,
+        "deflection {dx}"
+    );
+
+    // (c) bad inputs never produce a reference; they are counted and reported
+    let k = sim.k;
+    let q = sim.q;
+    let mut bad_q = q;
+    bad_q[3] = f64::NAN;
+    sim.publish_js(sim.joint_state(k, &bad_q)); // NaN joint state
+    sim.publish_js(sim.joint_state(k, &q[..6])); // wrong length
+    let mut unknown = sim.joint_state(k, &q);
+    unknown.name[2] = "no_such_joint".into();
+    sim.publish_js(unknown);
+    let nan_w = Vector6::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
+    sim.publish_wrench(sim.wrench_msg(k, &nan_w)); // NaN wrench
+    let got = sim.drain_references(Duration::from_millis(500));
+    assert!(
+        got.is_empty(),
+        "a reference came from bad inputs: {:?}",
+        got.iter()
+            .map(|r| r.header.stamp.clone())
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        arm.wait_for_log("joint_states non-finite 1, wrong length 1, unknown/missing joint names 1; wrench non-finite 1", Duration::from_secs(5)),
+        "drop counts not reported:\n{}",
+        arm.text()
+    );
+    // the step completes once valid inputs arrive (the sim's resend)
+    let r = sim.step(&push, Duration::from_secs(5));
+    assert!(r.points[0].positions.iter().all(|x| x.is_finite()));
+    assert!(arm.alive(), "arm_node died:\n{}", arm.text());
+    // a resend of the computed step republishes the same reference
+    sim.k -= 1;
+    sim.q = q;
+    sim.publish_step(&push);
+    let again = sim
+        .wait_reference(k, Duration::from_secs(2))
+        .expect("cached reference republished");
+    assert_eq!(again.points[0].positions, r.points[0].positions);
+}
