@@ -27,6 +27,9 @@ pub struct AnalysisConfig {
     pub loop_deadband_m: f64,
     /// Statistics window (s from t_s); `None`: [0, end of the desired motion].
     pub window: Option<(f64, f64)>,
+    /// Grasp geometry used in (24)-(25) and for the sensor -> object rotation: the controllers'
+    /// estimates (the paper's choice) or, where known, the true grasps.
+    pub use_true_grasp: bool,
 }
 
 impl Default for AnalysisConfig {
@@ -38,6 +41,7 @@ impl Default for AnalysisConfig {
             peak_min_separation_s: 2.0,
             loop_deadband_m: 0.02,
             window: None,
+            use_true_grasp: false,
         }
     }
 }
@@ -339,13 +343,24 @@ pub fn analyze(
         };
         offsets.push((off, src));
     }
-    let maps: Vec<_> = params
+    let used: Vec<(Vector3<f64>, UnitQuaternion<f64>)> = params
         .arms
         .iter()
-        .zip(&offsets)
-        .map(|(a, (o, _))| sensor_to_object_map(&a.eta, o))
+        .map(|a| match (cfg.use_true_grasp, a.true_rho, a.true_eta) {
+            (true, Some(r), Some(e)) => (r, e),
+            _ => (a.rho, a.eta),
+        })
         .collect();
-    let rho: Vec<Vector3<f64>> = params.arms.iter().map(|a| a.rho).collect();
+    if cfg.use_true_grasp && params.arms.iter().any(|a| a.true_eta.is_none()) {
+        warnings
+            .push("true grasps asked for but not known for every arm: estimates used there".into());
+    }
+    let maps: Vec<_> = used
+        .iter()
+        .zip(&offsets)
+        .map(|((_, eta), (o, _))| sensor_to_object_map(eta, o))
+        .collect();
+    let rho: Vec<Vector3<f64>> = used.iter().map(|u| u.0).collect();
 
     // ---- steps with a wrench of every arm
     let first = &rec.arms[&params.arms[0].name].wrench;
@@ -847,9 +862,15 @@ pub fn analyze(
             .map(|(k, v)| format!("{k}: {}", v.join(", ")))
             .collect();
         format!(
-            "f^o = R_os f_s, tau^o = R_os tau_s + (R_oe p_es) x f^o with R_oe = R(eta_hat_i) \
-             (estimated grasp orientation) and T_es = sensor frame in the end-effector frame \
-             ({}); reference point moved from the sensor origin to the grasp point",
+            "f^o = R_os f_s, tau^o = R_os tau_s + (R_oe p_es) x f^o with R_oe = R(eta_i) \
+             ({} grasp orientation; the same grasps' rho_i in (25)) and T_es = sensor frame in \
+             the end-effector frame ({}); reference point moved from the sensor origin to the \
+             grasp point",
+            if cfg.use_true_grasp {
+                "true"
+            } else {
+                "estimated"
+            },
             srcs.join("; ")
         )
     };

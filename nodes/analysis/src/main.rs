@@ -27,6 +27,8 @@ OPTIONS (run):
   --peak-separation S      minimum time between two peaks (default 2.0)
   --loop-deadband M        |y_d - y_d(t_s)| below this is neither loop (default 0.02)
   --window A,B             statistics window in seconds from the trajectory start (default: the motion)
+  --true-grasp             use the true grasps (sim bridge world file) in (24)-(25) and for the
+                           sensor -> object rotation instead of the controllers' estimates (the paper's)
   --no-plots               JSON and markdown only
 
 Exit codes: 0 ok, 2 bad arguments or input, 1 failure while writing.
@@ -127,6 +129,7 @@ fn run(args: Vec<String>) -> Result<(), (u8, AnalysisError)> {
                 cfg.window = Some((w[0], w[1]));
             }
             "--no-plots" => plots = false,
+            "--true-grasp" => cfg.use_true_grasp = true,
             other => {
                 return Err(bad(AnalysisError::Args {
                     arg: other.into(),

@@ -207,6 +207,10 @@ impl TeamParams {
             }
         }
         for (name, p) in arms {
+            if p.rho.is_none() && p.eta.is_none() {
+                // known only from the world file (truth) or the sim bridge: not analysed
+                continue;
+            }
             let (Some(rho), Some(eta)) = (p.rho, p.eta) else {
                 return Err(AnalysisError::params(
                     tp.files.last().cloned().unwrap_or_default(),
@@ -339,7 +343,11 @@ impl TeamParams {
                 tp.object_mass = Some(m);
             }
             let el = |k: &str| format!("{name}.ros__parameters.{k}");
-            if flat.contains_key("grasp.rho") || flat.contains_key("grasp.eta") {
+            let is_arm = flat
+                .get("grasp.rho")
+                .and_then(|v| v.as_sequence())
+                .is_some_and(|s| s.len() == 3);
+            if is_arm {
                 // namespace: the section name without its last component (the node name)
                 let trimmed = name.trim_start_matches('/');
                 let ns = match trimmed.rsplit_once('/') {
@@ -364,7 +372,37 @@ impl TeamParams {
                     }
                 }
             }
-            // the sim bridge's true grasps
+            // the sim bridge's world file (coop_world::WorldConfig): true grasps by arm name
+            if let Some(wf) = all.get("world_file").and_then(string) {
+                let wpath = resolve(file, &wf);
+                let text = std::fs::read_to_string(&wpath)
+                    .map_err(|e| AnalysisError::io(&wpath, "read (world_file)", e))?;
+                let doc: Value = serde_yaml::from_str(&text).map_err(|e| {
+                    AnalysisError::params(&wpath, "document", format!("not YAML: {e}"))
+                })?;
+                if let Some(list) = doc.get("arms").and_then(|a| a.as_sequence()) {
+                    for (i, a) in list.iter().enumerate() {
+                        let mut fl = BTreeMap::new();
+                        flatten("", a, &mut fl);
+                        let el = |k: &str| format!("arms[{i}].{k}");
+                        let Some(name) = fl.get("name").and_then(string) else {
+                            continue;
+                        };
+                        let p = arms.entry(name).or_default();
+                        if let Some(r) = fl.get("grasp.rho") {
+                            p.true_rho = Some(vec3(&wpath, &el("grasp.rho"), r)?);
+                        }
+                        if let Some(e) = fl.get("grasp.eta") {
+                            p.true_eta = Some(quat_wxyz(
+                                &wpath,
+                                &el("grasp.eta"),
+                                &floats(&wpath, &el("grasp.eta"), e, Some(4))?,
+                            )?);
+                        }
+                    }
+                }
+            }
+            // the sim bridge's true grasps as flat parameters
             if let (Some(team), Some(rho)) = (all.get("team.arms"), all.get("world.grasp_rho")) {
                 let team: Vec<String> = team
                     .as_sequence()
@@ -545,6 +583,27 @@ mod tests {
         assert!((tp.arms[1].eta.angle().to_degrees() - 4.998).abs() < 0.01);
         assert_eq!(tp.arms[1].true_eta.unwrap().angle(), 0.0);
         assert_eq!(tp.arms[0].platform.as_deref(), Some("platform1"));
+    }
+
+    #[test]
+    fn the_suites_paper_variant_files() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let f = root.join("params/paper_biased.yaml");
+        if !f.exists() {
+            panic!("{} is missing", f.display());
+        }
+        let mut tp = TeamParams::from_files(&[f]).unwrap();
+        tp.resolve_offsets_from_urdf().unwrap();
+        let names: Vec<&str> = tp.arms.iter().map(|a| a.name.as_str()).collect();
+        assert_eq!(names, ["arm1", "arm2", "arm3", "arm4"]);
+        assert_eq!(tp.ts, Some(0.001));
+        let a4 = &tp.arms[3];
+        assert!((a4.eta.angle().to_degrees() - 4.998).abs() < 0.01);
+        // the truth comes from the sim bridge's world file
+        assert!(a4.true_eta.unwrap().angle() < 1e-12);
+        assert_eq!(a4.offset_source, OffsetSource::Urdf);
+        assert!((a4.sensor_in_ee.unwrap().translation.vector.norm() - 0.135).abs() < 1e-9);
+        assert_eq!(a4.platform.as_deref(), Some("platform2"));
     }
 
     #[test]
