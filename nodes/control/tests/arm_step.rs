@@ -259,3 +259,85 @@ fn platform_compensation_keeps_ee_fixed_in_world() {
     // 2 s of 8.5 cm/s and 8.6 deg/s platform motion; the end effector stays within a millimetre in the world
     assert!(worst < 1e-3, "{worst}");
 }
+
+mod random_inputs {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// Random configurations, wrenches, object twists and platform terms: the joint reference stays
+        /// finite and inside the position and velocity limits, the force is carried over unchanged in
+        /// magnitude, and with zero object mass Delta f is the measured end-effector wrench.
+        #[test]
+        fn arm_step_outputs_are_finite_and_admissible(
+            q in proptest::array::uniform7(-1.9..1.9f64),
+            w in proptest::array::uniform6(-60.0..60.0f64),
+            tw in proptest::array::uniform6(-0.3..0.3f64),
+            c in proptest::array::uniform6(-0.2..0.2f64),
+            mass in 0.0..10.0f64,
+        ) {
+            let mut kin = lwr();
+            let lim = kin.limits();
+            let mut p = ArmParams::paper(0.001, GraspGeometry::from_paper([0.39, -0.24, 0.0], [0.0, 0.0, 0.0, 1.0]), 4, lim).unwrap();
+            p.object_mass = mass;
+            let q0 = SVector::<f64, 7>::from(q);
+            let mut s = ArmState::new(&mut kin, q0);
+            let mut qm = q0;
+            for _ in 0..40 {
+                let inp = ArmInputs {
+                    q: qm,
+                    wrench_sensor: Vector6::from(w),
+                    sensor_in_ee: Isometry3::translation(-0.15, 0.0, 0.0),
+                    object_twist: Vector6::from(tw),
+                    platform_compensation: Vector6::from(c),
+                };
+                let out = arm_step(&p, &mut s, &mut kin, &inp);
+                prop_assert!(!out.input_rejected);
+                let fs = Vector3::new(w[0], w[1], w[2]).norm();
+                prop_assert!((out.wrench_ee.fixed_rows::<3>(0).norm() - fs).abs() < 1e-9);
+                if mass == 0.0 {
+                    prop_assert!((out.delta_f - out.wrench_ee).norm() < 1e-12);
+                }
+                for k in 0..7 {
+                    prop_assert!(out.q_r[k].is_finite() && out.q_r_dot[k].is_finite() && out.q_r_ddot[k].is_finite());
+                    prop_assert!(out.q_r[k] >= lim.lower[k] - 1e-9 && out.q_r[k] <= lim.upper[k] + 1e-9);
+                    prop_assert!(out.q_r_dot[k].abs() <= lim.velocity[k] + 1e-9);
+                }
+                qm = out.q_r;
+            }
+        }
+    }
+
+    #[test]
+    fn non_finite_inputs_are_rejected_not_propagated() {
+        let mut kin = lwr();
+        let p = ArmParams::paper(
+            0.001,
+            GraspGeometry::from_paper([0.39, -0.24, 0.0], [0.0, 0.0, 0.0, 1.0]),
+            4,
+            kin.limits(),
+        )
+        .unwrap();
+        let mut s = ArmState::new(&mut kin, q0());
+        let mut inp = inputs(q0());
+        inp.wrench_sensor[2] = f64::NAN;
+        inp.q[3] = f64::INFINITY;
+        let out = arm_step(&p, &mut s, &mut kin, &inp);
+        assert!(out.input_rejected);
+        assert!(out.q_r.iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn bad_parameters_are_refused_with_a_reason() {
+        let kin = lwr();
+        let g = GraspGeometry::from_paper([0.39, -0.24, 0.0], [0.0, 0.0, 0.0, 1.0]);
+        let mut p = ArmParams::paper(0.001, g, 4, kin.limits()).unwrap();
+        p.n_arms = 0;
+        assert!(p.validate().unwrap_err().to_string().contains("n_arms"));
+        let mut p = ArmParams::paper(0.001, g, 4, kin.limits()).unwrap();
+        p.clik.kp[0] = 5000.0;
+        assert!(p.validate().unwrap_err().to_string().contains("kp"));
+        assert!(ArmParams::paper(-0.001, g, 4, kin.limits()).is_err());
+    }
+}
