@@ -262,6 +262,73 @@ mod tests {
         assert!((x[1] - 0.078 * ang.cos()).abs() < 1e-5);
     }
 
+    /// (9) with the quaternion propagation formula `q_dot = Q(q) omega` integrated by RK4 (position with
+    /// `p_dot = R(q) v_body`) agrees with `GraspDrift`'s exponential-map integration, for a rotating and
+    /// translating object and a grasp biased in both position and orientation.
+    #[test]
+    fn drift_matches_rk4_of_quaternion_propagation() {
+        let truth = GraspGeometry::from_paper([0.39, -0.24, 0.05], [0.0, 0.0, 0.0, 1.0]);
+        let est = GraspGeometry::new(
+            Vector3::new(0.40, -0.22, 0.05),
+            UnitQuaternion::from_euler_angles(0.02, -0.03, std::f64::consts::PI + 0.05),
+        );
+        let x0 = Isometry3::from_parts(
+            Vector3::new(0.5, 0.1, 0.9).into(),
+            UnitQuaternion::from_euler_angles(0.3, 0.1, -0.4),
+        );
+        let mut d = GraspDrift::new(truth, est, x0);
+        let twist = |t: f64| {
+            Vector6::new(
+                0.05 * t.cos(),
+                0.03,
+                -0.02 * t.sin(),
+                0.1 * t.sin(),
+                -0.05,
+                0.08,
+            )
+        };
+        // RK4 on (p, q) for the commanded trajectory
+        let f = |p_q: &(Vector3<f64>, nalgebra::Vector4<f64>), t: f64| {
+            let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                p_q.1[0], p_q.1[1], p_q.1[2], p_q.1[3],
+            ));
+            let tb = desired_ee_velocity(&est, &twist(t));
+            let (_, qd) = pose_rate(&q, &tb);
+            (q * tb.fixed_rows::<3>(0).into_owned(), qd)
+        };
+        let q0 = x0.rotation;
+        let mut y = (
+            x0.translation.vector,
+            nalgebra::Vector4::new(q0.w, q0.i, q0.j, q0.k),
+        );
+        let h = 0.001;
+        for k in 0..5000 {
+            let t = k as f64 * h;
+            let add = |a: &(Vector3<f64>, nalgebra::Vector4<f64>),
+                       b: &(Vector3<f64>, nalgebra::Vector4<f64>),
+                       s: f64| (a.0 + b.0 * s, a.1 + b.1 * s);
+            let k1 = f(&y, t);
+            let k2 = f(&add(&y, &k1, h / 2.0), t + h / 2.0);
+            let k3 = f(&add(&y, &k2, h / 2.0), t + h / 2.0);
+            let k4 = f(&add(&y, &k3, h), t + h);
+            y.0 += (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (h / 6.0);
+            y.1 += (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (h / 6.0);
+            d.step(&twist(t + h / 2.0), h);
+        }
+        let q_rk = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            y.1[0], y.1[1], y.1[2], y.1[3],
+        ));
+        assert!(
+            (d.commanded.translation.vector - y.0).norm() < 1e-6,
+            "{} vs {}",
+            d.commanded.translation.vector,
+            y.0
+        );
+        assert!(d.commanded.rotation.angle_to(&q_rk) < 1e-6);
+        // and the drift is not trivially zero
+        assert!(d.drift().norm() > 1e-3);
+    }
+
     proptest! {
         #[test]
         fn fast_map_equals_matrix_form(rho in v3(), eta in quat(), v in v3(), w in v3()) {
