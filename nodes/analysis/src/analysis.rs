@@ -71,6 +71,8 @@ pub struct ArmSeries {
     pub reference: Vec<(f64, Vector3<f64>)>,
     pub actual: Vec<(f64, Vector3<f64>)>,
     pub ideal: Vec<(f64, Vector3<f64>)>,
+    /// Delta x_i of (9): commanded minus ideal, both integrated from the desired twist.
+    pub drift: Vec<(f64, Vector3<f64>)>,
 }
 
 /// (t, x, y, yaw) of a platform.
@@ -753,6 +755,7 @@ pub fn analyze(
             commanded: to_s(&commanded),
             reference: to_s(&reference),
             actual: to_s(&actual_pos),
+            drift: to_s(&drift),
             ideal: ideal
                 .iter()
                 .filter(|(t, _)| *t >= t0)

@@ -383,26 +383,18 @@ pub fn run_figures(series: &RunSeries, out: &Path) -> Result<Vec<String>, Analys
         (1100, 1000),
     )?);
     // tracking error and end-effector deviations over time
-    let mut dev_lines = Vec::new();
-    for (i, a) in series.arms.iter().enumerate() {
-        let ideal = &a.ideal;
-        let d: Vec<(f64, f64)> = a
-            .commanded
-            .iter()
-            .filter_map(|(t, p)| {
-                let j = ideal.partition_point(|x| x.0 < *t);
-                ideal
-                    .get(j)
-                    .filter(|x| (x.0 - t).abs() < 1e-6)
-                    .map(|x| (*t, p.x - x.1.x))
-            })
-            .collect();
-        dev_lines.push(Line::new(
-            format!("arm {} x_d - x*_d (x)", a.arm_id),
-            color(i),
-            d,
-        ));
-    }
+    let dev_lines: Vec<Line> = series
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            Line::new(
+                format!("arm {}: Delta x_{} (x)", a.arm_id, a.arm_id),
+                color(i),
+                a.drift.iter().map(|(t, d)| (*t, d.x)).collect(),
+            )
+        })
+        .collect();
     files.extend(write_figure(
         &out.join(format!("{name}_tracking")),
         &format!("{name}: object tracking error and end-effector drift (9)"),
