@@ -367,7 +367,7 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
                     )
                 } else {
                     format!(
-                        "Arm {} shows no distinct offset: norm of the mean {} N against a spread of {} N and other arms' means up to {} N (the simulation closes no gripper jaw on the object).",
+                        "Arm {} shows no distinct offset: norm of the mean {} N against a spread of {} N and other arms' means up to {} N.",
                         a.arm_id, f(mn, 3), f(sd, 3), f(om, 3)
                     )
                 },

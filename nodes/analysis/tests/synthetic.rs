@@ -681,6 +681,25 @@ fn synthetic_run_end_to_end() {
     assert_eq!(get("f4_x_sign_lower").agrees, Some(true));
     assert_eq!(get("others_opposite").agrees, Some(true));
     assert_eq!(get("ee4_upper_x_drift").agrees, Some(true));
+    // the verdicts follow the data: flip arm 4's upper-loop force, move the peaks away
+    let mut flipped = rb.clone();
+    flipped.arms[3].loops.upper[0] = 1.0;
+    let c = coop_analysis::report::comparisons(&flipped);
+    let by = |id: &str| c.iter().find(|x| x.id == id).unwrap().agrees;
+    assert_eq!(by("f4_x_sign_upper"), Some(false));
+    assert_eq!(by("f4_x_sign_lower"), Some(true));
+    assert_eq!(by("others_opposite"), Some(false));
+    let mut moved = rep.clone();
+    for a in &mut moved.arms {
+        for p in &mut a.peaks {
+            p.t += 5.0;
+        }
+    }
+    let c = coop_analysis::report::comparisons(&moved);
+    assert_eq!(
+        c.iter().find(|x| x.id == "peak_times").unwrap().agrees,
+        Some(false)
+    );
     let s1 = get("sigma_f1");
     assert_eq!(s1.ours_value, Some(rep.arms[0].internal_force.std_vector));
     assert!(std::fs::read_to_string(md).unwrap().contains("sigma(f1)"));
