@@ -1,0 +1,196 @@
+//! The computation of the node, without ROS: wrist wrenches -> object frame -> internal/external parts
+//! (24)-(26) with the no-squeeze inverse (25) of `coop_control`.
+//!
+//! # How a sensor wrench gets into the object frame
+//! The wrist sensor reports `h_s`: the wrench ON the end effector BY the object, in the `ft_sensor` frame at its
+//! origin (the project's convention, `coop_world::sensor`). Between the sensor and the end-effector (grasp) frame
+//! there are only fixed joints, so `T_es` (sensor pose in the end-effector frame) is a constant of the URDF
+//! (computed once by forward kinematics). The grasp is rigid, so the end-effector frame IS the grasp frame on the
+//! object, whose orientation in the object frame is the arm's ESTIMATED grasp `eta_i` (`R_oe`, the same estimate
+//! the arm controller uses, paper section IV). Hence, with `r = p_s^e`:
+//!
+//! `f_e = R_es f_s`, `mu_e = R_es mu_s + r x f_e` (reduced to the end-effector origin = grasp point),
+//! `f_i^o = (R_oe f_e; R_oe mu_e)` (object axes, at the grasp point `rho_i`).
+//!
+//! No joint angles and no object pose are needed: like the arm controllers, the analysis relies on the
+//! estimated grasp only, which is what makes a biased `eta_4` visible as internal stress (section IV-B).
+//! Sign: `f_i^o` keeps the sensor's convention (load on the gripper); `G f^o` is then minus the net wrench the
+//! grippers apply to the object, and (24) is linear, so the internal part simply flips sign with the convention.
+
+use coop_control::internal::{external_wrench, internal_wrench};
+use coop_control::object::GraspMatrix;
+use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
+
+/// Largest team the node handles (const-generic dispatch of `GraspMatrix<N>`).
+pub const MAX_ARMS: usize = 8;
+
+/// Per-arm constants of the analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmGeometry {
+    /// Estimated grasp point in the object frame.
+    pub rho: Vector3<f64>,
+    /// Estimated grasp orientation `R_oe`.
+    pub eta: UnitQuaternion<f64>,
+    /// Pose of the sensor frame in the end-effector frame (URDF constant).
+    pub sensor_in_ee: Isometry3<f64>,
+}
+
+impl ArmGeometry {
+    /// Sensor wrench (sensor frame, at its origin) -> object axes, at the grasp point.
+    pub fn to_object(&self, h_s: &Vector6<f64>) -> Vector6<f64> {
+        let r_es = self.sensor_in_ee.rotation;
+        let f_e = r_es * Vector3::new(h_s[0], h_s[1], h_s[2]);
+        let mu_e = r_es * Vector3::new(h_s[3], h_s[4], h_s[5])
+            + self.sensor_in_ee.translation.vector.cross(&f_e);
+        let f = self.eta * f_e;
+        let mu = self.eta * mu_e;
+        Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z)
+    }
+}
+
+/// Result for one arm: measured (object frame), internal (24), external (26).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArmWrenches {
+    pub measured: Vector6<f64>,
+    pub internal: Vector6<f64>,
+    pub external: Vector6<f64>,
+}
+
+fn split_n<const N: usize>(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [ArmWrenches]) {
+    let g = GraspMatrix::<N>::new(core::array::from_fn(|i| rho[i]));
+    let fa: [Vector6<f64>; N] = core::array::from_fn(|i| f[i]);
+    let int = internal_wrench(&g, &fa);
+    let ext = external_wrench(&g, &fa);
+    for i in 0..N {
+        out[i] = ArmWrenches {
+            measured: f[i],
+            internal: int[i],
+            external: ext[i],
+        };
+    }
+}
+
+/// (24)/(26) for a team of `rho.len()` arms (1..=MAX_ARMS); `f` in the object frame at the grasp points.
+/// Allocation free. Panics never: a wrong size returns false.
+pub fn split(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [ArmWrenches]) -> bool {
+    if rho.len() != f.len() || out.len() != f.len() {
+        return false;
+    }
+    match rho.len() {
+        1 => split_n::<1>(rho, f, out),
+        2 => split_n::<2>(rho, f, out),
+        3 => split_n::<3>(rho, f, out),
+        4 => split_n::<4>(rho, f, out),
+        5 => split_n::<5>(rho, f, out),
+        6 => split_n::<6>(rho, f, out),
+        7 => split_n::<7>(rho, f, out),
+        8 => split_n::<8>(rho, f, out),
+        _ => return false,
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector, Translation3};
+
+    fn paper_rho() -> Vec<Vector3<f64>> {
+        vec![
+            Vector3::new(0.39, -0.24, 0.0),
+            Vector3::new(0.39, 0.24, 0.0),
+            Vector3::new(-0.39, -0.28, 0.0),
+            Vector3::new(-0.39, 0.28, 0.0),
+        ]
+    }
+
+    /// Independent reference: dense G, the printed G^dagger of (25), (I - G^dagger G) f.
+    fn dense_internal(rho: &[Vector3<f64>], f: &[Vector6<f64>]) -> DVector<f64> {
+        let n = rho.len();
+        let mut g = DMatrix::<f64>::zeros(6, 6 * n);
+        let mut gd_t = DMatrix::<f64>::zeros(6, 6 * n);
+        for (i, r) in rho.iter().enumerate() {
+            let s = nalgebra::Matrix3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0);
+            let mut gi = DMatrix::<f64>::identity(6, 6);
+            gi.view_mut((3, 0), (3, 3)).copy_from(&s);
+            g.view_mut((0, 6 * i), (6, 6)).copy_from(&gi);
+            let mut top = DMatrix::<f64>::identity(6, 6);
+            top.view_mut((0, 3), (3, 3)).copy_from(&s);
+            gd_t.view_mut((0, 6 * i), (6, 6)).copy_from(&top);
+        }
+        let gd = gd_t.transpose() / n as f64;
+        let mut fv = DVector::<f64>::zeros(6 * n);
+        for (i, fi) in f.iter().enumerate() {
+            fv.rows_mut(6 * i, 6).copy_from(fi);
+        }
+        (DMatrix::<f64>::identity(6 * n, 6 * n) - &gd * &g) * fv
+    }
+
+    #[test]
+    fn split_matches_dense_reference_for_every_team_size() {
+        let all = paper_rho();
+        for n in 1..=4 {
+            let rho = &all[..n];
+            let f: Vec<Vector6<f64>> = (0..n)
+                .map(|i| Vector6::from_fn(|r, _| ((i * 6 + r) as f64 * 0.37).sin() * 10.0))
+                .collect();
+            let mut out = vec![ArmWrenches::default(); n];
+            assert!(split(rho, &f, &mut out));
+            let want = dense_internal(rho, &f);
+            for i in 0..n {
+                assert!(
+                    (out[i].internal - want.rows(6 * i, 6)).norm() < 1e-12,
+                    "n={n} arm {i}"
+                );
+                assert!((out[i].internal + out[i].external - f[i]).norm() < 1e-12);
+            }
+        }
+        let mut out = vec![ArmWrenches::default(); 9];
+        assert!(!split(
+            &vec![Vector3::zeros(); 9],
+            &[Vector6::zeros(); 9],
+            &mut out
+        ));
+    }
+
+    #[test]
+    fn sensor_wrench_reaches_the_object_frame() {
+        // Sensor 0.05 m behind the ee along ee z, sensor axes = ee axes; grasp turned 180 deg about z.
+        let g = ArmGeometry {
+            rho: Vector3::new(0.39, -0.24, 0.0),
+            eta: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
+            sensor_in_ee: Isometry3::from_parts(
+                Translation3::new(0.0, 0.0, -0.05),
+                UnitQuaternion::identity(),
+            ),
+        };
+        // Pure force along sensor x: at the ee origin, torque r x f = (0,0,-0.05) x (2,0,0) = (0,-0.1,0).
+        let w = g.to_object(&Vector6::new(2.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+        let want = Vector6::new(-2.0, 0.0, 0.0, 0.0, 0.1, 0.0);
+        assert!((w - want).norm() < 1e-12, "{w}");
+    }
+
+    #[test]
+    fn squeeze_between_opposite_arms_is_internal_and_balanced_load_is_not() {
+        let rho = paper_rho();
+        let d = (rho[3] - rho[0]).normalize() * 5.0;
+        let mut f = vec![Vector6::zeros(); 4];
+        f[0] = Vector6::new(d.x, d.y, d.z, 0.0, 0.0, 0.0);
+        f[3] = -f[0];
+        let mut out = vec![ArmWrenches::default(); 4];
+        split(&rho, &f, &mut out);
+        assert!((out[0].internal - f[0]).norm() < 1e-12);
+        assert!(out[1].internal.norm() < 1e-12);
+        // The weight shared equally (no-squeeze distribution) has no internal part.
+        let share: Vec<Vector6<f64>> = rho
+            .iter()
+            .map(|r| {
+                let fz = Vector3::new(0.0, 0.0, -7.85);
+                let t = -r.cross(&fz);
+                Vector6::new(fz.x, fz.y, fz.z, t.x, t.y, t.z)
+            })
+            .collect();
+        split(&rho, &share, &mut out);
+        assert!(out.iter().all(|o| o.internal.norm() < 1e-12));
+    }
+}

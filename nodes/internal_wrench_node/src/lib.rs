@@ -1,0 +1,435 @@
+//! # coop_internal_wrench_node: the internal wrench of the team, live
+//!
+//! Subscribes to every arm's wrist wrench (`/{arm}/wrench`), brings each into the object frame with the arm's
+//! ESTIMATED grasp (see [`analysis`] for how and why no joint state is needed), splits the stacked wrench into
+//! its internal (24) and external (26) parts with the no-squeeze inverse (25) (`coop_control`), and publishes
+//! one `coop_msgs/msg/InternalWrenchArray` per step on `/object/internal_wrench` (stamp = the step's,
+//! frame_id `object`). A step is computed once the wrenches of that step from every arm are in; a newer
+//! complete step supersedes an incomplete older one (no waiting in realtime).
+//!
+//! Parameters: `mode`, `ts`, `arms` (namespaces, arm_id order), `grasp.rho` (3 per arm), `grasp.eta`
+//! (4 per arm, w x y z), `urdfs`, `root_links`, `tip_links`, `sensor_links` (one per arm; the constant
+//! sensor -> end-effector transform comes from the URDF), `filter_window` (s, the paper's 300 ms moving average
+//! used for the summary statistics), `summary_file` (JSON at exit: per arm max and standard deviation of
+//! |f_int| force, raw and smoothed).
+
+pub mod analysis;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use coop_control::internal::MovingAverage;
+use coop_graph::frames;
+use coop_msgs::builtin_interfaces::Time;
+use coop_msgs::geometry_msgs::{Wrench, WrenchStamped};
+use coop_msgs::msg::{InternalWrench, InternalWrenchArray};
+use coop_msgs::std_msgs::Header;
+use coop_runtime::params::{Param, ParamValue};
+use coop_runtime::{log_info, qos, NodeBuilder, NodeHandle, Publisher, Subscription};
+use crossbeam_channel::Select;
+use nalgebra::{Isometry3, Quaternion, SVector, UnitQuaternion, Vector3, Vector6};
+
+use analysis::{split, ArmGeometry, ArmWrenches, MAX_ARMS};
+
+/// Default node name.
+pub const DEFAULT_NAME: &str = "internal_wrench";
+
+/// Errors: configuration (exit 2) or runtime (exit 1).
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    #[error("parameter '{param}': {reason}")]
+    Param { param: String, reason: String },
+    #[error("arm '{arm}': cannot load {} ({root} -> {tip}): {reason}", file.display())]
+    Urdf {
+        arm: String,
+        file: PathBuf,
+        root: String,
+        tip: String,
+        reason: String,
+    },
+    #[error(transparent)]
+    Runtime(#[from] coop_runtime::RuntimeError),
+    #[error("cannot write '{}': {reason}", file.display())]
+    Output { file: PathBuf, reason: String },
+}
+
+impl NodeError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            NodeError::Runtime(coop_runtime::RuntimeError::Dds(_))
+            | NodeError::Runtime(coop_runtime::RuntimeError::Io(_))
+            | NodeError::Runtime(coop_runtime::RuntimeError::Topic { .. })
+            | NodeError::Output { .. } => 1,
+            _ => 2,
+        }
+    }
+}
+
+/// Declares every parameter.
+pub fn declare(b: NodeBuilder) -> NodeBuilder {
+    b.declare(
+        Param::string("mode", "lockstep")
+            .description("lockstep | realtime (both: compute each complete step)"),
+    )
+    .declare(
+        Param::f64("ts", 0.001)
+            .range(1e-5, 0.1, 0.0)
+            .description("Step Ts, s"),
+    )
+    .declare(
+        Param::string_array("arms", &["arm1", "arm2", "arm3", "arm4"])
+            .read_only()
+            .description("Arm namespaces in arm_id order"),
+    )
+    .declare(
+        Param::f64_array("grasp.rho", &[])
+            .read_only()
+            .description("ESTIMATED grasp points, 3 per arm, object frame, m"),
+    )
+    .declare(
+        Param::f64_array("grasp.eta", &[])
+            .read_only()
+            .description("ESTIMATED grasp orientations, 4 per arm (w, x, y, z)"),
+    )
+    .declare(
+        Param::string_array("urdfs", &[])
+            .read_only()
+            .description("URDF per arm (for the sensor -> end-effector transform)"),
+    )
+    .declare(
+        Param::string_array("root_links", &[])
+            .read_only()
+            .description("Chain root link per arm"),
+    )
+    .declare(
+        Param::string_array("tip_links", &[])
+            .read_only()
+            .description("End-effector (grasp) link per arm"),
+    )
+    .declare(
+        Param::string_array("sensor_links", &[])
+            .read_only()
+            .description("F/T sensor link per arm"),
+    )
+    .declare(
+        Param::f64("filter_window", 0.3)
+            .range(0.0, 60.0, 0.0)
+            .description("Moving-average window of the summary statistics, s (paper: 0.3)"),
+    )
+    .declare(
+        Param::string("summary_file", "")
+            .description("JSON statistics written at exit (empty: none)"),
+    )
+}
+
+fn strings(node: &NodeHandle, name: &str) -> Vec<String> {
+    match node.params().get(name) {
+        Some(ParamValue::StringArray(v)) => v,
+        _ => vec![],
+    }
+}
+
+fn bad(param: &str, reason: impl Into<String>) -> NodeError {
+    NodeError::Param {
+        param: param.into(),
+        reason: reason.into(),
+    }
+}
+
+/// Pose of `sensor_link` in `tip_link` from the URDF chain `root -> tip` (forward kinematics at q = 0: only
+/// fixed joints lie between them on the suite's arms; checked).
+pub fn sensor_in_ee(
+    file: &std::path::Path,
+    root: &str,
+    tip: &str,
+    sensor: &str,
+    arm: &str,
+) -> Result<Isometry3<f64>, NodeError> {
+    let err = |reason: String| NodeError::Urdf {
+        arm: arm.to_string(),
+        file: file.to_path_buf(),
+        root: root.to_string(),
+        tip: tip.to_string(),
+        reason,
+    };
+    let model =
+        coop_model::Model::from_urdf_chain(file, root, tip).map_err(|e| err(e.to_string()))?;
+    let t = model
+        .frame_id(tip)
+        .ok_or_else(|| err(format!("no link '{tip}'")))?;
+    let s = model
+        .frame_id(sensor)
+        .ok_or_else(|| err(format!("sensor link '{sensor}' is not on the chain")))?;
+    if model.frames()[t].parent != model.frames()[s].parent {
+        return Err(err(format!(
+            "a moving joint lies between '{sensor}' and '{tip}'"
+        )));
+    }
+    let mut data = coop_model::Data::new(&model);
+    coop_model::forward_kinematics(&model, &mut data, &vec![0.0; model.nq()]);
+    let pt = coop_model::frame_placement(&model, &data, t);
+    let ps = coop_model::frame_placement(&model, &data, s);
+    Ok(pt.inverse() * ps)
+}
+
+/// Statistics per arm over the run.
+#[derive(Debug, Clone)]
+struct Stats {
+    n: u64,
+    max_raw: f64,
+    max_smooth: f64,
+    sum: f64,
+    sum_sq: f64,
+    filter: MovingAverage<3>,
+}
+
+/// The node.
+pub struct InternalWrenchNode {
+    node: NodeHandle,
+    ts_ns: i64,
+    arms: Vec<String>,
+    geometry: Vec<ArmGeometry>,
+    subs: Vec<Subscription<WrenchStamped>>,
+    publisher: Publisher<InternalWrenchArray>,
+    summary_file: String,
+    stats: Vec<Stats>,
+}
+
+impl InternalWrenchNode {
+    pub fn new(node: NodeHandle) -> Result<InternalWrenchNode, NodeError> {
+        let p = node.params();
+        let ts = p.get_f64("ts").unwrap_or(0.001);
+        let arms = strings(&node, "arms");
+        let n = arms.len();
+        if n == 0 || n > MAX_ARMS {
+            return Err(bad("arms", format!("{n} arms; 1..={MAX_ARMS} supported")));
+        }
+        let rho = p.get_f64_array("grasp.rho").unwrap_or_default();
+        let eta = p.get_f64_array("grasp.eta").unwrap_or_default();
+        if rho.len() != 3 * n {
+            return Err(bad(
+                "grasp.rho",
+                format!("{} values, expected 3 per arm ({})", rho.len(), 3 * n),
+            ));
+        }
+        if eta.len() != 4 * n {
+            return Err(bad(
+                "grasp.eta",
+                format!("{} values, expected 4 per arm ({})", eta.len(), 4 * n),
+            ));
+        }
+        let lists = ["urdfs", "root_links", "tip_links", "sensor_links"]
+            .map(|name| (name, strings(&node, name)));
+        for (name, v) in &lists {
+            if v.len() != n {
+                return Err(bad(
+                    name,
+                    format!("{} entries, expected one per arm ({n})", v.len()),
+                ));
+            }
+        }
+        let mut geometry = vec![];
+        for i in 0..n {
+            let q = &eta[4 * i..4 * i + 4];
+            let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !(0.99..=1.01).contains(&norm) {
+                return Err(bad(
+                    "grasp.eta",
+                    format!("quaternion of arm {} has norm {norm:.4}", i + 1),
+                ));
+            }
+            let sie = sensor_in_ee(
+                std::path::Path::new(&lists[0].1[i]),
+                &lists[1].1[i],
+                &lists[2].1[i],
+                &lists[3].1[i],
+                &arms[i],
+            )?;
+            geometry.push(ArmGeometry {
+                rho: Vector3::new(rho[3 * i], rho[3 * i + 1], rho[3 * i + 2]),
+                eta: UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
+                sensor_in_ee: sie,
+            });
+        }
+        let subs = arms
+            .iter()
+            .map(|a| {
+                node.subscription::<WrenchStamped>(
+                    &coop_graph::topics::wrench(a),
+                    qos::reliable_state(),
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let publisher = node.publisher(
+            coop_graph::topics::OBJECT_INTERNAL_WRENCH,
+            qos::reliable_state(),
+        )?;
+        let window = ((p.get_f64("filter_window").unwrap_or(0.3) / ts).round() as usize).max(1);
+        let stats = vec![
+            Stats {
+                n: 0,
+                max_raw: 0.0,
+                max_smooth: 0.0,
+                sum: 0.0,
+                sum_sq: 0.0,
+                filter: MovingAverage::new(window),
+            };
+            n
+        ];
+        Ok(InternalWrenchNode {
+            ts_ns: (ts * 1e9).round() as i64,
+            summary_file: p.get_string("summary_file").unwrap_or_default(),
+            arms,
+            geometry,
+            subs,
+            publisher,
+            stats,
+            node,
+        })
+    }
+
+    /// Loops until shutdown; writes the summary.
+    pub fn run(mut self) -> Result<(), NodeError> {
+        let n = self.arms.len();
+        let stop = self.node.shutdown().clone();
+        let mut sel = Select::new();
+        for s in &self.subs {
+            sel.recv(s.receiver());
+        }
+        let stop_index = sel.recv(stop.receiver());
+        // Latest wrench per arm with its step.
+        let mut step = vec![-1i64; n];
+        let mut raw = vec![Vector6::<f64>::zeros(); n];
+        let mut f_obj = vec![Vector6::<f64>::zeros(); n];
+        let mut out = vec![ArmWrenches::default(); n];
+        let rho: Vec<Vector3<f64>> = self.geometry.iter().map(|g| g.rho).collect();
+        let mut done: i64 = -1;
+        let mut msg = InternalWrenchArray {
+            header: Header {
+                stamp: Time::default(),
+                frame_id: frames::OBJECT.to_string(),
+            },
+            arms: self
+                .arms
+                .iter()
+                .enumerate()
+                .map(|(i, a)| InternalWrench {
+                    header: Header {
+                        stamp: Time::default(),
+                        frame_id: frames::OBJECT.to_string(),
+                    },
+                    arm_id: i as u32 + 1,
+                    arm_name: a.clone(),
+                    ..Default::default()
+                })
+                .collect(),
+        };
+        let mut published: u64 = 0;
+        loop {
+            let op = match sel.select_timeout(Duration::from_millis(200)) {
+                Ok(op) => op,
+                Err(_) => {
+                    if stop.is_triggered() {
+                        break;
+                    }
+                    continue;
+                }
+            };
+            let i = op.index();
+            if i == stop_index {
+                let _ = op.recv(stop.receiver());
+                break;
+            }
+            let Ok(m) = op.recv(self.subs[i].receiver()) else {
+                continue;
+            };
+            let ns = m.header.stamp.sec as i64 * 1_000_000_000 + m.header.stamp.nanosec as i64;
+            let k = (ns + self.ts_ns / 2).div_euclid(self.ts_ns);
+            if k < step[i] || k <= done {
+                continue;
+            }
+            step[i] = k;
+            let w = &m.wrench;
+            raw[i] = Vector6::new(
+                w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
+            );
+            if step.iter().all(|&s| s == k) {
+                for j in 0..n {
+                    f_obj[j] = self.geometry[j].to_object(&raw[j]);
+                }
+                split(&rho, &f_obj, &mut out);
+                msg.header.stamp = m.header.stamp.clone();
+                for (j, e) in msg.arms.iter_mut().enumerate() {
+                    e.header.stamp = m.header.stamp.clone();
+                    set_wrench(&mut e.internal, &out[j].internal);
+                    set_wrench(&mut e.external, &out[j].external);
+                    set_wrench(&mut e.measured, &out[j].measured);
+                    let st = &mut self.stats[j];
+                    let f = SVector::<f64, 3>::new(
+                        out[j].internal[0],
+                        out[j].internal[1],
+                        out[j].internal[2],
+                    );
+                    let smooth = st.filter.push(f).norm();
+                    st.n += 1;
+                    st.max_raw = st.max_raw.max(f.norm());
+                    st.max_smooth = st.max_smooth.max(smooth);
+                    st.sum += smooth;
+                    st.sum_sq += smooth * smooth;
+                }
+                self.publisher.publish(msg.clone())?;
+                published += 1;
+                done = k;
+            }
+        }
+        log_info!(
+            self.node.logger(),
+            "published {published} internal wrench arrays"
+        );
+        if !self.summary_file.is_empty() {
+            self.write_summary(published)?;
+        }
+        self.node.container().close(Duration::from_millis(200));
+        Ok(())
+    }
+
+    fn write_summary(&self, published: u64) -> Result<(), NodeError> {
+        let arms: Vec<serde_json::Value> = self
+            .arms
+            .iter()
+            .zip(&self.stats)
+            .map(|(a, s)| {
+                let n = s.n.max(1) as f64;
+                let mean = s.sum / n;
+                let var = (s.sum_sq / n - mean * mean).max(0.0);
+                serde_json::json!({
+                    "arm": a,
+                    "samples": s.n,
+                    "max_internal_force": s.max_raw,
+                    "max_internal_force_smoothed": s.max_smooth,
+                    "mean_internal_force_smoothed": mean,
+                    "std_internal_force_smoothed": var.sqrt(),
+                })
+            })
+            .collect();
+        let v = serde_json::json!({ "published": published, "arms": arms });
+        let file = PathBuf::from(&self.summary_file);
+        std::fs::write(
+            &file,
+            serde_json::to_string_pretty(&v).expect("json") + "\n",
+        )
+        .map_err(|e| NodeError::Output {
+            file,
+            reason: e.to_string(),
+        })
+    }
+}
+
+fn set_wrench(w: &mut Wrench, v: &Vector6<f64>) {
+    w.force.x = v[0];
+    w.force.y = v[1];
+    w.force.z = v[2];
+    w.torque.x = v[3];
+    w.torque.y = v[4];
+    w.torque.z = v[5];
+}

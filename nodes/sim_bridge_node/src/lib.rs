@@ -1,0 +1,763 @@
+//! # coop_sim_bridge_node: the simulated world as a ROS 2 node
+//!
+//! Owns a [`coop_world::World`] (the true team: arms on omnidirectional platforms rigidly grasping one object)
+//! and connects it to the node suite with the lockstep protocol of the suite (briefs/nodes_protocol.md):
+//!
+//! - at step `k` it publishes `/clock` (t_k = k Ts), per arm `joint_states` (encoder readings, offsets
+//!   included; velocities; commanded torques as efforts) and `wrench` (wrist F/T sensor, frame
+//!   `armI_ft_sensor`), per platform `odom` (world -> platformK), `/object/pose`, `/tf` every `tf_every` steps,
+//!   `/team/status` (latched) on every change, and once, latched, every robot's URDF on
+//!   `/{robot}/robot_description`;
+//! - `lockstep`: it then waits for `joint_reference(k)` of every arm and `cmd_vel(k-1)` of every platform
+//!   (k = 0: zero velocity), resending step k's outputs every `resend_timeout` until they are all there, and
+//!   steps the world to k+1. Deterministic: the world only ever sees the inputs of the step.
+//! - `realtime`: it steps on the wall clock at 1/Ts with absolute deadlines, holding the last joint reference
+//!   and cmd_vel it received, and counts the references that were late (reference of step k not there when
+//!   the world steps to k+1).
+//!
+//! Team status: WAITING at step 0, RUNNING from step 1 (lockstep: every arm answered step 0; realtime: every
+//! arm has sent a reference) with header.stamp = the start time t_s of the trajectory, at least 20 steps
+//! ahead (`start_delay`); STOPPED with reason "duration reached" once `t_k >= t_s + duration` (then the node
+//! exits 0), "shutdown requested" on SIGINT/SIGTERM, or the failure.
+//!
+//! The world is data: `world_file` (a [`coop_world::WorldConfig`] YAML, e.g. `params/world_paper.yaml`), with
+//! the ROS parameters `world.*` / `uncertainty.*` overriding its truth (see [`setup`]).
+//! Optional outputs for tests and tools: `summary_file` (JSON at exit: final state, hashes, timing) and
+//! `trace_file` (CSV of the object and platform poses every `trace_every` steps).
+
+pub mod errors;
+pub mod inputs;
+pub mod outputs;
+pub mod setup;
+pub mod summary;
+
+use std::time::{Duration, Instant};
+
+use coop_msgs::geometry_msgs::{PoseStamped, TwistStamped, WrenchStamped};
+use coop_msgs::msg::TeamStatus;
+use coop_msgs::nav_msgs::Odometry;
+use coop_msgs::rosgraph_msgs::Clock;
+use coop_msgs::sensor_msgs::JointState;
+use coop_msgs::std_msgs::String as StringMsg;
+use coop_msgs::tf2_msgs::TFMessage;
+use coop_msgs::trajectory_msgs::JointTrajectory;
+use coop_runtime::params::{Param, ParamValue, ParamView};
+use coop_runtime::{
+    log_error, log_info, log_throttle, qos, LogLevel, NodeBuilder, NodeHandle, Publisher,
+    Subscription,
+};
+use coop_world::{JointReference, World};
+use crossbeam_channel::Select;
+use nalgebra::Vector3;
+
+pub use errors::NodeError;
+use inputs::{step_of, Offer, StepRing};
+use outputs::Outputs;
+use setup::WorldOverrides;
+use summary::{Summary, Tracer};
+
+/// Default node name.
+pub const DEFAULT_NAME: &str = "sim_bridge";
+
+/// Depth of the lockstep input rings (steps buffered ahead).
+pub const RING_DEPTH: usize = 4;
+
+/// Clocking mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Lockstep,
+    Realtime,
+}
+
+impl Mode {
+    pub fn parse(s: &str) -> Result<Mode, String> {
+        match s {
+            "lockstep" => Ok(Mode::Lockstep),
+            "realtime" => Ok(Mode::Realtime),
+            _ => Err(format!("mode must be 'lockstep' or 'realtime', got '{s}'")),
+        }
+    }
+}
+
+fn validate(v: &ParamView) -> Result<(), String> {
+    Mode::parse(v.str("mode").unwrap_or(""))?;
+    let arms = match v.get("team.arms") {
+        Some(ParamValue::StringArray(a)) => a.len(),
+        _ => 0,
+    };
+    if arms == 0 {
+        return Err("team.arms must name at least one arm".into());
+    }
+    Ok(())
+}
+
+/// Declares every parameter of the sim bridge.
+pub fn declare(b: NodeBuilder) -> NodeBuilder {
+    b.declare(Param::string("mode", "lockstep").description("lockstep | realtime"))
+        .declare(Param::f64("ts", 0.001).range(1e-5, 0.1, 0.0).description("Step Ts, s (same in every node)"))
+        .declare(
+            Param::f64("duration", 0.0)
+                .range(0.0, 1e7, 0.0)
+                .description("Trajectory time after the start t_s at which the run ends (STOPPED 'duration reached', exit 0), s; 0 = forever"),
+        )
+        .declare(Param::f64("settle_time", 0.5).range(0.0, 60.0, 0.0).description("Warm-up of the world holding its initial configuration before step 0, s"))
+        .declare(
+            Param::f64("start_delay", 0.05)
+                .range(0.0, 3600.0, 0.0)
+                .description("Start time t_s of the trajectory after the first RUNNING step, s (at least 20 steps)"),
+        )
+        .declare(Param::i64("tf_every", 10).int_range(0, 1_000_000, 0).description("Publish /tf every N steps (0: never)"))
+        .declare(Param::f64("resend_timeout", 0.2).range(0.001, 60.0, 0.0).description("Lockstep: resend step k's outputs after this wall time without all inputs, s"))
+        .declare(Param::string_array("team.arms", &["arm1", "arm2", "arm3", "arm4"]).read_only().description("Arm namespaces, in arm_id order (= the world file's arms)"))
+        .declare(Param::string_array("team.platforms", &["platform1", "platform2"]).read_only().description("Platform namespaces (= the world file's platforms)"))
+        .declare(Param::string_array("team.robots", &["robot1", "robot2"]).read_only().description("Robot description names, one per platform: /{robot}/robot_description"))
+        .declare(Param::string("world_file", "params/world_paper.yaml").read_only().description("coop_world::WorldConfig YAML (relative paths: to the working directory; its urdf_dir: to the file)"))
+        .declare(Param::f64_array("world.grasp_rho", &[]).read_only().description("TRUE grasp points, 3 per arm, object frame, m (empty: world file)"))
+        .declare(Param::f64_array("world.grasp_eta", &[]).read_only().description("TRUE grasp orientations, 4 per arm (w, x, y, z) (empty: world file)"))
+        .declare(Param::f64("world.object_mass", 0.0).read_only().description("Object mass, kg (0: world file; inertia scaled alike)"))
+        .declare(Param::i64("world.seed", -1).read_only().description("Seed of the sensor noise (-1: world file)"))
+        .declare(Param::f64_array("world.sensor_noise", &[]).read_only().description("(force N, torque N m) noise std of every F/T sensor (empty: world file)"))
+        .declare(Param::f64_array("world.sensor_bias", &[]).read_only().description("F/T sensor bias, 6 per arm, sensor frame (empty: world file)"))
+        .declare(Param::f64_array("world.grip_closing_wrench", &[]).read_only().description("Gripper squeeze, 6 per arm, ee frame (empty: world file)"))
+        .declare(Param::f64_array("world.platform_delay", &[]).read_only().description("Wheel actuation delay per platform, s (empty: world file)"))
+        .declare(Param::f64_array("world.platform_lag", &[]).read_only().description("Wheel actuation lag per platform, s (empty: world file)"))
+        .declare(Param::f64_array("uncertainty.encoder_offsets", &[]).read_only().description("Encoder offsets, one per joint of every arm (7 N), rad (empty: world file)"))
+        .declare(Param::f64_array("uncertainty.arm_length_scale", &[]).read_only().description("Controller-side link-length scale per arm (empty: world file)"))
+        .declare(Param::string("summary_file", "").description("JSON summary written at exit (empty: none)"))
+        .declare(Param::string("trace_file", "").description("CSV trace of object/platform poses (empty: none)"))
+        .declare(Param::i64("trace_every", 10).int_range(1, 1_000_000, 0).description("Trace every N steps"))
+        .declare(Param::f64("linger", 0.5).range(0.0, 10.0, 0.0).description("Wait before exit so reliable readers get the last messages, s"))
+        .validator(validate)
+}
+
+fn string_array(node: &NodeHandle, name: &str) -> Vec<String> {
+    match node.params().get(name) {
+        Some(ParamValue::StringArray(v)) => v,
+        _ => vec![],
+    }
+}
+
+fn f64_array(node: &NodeHandle, name: &str) -> Vec<f64> {
+    node.params().get_f64_array(name).unwrap_or_default()
+}
+
+/// Per-arm reference slot.
+#[derive(Debug, Clone, Default)]
+struct RefSlot {
+    r: JointReference,
+}
+
+/// The bridge: world, publishers, subscriptions and protocol state.
+pub struct SimBridge {
+    node: NodeHandle,
+    mode: Mode,
+    ts: f64,
+    ts_ns: i64,
+    duration: f64,
+    start_delay_steps: u64,
+    tf_every: u64,
+    resend_timeout: Duration,
+    linger: Duration,
+    arms: Vec<String>,
+    platforms: Vec<String>,
+    world: World,
+    outputs: Outputs,
+    pub_clock: Publisher<Clock>,
+    pub_joint_states: Vec<Publisher<JointState>>,
+    pub_wrench: Vec<Publisher<WrenchStamped>>,
+    pub_odom: Vec<Publisher<Odometry>>,
+    pub_object: Publisher<PoseStamped>,
+    pub_tf: Publisher<TFMessage>,
+    pub_status: Publisher<TeamStatus>,
+    _pub_descriptions: Vec<Publisher<StringMsg>>,
+    sub_refs: Vec<Subscription<JointTrajectory>>,
+    sub_cmds: Vec<Subscription<TwistStamped>>,
+    summary_file: String,
+    tracer: Option<Tracer>,
+    trace_every: u64,
+    /// Joint names of each arm (world order) and the permutation from a message's order, if it differs.
+    joint_names: Vec<Vec<String>>,
+}
+
+impl SimBridge {
+    /// Reads and validates the parameters, builds the world (errors name the file/parameter/reason), creates
+    /// publishers and subscriptions and publishes the robot descriptions (latched).
+    pub fn new(node: NodeHandle) -> Result<SimBridge, NodeError> {
+        let p = node.params();
+        let mode = Mode::parse(&p.get_string("mode").unwrap_or_default()).map_err(|r| {
+            NodeError::Param {
+                param: "mode".into(),
+                reason: r,
+            }
+        })?;
+        let ts = p.get_f64("ts").unwrap_or(0.001);
+        let ts_ns = (ts * 1e9).round() as i64;
+        let arms = string_array(&node, "team.arms");
+        let platforms = string_array(&node, "team.platforms");
+        let robots = string_array(&node, "team.robots");
+        let world_file = p.get_string("world_file").unwrap_or_default();
+        let mut cfg = setup::load_world_file(std::path::Path::new(&world_file))?;
+        let o = WorldOverrides {
+            grasp_rho: f64_array(&node, "world.grasp_rho"),
+            grasp_eta: f64_array(&node, "world.grasp_eta"),
+            object_mass: p.get_f64("world.object_mass").unwrap_or(0.0),
+            seed: p.get_i64("world.seed").unwrap_or(-1),
+            sensor_noise: f64_array(&node, "world.sensor_noise"),
+            sensor_bias: f64_array(&node, "world.sensor_bias"),
+            grip_closing_wrench: f64_array(&node, "world.grip_closing_wrench"),
+            platform_delay: f64_array(&node, "world.platform_delay"),
+            platform_lag: f64_array(&node, "world.platform_lag"),
+            encoder_offsets: f64_array(&node, "uncertainty.encoder_offsets"),
+            arm_length_scale: f64_array(&node, "uncertainty.arm_length_scale"),
+            settle_time: p.get_f64("settle_time").unwrap_or(0.5),
+            ts,
+        };
+        setup::apply(&mut cfg, &arms, &platforms, &robots, &o)?;
+        let t0 = Instant::now();
+        let world = World::new(&cfg).map_err(NodeError::World)?;
+        log_info!(
+            node.logger(),
+            "world built from {world_file}: {} arms on {} platforms, settled {} s ({:.2} s wall)",
+            world.num_arms(),
+            world.num_platforms(),
+            cfg.settle_time,
+            t0.elapsed().as_secs_f64()
+        );
+
+        let rel = qos::reliable_state();
+        let pub_clock = node.publisher::<Clock>(coop_graph::topics::CLOCK, rel.clone())?;
+        let mut pub_joint_states = vec![];
+        let mut pub_wrench = vec![];
+        let mut sub_refs = vec![];
+        for a in &arms {
+            pub_joint_states
+                .push(node.publisher(&coop_graph::topics::joint_states(a), rel.clone())?);
+            pub_wrench.push(node.publisher(&coop_graph::topics::wrench(a), rel.clone())?);
+            sub_refs.push(node.subscription(&coop_graph::topics::joint_reference(a), rel.clone())?);
+        }
+        let mut pub_odom = vec![];
+        let mut sub_cmds = vec![];
+        for pl in &platforms {
+            pub_odom.push(node.publisher(&coop_graph::topics::odom(pl), rel.clone())?);
+            sub_cmds.push(node.subscription(&coop_graph::topics::cmd_vel(pl), rel.clone())?);
+        }
+        let pub_object = node.publisher(coop_graph::topics::OBJECT_POSE, rel.clone())?;
+        let pub_tf = node.publisher(coop_graph::topics::TF, rel.clone())?;
+        let pub_status = node.publisher(coop_graph::topics::TEAM_STATUS, qos::latched())?;
+        let mut pub_descriptions = vec![];
+        for (k, r) in robots.iter().enumerate() {
+            let file = setup::robot_urdf(&cfg, k);
+            let xml = std::fs::read_to_string(&file).map_err(|e| NodeError::Urdf {
+                file: file.clone(),
+                reason: e.to_string(),
+            })?;
+            let publ = node.publisher::<StringMsg>(
+                &coop_graph::topics::robot_description(r),
+                qos::latched(),
+            )?;
+            publ.publish(StringMsg { data: xml })?;
+            pub_descriptions.push(publ);
+        }
+        let mut world = world;
+        let outputs = Outputs::new(&mut world, &arms, &platforms, &robots);
+        let joint_names = (0..world.num_arms())
+            .map(|i| world.joint_names(i).to_vec())
+            .collect();
+        let summary_file = p.get_string("summary_file").unwrap_or_default();
+        let trace_file = p.get_string("trace_file").unwrap_or_default();
+        let tracer = if trace_file.is_empty() {
+            None
+        } else {
+            Some(Tracer::create(
+                std::path::Path::new(&trace_file),
+                &platforms,
+            )?)
+        };
+        let start_delay = p.get_f64("start_delay").unwrap_or(0.05);
+        Ok(SimBridge {
+            mode,
+            ts,
+            ts_ns,
+            duration: p.get_f64("duration").unwrap_or(0.0),
+            start_delay_steps: ((start_delay / ts).round() as u64).max(20),
+            tf_every: p.get_i64("tf_every").unwrap_or(10).max(0) as u64,
+            resend_timeout: Duration::from_secs_f64(p.get_f64("resend_timeout").unwrap_or(0.2)),
+            linger: Duration::from_secs_f64(p.get_f64("linger").unwrap_or(0.5)),
+            trace_every: p.get_i64("trace_every").unwrap_or(10).max(1) as u64,
+            arms,
+            platforms,
+            world,
+            outputs,
+            pub_clock,
+            pub_joint_states,
+            pub_wrench,
+            pub_odom,
+            pub_object,
+            pub_tf,
+            pub_status,
+            _pub_descriptions: pub_descriptions,
+            sub_refs,
+            sub_cmds,
+            summary_file,
+            tracer,
+            joint_names,
+            node,
+        })
+    }
+
+    /// The world (for in-process tools and tests).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Runs until the duration is reached, a shutdown is requested or the world fails; publishes the final
+    /// status, writes the summary and returns it.
+    pub fn run(mut self) -> Result<Summary, NodeError> {
+        let result = match self.mode {
+            Mode::Lockstep => self.run_lockstep(),
+            Mode::Realtime => self.run_realtime(),
+        };
+        let (reason, err) = match result {
+            Ok(r) => (r, None),
+            Err(e) => (format!("failed: {e}"), Some(e)),
+        };
+        let k = self.outputs.summary.steps;
+        self.publish_status(TeamStatus::STOPPED, &reason, k, k);
+        log_info!(
+            self.node.logger(),
+            "STOPPED at step {k} (t = {:.3} s): {reason}",
+            k as f64 * self.ts
+        );
+        self.outputs.summary.stop_reason = reason;
+        self.outputs.summary.finish(&self.world);
+        if let Some(t) = self.tracer.as_mut() {
+            t.flush()?;
+        }
+        if !self.summary_file.is_empty() {
+            self.outputs
+                .summary
+                .write(std::path::Path::new(&self.summary_file), self.ts)?;
+        }
+        self.node.container().close(self.linger);
+        match err {
+            Some(e) => Err(e),
+            None => Ok(self.outputs.summary.clone()),
+        }
+    }
+
+    fn publish_status(&mut self, state: u8, reason: &str, k: u64, stamp_step: u64) {
+        let msg = self
+            .outputs
+            .status(state, reason, stamp_step, self.ts_ns, &self.arms);
+        if let Err(e) = self.pub_status.publish(msg) {
+            log_error!(self.node.logger(), "team status at step {k}: {e}");
+        }
+    }
+
+    /// Fills and publishes the outputs of step `k` (the world's current state).
+    fn publish_step(&mut self, k: u64) -> Result<(), NodeError> {
+        let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
+        self.outputs.fill(&mut self.world, k, self.ts_ns, with_tf);
+        self.publish_cached(with_tf)?;
+        if let Some(t) = self.tracer.as_mut() {
+            if k.is_multiple_of(self.trace_every) {
+                t.row(k, self.ts, &self.world)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Publishes the cached outputs of the current step (first send and resends).
+    fn publish_cached(&self, with_tf: bool) -> Result<(), NodeError> {
+        let o = &self.outputs;
+        self.pub_clock.publish(o.clock.clone())?;
+        for (p, m) in self.pub_joint_states.iter().zip(&o.joint_states) {
+            p.publish(m.clone())?;
+        }
+        for (p, m) in self.pub_wrench.iter().zip(&o.wrenches) {
+            p.publish(m.clone())?;
+        }
+        for (p, m) in self.pub_odom.iter().zip(&o.odoms) {
+            p.publish(m.clone())?;
+        }
+        self.pub_object.publish(o.object_pose.clone())?;
+        if with_tf {
+            self.pub_tf.publish(o.tf.clone())?;
+        }
+        Ok(())
+    }
+
+    /// Copies a joint reference message into `slot` (world joint order). Err: a reason to log.
+    fn fill_reference(
+        names: &[String],
+        m: &JointTrajectory,
+        slot: &mut JointReference,
+    ) -> Result<(), String> {
+        let Some(pt) = m.points.first() else {
+            return Err("joint_reference without a point".into());
+        };
+        let n = names.len();
+        if pt.positions.len() != n
+            || !(pt.velocities.is_empty() || pt.velocities.len() == n)
+            || !(pt.accelerations.is_empty() || pt.accelerations.len() == n)
+        {
+            return Err(format!(
+                "joint_reference has {} positions, {} velocities, {} accelerations for {n} joints",
+                pt.positions.len(),
+                pt.velocities.len(),
+                pt.accelerations.len()
+            ));
+        }
+        let same_order =
+            m.joint_names.is_empty() || m.joint_names.iter().zip(names).all(|(a, b)| a == b);
+        let copy = |dst: &mut Vec<f64>, src: &[f64]| {
+            dst.clear();
+            if src.is_empty() {
+                dst.resize(n, 0.0);
+            } else if same_order {
+                dst.extend_from_slice(src);
+            } else {
+                for name in names {
+                    let j = m
+                        .joint_names
+                        .iter()
+                        .position(|x| x == name)
+                        .unwrap_or(usize::MAX);
+                    dst.push(src.get(j).copied().unwrap_or(f64::NAN));
+                }
+            }
+        };
+        if !same_order
+            && (m.joint_names.len() != n || names.iter().any(|x| !m.joint_names.contains(x)))
+        {
+            return Err(format!(
+                "joint_reference joint_names {:?} are not the arm's joints {names:?}",
+                m.joint_names
+            ));
+        }
+        copy(&mut slot.positions, &pt.positions);
+        copy(&mut slot.velocities, &pt.velocities);
+        copy(&mut slot.accelerations, &pt.accelerations);
+        Ok(())
+    }
+
+    fn start_step(&self) -> u64 {
+        1 + self.start_delay_steps
+    }
+
+    fn duration_reached(&self, k: u64, ks: Option<u64>) -> bool {
+        match ks {
+            Some(ks) if self.duration > 0.0 => {
+                k >= ks && (k - ks) as f64 * self.ts >= self.duration - 0.5 * self.ts
+            }
+            _ => false,
+        }
+    }
+
+    fn run_lockstep(&mut self) -> Result<String, NodeError> {
+        let n = self.arms.len();
+        let np = self.platforms.len();
+        let blank = RefSlot::default();
+        let mut refs: Vec<StepRing<RefSlot>> = (0..n)
+            .map(|i| {
+                let mut b = blank.clone();
+                b.r = self.world.hold_reference(i).clone();
+                StepRing::new(RING_DEPTH, b)
+            })
+            .collect();
+        let mut cmds: Vec<StepRing<Vector3<f64>>> = (0..np)
+            .map(|_| StepRing::new(RING_DEPTH, Vector3::zeros()))
+            .collect();
+        let mut step_refs: Vec<JointReference> = (0..n)
+            .map(|i| self.world.hold_reference(i).clone())
+            .collect();
+        let mut step_cmds = vec![Vector3::<f64>::zeros(); np];
+        let mut scratch = JointReference::default();
+        let stop = self.node.shutdown().clone();
+        let sub_refs = std::mem::take(&mut self.sub_refs);
+        let sub_cmds = std::mem::take(&mut self.sub_cmds);
+        let mut sel = Select::new();
+        for s in &sub_refs {
+            sel.recv(s.receiver());
+        }
+        for s in &sub_cmds {
+            sel.recv(s.receiver());
+        }
+        let stop_index = sel.recv(stop.receiver());
+
+        let mut k: u64 = 0;
+        let mut ks: Option<u64> = None;
+        self.publish_status(
+            TeamStatus::WAITING,
+            "waiting for every arm's first joint reference",
+            0,
+            0,
+        );
+        self.publish_step(0)?;
+        let mut last_send = Instant::now();
+        let mut wall_start: Option<Instant> = None;
+        let result;
+        loop {
+            let complete =
+                refs.iter().all(|r| r.has(k)) && (k == 0 || cmds.iter().all(|c| c.has(k - 1)));
+            if complete {
+                for (dst, r) in step_refs.iter_mut().zip(&refs) {
+                    let src = &r.get(k).expect("checked").r;
+                    dst.positions.clone_from(&src.positions);
+                    dst.velocities.clone_from(&src.velocities);
+                    dst.accelerations.clone_from(&src.accelerations);
+                }
+                for (dst, c) in step_cmds.iter_mut().zip(&cmds) {
+                    *dst = if k == 0 {
+                        Vector3::zeros()
+                    } else {
+                        *c.get(k - 1).expect("checked")
+                    };
+                }
+                self.world
+                    .step(&step_refs, &step_cmds)
+                    .map_err(|source| NodeError::Step { step: k, source })?;
+                k += 1;
+                self.outputs.summary.record_step(k, &step_refs);
+                if k == 1 {
+                    wall_start = Some(Instant::now());
+                    let s = self.start_step();
+                    ks = Some(s);
+                    self.outputs.summary.start_step = s;
+                    self.publish_status(TeamStatus::RUNNING, "", k, s);
+                    log_info!(
+                        self.node.logger(),
+                        "RUNNING: every arm answered step 0; trajectory starts at t_s = {:.3} s",
+                        s as f64 * self.ts
+                    );
+                }
+                if let Some(w) = wall_start {
+                    self.outputs.summary.wall_time = w.elapsed().as_secs_f64();
+                }
+                if self.duration_reached(k, ks) {
+                    result = Ok("duration reached".to_string());
+                    break;
+                }
+                self.publish_step(k)?;
+                last_send = Instant::now();
+                continue;
+            }
+            let deadline = last_send + self.resend_timeout;
+            match sel.select_deadline(deadline) {
+                Ok(op) => {
+                    let i = op.index();
+                    if i == stop_index {
+                        let _ = op.recv(stop.receiver());
+                        result = Ok("shutdown requested".to_string());
+                        break;
+                    } else if i < n {
+                        let Ok(m) = op.recv(sub_refs[i].receiver()) else {
+                            continue;
+                        };
+                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                        match Self::fill_reference(&self.joint_names[i], &m, &mut scratch) {
+                            Ok(()) => {
+                                let offer = refs[i].offer(step, k, |slot| {
+                                    slot.r.positions.clone_from(&scratch.positions);
+                                    slot.r.velocities.clone_from(&scratch.velocities);
+                                    slot.r.accelerations.clone_from(&scratch.accelerations);
+                                });
+                                if offer == Offer::TooFar {
+                                    log_throttle!(self.node.logger(), LogLevel::Warn, Duration::from_secs(1),
+                                        "{}: joint_reference of step {step} while at step {k}: dropped", self.arms[i]);
+                                }
+                            }
+                            Err(e) => {
+                                log_throttle!(
+                                    self.node.logger(),
+                                    LogLevel::Warn,
+                                    Duration::from_secs(1),
+                                    "{}: {e} (ignored)",
+                                    self.arms[i]
+                                );
+                                self.outputs.summary.bad_inputs += 1;
+                            }
+                        }
+                    } else {
+                        let j = i - n;
+                        let Ok(m) = op.recv(sub_cmds[j].receiver()) else {
+                            continue;
+                        };
+                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                        let v = Vector3::new(m.twist.linear.x, m.twist.linear.y, m.twist.angular.z);
+                        // cmd_vel(j) is used at step j + 1: offer it against the step it is waited for.
+                        let _ = cmds[j].offer(step, k.saturating_sub(1), |slot| *slot = v);
+                    }
+                }
+                Err(_) => {
+                    if stop.is_triggered() {
+                        result = Ok("shutdown requested".to_string());
+                        break;
+                    }
+                    let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
+                    self.publish_cached(with_tf)?;
+                    self.outputs.summary.resends += 1;
+                    let missing: Vec<&str> = self
+                        .arms
+                        .iter()
+                        .zip(&refs)
+                        .filter(|(_, r)| !r.has(k))
+                        .map(|(a, _)| a.as_str())
+                        .chain(
+                            self.platforms
+                                .iter()
+                                .zip(&cmds)
+                                .filter(|(_, c)| k > 0 && !c.has(k - 1))
+                                .map(|(p, _)| p.as_str()),
+                        )
+                        .collect();
+                    log_throttle!(self.node.logger(), LogLevel::Info, Duration::from_secs(2),
+                        "step {k}: resent outputs; waiting for joint_reference/cmd_vel of {missing:?}");
+                    last_send = Instant::now();
+                }
+            }
+        }
+        self.outputs.summary.steps = k;
+        result
+    }
+
+    fn run_realtime(&mut self) -> Result<String, NodeError> {
+        let n = self.arms.len();
+        let np = self.platforms.len();
+        let mut held: Vec<JointReference> = (0..n)
+            .map(|i| self.world.hold_reference(i).clone())
+            .collect();
+        let mut held_step: Vec<i64> = vec![-1; n];
+        let mut scratch = JointReference::default();
+        let mut held_cmd = vec![Vector3::<f64>::zeros(); np];
+        let mut cmd_step: Vec<i64> = vec![-1; np];
+        let stop = self.node.shutdown().clone();
+        let sub_refs = std::mem::take(&mut self.sub_refs);
+        let sub_cmds = std::mem::take(&mut self.sub_cmds);
+        let mut sel = Select::new();
+        for s in &sub_refs {
+            sel.recv(s.receiver());
+        }
+        for s in &sub_cmds {
+            sel.recv(s.receiver());
+        }
+        let stop_index = sel.recv(stop.receiver());
+        let ts = Duration::from_nanos(self.ts_ns as u64);
+        let mut k: u64 = 0;
+        let mut ks: Option<u64> = None;
+        self.publish_status(
+            TeamStatus::WAITING,
+            "waiting for every arm's first joint reference",
+            0,
+            0,
+        );
+        self.publish_step(0)?;
+        let t0 = Instant::now();
+        let result;
+        'outer: loop {
+            let deadline = t0 + ts * (k as u32 + 1);
+            while let Ok(op) = sel.select_deadline(deadline) {
+                {
+                    let i = op.index();
+                    if i == stop_index {
+                        let _ = op.recv(stop.receiver());
+                        result = Ok("shutdown requested".to_string());
+                        break 'outer;
+                    } else if i < n {
+                        let Ok(m) = op.recv(sub_refs[i].receiver()) else {
+                            continue;
+                        };
+                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                        if step < held_step[i] {
+                            continue;
+                        }
+                        match Self::fill_reference(&self.joint_names[i], &m, &mut scratch) {
+                            Ok(()) => {
+                                std::mem::swap(&mut held[i], &mut scratch);
+                                held_step[i] = step;
+                            }
+                            Err(e) => {
+                                self.outputs.summary.bad_inputs += 1;
+                                log_throttle!(
+                                    self.node.logger(),
+                                    LogLevel::Warn,
+                                    Duration::from_secs(1),
+                                    "{}: {e}",
+                                    self.arms[i]
+                                );
+                            }
+                        }
+                    } else {
+                        let j = i - n;
+                        let Ok(m) = op.recv(sub_cmds[j].receiver()) else {
+                            continue;
+                        };
+                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                        if step >= cmd_step[j] {
+                            cmd_step[j] = step;
+                            held_cmd[j] =
+                                Vector3::new(m.twist.linear.x, m.twist.linear.y, m.twist.angular.z);
+                        }
+                    }
+                }
+            }
+            if stop.is_triggered() {
+                result = Ok("shutdown requested".to_string());
+                break;
+            }
+            let rt = &mut self.outputs.summary.realtime;
+            rt.steps += 1;
+            for &s in &held_step {
+                if s == k as i64 {
+                    rt.on_time_refs += 1;
+                } else {
+                    rt.late_refs += 1;
+                }
+            }
+            if held_step.iter().all(|&s| s == k as i64) {
+                rt.on_time_steps += 1;
+            }
+            let lateness = Instant::now().saturating_duration_since(deadline);
+            if lateness > ts {
+                rt.overruns += 1;
+            }
+            rt.max_lateness_us = rt.max_lateness_us.max(lateness.as_secs_f64() * 1e6);
+            self.world
+                .step(&held, &held_cmd)
+                .map_err(|source| NodeError::Step { step: k, source })?;
+            k += 1;
+            self.outputs.summary.record_step(k, &held);
+            self.outputs.summary.wall_time = t0.elapsed().as_secs_f64();
+            if ks.is_none() && held_step.iter().all(|&s| s >= 0) {
+                let s = k + self.start_delay_steps;
+                ks = Some(s);
+                self.outputs.summary.start_step = s;
+                self.publish_status(TeamStatus::RUNNING, "", k, s);
+                log_info!(
+                    self.node.logger(),
+                    "RUNNING: every arm sent a reference; trajectory starts at t_s = {:.3} s",
+                    s as f64 * self.ts
+                );
+            }
+            if self.duration_reached(k, ks) {
+                result = Ok("duration reached".to_string());
+                break;
+            }
+            self.publish_step(k)?;
+        }
+        self.outputs.summary.steps = k;
+        let rt = &self.outputs.summary.realtime;
+        if rt.steps > 0 {
+            log_info!(
+                self.node.logger(),
+                "realtime: {} steps, {:.1} % with every reference on time, {} late references, {} overruns, max lateness {:.0} us",
+                rt.steps,
+                100.0 * rt.on_time_steps as f64 / rt.steps as f64,
+                rt.late_refs,
+                rt.overruns,
+                rt.max_lateness_us
+            );
+        }
+        result
+    }
+}

@@ -1,0 +1,147 @@
+# The paper's experiment, biased run (section IV-B): identical to paper_unbiased.yaml except that arm 4's
+# ESTIMATED grasp orientation is rotated by 5 degrees about z: /arm4/arm grasp.eta = (0.999, 0, 0, 0.0436)
+# (w, x, y, z). The true grasp (world_paper.yaml) is unchanged, so arm 4 is commanded about 2 cm too far in x
+# on the upper loop. Everything else, the internal wrench analysis included (it uses the unbiased grasps, i.e.
+# the true object frame), is the same as in the unbiased run.
+# Every node of the suite.
+/**:
+  ros__parameters:
+    mode: lockstep
+    ts: 0.001
+    use_sim_time: true
+/sim_bridge:
+  ros__parameters:
+    world_file: params/world_paper.yaml
+    team:
+      arms: [arm1, arm2, arm3, arm4]
+      platforms: [platform1, platform2]
+      robots: [robot1, robot2]
+/arm1/arm:
+  ros__parameters:
+    arm_id: 1
+    platform: platform1
+    urdf: urdf/robot1.urdf
+    root_link: base_link
+    tip_link: left_iiwa_ee
+    sensor_link: left_iiwa_ft_sensor
+    grasp:
+      rho: [0.39, -0.24, 0.0]
+      eta: [0.0, 0.0, 0.0, 1.0]
+    n_arms: 4
+    object:
+      mass: 3.2
+    gravity_compensation: true
+    impedance:
+      mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
+      damping: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+      stiffness: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+    tool:
+      mass: 0.0             # the simulated JR3 is tared with the gripper mounted
+      com: [0.0, 0.0, 0.0]
+/arm2/arm:
+  ros__parameters:
+    arm_id: 2
+    platform: platform1
+    urdf: urdf/robot1.urdf
+    root_link: base_link
+    tip_link: right_iiwa_ee
+    sensor_link: right_iiwa_ft_sensor
+    grasp:
+      rho: [0.39, 0.24, 0.0]
+      eta: [0.0, 0.0, 0.0, 1.0]
+    n_arms: 4
+    object:
+      mass: 3.2
+    gravity_compensation: true
+    impedance:
+      mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
+      damping: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+      stiffness: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+    tool:
+      mass: 0.0             # the simulated JR3 is tared with the gripper mounted
+      com: [0.0, 0.0, 0.0]
+/arm3/arm:
+  ros__parameters:
+    arm_id: 3
+    platform: platform2
+    urdf: urdf/robot2.urdf
+    root_link: base_link
+    tip_link: right_lwr_ee
+    sensor_link: right_lwr_ft_sensor
+    grasp:
+      rho: [-0.39, -0.28, 0.0]
+      eta: [1.0, 0.0, 0.0, 0.0]
+    n_arms: 4
+    object:
+      mass: 3.2
+    gravity_compensation: true
+    impedance:
+      mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
+      damping: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+      stiffness: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+    tool:
+      mass: 0.0             # the simulated JR3 is tared with the gripper mounted
+      com: [0.0, 0.0, 0.0]
+/arm4/arm:
+  ros__parameters:
+    arm_id: 4
+    platform: platform2
+    urdf: urdf/robot2.urdf
+    root_link: base_link
+    tip_link: left_lwr_ee
+    sensor_link: left_lwr_ft_sensor
+    grasp:
+      rho: [-0.39, 0.28, 0.0]
+      eta: [0.999, 0.0, 0.0, 0.0436]
+    n_arms: 4
+    object:
+      mass: 3.2
+    gravity_compensation: true
+    impedance:
+      mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
+      damping: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+      stiffness: [200.0, 200.0, 200.0, 10.0, 10.0, 10.0]
+    tool:
+      mass: 0.0             # the simulated JR3 is tared with the gripper mounted
+      com: [0.0, 0.0, 0.0]
+/platform1/base_coordinator:
+  ros__parameters:
+    platform: platform1
+    arms: [arm1, arm2]          # left, right
+    c_x: 0.5                # gains of (31): the paper gives none
+    c_y: 0.5
+    c_phi: 0.5
+    d_x: 0.80               # m (section IV-B)
+    d_y: 0.0
+    d_phi: 0.0
+/platform2/base_coordinator:
+  ros__parameters:
+    platform: platform2
+    arms: [arm4, arm3]          # left, right
+    c_x: 0.5                # gains of (31): the paper gives none
+    c_y: 0.5
+    c_phi: 0.5
+    d_x: 0.80               # m (section IV-B)
+    d_y: 0.0
+    d_phi: 0.0
+/object_trajectory:
+  ros__parameters:
+    kind: figure_eight      # section IV-B: two circles of d = 0.5 m, T = 20 s each, from the start point
+    figure_eight:
+      diameter: 0.5
+      period: 20.0
+      ramp: 1.0
+    start:
+      position: [0.0, 0.0, 0.9]   # = the world file's object position
+    arms: [arm1, arm2, arm3, arm4]
+/internal_wrench:
+  ros__parameters:
+    arms: [arm1, arm2, arm3, arm4]
+    grasp:                  # the controllers' estimates (arm 4's as in /arm4/arm)
+      rho: [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]
+      eta: [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    urdfs: [urdf/robot1.urdf, urdf/robot1.urdf, urdf/robot2.urdf, urdf/robot2.urdf]
+    root_links: [base_link, base_link, base_link, base_link]
+    tip_links: [left_iiwa_ee, right_iiwa_ee, right_lwr_ee, left_lwr_ee]
+    sensor_links: [left_iiwa_ft_sensor, right_iiwa_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor]
+    filter_window: 0.3      # s, the paper's moving average (summary statistics)

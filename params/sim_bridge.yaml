@@ -1,0 +1,20 @@
+# Defaults of sim_bridge_node (node /sim_bridge). Experiment variants (paper_unbiased.yaml, ...) override them.
+/**:
+  ros__parameters:
+    mode: lockstep          # lockstep | realtime
+    ts: 0.001               # s, the same in every node
+    use_sim_time: true
+    duration: 0.0           # s of trajectory time after t_s; 0 = run until Ctrl-C
+    settle_time: 0.5        # s of warm-up (world holds its initial configuration) before step 0
+    start_delay: 0.05       # s between the first RUNNING step and the trajectory start t_s (>= 20 steps)
+    tf_every: 10            # /tf every N steps
+    resend_timeout: 0.2     # s (wall): lockstep resend of step k's outputs while inputs are missing
+    world_file: params/world_paper.yaml
+    team:
+      arms: [arm1, arm2, arm3, arm4]
+      platforms: [platform1, platform2]
+      robots: [robot1, robot2]
+    summary_file: ""
+    trace_file: ""
+    trace_every: 10
+    linger: 0.5
