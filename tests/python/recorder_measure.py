@@ -54,9 +54,9 @@ def main():
         gen = subprocess.Popen(
             [os.path.join(a.bin_dir, "examples", "team_stream"), "--arms", str(a.arms),
              "--rate", str(a.rate), "--duration", str(a.duration), "--pad", str(a.pad),
-             "--wait-subscribers", "30"],
+             "--wait-subscribers", "6"],
             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        # wait for every subscription (the generator waits up to 30 s before publishing)
+        # wait for every subscription (the generator waits 6 s before publishing)
         want = 3 * a.arms
         t0 = time.monotonic()
         while time.monotonic() - t0 < 30:
@@ -66,15 +66,18 @@ def main():
             time.sleep(0.1)
         else:
             raise SystemExit("recorder did not subscribe to every topic:\n" + open(log_path).read())
-        # the generator still sleeps: restart its wait? It waits a fixed time; we measure
-        # from the first second of its publishing by sampling over its whole run.
+        # CPU is sampled over the generator's whole run; the busiest window of `duration`
+        # seconds is the streaming share
         c0, w0 = cpu_seconds(rec.pid), time.monotonic()
         samples = []
         while gen.poll() is None:
             time.sleep(0.5)
             samples.append((time.monotonic(), cpu_seconds(rec.pid)))
         out, err = gen.communicate(timeout=30)
-        stream = json.loads(out.strip().splitlines()[-1])
+        lines = out.strip().splitlines()
+        if gen.returncode != 0 or not lines:
+            raise SystemExit(f"team_stream failed ({gen.returncode}): {err}")
+        stream = json.loads(lines[-1])
         time.sleep(1.5)
         c1, w1 = cpu_seconds(rec.pid), time.monotonic()
         rec.send_signal(signal.SIGINT)
@@ -89,8 +92,7 @@ def main():
     m = re.search(r"recorded (\d+) messages on (\d+) topics", text)
     recorded = int(m.group(1)) if m else None
     size = sum(os.path.getsize(os.path.join(bag, f)) for f in os.listdir(bag))
-    # CPU share while the stream ran: the sampled window covers the generator's 30 s
-    # wait too, so use the busiest contiguous span of `duration` seconds
+    # CPU share while the stream ran: the busiest contiguous span of `duration` seconds
     span = a.duration
     best = 0.0
     for i, (ti, ci) in enumerate(samples):
@@ -99,14 +101,16 @@ def main():
                 best = max(best, (cj - ci) / (tj - ti))
                 break
     payload = stream["bytes"]
+    rec_bytes = sum(int(b) for b in re.findall(r"received, (\d+) bytes", text))
     res = {
         "arms": a.arms, "rate_hz": a.rate, "duration_s": a.duration, "pad": a.pad,
         "compression": a.compression,
         "published": stream["messages"], "recorded": recorded, "lost": (
             None if recorded is None else stream["messages"] - recorded),
-        "publisher_elapsed_s": stream["elapsed"], "publisher_late_steps": stream["late_steps"],
-        "recorder_msgs_per_s": stream["messages"] / stream["elapsed"] if recorded else None,
-        "recorder_MB_per_s": payload / stream["elapsed"] / 1e6,
+        "publisher_elapsed_s": stream["elapsed"], "publisher_late_steps": stream["late_steps"], "publisher_refused": stream["refused"],
+        "published_msgs_per_s": stream["messages"] / stream["elapsed"],
+        "recorded_msgs_per_s": recorded / stream["elapsed"] if recorded else None,
+        "recorded_MB_per_s": rec_bytes / stream["elapsed"] / 1e6,
         "mean_msg_bytes": payload / max(stream["messages"], 1),
         "recorder_cpu_share_streaming": best,
         "recorder_cpu_share_whole_run": (c1 - c0) / (w1 - w0),

@@ -7,7 +7,8 @@
 //!       [--arms 4] [--rate 1000] [--duration 10] [--pad BYTES] [--wait-subscribers S]
 //!
 //! `--rate 0` publishes as fast as it can; `--pad` adds BYTES to every frame_id (bigger
-//! messages, for MB/s). Prints one JSON line: messages and bytes published, elapsed, steps late.
+//! messages, for MB/s). Prints one JSON line: messages and bytes published, elapsed, steps late,
+//! samples the writers refused (\"would block\").
 //! tests/python/recorder_measure.py drives it against recorder_node.
 
 use std::time::{Duration, Instant};
@@ -60,7 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let frame = format!("ft_sensor{}", "x".repeat(pad));
     let steps = (duration * if rate > 0.0 { rate } else { 1e9 }) as u64;
     let t0 = Instant::now();
-    let (mut msgs, mut bytes, mut late) = (0u64, 0u64, 0u64);
+    let (mut msgs, mut bytes, mut late, mut refused) = (0u64, 0u64, 0u64, 0u64);
     let mut k = 0u64;
     while k < steps {
         if rate <= 0.0 && t0.elapsed().as_secs_f64() >= duration {
@@ -107,10 +108,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             bytes += (coop_msgs::to_cdr(&m_js)?.len()
                 + coop_msgs::to_cdr(&m_w)?.len()
                 + coop_msgs::to_cdr(&m_jr)?.len()) as u64;
-            js.publish(m_js)?;
-            w.publish(m_w)?;
-            jr.publish(m_jr)?;
-            msgs += 3;
+            // a reliable writer that cannot send refuses the sample ("would block"):
+            // count it as not published and go on (this is a load generator)
+            for ok in [js.publish(m_js), w.publish(m_w), jr.publish(m_jr)] {
+                match ok {
+                    Ok(()) => msgs += 1,
+                    Err(_) => refused += 1,
+                }
+            }
         }
         k += 1;
         if rate > 0.0 {
@@ -123,7 +128,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let elapsed = t0.elapsed().as_secs_f64();
     println!(
-        "{{\"messages\": {msgs}, \"bytes\": {bytes}, \"steps\": {k}, \"elapsed\": {elapsed:.4}, \"late_steps\": {late}, \"topics\": {}}}",
+        "{{\"messages\": {msgs}, \"bytes\": {bytes}, \"steps\": {k}, \"elapsed\": {elapsed:.4}, \"late_steps\": {late}, \"refused\": {refused}, \"topics\": {}}}",
         3 * arms
     );
     // let reliable writers deliver what is unacknowledged

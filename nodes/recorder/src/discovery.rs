@@ -180,12 +180,12 @@ mod tests {
         let rel = BagQos::reliable(10);
         let be = BagQos::best_effort(5);
         let latched = BagQos::reliable(1).transient_local();
-        let q = ReaderQos::for_offers(&[rel.clone()], 100);
+        let q = ReaderQos::for_offers(std::slice::from_ref(&rel), 100);
         assert!(q.reliable && !q.transient_local);
         let q = ReaderQos::for_offers(&[rel.clone(), be.clone()], 100);
         assert!(!q.reliable && !q.transient_local);
         assert!(q.matches(&rel) && q.matches(&be));
-        let q = ReaderQos::for_offers(&[latched.clone()], 100);
+        let q = ReaderQos::for_offers(std::slice::from_ref(&latched), 100);
         assert!(q.reliable && q.transient_local);
         assert!(
             !q.matches(&rel),

@@ -63,6 +63,9 @@ struct ReaderSlot {
     writers: HashSet<GUID>,
 }
 
+/// What discovery shows of one topic: DDS type names, (writer, offered QoS) pairs.
+type SeenTopic = (Vec<String>, Vec<(GUID, QosProfile)>);
+
 /// One recorded topic at the end.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TopicSummary {
@@ -416,7 +419,7 @@ impl Recorder {
             return Ok(());
         }
         // topic -> (dds type names, [(writer guid, offered qos)])
-        let mut topics: BTreeMap<String, (Vec<String>, Vec<(GUID, QosProfile)>)> = BTreeMap::new();
+        let mut topics: BTreeMap<String, SeenTopic> = BTreeMap::new();
         for w in self.dp.discovered_writers() {
             let p = &w.publication_topic_data;
             if p.key.to_bytes()[..12] == self.own_prefix {
