@@ -146,8 +146,8 @@ def main():
         res["counts"] = {k: len(v) for k, v in got_m.items()}
         res["chunks"] = m["statistics"]["chunk_count"]
         res["channels"] = sorted(channels)
-        res["max_publish_minus_log_ms"] = max(
-            ((x["log_time"] - x["publish_time"]) / 1e6 for x in m["messages"]), default=0.0)
+        lags = [(x["log_time"] - x["publish_time"]) / 1e6 for x in m["messages"]]
+        res["log_minus_publish_ms"] = [min(lags, default=0.0), max(lags, default=0.0)]
     elif mode == "stream":
         s = read_stream(path)
         got = by_topic(s["messages"])

@@ -11,8 +11,8 @@ then prints one JSON object on stdout: {"ok": bool, "published": {topic: [plain 
   /py/odom      nav_msgs/msg/Odometry        reliable, keep last 10
   /py/int       std_msgs/msg/Int32           reliable (a type coop_msgs does not define)
 
-Every wait has a deadline (--timeout); it waits until each topic but the latched one has a
-subscriber before it publishes.
+Every wait has a deadline (--timeout); it waits until each topic of --wait-for (default: all
+but the latched one) has a subscriber before it publishes.
 """
 import argparse
 import json
@@ -78,6 +78,8 @@ def main():
     ap.add_argument("--rate", type=float, default=200.0)
     ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--linger", type=float, default=1.5)
+    ap.add_argument("--wait-for", default="/py/wrench,/py/joints,/py/odom,/py/int",
+                    help="topics that must have a subscriber before publishing")
     a = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node("recorder_test_pub")
@@ -97,7 +99,7 @@ def main():
     t0 = time.monotonic()
     ok = False
     while time.monotonic() - t0 < a.timeout:
-        if all(p.get_subscription_count() > 0 for p, _ in pubs.values()):
+        if all(pubs[t][0].get_subscription_count() > 0 for t in a.wait_for.split(",")):
             ok = True
             break
         rclpy.spin_once(node, timeout_sec=0.05)

@@ -190,6 +190,13 @@ fn round_trip_with_coop_runtime_publishers() {
     let res = check_bag("full", &bag, &expected);
     assert_ok(&res, &log);
     assert_eq!(res["metadata_version"], json!(9));
+    // log time = receive time, publish time = the DDS source timestamp (same host clock)
+    let lag = res["log_minus_publish_ms"].as_array().unwrap();
+    let (lo, hi) = (lag[0].as_f64().unwrap(), lag[1].as_f64().unwrap());
+    assert!(
+        (0.0..10_000.0).contains(&lo) && hi < 10_000.0,
+        "lag {lo}..{hi} ms"
+    );
     c.close(Duration::from_millis(100));
 }
 
@@ -498,4 +505,53 @@ fn failing_write_stops_with_an_error_naming_the_file() {
         "the error names the file: {log}"
     );
     c.close(Duration::from_millis(100));
+}
+
+/// launch_scripts/record.sh: starts the recorder, runs the command (an rclpy publisher),
+/// stops the recorder cleanly; the bag is complete and holds what was published.
+#[test]
+fn record_sh_wraps_a_run() {
+    let domain = 208;
+    let bag = bag_path("record_sh");
+    let script = workspace_root().join("tests/python/recorder_rclpy_pub.py");
+    let mut cmd = Command::new("bash");
+    ros_env(&mut cmd, domain);
+    cmd.env("RECORDER_BIN", env!("CARGO_BIN_EXE_recorder_node"))
+        .arg(workspace_root().join("launch_scripts/record.sh"))
+        .args([
+            "run",
+            "--out",
+            bag.to_str().unwrap(),
+            "--select",
+            "/py/.*",
+            "--",
+        ])
+        .arg(venv_python())
+        .arg(&script)
+        .args(["--count", "30", "--timeout", "40"])
+        .args(["--wait-for", "/py/wrench,/py/joints,/py/odom"]);
+    let mut p = Proc::spawn(cmd);
+    let st = p.wait_exit(Duration::from_secs(120));
+    let out = p.stdout_text();
+    let log = p.stderr_text();
+    assert!(
+        st.is_some_and(|s| s.success()),
+        "record.sh run: {st:?}: {log}"
+    );
+    assert!(log.contains("record.sh: recorded"), "{log}");
+    let published: Value = serde_json::from_str(&out).expect("publisher JSON");
+    assert_eq!(published["ok"], json!(true), "{log}");
+    let p = &published["published"];
+    let expected = json!({
+        "topics": {
+            "/py/latched": {"type": "std_msgs/msg/String", "messages": p["/py/latched"],
+                            "match": "exact", "durability": "transient_local"},
+            "/py/wrench": {"type": "geometry_msgs/msg/WrenchStamped",
+                           "messages": p["/py/wrench"], "match": "exact"},
+        },
+        "absent": ["/py/int"],
+    });
+    let res = check_bag("full", &bag, &expected);
+    let rec_log = std::fs::read_to_string(bag.with_extension("log")).unwrap_or_default();
+    assert_ok(&res, &rec_log);
 }
