@@ -109,7 +109,10 @@ trap 'if [ $stopping = 0 ]; then stop_all; fi' EXIT
 common=(-p "mode:=$mode")
 simargs=(--ros-args $(role sim_bridge) --params-file "$params" "${common[@]}"
          -p "summary_file:=$logdir/sim_summary.json" -p "trace_file:=$logdir/object_trace.csv")
-[ -n "$duration" ] && simargs+=(-p "duration:=$duration")
+if [ -n "$duration" ]; then
+  case "$duration" in *.*|*e*) ;; *) duration="$duration.0" ;; esac   # a ROS double parameter
+  simargs+=(-p "duration:=$duration")
+fi
 simargs+=("${extra[@]}")
 
 for a in $arms; do

@@ -18,7 +18,7 @@ platforms:
   - name: platform1
     urdf: robot2.urdf
     pose: [-0.80, 0.0, 0.0]
-    dynamics: {delay: 0.03, lag: 0.15, max_linear_velocity: 0.5, max_angular_velocity: 1.0, max_linear_acceleration: 1.0, max_angular_acceleration: 2.0}
+    dynamics: {delay: 0.01, lag: 0.05, max_linear_velocity: 0.5, max_angular_velocity: 1.0, max_linear_acceleration: 1.0, max_angular_acceleration: 2.0}
 arms:
   - name: arm1
     platform: 0

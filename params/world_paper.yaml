@@ -7,7 +7,9 @@
 # each platform d_x = 0.80 m behind the centre of its two grasps. True grasps = the paper's estimates
 # (rho3 with the sign misprint corrected to -0.39). Arm 4 closes its gripper with a 2 N squeeze along its jaw
 # axis (ee y: the paper's "initial tension" offset of f4); robot 1's arms have incremental-encoder offsets of a
-# few mrad (assumed values: the paper gives none).
+# few mrad (assumed values: the paper gives none). Wheel actuation: 10 ms delay, 50 ms lag (assumed; the
+# arms compensate the COMMANDED platform velocity (33), so the object lags the path by about
+# v (delay + lag) = 5 mm at v_max; coop_world's default 30 ms + 150 ms would give 14 mm).
 ts: 0.001
 substeps: 2
 gravity: [0.0, 0.0, -9.81]
@@ -25,11 +27,11 @@ platforms:
   - name: platform1
     urdf: robot1.urdf
     pose: [1.19, 0.0, 3.141592653589793]
-    dynamics: {delay: 0.03, lag: 0.15, max_linear_velocity: 0.5, max_angular_velocity: 1.0, max_linear_acceleration: 1.0, max_angular_acceleration: 2.0}
+    dynamics: {delay: 0.01, lag: 0.05, max_linear_velocity: 0.5, max_angular_velocity: 1.0, max_linear_acceleration: 1.0, max_angular_acceleration: 2.0}
   - name: platform2
     urdf: robot2.urdf
     pose: [-1.19, 0.0, 0.0]
-    dynamics: {delay: 0.03, lag: 0.15, max_linear_velocity: 0.5, max_angular_velocity: 1.0, max_linear_acceleration: 1.0, max_angular_acceleration: 2.0}
+    dynamics: {delay: 0.01, lag: 0.05, max_linear_velocity: 0.5, max_angular_velocity: 1.0, max_linear_acceleration: 1.0, max_angular_acceleration: 2.0}
 arms:
   - name: arm1
     platform: 0
