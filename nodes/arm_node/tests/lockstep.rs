@@ -67,9 +67,9 @@ fn lockstep_rest_impedance_and_bad_inputs() {
     for _ in 0..200 {
         let r = sim.step(&rest, Duration::from_secs(5));
         let p = &r.points[0];
-        for j in 0..7 {
+        for (j, q0) in Q0.iter().enumerate() {
             max_dev = max_dev
-                .max((p.positions[j] - Q0[j]).abs())
+                .max((p.positions[j] - q0).abs())
                 .max(p.velocities[j].abs());
         }
         assert_eq!(
@@ -147,4 +147,129 @@ fn lockstep_rest_impedance_and_bad_inputs() {
         .wait_reference(k, Duration::from_secs(2))
         .expect("cached reference republished");
     assert_eq!(again.points[0].positions, r.points[0].positions);
+}
+
+/// Runs a fresh arm_node on `domain` through `steps` steps of a time-varying push; all references.
+fn run_sequence(domain: u16, steps: usize) -> Vec<Vec<f64>> {
+    let args = arm_args(&[]);
+    let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    assert!(
+        arm.wait_for_log("/arm1/arm up", Duration::from_secs(20)),
+        "{}",
+        arm.text()
+    );
+    let mut sim = ArmSim::new(harness(domain));
+    let mut out = vec![];
+    for i in 0..steps {
+        let s = i as f64 * 1e-3;
+        let inp = StepInputs {
+            force_base: Vector3::new(8.0 * (7.0 * s).sin(), -3.0, 5.0 * (3.0 * s).cos()),
+            twist: Vector6::new(0.02, 0.01 * (2.0 * s).sin(), 0.0, 0.0, 0.0, 0.05),
+            compensation: Vector6::new(-0.01, 0.005, 0.0, 0.0, 0.0, -0.02),
+        };
+        let r = sim.step(&inp, Duration::from_secs(if i == 0 { 30 } else { 5 }));
+        let p = &r.points[0];
+        out.push(
+            p.positions
+                .iter()
+                .chain(&p.velocities)
+                .chain(&p.accelerations)
+                .copied()
+                .collect(),
+        );
+    }
+    out
+}
+
+#[test]
+fn lockstep_is_deterministic_across_runs() {
+    let a = run_sequence(125, 300);
+    let b = run_sequence(126, 300);
+    assert_eq!(a.len(), 300);
+    let moved = a.last().unwrap()[..7]
+        .iter()
+        .zip(Q0)
+        .map(|(x, q)| (x - q).abs())
+        .fold(0.0, f64::max);
+    println!("two runs of 300 steps: {} references bit-identical: {}, max |q_r - q0| at the end {moved:.4} rad", a.len(), a == b);
+    assert!(moved > 1e-3, "the sequence should move the arm");
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert!(
+            x.iter().zip(y).all(|(u, v)| u.to_bits() == v.to_bits()),
+            "step {k} differs: {x:?} vs {y:?}"
+        );
+    }
+}
+
+#[test]
+fn realtime_holds_when_the_desired_twist_is_stale() {
+    let domain = 127;
+    let args = arm_args(&["mode:=realtime", "stale_timeout:=0.05"]);
+    let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    assert!(
+        arm.wait_for_log("/arm1/arm up", Duration::from_secs(20)),
+        "{}",
+        arm.text()
+    );
+    let mut sim = ArmSim::new(harness(domain));
+    let moving = StepInputs {
+        twist: Vector6::new(0.05, 0.0, 0.0, 0.0, 0.0, 0.0),
+        ..Default::default()
+    };
+    sim.step(&moving, Duration::from_secs(30));
+    for _ in 0..20 {
+        sim.step(&moving, Duration::from_secs(5));
+    }
+    // from now on only joint_states + wrench: the twist of step 20 ages
+    let mut refs = vec![];
+    for _ in 0..100 {
+        let k = sim.k;
+        let w = sim.sensor_wrench(&Vector3::zeros());
+        let q = sim.q;
+        sim.publish_js(sim.joint_state(k, &q));
+        sim.publish_wrench(sim.wrench_msg(k, &w));
+        let r = sim
+            .wait_reference(k, Duration::from_secs(5))
+            .expect("realtime reference");
+        sim.q.copy_from_slice(&r.points[0].positions);
+        sim.k += 1;
+        refs.push(r.points[0].clone());
+    }
+    // moving while the twist is fresh (age <= 50 steps), held after
+    assert!(
+        refs[10].velocities.iter().any(|v| v.abs() > 1e-4),
+        "not moving: {:?}",
+        refs[10]
+    );
+    for p in &refs[60..] {
+        assert!(
+            p.velocities.iter().all(|v| *v == 0.0) && p.positions == refs[60].positions,
+            "not held: {p:?}"
+        );
+    }
+    // the hold is reported (throttled: keep the held steps coming until the report is due)
+    let t0 = std::time::Instant::now();
+    while !arm
+        .text()
+        .contains("holding the last reference: desired twist is")
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "hold not reported:\n{}",
+            arm.text()
+        );
+        let k = sim.k;
+        let q = sim.q;
+        let w = sim.sensor_wrench(&Vector3::zeros());
+        sim.publish_js(sim.joint_state(k, &q));
+        sim.publish_wrench(sim.wrench_msg(k, &w));
+        let r = sim
+            .wait_reference(k, Duration::from_secs(5))
+            .expect("realtime reference");
+        assert_eq!(r.points[0].positions, refs[60].positions);
+        sim.k += 1;
+        std::thread::sleep(Duration::from_millis(10));
+    }
 }

@@ -144,8 +144,8 @@ pub fn python(domain: u16, script: &str, args: &[&str], timeout: Duration) -> se
     }
     if !done {
         let _ = child.kill();
-        let _ = child.wait();
     }
+    let _ = child.wait();
     let stdout = to.join().unwrap();
     let stderr = te.join().unwrap();
     assert!(
