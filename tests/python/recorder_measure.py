@@ -38,6 +38,7 @@ def main():
     ap.add_argument("--domain", type=int, default=229)
     ap.add_argument("--out", default="/tmp/coop_recorder_measure")
     ap.add_argument("--compression", default="zstd")
+    ap.add_argument("--reliability", default="auto")
     a = ap.parse_args()
     env = dict(os.environ, ROS_DOMAIN_ID=str(a.domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     env.pop("ROS_LOCALHOST_ONLY", None)
@@ -47,7 +48,8 @@ def main():
     log = open(log_path, "w")
     rec = subprocess.Popen(
         [os.path.join(a.bin_dir, "recorder_node"), "--ros-args", "-p", f"output:={bag}",
-         "-p", "regex:=/arm[0-9]+/.*", "-p", f"compression:={a.compression}"],
+         "-p", "regex:=/arm[0-9]+/.*", "-p", f"compression:={a.compression}",
+         "-p", f"reliability:={a.reliability}"],
         env=env, stdout=log, stderr=log)
     gen = None
     try:
@@ -104,7 +106,8 @@ def main():
     rec_bytes = sum(int(b) for b in re.findall(r"received, (\d+) bytes", text))
     res = {
         "arms": a.arms, "rate_hz": a.rate, "duration_s": a.duration, "pad": a.pad,
-        "compression": a.compression,
+        "compression": a.compression, "reliability": a.reliability,
+        "missed": sum(int(x) for x in re.findall(r"(\d+) missed", text)),
         "published": stream["messages"], "recorded": recorded, "lost": (
             None if recorded is None else stream["messages"] - recorded),
         "publisher_elapsed_s": stream["elapsed"], "publisher_late_steps": stream["late_steps"], "publisher_refused": stream["refused"],

@@ -27,6 +27,7 @@ pub mod names {
     pub const QUEUE_DEPTH: &str = "queue_depth";
     pub const DISCOVERY_PERIOD: &str = "discovery_period";
     pub const MSG_PATHS: &str = "msg_paths";
+    pub const RELIABILITY: &str = "reliability";
 }
 
 /// Every parameter of the recorder node, with defaults and descriptions.
@@ -67,6 +68,9 @@ pub fn declarations() -> Vec<Param> {
             .read_only()
             .range(0.01, 10.0, 0.0)
             .description("How often to look for new topics [s]"),
+        Param::string(RELIABILITY, "auto")
+            .read_only()
+            .description("auto: reliable when every publisher offers reliable (loses nothing, as rosbag2; a reliable reader acknowledges, so a recorder starved of CPU can slow reliable publishers); best_effort: never back-pressures publishers, may miss samples (counted from sequence gaps)"),
         Param::string_array(MSG_PATHS, &[])
             .read_only()
             .description("Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know"),
@@ -102,6 +106,8 @@ pub struct RecorderConfig {
     pub queue_depth: i32,
     pub discovery_period: Duration,
     pub msg_paths: Vec<PathBuf>,
+    /// Subscribe best effort even to reliable publishers.
+    pub best_effort: bool,
 }
 
 fn whole(param: &str, re: &str) -> Result<Option<Regex>, RecorderError> {
@@ -199,6 +205,16 @@ impl RecorderConfig {
                 ))
             }
         };
+        let best_effort = match s(RELIABILITY).as_str() {
+            "auto" | "" => false,
+            "best_effort" => true,
+            other => {
+                return Err(RecorderError::config(
+                    RELIABILITY,
+                    format!("'{other}' is not one of auto, best_effort"),
+                ))
+            }
+        };
         let output = match s(OUTPUT) {
             o if o.is_empty() => PathBuf::from(default_bag_name(SystemTime::now())),
             o => PathBuf::from(o),
@@ -219,6 +235,7 @@ impl RecorderConfig {
             queue_depth: p.get_i64(QUEUE_DEPTH).unwrap_or(1000) as i32,
             discovery_period: Duration::from_secs_f64(p.get_f64(DISCOVERY_PERIOD).unwrap_or(0.1)),
             msg_paths: strings(MSG_PATHS).into_iter().map(PathBuf::from).collect(),
+            best_effort,
         })
     }
 }
@@ -357,6 +374,30 @@ mod tests {
         .unwrap_err();
         assert!(e.to_string().contains("compression"), "{e}");
         assert!(store(&["--ros-args", "-p", "flush_interval:=5.0"]).is_err());
+        let e = RecorderConfig::from_params(
+            &store(&[
+                "--ros-args",
+                "-p",
+                "all:=true",
+                "-p",
+                "reliability:=reliable",
+            ])
+            .unwrap(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("reliability"), "{e}");
+        let c = RecorderConfig::from_params(
+            &store(&[
+                "--ros-args",
+                "-p",
+                "all:=true",
+                "-p",
+                "reliability:=best_effort",
+            ])
+            .unwrap(),
+        )
+        .unwrap();
+        assert!(c.best_effort);
     }
 
     #[test]

@@ -102,9 +102,13 @@ pub struct ReaderQos {
 }
 
 impl ReaderQos {
-    pub fn for_offers(offers: &[BagQos], depth: i32) -> ReaderQos {
+    /// `best_effort`: never ask for reliable (the publishers then never wait for the
+    /// recorder's acknowledgements).
+    pub fn for_offers(offers: &[BagQos], depth: i32, best_effort: bool) -> ReaderQos {
         ReaderQos {
-            reliable: !offers.is_empty() && offers.iter().all(|q| q.reliability == "reliable"),
+            reliable: !best_effort
+                && !offers.is_empty()
+                && offers.iter().all(|q| q.reliability == "reliable"),
             transient_local: !offers.is_empty()
                 && offers.iter().all(|q| q.durability == "transient_local"),
             depth,
@@ -180,20 +184,22 @@ mod tests {
         let rel = BagQos::reliable(10);
         let be = BagQos::best_effort(5);
         let latched = BagQos::reliable(1).transient_local();
-        let q = ReaderQos::for_offers(std::slice::from_ref(&rel), 100);
+        let q = ReaderQos::for_offers(std::slice::from_ref(&rel), 100, false);
         assert!(q.reliable && !q.transient_local);
-        let q = ReaderQos::for_offers(&[rel.clone(), be.clone()], 100);
+        let q = ReaderQos::for_offers(&[rel.clone(), be.clone()], 100, false);
         assert!(!q.reliable && !q.transient_local);
         assert!(q.matches(&rel) && q.matches(&be));
-        let q = ReaderQos::for_offers(std::slice::from_ref(&latched), 100);
+        let q = ReaderQos::for_offers(std::slice::from_ref(&latched), 100, false);
         assert!(q.reliable && q.transient_local);
         assert!(
             !q.matches(&rel),
             "a transient-local reader does not match a volatile writer"
         );
-        let q = ReaderQos::for_offers(&[latched, rel.clone()], 100);
+        let q = ReaderQos::for_offers(&[latched, rel.clone()], 100, false);
         assert!(q.reliable && !q.transient_local && q.matches(&rel));
         assert!(q.policies().is_reliable());
+        let q = ReaderQos::for_offers(std::slice::from_ref(&rel), 100, true);
+        assert!(!q.reliable && q.matches(&rel) && !q.policies().is_reliable());
     }
 
     #[test]

@@ -61,6 +61,9 @@ struct ReaderSlot {
     errors: u64,
     /// writers already checked against this reader's QoS
     writers: HashSet<GUID>,
+    /// last DDS sequence number taken per writer, and samples missing between them
+    last_sn: HashMap<GUID, i64>,
+    missed: u64,
 }
 
 /// What discovery shows of one topic: DDS type names, (writer, offered QoS) pairs.
@@ -79,6 +82,10 @@ pub struct TopicSummary {
     pub bytes: u64,
     /// Samples that could not be taken (unsupported representation).
     pub errors: u64,
+    /// Samples the publishers sent that never reached the recorder after its first sample
+    /// of each publisher (gaps in the DDS sequence numbers: best effort losses, or a
+    /// keep-last publisher that overwrote them before they were delivered).
+    pub missed: u64,
     /// Reader QoS used.
     pub reader_qos: String,
 }
@@ -117,8 +124,15 @@ impl RecordSummary {
         );
         for t in &self.topics {
             s.push_str(&format!(
-                "  {} [{}]: {} messages ({} received, {} bytes, {} errors; reader {})\n",
-                t.topic, t.type_name, t.written, t.received, t.bytes, t.errors, t.reader_qos
+                "  {} [{}]: {} messages ({} received, {} bytes, {} errors, {} missed; reader {})\n",
+                t.topic,
+                t.type_name,
+                t.written,
+                t.received,
+                t.bytes,
+                t.errors,
+                t.missed,
+                t.reader_qos
             ));
         }
         for t in &self.skipped {
@@ -336,6 +350,7 @@ impl Recorder {
                 written: counts.get(r.topic.as_str()).copied().unwrap_or(0),
                 bytes: r.bytes,
                 errors: r.errors,
+                missed: r.missed,
                 reader_qos: r.qos.describe(),
             })
             .collect();
@@ -380,6 +395,12 @@ impl Recorder {
                         .source_timestamp()
                         .map(timestamp_nanos)
                         .unwrap_or(log_ns);
+                    let sn = i64::from(dcc.sequence_number);
+                    if let Some(last) = r.last_sn.insert(dcc.writer_guid, sn) {
+                        if sn > last + 1 {
+                            r.missed += (sn - last - 1) as u64;
+                        }
+                    }
                     let data = dcc.into_value().0;
                     r.received += 1;
                     r.bytes += data.len() as u64;
@@ -466,7 +487,8 @@ impl Recorder {
                 }
             };
             let offers: Vec<QosProfile> = writers.iter().map(|(_, q)| q.clone()).collect();
-            let qos = ReaderQos::for_offers(&offers, self.config.queue_depth);
+            let qos =
+                ReaderQos::for_offers(&offers, self.config.queue_depth, self.config.best_effort);
             let topic = self
                 .dp
                 .create_topic(
@@ -511,6 +533,8 @@ impl Recorder {
                 bytes: 0,
                 errors: 0,
                 writers: writers.iter().map(|(g, _)| *g).collect(),
+                last_sn: HashMap::new(),
+                missed: 0,
             });
             self.drain(idx);
         }

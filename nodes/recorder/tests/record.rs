@@ -169,8 +169,8 @@ fn round_trip_with_coop_runtime_publishers() {
     assert_eq!(code.and_then(|s| s.code()), Some(0), "exit: {log}");
     assert!(
         log.contains(&format!(
-            "/arm1/wrench [geometry_msgs/msg/WrenchStamped]: {n} messages"
-        )),
+            "/arm1/wrench [geometry_msgs/msg/WrenchStamped]: {n} messages ({n} received"
+        )) && log.contains("0 errors, 0 missed; reader reliable, volatile"),
         "per-topic counts at the end: {log}"
     );
     assert!(
