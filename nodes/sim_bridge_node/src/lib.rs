@@ -712,7 +712,11 @@ impl SimBridge {
                     rt.on_time_refs += 1;
                 } else {
                     rt.late_refs += 1;
+                    if s + 1 == k as i64 {
+                        rt.one_step_late_refs += 1;
+                    }
                 }
+                rt.reference_age_sum += (k as i64 - s).max(0) as u64;
             }
             if held_step.iter().all(|&s| s == k as i64) {
                 rt.on_time_steps += 1;

@@ -33,6 +33,10 @@ pub struct RealtimeStats {
     /// References (per arm and step) that were there in time / not.
     pub on_time_refs: u64,
     pub late_refs: u64,
+    /// References used one step late (reference of step k-1 at step k).
+    pub one_step_late_refs: u64,
+    /// Sum of the ages (steps) of the references used, for the mean age.
+    pub reference_age_sum: u64,
     /// Steps that started more than one Ts after their deadline.
     pub overruns: u64,
     /// Largest lateness of a step start, us.
@@ -147,6 +151,8 @@ impl Summary {
                 "on_time_share": if rt.steps > 0 { rt.on_time_steps as f64 / rt.steps as f64 } else { 0.0 },
                 "on_time_refs": rt.on_time_refs,
                 "late_refs": rt.late_refs,
+                "one_step_late_refs": rt.one_step_late_refs,
+                "mean_reference_age_steps": if rt.steps > 0 { rt.reference_age_sum as f64 / (rt.on_time_refs + rt.late_refs).max(1) as f64 } else { 0.0 },
                 "overruns": rt.overruns,
                 "max_lateness_us": rt.max_lateness_us,
             },

@@ -1,0 +1,182 @@
+//! The lockstep protocol of the bridge, in process: the bridge as one node of a container, a scripted team as
+//! another (in-memory delivery). Checks the resend of an unanswered step, that past and malformed references
+//! are refused, the status sequence WAITING -> RUNNING (stamp = t_s) -> STOPPED "duration reached", the step
+//! count and the stamps of every output.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use coop_msgs::builtin_interfaces::Time;
+use coop_msgs::geometry_msgs::{TwistStamped, WrenchStamped};
+use coop_msgs::msg::TeamStatus;
+use coop_msgs::sensor_msgs::JointState;
+use coop_msgs::std_msgs::Header;
+use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
+use coop_sim_bridge_node::inputs::{stamp_of, step_of};
+use coop_sim_bridge_node::{declare, SimBridge, DEFAULT_NAME};
+
+fn root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+fn header(k: u64) -> Header {
+    let (sec, nanosec) = stamp_of(k, 1_000_000);
+    Header {
+        stamp: Time { sec, nanosec },
+        frame_id: String::new(),
+    }
+}
+
+fn reference(js: &JointState, k: u64, n: usize) -> JointTrajectory {
+    JointTrajectory {
+        header: header(k),
+        joint_names: js.name.clone(),
+        points: vec![JointTrajectoryPoint {
+            positions: js.position[..n].to_vec(),
+            velocities: vec![0.0; n],
+            accelerations: vec![0.0; n],
+            ..Default::default()
+        }],
+    }
+}
+
+#[test]
+fn lockstep_resends_refuses_bad_inputs_and_stops_at_the_duration() {
+    let dir = std::env::temp_dir().join(format!("simbridge_lockstep_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let params = dir.join("p.yaml");
+    let world = root().join("params/world_2arms.yaml");
+    std::fs::write(
+        &params,
+        format!(
+            "/sim_bridge:\n  ros__parameters:\n    world_file: {}\n    team:\n      arms: [arm1, arm2]\n      platforms: [platform1]\n      robots: [robot1]\n    duration: 0.05\n    settle_time: 0.05\n    start_delay: 0.0\n    resend_timeout: 0.05\n    linger: 0.0\n    tf_every: 5\n",
+            world.display()
+        ),
+    )
+    .unwrap();
+    let c = Container::new(
+        RosArgs::parse(&["--ros-args", "--params-file", params.to_str().unwrap()]).unwrap(),
+        ContainerOptions {
+            domain_id: Some(198),
+            localhost_only: Some(true),
+            signal_handlers: false,
+        },
+    )
+    .unwrap();
+    let team = c.node("team").build().unwrap();
+    let rel = qos::reliable_state();
+    let js: Vec<_> = ["arm1", "arm2"]
+        .iter()
+        .map(|a| {
+            team.subscription::<JointState>(&format!("/{a}/joint_states"), rel.clone())
+                .unwrap()
+        })
+        .collect();
+    let wr = team
+        .subscription::<WrenchStamped>("/arm1/wrench", rel.clone())
+        .unwrap();
+    let status = team
+        .subscription::<TeamStatus>(
+            "/team/status",
+            qos::latched().history(qos::History::KeepLast { depth: 10 }),
+        )
+        .unwrap();
+    let refs: Vec<_> = ["arm1", "arm2"]
+        .iter()
+        .map(|a| {
+            team.publisher::<JointTrajectory>(&format!("/{a}/joint_reference"), rel.clone())
+                .unwrap()
+        })
+        .collect();
+    let cmd = team
+        .publisher::<TwistStamped>("/platform1/cmd_vel", rel.clone())
+        .unwrap();
+
+    let node = declare(c.node(DEFAULT_NAME)).build().unwrap();
+    let bridge = SimBridge::new(node).unwrap();
+    let handle = std::thread::spawn(move || bridge.run());
+
+    let mut statuses: Vec<TeamStatus> = vec![];
+    let mut seen_step0 = 0;
+    let mut k_expected: u64 = 0;
+    let t0 = Instant::now();
+    loop {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "team loop timed out at step {k_expected}"
+        );
+        while let Some(s) = status.try_recv() {
+            statuses.push(s);
+        }
+        if statuses
+            .last()
+            .is_some_and(|s| s.state == TeamStatus::STOPPED)
+        {
+            break;
+        }
+        let Some(m1) = js[0].recv_timeout(Duration::from_millis(100)) else {
+            continue;
+        };
+        let m2 = js[1]
+            .recv_timeout(Duration::from_secs(5))
+            .expect("arm2 joint_states of the same step");
+        let k = step_of(m1.header.stamp.sec, m1.header.stamp.nanosec, 1_000_000) as u64;
+        assert_eq!(
+            step_of(m2.header.stamp.sec, m2.header.stamp.nanosec, 1_000_000) as u64,
+            k
+        );
+        let w = wr.recv_timeout(Duration::from_secs(5)).expect("wrench");
+        assert_eq!(w.header.frame_id, "arm1_ft_sensor");
+        assert_eq!(
+            step_of(w.header.stamp.sec, w.header.stamp.nanosec, 1_000_000) as u64,
+            k
+        );
+        if k == 0 {
+            seen_step0 += 1;
+            if seen_step0 == 1 {
+                continue; // leave step 0 unanswered: the bridge must resend it
+            }
+            // A malformed reference (wrong length) is refused, not stepped on.
+            refs[0].publish(reference(&m1, 0, 3)).unwrap();
+        }
+        assert_eq!(k, k_expected, "steps come in order, each once answered");
+        if k > 2 {
+            // A reference of a past step is dropped.
+            refs[1].publish(reference(&m2, k - 2, 7)).unwrap();
+        }
+        refs[0].publish(reference(&m1, k, 7)).unwrap();
+        refs[1].publish(reference(&m2, k, 7)).unwrap();
+        cmd.publish(TwistStamped {
+            header: header(k),
+            ..Default::default()
+        })
+        .unwrap();
+        k_expected = k + 1;
+    }
+    let summary = handle.join().unwrap().expect("bridge run");
+    assert!(seen_step0 >= 2, "step 0 was not resent");
+    assert!(summary.resends >= 1);
+    assert_eq!(summary.bad_inputs, 1);
+    assert_eq!(summary.stop_reason, "duration reached");
+    let states: Vec<u8> = statuses.iter().map(|s| s.state).collect();
+    assert_eq!(
+        states,
+        vec![
+            TeamStatus::WAITING,
+            TeamStatus::RUNNING,
+            TeamStatus::STOPPED
+        ]
+    );
+    let ks = step_of(
+        statuses[1].header.stamp.sec,
+        statuses[1].header.stamp.nanosec,
+        1_000_000,
+    ) as u64;
+    assert_eq!(ks, 21, "t_s = step 1 + 20 steps");
+    assert_eq!(summary.start_step, 21);
+    assert_eq!(summary.steps, 21 + 50);
+    assert_eq!(statuses[2].reason, "duration reached");
+    assert_eq!(statuses[1].arm_names, vec!["arm1", "arm2"]);
+    c.close(Duration::from_millis(10));
+}
