@@ -170,6 +170,14 @@ fn tuner(
                 while changes.try_recv().is_ok() {}
                 match validate(&*store) {
                     Ok(t) => {
+                        log_info!(
+                            node.logger(),
+                            "new gains applied from the next step: K {:?}, D {:?}, M {:?}, ik.gain {}",
+                            t.impedance.gains.k.diagonal().as_slice(),
+                            t.impedance.gains.d.diagonal().as_slice(),
+                            t.impedance.gains.m.diagonal().as_slice(),
+                            t.ik_gain
+                        );
                         let _ = rx_own.try_recv(); // replace a not yet applied set
                         let _ = tx.try_send(t);
                     }
@@ -340,15 +348,7 @@ impl ArmNode {
         p.clik.damping_max = t.ik_damping_max;
         p.clik.sigma_threshold = t.ik_sigma_threshold;
         p.clik.k_joint_limit = t.ik_nullspace_gain;
-        self.stale_timeout = t.stale_timeout;
-        log_info!(
-            self.node.logger(),
-            "new gains applied from step {}: K {:?}, D {:?}, M {:?}",
-            self.last.as_ref().map_or(0, |c| c.step + 1),
-            p.impedance.gains.k.diagonal().as_slice(),
-            p.impedance.gains.d.diagonal().as_slice(),
-            p.impedance.gains.m.diagonal().as_slice()
-        );
+        self.stale_timeout = t.stale_timeout; // field copies only: nothing allocates here
     }
 
     fn last_step(&self) -> Option<i64> {
@@ -624,5 +624,71 @@ impl ArmNode {
         if self.drop_log.load(std::sync::atomic::Ordering::Relaxed) != before {
             self.reported = c;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names() -> Vec<String> {
+        (1..=7).map(|i| format!("j{i}")).collect()
+    }
+
+    fn js(names: &[&str], pos: &[f64]) -> JointState {
+        JointState {
+            name: names.iter().map(|s| s.to_string()).collect(),
+            position: pos.to_vec(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn joint_states_are_mapped_by_name_and_checked() {
+        let n = names();
+        let mut q = [0.0; ARM_DOF];
+        let order = ["j1", "j2", "j3", "j4", "j5", "j6", "j7"];
+        parse_joint_state(
+            &js(&order, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]),
+            &n,
+            &mut q,
+        )
+        .unwrap();
+        assert_eq!(q, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        let shuffled = ["j7", "j1", "j2", "j3", "j4", "j5", "j6"];
+        parse_joint_state(
+            &js(&shuffled, &[7.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
+            &n,
+            &mut q,
+        )
+        .unwrap();
+        assert_eq!(q, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        assert_eq!(
+            parse_joint_state(&js(&order[..6], &[0.0; 6]), &n, &mut q),
+            Err(JointStateProblem::Length)
+        );
+        assert_eq!(
+            parse_joint_state(&js(&order, &[0.0; 6]), &n, &mut q),
+            Err(JointStateProblem::Length)
+        );
+        let unknown = ["j1", "j2", "x", "j4", "j5", "j6", "j7"];
+        assert_eq!(
+            parse_joint_state(&js(&unknown, &[0.0; 7]), &n, &mut q),
+            Err(JointStateProblem::Names)
+        );
+        let mut bad = [0.0; 7];
+        bad[4] = f64::INFINITY;
+        assert_eq!(
+            parse_joint_state(&js(&order, &bad), &n, &mut q),
+            Err(JointStateProblem::NonFinite)
+        );
+    }
+
+    #[test]
+    fn own_topics_are_relative_graph_names() {
+        assert_eq!(own_topic(topics::joint_states), "joint_states");
+        assert_eq!(own_topic(topics::joint_reference), "joint_reference");
+        assert_eq!(own_topic(topics::ee_pose), "ee_pose");
+        assert_eq!(own_topic(topics::wrench), "wrench");
     }
 }

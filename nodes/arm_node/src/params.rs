@@ -200,3 +200,113 @@ pub fn validate(s: &dyn ParamSource) -> Result<Tunables, String> {
         tool_com: Vector3::from(arr::<3>(s, "tool.com")?),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    #[derive(Default)]
+    struct Map(HashMap<&'static str, coop_runtime::params::ParamValue>);
+    impl ParamSource for Map {
+        fn f64(&self, n: &str) -> Option<f64> {
+            match self.0.get(n)? {
+                coop_runtime::params::ParamValue::Double(x) => Some(*x),
+                _ => None,
+            }
+        }
+        fn f64s(&self, n: &str) -> Option<Vec<f64>> {
+            match self.0.get(n)? {
+                coop_runtime::params::ParamValue::DoubleArray(x) => Some(x.clone()),
+                _ => None,
+            }
+        }
+        fn i64(&self, n: &str) -> Option<i64> {
+            match self.0.get(n)? {
+                coop_runtime::params::ParamValue::Integer(x) => Some(*x),
+                _ => None,
+            }
+        }
+        fn bool(&self, n: &str) -> Option<bool> {
+            match self.0.get(n)? {
+                coop_runtime::params::ParamValue::Boolean(x) => Some(*x),
+                _ => None,
+            }
+        }
+        fn string(&self, n: &str) -> Option<String> {
+            match self.0.get(n)? {
+                coop_runtime::params::ParamValue::String(x) => Some(x.clone()),
+                _ => None,
+            }
+        }
+    }
+
+    fn paper() -> Map {
+        use coop_runtime::params::ParamValue as V;
+        let mut m = Map::default();
+        for (k, v) in [
+            ("mode", V::String("lockstep".into())),
+            ("ts", V::Double(0.001)),
+            ("grasp.rho", V::DoubleArray(vec![-0.39, 0.28, 0.0])),
+            ("grasp.eta", V::DoubleArray(vec![0.999, 0.0, 0.0, 0.0436])),
+            ("impedance.mass", V::DoubleArray(PAPER_MASS.to_vec())),
+            ("impedance.damping", V::DoubleArray(PAPER_DAMPING.to_vec())),
+            (
+                "impedance.stiffness",
+                V::DoubleArray(PAPER_STIFFNESS.to_vec()),
+            ),
+            ("ik.gain", V::Double(50.0)),
+            ("n_arms", V::Integer(4)),
+            ("object.mass", V::Double(3.2)),
+            ("gravity_compensation", V::Boolean(true)),
+            ("ik.damping_max", V::Double(0.05)),
+            ("ik.sigma_threshold", V::Double(0.05)),
+            ("ik.nullspace_gain", V::Double(0.5)),
+            ("stale_timeout", V::Double(0.1)),
+            ("tool.mass", V::Double(0.0)),
+            ("tool.com", V::DoubleArray(vec![0.0; 3])),
+        ] {
+            m.0.insert(k, v);
+        }
+        m
+    }
+
+    #[test]
+    fn paper_parameters_validate_and_bad_ones_name_the_reason() {
+        use coop_runtime::params::ParamValue as V;
+        let t = validate(&paper()).unwrap();
+        assert!(t.impedance.spectral_radius < 1.0);
+        // the biased eta4 (w x y z) is a 5 degree rotation about z
+        assert!((t.grasp.eta.angle().to_degrees() - 5.0).abs() < 0.01);
+        let cases: [(&str, V, &str); 6] = [
+            ("mode", V::String("fast".into()), "mode must be"),
+            (
+                "grasp.eta",
+                V::DoubleArray(vec![1.0, 1.0, 0.0, 0.0]),
+                "not a unit quaternion",
+            ),
+            (
+                "impedance.stiffness",
+                V::DoubleArray(vec![200.0; 5]),
+                "needs 6 values",
+            ),
+            (
+                "impedance.damping",
+                V::DoubleArray(vec![0.0; 6]),
+                "no damping",
+            ),
+            (
+                "impedance.mass",
+                V::DoubleArray(vec![6.0, 6.0, f64::NAN, 0.5, 0.5, 0.5]),
+                "'impedance.mass'[2] is not finite",
+            ),
+            ("ik.gain", V::Double(2500.0), "ik.gain * ts < 2"),
+        ];
+        for (name, v, why) in cases {
+            let mut m = paper();
+            m.0.insert(name, v);
+            let e = validate(&m).unwrap_err();
+            assert!(e.contains(why), "{name}: '{e}' lacks '{why}'");
+        }
+    }
+}

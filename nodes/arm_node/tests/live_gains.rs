@@ -101,7 +101,10 @@ fn stiffness_set_live_by_rclpy_changes_the_next_cycles() {
         .collect();
     assert_eq!(after, vec![800.0, 800.0, 800.0, 40.0, 40.0, 40.0]);
     assert!(
-        arm.wait_for_log("new gains applied", Duration::from_secs(5)),
+        arm.wait_for_log(
+            "new gains applied from the next step: K [800.0",
+            Duration::from_secs(5)
+        ),
         "{}",
         arm.text()
     );

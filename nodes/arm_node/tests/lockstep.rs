@@ -273,3 +273,35 @@ fn realtime_holds_when_the_desired_twist_is_stale() {
         std::thread::sleep(Duration::from_millis(10));
     }
 }
+
+#[test]
+fn bad_configuration_exits_2_naming_the_parameter() {
+    for (extra, want) in [
+        ("urdf:=urdf/no_such_robot.urdf", "no_such_robot.urdf"),
+        ("tip_link:=left_lwr_link_3", "the arm node needs 7"),
+        (
+            "impedance.stiffness:=[0.0, 400.0, 400.0, 40.0, 40.0, 40.0]",
+            "K is singular",
+        ),
+    ] {
+        let args = arm_args(&[extra]);
+        let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+        let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), 128, &argv);
+        let t0 = std::time::Instant::now();
+        let st = loop {
+            if let Some(st) = arm.child.try_wait().unwrap() {
+                break st;
+            }
+            assert!(
+                t0.elapsed() < Duration::from_secs(20),
+                "arm_node kept running with {extra}"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        std::thread::sleep(Duration::from_millis(100));
+        let err = arm.text();
+        println!("{extra}: exit {:?}: {}", st.code(), err.trim());
+        assert_eq!(st.code(), Some(2), "{err}");
+        assert!(err.contains(want), "'{want}' missing from: {err}");
+    }
+}
