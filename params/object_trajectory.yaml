@@ -19,4 +19,5 @@
       speed: 0.05
     start:
       position: [0.0, 0.0, 0.0]
-    arms: [arm1, arm2, arm3, arm4]
+    # arms: [arm1, arm2, arm3, arm4]  # arms that must be in the RUNNING team status (default: no check;
+    #                                 # an empty YAML list has no type, so leave it out for none)
