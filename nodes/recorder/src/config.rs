@@ -73,7 +73,7 @@ pub fn declarations() -> Vec<Param> {
             .description("auto: reliable when every publisher offers reliable (loses nothing, as rosbag2; a reliable reader acknowledges, so a recorder starved of CPU can slow reliable publishers); best_effort: never back-pressures publishers, may miss samples (counted from sequence gaps)"),
         Param::string_array(MSG_PATHS, &[])
             .read_only()
-            .description("Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know"),
+            .description("Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know (searched before AMENT_PREFIX_PATH/share)"),
     ]
 }
 

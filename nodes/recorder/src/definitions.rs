@@ -1,7 +1,9 @@
 //! Message definitions (the MCAP schema text) for the types seen on the wire: coop_msgs'
 //! registry first, then `.msg` files under the `msg_paths` share directories
 //! (`DIR/PKG/msg/TYPE.msg`, the layout ROS installs), so a type this suite does not define
-//! can still be recorded when its `.msg` files are at hand.
+//! can still be recorded when its `.msg` files are at hand. Like rosbag2 (which finds
+//! definitions through the ament index), `<prefix>/share` of every `AMENT_PREFIX_PATH` entry
+//! is searched too, after `msg_paths`; entries that do not exist there are ignored.
 
 use std::collections::HashMap;
 use std::fs;
@@ -35,11 +37,26 @@ impl TextSource for Definitions {
 }
 
 impl Definitions {
-    /// Loads every `PKG/msg/*.msg` under each directory.
+    /// Loads every `PKG/msg/*.msg` under each directory (an unreadable one is an error).
     pub fn load(dirs: &[PathBuf]) -> Result<Definitions, RecorderError> {
         let mut d = Definitions::default();
         for dir in dirs {
             d.load_dir(dir)?;
+        }
+        Ok(d)
+    }
+
+    /// [`Self::load`], then the `share` directories of `AMENT_PREFIX_PATH` (if set; missing
+    /// or unreadable ones are skipped).
+    pub fn load_with_ament(dirs: &[PathBuf]) -> Result<Definitions, RecorderError> {
+        let mut d = Self::load(dirs)?;
+        if let Some(paths) = std::env::var_os("AMENT_PREFIX_PATH") {
+            for prefix in std::env::split_paths(&paths) {
+                let share = prefix.join("share");
+                if share.is_dir() {
+                    let _ = d.load_dir(&share);
+                }
+            }
         }
         Ok(d)
     }

@@ -235,7 +235,7 @@ impl Recorder {
         shutdown: Shutdown,
         log: LogFn,
     ) -> Result<Recorder, RecorderError> {
-        let definitions = Definitions::load(&config.msg_paths)?;
+        let definitions = Definitions::load_with_ament(&config.msg_paths)?;
         let bag = BagWriter::create_with(&config.output, config.bag.clone()).map_err(|e| {
             RecorderError::Bag {
                 dir: config.output.clone(),

@@ -224,6 +224,16 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
             &paths,
         ],
     );
+    // the same through AMENT_PREFIX_PATH (as rosbag2 finds definitions)
+    let bag_c = bag_path("rclpy_ament");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_recorder_node"));
+    ros_env(&mut cmd, domain);
+    cmd.env(
+        "AMENT_PREFIX_PATH",
+        format!("/nonexistent:{}", venv().display()),
+    )
+    .args(["-o", bag_c.to_str().unwrap(), "-e", "/py/.*"]);
+    let mut rec_c = Proc::spawn(cmd);
     let script = workspace_root().join("tests/python/recorder_rclpy_pub.py");
     let mut cmd = Command::new(venv_python());
     ros_env(&mut cmd, domain);
@@ -247,14 +257,20 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
         rec_b.stderr_text()
     );
     let p = &published["published"];
-    for r in [&rec_a, &rec_b] {
+    for r in [&rec_a, &rec_b, &rec_c] {
         r.signal("-INT");
     }
     let code_a = rec_a.wait_exit(EXIT_TIMEOUT);
     let code_b = rec_b.wait_exit(EXIT_TIMEOUT);
-    let (log_a, log_b) = (rec_a.stderr_text(), rec_b.stderr_text());
+    let code_c = rec_c.wait_exit(EXIT_TIMEOUT);
+    let (log_a, log_b, log_c) = (
+        rec_a.stderr_text(),
+        rec_b.stderr_text(),
+        rec_c.stderr_text(),
+    );
     assert_eq!(code_a.and_then(|s| s.code()), Some(0), "{log_a}");
     assert_eq!(code_b.and_then(|s| s.code()), Some(0), "{log_b}");
+    assert_eq!(code_c.and_then(|s| s.code()), Some(0), "{log_c}");
     assert!(
         log_a.contains("not recording /py/int [std_msgs/msg/Int32]: type std_msgs/msg/Int32 is not known to coop_msgs"),
         "{log_a}"
@@ -278,6 +294,8 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
     topics["/py/int"] = spec("/py/int", "std_msgs/msg/Int32", "volatile");
     let res = check_bag("full", &bag_b, &json!({"topics": topics}));
     assert_ok(&res, &log_b);
+    let res = check_bag("full", &bag_c, &json!({"topics": topics}));
+    assert_ok(&res, &log_c);
     assert!(log_b.contains("definition from"), "{log_b}");
 }
 

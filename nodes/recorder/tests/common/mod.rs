@@ -49,7 +49,9 @@ pub fn ros_env(cmd: &mut Command, domain: u16) {
     cmd.env("ROS_DOMAIN_ID", domain.to_string())
         .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
         .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY");
+        .env_remove("ROS_LOCALHOST_ONLY")
+        // definitions only from coop_msgs and an explicit msg_paths
+        .env_remove("AMENT_PREFIX_PATH");
 }
 
 /// A child process with its stderr collected in the background; killed when dropped.
