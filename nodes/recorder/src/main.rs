@@ -5,6 +5,22 @@
 //! configuration, 1 when recording failed (e.g. the disk is full; the message names the file).
 
 fn main() {
+    if std::env::args()
+        .skip(1)
+        .take_while(|a| a != "--ros-args")
+        .any(|a| a == "-h" || a == "--help")
+    {
+        println!("{}", coop_recorder::config::USAGE);
+        let names: Vec<String> = coop_recorder::declarations()
+            .iter()
+            .map(|p| p.name().to_string())
+            .collect();
+        println!(
+            "parameters: {} (see coop_recorder::config)",
+            names.join(", ")
+        );
+        return;
+    }
     let code = match coop_runtime::RosArgs::from_env()
         .map_err(|e| coop_recorder::RecorderError::Runtime(e.into()))
         .and_then(coop_recorder::node::run_node)

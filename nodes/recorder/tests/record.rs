@@ -144,7 +144,7 @@ fn round_trip_with_coop_runtime_publishers() {
         rec.stderr_text()
     );
     // let the writers learn about the new readers (SEDP) before publishing
-    std::thread::sleep(Duration::from_secs(2));
+    std::thread::sleep(Duration::from_secs(3));
     let n = 300u32;
     let (mut ws, mut js, mut tfs, mut clocks) = (vec![], vec![], vec![], vec![]);
     for k in 0..n {
@@ -330,7 +330,8 @@ fn wait_subscribed(rec: &mut Proc, topic: &str) {
         "recorder did not subscribe to {topic}:\n{}",
         rec.stderr_text()
     );
-    std::thread::sleep(Duration::from_secs(2));
+    // let the publisher learn about the new reader (SEDP) before it publishes
+    std::thread::sleep(Duration::from_secs(3));
 }
 
 /// SIGTERM while messages keep coming: exit 0, a complete bag (summary, metadata.yaml), and
