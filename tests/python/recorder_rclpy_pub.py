@@ -79,7 +79,8 @@ def main():
     ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--linger", type=float, default=1.5)
     ap.add_argument("--wait-for", default="/py/wrench,/py/joints,/py/odom,/py/int",
-                    help="topics that must have a subscriber before publishing")
+                    help="TOPIC[=N],...: topics that must have (N, default 1) subscribers "
+                         "before publishing")
     a = ap.parse_args()
     rclpy.init()
     node = rclpy.create_node("recorder_test_pub")
@@ -99,7 +100,8 @@ def main():
     t0 = time.monotonic()
     ok = False
     while time.monotonic() - t0 < a.timeout:
-        if all(pubs[t][0].get_subscription_count() > 0 for t in a.wait_for.split(",")):
+        if all(pubs[t][0].get_subscription_count() >= int(n or 1)
+               for t, _, n in (w.partition("=") for w in a.wait_for.split(","))):
             ok = True
             break
         rclpy.spin_once(node, timeout_sec=0.05)

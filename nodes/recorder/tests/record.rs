@@ -237,7 +237,13 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
     let script = workspace_root().join("tests/python/recorder_rclpy_pub.py");
     let mut cmd = Command::new(venv_python());
     ros_env(&mut cmd, domain);
-    cmd.arg(&script).args(["--count", "100", "--timeout", "40"]);
+    // every recorder must have matched (a skips /py/int)
+    cmd.arg(&script)
+        .args(["--count", "100", "--timeout", "40"])
+        .args([
+            "--wait-for",
+            "/py/wrench=3,/py/joints=3,/py/odom=3,/py/int=2",
+        ]);
     let mut py = Proc::spawn(cmd);
     let st = py.wait_exit(Duration::from_secs(90));
     let out = py.stdout_text();
