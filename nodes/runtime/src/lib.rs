@@ -48,6 +48,7 @@ pub mod node;
 pub mod params;
 pub mod pubsub;
 pub mod qos;
+pub mod realtime;
 pub mod shutdown;
 
 mod param_services;

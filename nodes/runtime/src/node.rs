@@ -6,6 +6,7 @@ use std::sync::{Arc, Mutex, Weak};
 use ros2_client::parameters::raw;
 use ros2_client::{MessageTypeName, Name, NodeName, NodeOptions};
 
+use crate::args::{LogLevel, ParamRule, RemapRule, RosArgs};
 use crate::builtin_msgs::{clock_nanos, ClockMsg};
 use crate::clock::Clock;
 use crate::container::Container;
@@ -13,6 +14,7 @@ use crate::errors::{NameError, RuntimeError};
 use crate::logging::Logger;
 use crate::message::{split_type_name, Message};
 use crate::names;
+use crate::params::yaml::{load_file, FileSection};
 use crate::params::{CellValue, Param, ParamCell, ParamStore, ParamView, ParamWatcher};
 use crate::pubsub::{attach_local, make_subscription, DdsSubItem, Publisher, Subscription};
 use crate::qos::QosProfile;
@@ -26,6 +28,63 @@ pub struct NodeBuilder {
     decls: Vec<Param>,
     validator: Option<Box<crate::params::Validator>>,
     skip_unknown_in_wildcard: bool,
+    local_args: Option<RosArgs>,
+    use_global_arguments: bool,
+}
+
+/// The arguments a node resolves with: the container's (global) ones and its own.
+struct EffectiveArgs {
+    /// Node-name rules: global first, the node's own after (the last `__ns`/`__node` wins).
+    node_remaps: Vec<RemapRule>,
+    /// Topic rules: the node's own first (the first matching rule wins).
+    topic_remaps: Vec<RemapRule>,
+    files: Vec<FileSection>,
+    /// `-p` rules: global first, the node's own after (the last one wins).
+    params: Vec<ParamRule>,
+    rosout_logs: bool,
+    stdout_logs: bool,
+    log_level: Option<LogLevel>,
+    logger_levels: Vec<(String, LogLevel)>,
+}
+
+impl EffectiveArgs {
+    fn merge(
+        global: &RosArgs,
+        global_files: &[FileSection],
+        local: Option<&RosArgs>,
+        use_global: bool,
+    ) -> Result<EffectiveArgs, RuntimeError> {
+        let empty = RosArgs::default();
+        let g = if use_global { global } else { &empty };
+        let gfiles: &[FileSection] = if use_global { global_files } else { &[] };
+        let l = local.unwrap_or(&empty);
+        let mut files = gfiles.to_vec();
+        for f in &l.params_files {
+            files.extend(load_file(f)?);
+        }
+        let mut logger_levels = g.logger_levels.clone();
+        logger_levels.extend(l.logger_levels.iter().cloned());
+        Ok(EffectiveArgs {
+            node_remaps: g.remaps.iter().chain(&l.remaps).cloned().collect(),
+            topic_remaps: l.remaps.iter().chain(&g.remaps).cloned().collect(),
+            files,
+            params: g.params.iter().chain(&l.params).cloned().collect(),
+            rosout_logs: g.rosout_logs && l.rosout_logs,
+            stdout_logs: g.stdout_logs && l.stdout_logs,
+            log_level: l.log_level.or(g.log_level),
+            logger_levels,
+        })
+    }
+
+    fn level_for(&self, logger: &str) -> LogLevel {
+        self.logger_levels
+            .iter()
+            .rev()
+            .find(|(n, _)| n == logger)
+            .map(|(_, l)| *l)
+            .or(self.log_level)
+            .unwrap_or(LogLevel::Info)
+    }
 }
 
 impl NodeBuilder {
@@ -37,7 +96,28 @@ impl NodeBuilder {
             decls: vec![],
             validator: None,
             skip_unknown_in_wildcard: false,
+            local_args: None,
+            use_global_arguments: true,
         }
+    }
+
+    /// The node's own ROS arguments, as a component's `--ros-args` section in a container
+    /// (rclcpp `NodeOptions::arguments`): `-r __ns:=/arm1`, `-r __node:=left`, topic
+    /// remaps, `--params-file`, `-p`, `--log-level`. They apply to this node only, on top
+    /// of the container's (global) arguments: its remaps are tried before the global ones,
+    /// its files and `-p` rules come after the global ones (so they win), its
+    /// `__ns`/`__node` override the global ones. Files are read by `build()`; a malformed
+    /// one is an error naming it.
+    pub fn with_args(mut self, args: RosArgs) -> Self {
+        self.local_args = Some(args);
+        self
+    }
+
+    /// Whether the container's arguments apply to this node too (default true, as
+    /// rclcpp's `use_global_arguments`).
+    pub fn use_global_arguments(mut self, yes: bool) -> Self {
+        self.use_global_arguments = yes;
+        self
     }
 
     /// Default namespace (`-r __ns:=` overrides it).
@@ -83,8 +163,14 @@ impl NodeBuilder {
 
     fn build_inner(self, reserved: &mut Option<String>) -> Result<NodeHandle, RuntimeError> {
         let ci = &self.c.inner;
-        let args = &ci.args;
-        let (ns, name) = names::resolve_node(&self.default_name, &self.namespace, &args.remaps)?;
+        let args = EffectiveArgs::merge(
+            &ci.args,
+            &ci.files,
+            self.local_args.as_ref(),
+            self.use_global_arguments,
+        )?;
+        let (ns, name) =
+            names::resolve_node(&self.default_name, &self.namespace, &args.node_remaps)?;
         let fqn = names::fully_qualified(&ns, &name);
         {
             let mut nodes = ci.nodes.lock().unwrap();
@@ -103,7 +189,7 @@ impl NodeBuilder {
             &[self.default_name.as_str(), name.as_str()],
             self.decls,
             self.validator,
-            &ci.files,
+            &args.files,
             &args.params,
             self.skip_unknown_in_wildcard,
         )?);
@@ -147,6 +233,7 @@ impl NodeBuilder {
             namespace: ns,
             fqn: fqn.clone(),
             original: self.default_name,
+            topic_remaps: args.topic_remaps,
             params: Arc::clone(&store),
             logger,
             clock: clock.clone(),
@@ -200,6 +287,7 @@ pub(crate) struct NodeInner {
     namespace: String,
     fqn: String,
     original: String,
+    topic_remaps: Vec<RemapRule>,
     params: Arc<ParamStore>,
     logger: Logger,
     clock: Clock,
@@ -253,7 +341,7 @@ impl NodeHandle {
             &self.inner.namespace,
             &self.inner.name,
             &self.inner.original,
-            &self.inner.container.inner.args.remaps,
+            &self.inner.topic_remaps,
         )?)
     }
 

@@ -1,0 +1,164 @@
+//! Real-time scheduling for the threads of the 1 kHz path (the sim's stepping thread, the
+//! arms' and coordinators' loops): `SCHED_FIFO` at a given priority when the process may
+//! (root or `CAP_SYS_NICE`, or an `RLIMIT_RTPRIO` that allows it), otherwise the thread
+//! stays on the normal scheduler and the caller gets the reason to warn with.
+//!
+//! ```no_run
+//! let prio = coop_runtime::realtime::priority::CONTROL;
+//! match coop_runtime::realtime::set_current_thread_fifo(prio) {
+//!     Ok(()) => {}
+//!     Err(e) => eprintln!("running without real-time priority: {e}"),
+//! }
+//! ```
+
+/// Priorities used by the suite (Linux `SCHED_FIFO` range 1..=99; the kernel's own
+/// threaded interrupts run at 50, so the control path sits just above them, the sim above
+/// the controllers it clocks).
+pub mod priority {
+    /// The simulated world's stepping thread (it clocks everyone).
+    pub const SIM: i32 = 80;
+    /// Arm loops (sensor -> joint reference, the critical path).
+    pub const CONTROL: i32 = 70;
+    /// Base coordinators and other per-step nodes.
+    pub const COORDINATION: i32 = 60;
+}
+
+/// Why a real-time priority could not be set.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RealtimeError {
+    #[error("SCHED_FIFO priority {priority} outside the allowed range {min}..={max}")]
+    Range { priority: i32, min: i32, max: i32 },
+    #[error("SCHED_FIFO priority {priority} refused by the kernel: {reason} (needs root, CAP_SYS_NICE or an RLIMIT_RTPRIO of at least {priority})")]
+    Refused { priority: i32, reason: String },
+    #[error("real-time scheduling is only implemented on Linux")]
+    Unsupported,
+}
+
+/// Puts the calling thread on `SCHED_FIFO` at `priority`.
+#[cfg(target_os = "linux")]
+pub fn set_current_thread_fifo(priority: i32) -> Result<(), RealtimeError> {
+    // SAFETY: plain libc calls on the current thread with a fully initialised argument.
+    let (min, max) = unsafe {
+        (
+            libc::sched_get_priority_min(libc::SCHED_FIFO),
+            libc::sched_get_priority_max(libc::SCHED_FIFO),
+        )
+    };
+    if priority < min || priority > max {
+        return Err(RealtimeError::Range { priority, min, max });
+    }
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: pthread_self() is always valid for the calling thread; param outlives the call.
+    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(RealtimeError::Refused {
+            priority,
+            reason: std::io::Error::from_raw_os_error(rc).to_string(),
+        })
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+pub fn set_current_thread_fifo(_priority: i32) -> Result<(), RealtimeError> {
+    Err(RealtimeError::Unsupported)
+}
+
+/// The calling thread's policy and priority: `Some(priority)` under `SCHED_FIFO`, `None`
+/// otherwise.
+#[cfg(target_os = "linux")]
+pub fn current_thread_fifo_priority() -> Option<i32> {
+    let mut policy = 0;
+    let mut param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: valid out-pointers for the calling thread.
+    let rc = unsafe { libc::pthread_getschedparam(libc::pthread_self(), &mut policy, &mut param) };
+    (rc == 0 && policy == libc::SCHED_FIFO).then_some(param.sched_priority)
+}
+
+#[cfg(not(target_os = "linux"))]
+pub fn current_thread_fifo_priority() -> Option<i32> {
+    None
+}
+
+/// Tries `SCHED_FIFO` at `priority` for the calling thread; on refusal logs one warning on
+/// `logger` naming the reason and carries on at normal priority. Returns whether the
+/// thread now runs at the real-time priority.
+pub fn try_realtime(logger: &crate::Logger, priority: i32) -> bool {
+    match set_current_thread_fifo(priority) {
+        Ok(()) => {
+            crate::log_info!(logger, "running at SCHED_FIFO priority {priority}");
+            true
+        }
+        Err(e) => {
+            crate::log_warn!(logger, "running at normal priority: {e}");
+            false
+        }
+    }
+}
+
+/// Locks the process's current and future pages in RAM (`mlockall`), so the 1 kHz path
+/// never takes a page fault to disk. Same permission rules as [`set_current_thread_fifo`].
+#[cfg(target_os = "linux")]
+pub fn lock_memory() -> Result<(), RealtimeError> {
+    // SAFETY: flags only.
+    let rc = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(RealtimeError::Refused {
+            priority: 0,
+            reason: format!("mlockall: {}", std::io::Error::last_os_error()),
+        })
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+pub fn lock_memory() -> Result<(), RealtimeError> {
+    Err(RealtimeError::Unsupported)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn out_of_range_priority_is_refused_with_the_range() {
+        let e = std::thread::spawn(|| set_current_thread_fifo(1000))
+            .join()
+            .unwrap()
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RealtimeError::Range {
+                    priority: 1000,
+                    min: 1,
+                    max: 99
+                }
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn fifo_is_set_or_refused_with_a_reason() {
+        // On a fresh thread, so the test runner's threads keep their policy.
+        let (r, now) = std::thread::spawn(|| {
+            let r = set_current_thread_fifo(priority::CONTROL);
+            (r, current_thread_fifo_priority())
+        })
+        .join()
+        .unwrap();
+        match r {
+            Ok(()) => assert_eq!(now, Some(priority::CONTROL)),
+            Err(RealtimeError::Refused { reason, .. }) => {
+                assert!(!reason.is_empty());
+                assert_eq!(now, None, "a refused request leaves the normal policy");
+            }
+            Err(e) => panic!("unexpected: {e}"),
+        }
+    }
+}
