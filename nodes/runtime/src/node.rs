@@ -234,6 +234,7 @@ impl NodeBuilder {
             fqn: fqn.clone(),
             original: self.default_name,
             topic_remaps: args.topic_remaps,
+            clock_sub: Mutex::new(None),
             params: Arc::clone(&store),
             logger,
             clock: clock.clone(),
@@ -288,6 +289,9 @@ pub(crate) struct NodeInner {
     fqn: String,
     original: String,
     topic_remaps: Vec<RemapRule>,
+    /// This node's /clock subscription (sim time), as each rclcpp node has its own: `ros2 node info`
+    /// shows it on every node whichever process the node runs in.
+    clock_sub: Mutex<Option<Subscription<ClockMsg>>>,
     params: Arc<ParamStore>,
     logger: Logger,
     clock: Clock,
@@ -428,10 +432,10 @@ impl NodeHandle {
         Ok(sub)
     }
 
-    /// Subscribes the container's sim time to /clock (once per container).
+    /// Subscribes this node to /clock, feeding the container's sim time (once per node).
     fn ensure_clock_subscription(&self) -> Result<(), RuntimeError> {
         let ci = &self.inner.container.inner;
-        let mut slot = ci.clock_sub.lock().unwrap();
+        let mut slot = self.inner.clock_sub.lock().unwrap();
         if slot.is_some() {
             return Ok(());
         }

@@ -1,0 +1,354 @@
+//! The paper's team in the three deployment shapes (launch_scripts/shape_team.sh): the same lockstep run gives
+//! bit-identical results whichever shape runs it; a node in a container and one in its own process talk both
+//! ways; an rclpy peer sees the same graph and parameters in every shape.
+//!
+//! Release binaries make the runs take seconds: `cargo test -p coop_container --release`. The node binaries
+//! are built next to coop_container (same target dir and profile) when they are missing.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::Once;
+use std::time::{Duration, Instant};
+
+const NODE_BINS: &[(&str, &str)] = &[
+    ("coop_arm_node", "arm_node"),
+    ("coop_base_coordinator_node", "base_coordinator_node"),
+    ("coop_object_trajectory_node", "object_trajectory_node"),
+    ("coop_sim_bridge_node", "sim_bridge_node"),
+    ("coop_internal_wrench_node", "internal_wrench_node"),
+];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
+}
+
+fn bin_dir() -> PathBuf {
+    Path::new(env!("CARGO_BIN_EXE_coop_container"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+static BUILD: Once = Once::new();
+
+/// The node binaries beside coop_container (built once if missing).
+fn ensure_bins() -> PathBuf {
+    let dir = bin_dir();
+    BUILD.call_once(|| {
+        if NODE_BINS.iter().all(|(_, b)| dir.join(b).exists()) {
+            return;
+        }
+        let mut cmd = Command::new(env!("CARGO"));
+        cmd.current_dir(root()).arg("build").arg("--bins");
+        if dir.file_name().is_some_and(|n| n == "release") {
+            cmd.arg("--release");
+        }
+        for (p, _) in NODE_BINS {
+            cmd.args(["-p", p]);
+        }
+        cmd.env("CARGO_TARGET_DIR", dir.parent().unwrap());
+        let st = cmd.status().expect("cargo build of the node binaries");
+        assert!(st.success(), "building the node binaries failed");
+    });
+    dir
+}
+
+fn venv_python() -> PathBuf {
+    let venv = std::env::var_os("COOP_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join(".venv"));
+    let py = venv.join("bin/python");
+    assert!(
+        py.exists(),
+        "the Python venv with rclpy is missing at {} (set COOP_VENV or run .ci/setup_venv.sh)",
+        py.display()
+    );
+    py
+}
+
+fn ros_env(cmd: &mut Command, domain: u16) {
+    cmd.env("ROS_DOMAIN_ID", domain.to_string())
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .env_remove("ROS_LOCALHOST_ONLY");
+}
+
+fn log_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("coop_composition_{}_{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn launcher(shape: &str, domain: u16, duration: &str, logs: &Path, timeout_s: u32) -> Command {
+    let mut cmd = Command::new("bash");
+    cmd.current_dir(root())
+        .arg("launch_scripts/shape_team.sh")
+        .args(["--shape", shape, "--params", "params/paper_unbiased.yaml"])
+        .args(["--mode", "lockstep", "--duration", duration, "--rt", "off"])
+        .args(["--timeout", &timeout_s.to_string()])
+        .arg("--log-dir")
+        .arg(logs)
+        .env("COOP_BIN_DIR", ensure_bins())
+        .stdin(Stdio::null());
+    ros_env(&mut cmd, domain);
+    cmd
+}
+
+fn wait_child(child: &mut Child, timeout: Duration) -> Option<ExitStatus> {
+    let t0 = Instant::now();
+    while t0.elapsed() < timeout {
+        if let Ok(Some(st)) = child.try_wait() {
+            return Some(st);
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+fn logs_text(dir: &Path) -> String {
+    let mut s = String::new();
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            if e.path().extension().is_some_and(|x| x == "log") {
+                let t = std::fs::read_to_string(e.path()).unwrap_or_default();
+                let tail: Vec<&str> = t.lines().rev().take(8).collect();
+                s += &format!("--- {}:\n", e.path().display());
+                for l in tail.iter().rev() {
+                    s += l;
+                    s += "\n";
+                }
+            }
+        }
+    }
+    s
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let p = dir.join("sim_summary.json");
+    let t = std::fs::read_to_string(&p)
+        .unwrap_or_else(|e| panic!("{}: {e}\n{}", p.display(), logs_text(dir)));
+    serde_json::from_str(&t).unwrap()
+}
+
+/// Runs the paper's team for `duration` s of trajectory time in a shape; returns the sim bridge's summary.
+fn run_shape(shape: &str, domain: u16, duration: &str) -> serde_json::Value {
+    let logs = log_dir(&format!("{shape}_{domain}"));
+    let out = launcher(shape, domain, duration, &logs, 240)
+        .output()
+        .expect("run shape_team.sh");
+    assert!(
+        out.status.success(),
+        "shape {shape}: {}\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr),
+        logs_text(&logs)
+    );
+    summary(&logs)
+}
+
+/// The bits a run must reproduce: world state hash, last references (hash and values, as printed: the
+/// shortest round-trip form, so equal text is equal bits), final object and platform poses, steps.
+fn fingerprint(s: &serde_json::Value) -> serde_json::Value {
+    serde_json::json!({
+        "steps": s["steps"],
+        "start_step": s["start_step"],
+        "state_hash": s["state_hash"],
+        "last_reference_hash": s["last_reference_hash"],
+        "last_reference_positions": s["last_reference_positions"],
+        "final_object_pose": s["final_object_pose"],
+        "final_platform_poses": s["final_platform_poses"],
+        "stop_reason": s["stop_reason"],
+    })
+}
+
+fn speed(s: &serde_json::Value) -> f64 {
+    s["steps"].as_f64().unwrap() * 1e-3 / s["wall_time"].as_f64().unwrap()
+}
+
+#[test]
+fn lockstep_results_are_bit_identical_in_every_shape() {
+    let runs: Vec<(&str, serde_json::Value)> = [("process", 230), ("robot", 231), ("team", 232)]
+        .into_iter()
+        .map(|(shape, d)| (shape, run_shape(shape, d, "1.0")))
+        .collect();
+    let reference = fingerprint(&runs[0].1);
+    assert_eq!(reference["stop_reason"], "duration reached");
+    assert!(reference["steps"].as_u64().unwrap() > 1000, "{reference}");
+    assert_ne!(reference["state_hash"], serde_json::Value::Null);
+    for (shape, s) in &runs {
+        eprintln!(
+            "shape {shape}: {} steps, {:.2} simulated s per wall s, {} resends",
+            s["steps"],
+            speed(s),
+            s["resends"]
+        );
+        assert_eq!(
+            fingerprint(s),
+            reference,
+            "shape {shape} differs from the process shape"
+        );
+    }
+}
+
+#[test]
+fn a_container_and_a_separate_process_talk_both_ways() {
+    // The sim bridge alone in its own process; every other node in one coop_container: the arms need the
+    // sim's sensors (process -> container) and the sim needs every arm's reference (container -> process).
+    let bins = ensure_bins();
+    let domain = 100;
+    let logs = log_dir("mixed");
+    let p = "params/paper_unbiased.yaml";
+    let role = |r: &str| ["--params-file".to_string(), format!("params/{r}.yaml")];
+    let mut c = vec![];
+    for a in ["arm1", "arm2", "arm3", "arm4"] {
+        c.extend(["--node", "arm", "--ros-args", "-r"].map(String::from));
+        c.push(format!("__ns:=/{a}"));
+        c.extend(role("arm"));
+        c.extend(["--params-file", p, "--"].map(String::from));
+    }
+    for pl in ["platform1", "platform2"] {
+        c.extend(["--node", "base_coordinator", "--ros-args", "-r"].map(String::from));
+        c.push(format!("__ns:=/{pl}"));
+        c.extend(role("base_coordinator"));
+        c.extend(["--params-file", p, "--"].map(String::from));
+    }
+    c.extend(["--node", "object_trajectory", "--ros-args"].map(String::from));
+    c.extend(role("object_trajectory"));
+    c.extend(["--params-file", p].map(String::from));
+    let mut cmd = Command::new(bins.join("coop_container"));
+    cmd.current_dir(root())
+        .args(["--rt", "off"])
+        .args(&c)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(logs.join("container.log")).unwrap());
+    ros_env(&mut cmd, domain);
+    let mut container = cmd.spawn().unwrap();
+    let mut sim = Command::new(bins.join("sim_bridge_node"));
+    sim.current_dir(root())
+        .arg("--ros-args")
+        .args(role("sim_bridge"))
+        .args(["--params-file", p, "-p", "duration:=1.0", "-p"])
+        .arg(format!(
+            "summary_file:={}",
+            logs.join("sim_summary.json").display()
+        ))
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(logs.join("sim_bridge.log")).unwrap());
+    ros_env(&mut sim, domain);
+    let mut sim = sim.spawn().unwrap();
+    let st = wait_child(&mut sim, Duration::from_secs(180));
+    // SIGINT stops every node of the container, exit code 0.
+    unsafe { libc::kill(container.id() as i32, libc::SIGINT) };
+    let cst = wait_child(&mut container, Duration::from_secs(20));
+    assert!(
+        st.is_some_and(|s| s.success()),
+        "sim: {st:?}\n{}",
+        logs_text(&logs)
+    );
+    assert!(
+        cst.is_some_and(|s| s.success()),
+        "container after SIGINT: {cst:?}\n{}",
+        logs_text(&logs)
+    );
+    let mixed = summary(&logs);
+    let team = run_shape("team", 101, "1.0");
+    assert_eq!(fingerprint(&mixed), fingerprint(&team));
+}
+
+fn graph(shape: &str, domain: u16) -> serde_json::Value {
+    let logs = log_dir(&format!("graph_{shape}"));
+    // duration 0: the team runs until it is stopped.
+    let mut team = launcher(shape, domain, "0.0", &logs, 120)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let nodes = "/arm1/arm,/arm2/arm,/arm3/arm,/arm4/arm,/platform1/base_coordinator,/platform2/base_coordinator,/object_trajectory,/internal_wrench,/sim_bridge";
+    let mut py = Command::new(venv_python());
+    py.arg(root().join("tests/python/composition_graph.py"))
+        .args(["--nodes", nodes, "--timeout", "40"])
+        .stdin(Stdio::null());
+    ros_env(&mut py, domain);
+    let out = py.output().unwrap();
+    unsafe { libc::kill(team.id() as i32, libc::SIGINT) };
+    let _ = wait_child(&mut team, Duration::from_secs(20));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().last().unwrap_or("{}");
+    let v: serde_json::Value = serde_json::from_str(line).unwrap_or_else(|e| {
+        panic!(
+            "peer output {e}: {text}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    assert_eq!(v["ok"], true, "shape {shape}: {v}\n{}", logs_text(&logs));
+    // The run's own log directory appears in file parameters: normalise it.
+    let s = v.to_string().replace(logs.to_str().unwrap(), "<LOGDIR>");
+    let mut v: serde_json::Value = serde_json::from_str(&s).unwrap();
+    v.as_object_mut().unwrap().remove("discovery_seconds");
+    v
+}
+
+#[test]
+fn rclpy_sees_the_same_nodes_topics_and_parameters_in_every_shape() {
+    let process = graph("process", 102);
+    for (shape, d) in [("robot", 103), ("team", 104)] {
+        let g = graph(shape, d);
+        assert_eq!(g["nodes"], process["nodes"], "node names, shape {shape}");
+        assert_eq!(g["topics"], process["topics"], "topics, shape {shape}");
+        for (n, info) in process["per_node"].as_object().unwrap() {
+            assert_eq!(g["per_node"][n], *info, "node {n}, shape {shape}");
+        }
+    }
+    let arm = &process["per_node"]["/arm1/arm"]["parameters"];
+    assert_eq!(arm["platform"][1], "platform1", "{arm}");
+    assert!(process["topics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|t| t[0] == "/arm1/joint_reference"));
+}
+
+#[test]
+fn bad_configuration_exits_2_naming_the_node_and_parameter() {
+    let out = Command::new(env!("CARGO_BIN_EXE_coop_container"))
+        .current_dir(root())
+        .args([
+            "--rt",
+            "off",
+            "--node",
+            "base_coordinator",
+            "--ros-args",
+            "-r",
+            "__ns:=/platform1",
+        ])
+        .args([
+            "--params-file",
+            "params/paper_unbiased.yaml",
+            "-p",
+            "c_x:='fast'",
+        ])
+        .env("ROS_DOMAIN_ID", "105")
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("c_x") && err.contains("base_coordinator"),
+        "{err}"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_coop_container"))
+        .args(["--node", "teleporter"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("arm, base_coordinator"));
+}
