@@ -85,6 +85,13 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
             }
         }
     }
+    if built.iter().any(|(_, rt, _)| rt.is_some()) {
+        let prio = coop_runtime::realtime::priority::DDS;
+        match coop_runtime::realtime::set_dds_threads_fifo(prio) {
+            Ok(n) => eprintln!("coop_container: {n} DDS threads at SCHED_FIFO priority {prio}"),
+            Err(e) => eprintln!("coop_container: DDS threads at normal priority: {e}"),
+        }
+    }
     let (tx, rx) = std::sync::mpsc::channel::<usize>();
     let mut threads = vec![];
     let rt_count = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));

@@ -21,6 +21,8 @@ pub mod priority {
     pub const CONTROL: i32 = 70;
     /// Base coordinators and other per-step nodes.
     pub const COORDINATION: i32 = 60;
+    /// The DDS event loop and the container's pump (every sample between processes).
+    pub const DDS: i32 = 75;
 }
 
 /// Why a real-time priority could not be set.
@@ -97,6 +99,49 @@ pub fn try_realtime(logger: &crate::Logger, priority: i32) -> bool {
             false
         }
     }
+}
+
+/// Puts the DDS plumbing threads of this process on `SCHED_FIFO` at `priority`: the
+/// rustdds participant event loop (`RustDDS Partici...`, which moves every sample between
+/// sockets and readers/writers) and the container's pump (`coop_dds_pump`). On the 1 kHz path
+/// a message between two processes crosses both; at normal priority they queue behind any
+/// other load of the machine. Returns how many threads were changed; the first refusal ends
+/// the attempt with its reason.
+#[cfg(target_os = "linux")]
+pub fn set_dds_threads_fifo(priority: i32) -> Result<usize, RealtimeError> {
+    let mut n = 0;
+    let dir = std::fs::read_dir("/proc/self/task").map_err(|e| RealtimeError::Refused {
+        priority,
+        reason: format!("/proc/self/task: {e}"),
+    })?;
+    for e in dir.flatten() {
+        let Some(tid) = e.file_name().to_str().and_then(|t| t.parse::<i32>().ok()) else {
+            continue;
+        };
+        let comm = std::fs::read_to_string(e.path().join("comm")).unwrap_or_default();
+        let comm = comm.trim_end();
+        if !(comm.starts_with("RustDDS Partici") || comm == "coop_dds_pump") {
+            continue;
+        }
+        let param = libc::sched_param {
+            sched_priority: priority,
+        };
+        // SAFETY: a thread id of this process read from /proc; param outlives the call.
+        let rc = unsafe { libc::sched_setscheduler(tid, libc::SCHED_FIFO, &param) };
+        if rc != 0 {
+            return Err(RealtimeError::Refused {
+                priority,
+                reason: std::io::Error::last_os_error().to_string(),
+            });
+        }
+        n += 1;
+    }
+    Ok(n)
+}
+
+#[cfg(not(target_os = "linux"))]
+pub fn set_dds_threads_fifo(_priority: i32) -> Result<usize, RealtimeError> {
+    Err(RealtimeError::Unsupported)
 }
 
 /// Locks the process's current and future pages in RAM (`mlockall`), so the 1 kHz path
