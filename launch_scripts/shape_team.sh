@@ -9,7 +9,7 @@
 # Shapes (the nodes, names, parameters and topics are the same in all three; only the processes differ):
 #   process  one process per node (what launch_scripts/team.sh starts): every message crosses DDS.
 #   robot    one coop_container per robot (platformK: its arms + its base coordinator, as the paper's one
-#            computer per robot) and one for the sim bridge, object trajectory and internal wrench:
+#            computer per robot), one for the object trajectory, one for the sim bridge and internal wrench:
 #            arm <-> coordinator in memory, DDS between robots and to the sim.
 #   team     the whole team and the sim in one coop_container: no DDS hop on the critical path
 #            (every topic still on DDS for outside subscribers: recorder, rclpy, Foxglove).
@@ -157,7 +157,13 @@ done
 for p in $platforms; do
   node "$(plat_group "$p")" "$p" base_coordinator -r "__ns:=/$p" $(role base_coordinator) --params-file "$params" "${common[@]}"
 done
-node "$sim_group" object_trajectory object_trajectory $(role object_trajectory) --params-file "$params" "${common[@]}"
+# Robot shape: the object trajectory in a container of its own, started before the sim (as in the process
+# shape). Beside the sim it would publish step 0's desired twist the moment the sim starts, before the new
+# participant has discovered the robots' readers; it does not republish a step when /clock(k) is resent, so
+# that twist would be lost for good and the lockstep would wait forever.
+traj_group=$sim_group
+[ "$shape" = robot ] && traj_group=trajectory
+node "$traj_group" object_trajectory object_trajectory $(role object_trajectory) --params-file "$params" "${common[@]}"
 if [ $internal = 1 ]; then
   node "$sim_group" internal_wrench internal_wrench $(role internal_wrench) --params-file "$params" "${common[@]}" \
     -p "summary_file:=$logdir/internal_wrench_summary.json"
