@@ -126,6 +126,9 @@ if [ $internal = 1 ]; then
   start internal_wrench "$bindir/internal_wrench_node" --ros-args $(role internal_wrench) --params-file "$params" "${common[@]}" \
     -p "summary_file:=$logdir/internal_wrench_summary.json"
 fi
+# The sim bridge last, after the others had a moment to discover each other: lockstep recovers lost
+# samples by resending, but every pair of nodes that has matched before step 0 is one less to wait for.
+sleep 1
 start sim_bridge "$bindir/sim_bridge_node" "${simargs[@]}"
 sim_pid=${pids[-1]}
 echo "team.sh: ${#pids[@]} nodes (arms: $arms_list; platforms: $platforms) on ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, mode $mode, logs in $logdir" >&2

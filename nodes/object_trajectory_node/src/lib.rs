@@ -351,6 +351,8 @@ pub struct ObjectTrajectoryNode {
     pose_pub: Publisher<PoseStamped>,
     twist_pub: Publisher<TwistStamped>,
     last_sent: Option<i64>,
+    /// Newest /clock step seen (a tick at or before it is a resend).
+    last_clock: Option<i64>,
     finished_logged: bool,
 }
 
@@ -389,6 +391,7 @@ impl ObjectTrajectoryNode {
             pose_pub,
             twist_pub,
             last_sent: None,
+            last_clock: None,
             finished_logged: false,
         })
     }
@@ -456,10 +459,22 @@ impl ObjectTrajectoryNode {
 
     fn on_clock(&mut self, m: &Clock) -> Result<(), NodeError> {
         let k = step_of_nanos(m.clock.to_nanos(), self.schedule.ts_ns);
+        // A clock tick seen before is the sim bridge resending a step whose inputs did not all
+        // arrive (e.g. sent before discovery completed): republish that step's samples, so that
+        // an arm that missed them is not left waiting forever (idempotent, protocol rule).
+        let resend = self.last_clock.is_some_and(|c| k <= c);
+        self.last_clock = Some(self.last_clock.map_or(k, |c| c.max(k)));
         for j in [k, k + 1] {
-            if self.last_sent.is_some_and(|l| j <= l) {
+            if !resend && self.last_sent.is_some_and(|l| j <= l) {
                 continue;
             }
+            self.publish_step(j)?;
+        }
+        Ok(())
+    }
+
+    fn publish_step(&mut self, j: i64) -> Result<(), NodeError> {
+        {
             let d = self.schedule.desired(j);
             let stamp = Time::from_nanos(j * self.schedule.ts_ns);
             let p = &d.pose.translation.vector;
@@ -502,7 +517,7 @@ impl ObjectTrajectoryNode {
                     },
                 },
             })?;
-            self.last_sent = Some(j);
+            self.last_sent = Some(self.last_sent.map_or(j, |l| l.max(j)));
             if let Some(ts) = self.schedule.start_ns {
                 let t = (j as f64 * self.schedule.ts_ns as f64 - ts as f64) * 1e-9;
                 if !self.finished_logged && t >= self.schedule.duration() {
