@@ -3,8 +3,11 @@
 # started on exit, Ctrl-C or failure.
 #
 #   launch_scripts/team.sh [--params FILE] [--mode lockstep|realtime] [--duration S] [--log-dir DIR]
-#                          [--timeout S] [--no-internal-wrench] [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
+#                          [--timeout S] [--no-internal-wrench] [--shape process|robot|team] [--rt auto|off|always]
+#                          [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
+# --shape: process (default) = one process per node; robot = one coop_container per robot, team = the whole
+# team and the sim in one coop_container (launch_scripts/shape_team.sh, which runs those two; --rt goes there).
 # The team layout comes from the file's /sim_bridge section (team.arms, team.platforms); every other node
 # finds its own section (/armI/arm, /platformK/base_coordinator, /object_trajectory, /internal_wrench).
 # Role defaults params/<role>.yaml are passed first when they exist, the variant file after them.
@@ -23,7 +26,9 @@ logdir=""
 timeout=""
 internal=1
 extra=()
-usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
+all_args=("$@")
+shape=process
 while [ $# -gt 0 ]; do
   case "$1" in
     --params) params=${2:?--params needs a file}; shift 2 ;;
@@ -32,12 +37,19 @@ while [ $# -gt 0 ]; do
     --log-dir) logdir=${2:?--log-dir needs a directory}; shift 2 ;;
     --timeout) timeout=${2:?--timeout needs seconds}; shift 2 ;;
     --no-internal-wrench) internal=0; shift ;;
+    --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
+    --rt) shift 2 ;; # for the container shapes (shape_team.sh)
     --) shift; extra=("$@"); break ;;
     -h|--help) usage; exit 0 ;;
     *) echo "team.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
 case "$mode" in lockstep|realtime) ;; *) echo "team.sh: --mode must be lockstep or realtime, got '$mode'" >&2; exit 2 ;; esac
+case "$shape" in
+  process) ;;
+  robot|team) exec bash "$root/launch_scripts/shape_team.sh" "${all_args[@]}" ;;
+  *) echo "team.sh: --shape must be process, robot or team, got '$shape'" >&2; exit 2 ;;
+esac
 cd "$root"
 [ -f "$params" ] || { echo "team.sh: parameter file '$params' not found" >&2; exit 2; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
