@@ -538,6 +538,17 @@ impl SimBridge {
                     result = Ok("duration reached".to_string());
                     break;
                 }
+                // one progress line per simulated second (not per step: logging formats)
+                let per_second = (1.0 / self.ts).round() as u64;
+                if per_second > 0 && k.is_multiple_of(per_second) {
+                    let wall = self.outputs.summary.wall_time;
+                    let sim = k as f64 * self.ts;
+                    log_info!(
+                        self.node.logger(),
+                        "progress: t = {sim:.0} s simulated, {:.2}x real time",
+                        if wall > 0.0 { sim / wall } else { 0.0 }
+                    );
+                }
                 self.publish_step(k)?;
                 last_send = Instant::now();
                 continue;

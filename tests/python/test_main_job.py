@@ -1,0 +1,55 @@
+"""The README's main job on a shortened trajectory: build, both runs over DDS in lockstep,
+recording, analysis and report, checked with independent readers (mcap-ros2-support)."""
+import json
+import os
+import pathlib
+import subprocess
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def test_paper_experiment_short(tmp_path=None):
+    out = pathlib.Path(tempfile.mkdtemp(prefix="coop_main_job_"))
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = "97"
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    proc = subprocess.run(
+        ["bash", str(ROOT / "launch_scripts/paper_experiment.sh"), "--duration", "3", "--out", str(out)],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=900,
+    )
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
+    # a progress line per phase
+    assert "[paper_experiment" in proc.stdout
+    report = json.loads((out / "report.json").read_text())
+    md = (out / "report.md").read_text()
+    assert "2.16" in md and "1.34" in md, "report.md must quote the paper's numbers"
+    for run in ("unbiased", "biased"):
+        run_json = json.loads((out / run / f"{run}.json").read_text())
+        assert run_json["run_name"] == run
+        arms = run_json["arms"]
+        assert [a["arm_id"] for a in arms] == [1, 2, 3, 4]
+        for a in arms:
+            f = a["internal_force"]
+            # honest, finite, bounded numbers from a 3 s run
+            assert 0.0 <= f["std_vector"] < 20.0, f
+            assert f["max_norm"] < 50.0, f
+        track = run_json["object_tracking"]
+        assert track["samples"] > 1000
+        assert track["max_m"] < 0.05, track
+        pngs = list((out / run).rglob("*.png"))
+        assert len(pngs) >= 4, pngs
+        # the bag decodes with an independent reader
+        from mcap.reader import make_reader
+        from mcap_ros2.decoder import DecoderFactory
+        mcaps = list((out / run / "bag").glob("*.mcap"))
+        assert len(mcaps) == 1
+        counts = {}
+        with open(mcaps[0], "rb") as fh:
+            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+            for _schema, channel, _msg, _decoded in reader.iter_decoded_messages():
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        for topic in ("/arm1/wrench", "/arm4/wrench", "/arm1/joint_reference", "/object/pose"):
+            assert counts.get(topic, 0) > 1000, (topic, counts)
+        assert (out / run / "bag" / "metadata.yaml").exists()
+    assert report is not None
