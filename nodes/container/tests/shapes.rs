@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::Once;
+use std::sync::{Mutex, MutexGuard, Once};
 use std::time::{Duration, Instant};
 
 const NODE_BINS: &[(&str, &str)] = &[
@@ -17,6 +17,12 @@ const NODE_BINS: &[(&str, &str)] = &[
     ("coop_sim_bridge_node", "sim_bridge_node"),
     ("coop_internal_wrench_node", "internal_wrench_node"),
 ];
+
+/// The tests run whole teams: one at a time, so that two teams never share the 2 cores.
+static SERIAL: Mutex<()> = Mutex::new(());
+fn serial() -> MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -173,6 +179,7 @@ fn speed(s: &serde_json::Value) -> f64 {
 
 #[test]
 fn lockstep_results_are_bit_identical_in_every_shape() {
+    let _serial = serial();
     let runs: Vec<(&str, serde_json::Value)> = [("process", 230), ("robot", 231), ("team", 232)]
         .into_iter()
         .map(|(shape, d)| (shape, run_shape(shape, d, "1.0")))
@@ -198,6 +205,7 @@ fn lockstep_results_are_bit_identical_in_every_shape() {
 
 #[test]
 fn a_container_and_a_separate_process_talk_both_ways() {
+    let _serial = serial();
     // The sim bridge alone in its own process; every other node in one coop_container: the arms need the
     // sim's sensors (process -> container) and the sim needs every arm's reference (container -> process).
     let bins = ensure_bins();
@@ -298,6 +306,7 @@ fn graph(shape: &str, domain: u16) -> serde_json::Value {
 
 #[test]
 fn rclpy_sees_the_same_nodes_topics_and_parameters_in_every_shape() {
+    let _serial = serial();
     let process = graph("process", 102);
     for (shape, d) in [("robot", 103), ("team", 104)] {
         let g = graph(shape, d);
@@ -318,6 +327,7 @@ fn rclpy_sees_the_same_nodes_topics_and_parameters_in_every_shape() {
 
 #[test]
 fn bad_configuration_exits_2_naming_the_node_and_parameter() {
+    let _serial = serial();
     let out = Command::new(env!("CARGO_BIN_EXE_coop_container"))
         .current_dir(root())
         .args([
