@@ -11,6 +11,7 @@
     use_sim_time: true
 /sim_bridge:
   ros__parameters:
+    duration: 42.0          # the figure eight lasts 2 T + ramp = 41 s; then 1 s of hold
     world_file: params/world_paper.yaml
     team:
       arms: [arm1, arm2, arm3, arm4]
