@@ -7,6 +7,9 @@
 //! With the user argument `--with-relay`, a second node `relay` in the same container
 //! (same participant) takes `output` in memory and republishes it on `relay_out` as
 //! "relay: <data>".
+//! With `--extra-params N [--extra-len L]`, the node also declares N f64-array parameters
+//! `extra_00`, `extra_01`, ... of L elements each (default 16), so a `ros2 param dump`
+//! reply can be made as large as a test needs.
 //!
 //! Exit codes: 0 on SIGINT/SIGTERM, 2 on bad arguments or parameters.
 
@@ -15,6 +18,7 @@ use std::time::{Duration, Instant};
 
 use coop_msgs::geometry_msgs::WrenchStamped;
 use coop_msgs::std_msgs::{Header, String as StringMsg};
+use coop_runtime::errors::ArgsError;
 use coop_runtime::params::{Param, ParamView};
 use coop_runtime::{log_info, log_throttle, qos, select, Container, LogLevel, RuntimeError};
 
@@ -49,9 +53,30 @@ fn validate(v: &ParamView) -> Result<(), String> {
 
 fn run() -> Result<(), RuntimeError> {
     let c = Container::from_env()?;
-    let with_relay = c.args().user_args.iter().any(|a| a == "--with-relay");
-    let node = c
-        .node("demo")
+    let user = &c.args().user_args;
+    let with_relay = user.iter().any(|a| a == "--with-relay");
+    let count_arg = |flag: &str, default: usize| -> Result<usize, RuntimeError> {
+        match user.iter().position(|a| a == flag) {
+            None => Ok(default),
+            Some(i) => user
+                .get(i + 1)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| ArgsError::MissingValue(flag.to_string()).into()),
+        }
+    };
+    let extra_params = count_arg("--extra-params", 0)?;
+    let extra_len = count_arg("--extra-len", 16)?;
+    let mut builder = c.node("demo");
+    for i in 0..extra_params {
+        let values: Vec<f64> = (0..extra_len)
+            .map(|j| i as f64 + j as f64 * 0.001)
+            .collect();
+        builder = builder.declare(
+            Param::f64_array(&format!("extra_{i:02}"), &values)
+                .description("Extra parameter (size tests of the parameter services)"),
+        );
+    }
+    let node = builder
         .declare(
             Param::f64("stiffness", 200.0)
                 .range(0.0, 10000.0, 0.0)

@@ -1,0 +1,110 @@
+//! Large parameter-service replies reach rclpy (Fast DDS): a `ros2 param dump`-style
+//! GetParameters for every parameter of a node with many array parameters, whose reply is
+//! larger than one 1500-byte-MTU datagram, and a small reply after it. Every wait is bounded.
+//!
+//! KNOWN BUG (ignored until fixed, run with `--ignored`): rustdds 0.15.1 sends a sample larger
+//! than its per-reader datagram budget (1452 bytes when the Fast DDS reader advertises an
+//! Ethernet-MTU unicast address, as rmw_fastrtps does even with
+//! ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) as DATA_FRAG with 256-byte fragments, several per
+//! submessage. Fast DDS never delivers it (no NACK_FRAG either); rustdds resends it every
+//! 100 ms, and since the reliable response reader delivers in order, every later reply to
+//! that client stalls behind it. Replies up to about 1.3 kB (the demo's own 13 parameters,
+//! 808 bytes) arrive; 1.34 kB does not. The fix needs a rustdds change (not reachable from
+//! coop_runtime: the fragment size and datagram budget are constants / interface-derived).
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use common::{domain, venv_python, wait_child, workspace_root, Demo};
+use serde_json::Value;
+
+/// Runs tests/python/runtime_bigparams.py against `/demo` on domain `d`.
+fn big_get(d: u16) -> Value {
+    let script = workspace_root().join("tests/python/runtime_bigparams.py");
+    let child = Command::new(venv_python())
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .env_remove("ROS_LOCALHOST_ONLY")
+        .args([
+            script.to_str().unwrap(),
+            "--node",
+            "/demo",
+            "--timeout",
+            "20",
+        ])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn python client");
+    let mut child = child;
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let to = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = std::io::Read::read_to_string(&mut out, &mut s);
+        s
+    });
+    let te = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = std::io::Read::read_to_string(&mut err, &mut s);
+        s
+    });
+    let st = wait_child(&mut child, Duration::from_secs(90));
+    let stdout = to.join().unwrap();
+    let stderr = te.join().unwrap();
+    assert!(st.is_some(), "python client timed out\n{stdout}\n{stderr}");
+    let line = stdout
+        .lines()
+        .rev()
+        .find(|l| l.starts_with('{'))
+        .unwrap_or_else(|| panic!("no JSON from client\nstdout: {stdout}\nstderr: {stderr}"));
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("bad JSON {e}: {line}"))
+}
+
+fn check(index: u16, extra_params: usize, extra_len: usize, min_bytes: u64) {
+    let d = domain(index);
+    let n = extra_params.to_string();
+    let l = extra_len.to_string();
+    let mut demo = Demo::spawn(d, &["--extra-params", &n, "--extra-len", &l]);
+    assert!(
+        demo.wait_for_log("demo up", Duration::from_secs(20)),
+        "demo did not start: {}",
+        demo.stderr_text()
+    );
+    let r = big_get(d);
+    eprintln!("{extra_params} extra x {extra_len}: {r}");
+    assert_eq!(r["services_ready"], true, "{r}");
+    assert_eq!(r["all_received"], true, "large reply lost: {r}");
+    assert_eq!(r["names"].as_u64(), Some(13 + extra_params as u64), "{r}");
+    assert_eq!(r["all_values"], r["names"], "{r}");
+    let bytes = r["reply_bytes"].as_u64().unwrap();
+    assert!(bytes >= min_bytes, "reply only {bytes} bytes: {r}");
+    assert_eq!(
+        r["after_received"], true,
+        "reply after the large one lost: {r}"
+    );
+}
+
+#[test]
+fn get_parameters_reply_below_one_datagram_reaches_rclpy() {
+    // 13 + 1 parameters, about 1.1 kB: one DATA submessage.
+    check(42, 1, 32, 1_000);
+}
+
+#[test]
+#[ignore = "known bug: rustdds DATA_FRAG replies are not delivered by Fast DDS (see module doc)"]
+fn get_parameters_reply_of_4_kb_reaches_rclpy() {
+    // 24 parameters like an arm node: 12 of the demo + 12 double arrays of 32.
+    check(40, 12, 32, 3_000);
+}
+
+#[test]
+#[ignore = "known bug: rustdds DATA_FRAG replies are not delivered by Fast DDS (see module doc)"]
+fn get_parameters_reply_of_60_kb_reaches_rclpy() {
+    // Far larger than a 1500-byte datagram, near the 64 KiB of one UDP datagram.
+    check(41, 60, 120, 55_000);
+}
