@@ -11,6 +11,10 @@
 //! that client stalls behind it. Replies up to about 1.3 kB (the demo's own 13 parameters,
 //! 808 bytes) arrive; 1.34 kB does not. The fix needs a rustdds change (not reachable from
 //! coop_runtime: the fragment size and datagram budget are constants / interface-derived).
+//! patches/rustdds-0.15.1-local-address-mtu.patch gives a peer at one of this host's own
+//! addresses the loopback MTU (the kernel routes it over `lo`), so same-host replies up to
+//! one UDP datagram (~64 KB) go unfragmented: with it both tests pass (61.8 kB delivered);
+//! larger replies still fragment and are still lost.
 
 mod common;
 
