@@ -112,8 +112,11 @@ pub struct Vec3Stats {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct LoopMeans {
     /// Mean over the upper loop (y_d > y_d(t_s) + deadband) and its sample count.
+    /// NaN (written as JSON null) when the loop has no samples, e.g. a run shorter than one loop.
+    #[serde(with = "nan_as_null")]
     pub upper: [f64; 3],
     pub upper_samples: usize,
+    #[serde(with = "nan_as_null")]
     pub lower: [f64; 3],
     pub lower_samples: usize,
 }
@@ -255,4 +258,37 @@ pub struct Comparison {
     /// on, e.g. a magnitude).
     pub agrees: Option<bool>,
     pub sentence: String,
+}
+
+/// `[f64; 3]` whose NaN components are JSON `null` (serde_json writes NaN as null; this reads it back).
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64; 3], s: S) -> Result<S::Ok, S::Error> {
+        let o: [Option<f64>; 3] = v.map(|x| if x.is_finite() { Some(x) } else { None });
+        o.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+        let o = <[Option<f64>; 3]>::deserialize(d)?;
+        Ok(o.map(|x| x.unwrap_or(f64::NAN)))
+    }
+}
+
+#[cfg(test)]
+mod nan_tests {
+    #[test]
+    fn empty_loop_means_round_trip_through_json() {
+        let l = super::LoopMeans {
+            upper: [1.0, 2.0, 3.0],
+            upper_samples: 3,
+            lower: [f64::NAN; 3],
+            lower_samples: 0,
+        };
+        let j = serde_json::to_string(&l).unwrap();
+        assert!(j.contains("[null,null,null]"), "{j}");
+        let back: super::LoopMeans = serde_json::from_str(&j).unwrap();
+        assert_eq!(back.upper, [1.0, 2.0, 3.0]);
+        assert!(back.lower.iter().all(|x| x.is_nan()));
+    }
 }
