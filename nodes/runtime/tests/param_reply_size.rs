@@ -2,19 +2,17 @@
 //! GetParameters for every parameter of a node with many array parameters, whose reply is
 //! larger than one 1500-byte-MTU datagram, and a small reply after it. Every wait is bounded.
 //!
-//! KNOWN BUG (ignored until fixed, run with `--ignored`): rustdds 0.15.1 sends a sample larger
-//! than its per-reader datagram budget (1452 bytes when the Fast DDS reader advertises an
-//! Ethernet-MTU unicast address, as rmw_fastrtps does even with
-//! ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) as DATA_FRAG with 256-byte fragments, several per
-//! submessage. Fast DDS never delivers it (no NACK_FRAG either); rustdds resends it every
-//! 100 ms, and since the reliable response reader delivers in order, every later reply to
-//! that client stalls behind it. Replies up to about 1.3 kB (the demo's own 13 parameters,
-//! 808 bytes) arrive; 1.34 kB does not. The fix needs a rustdds change (not reachable from
-//! coop_runtime: the fragment size and datagram budget are constants / interface-derived).
-//! patches/rustdds-0.15.1-local-address-mtu.patch gives a peer at one of this host's own
-//! addresses the loopback MTU (the kernel routes it over `lo`), so same-host replies up to
-//! one UDP datagram (~64 KB) go unfragmented: with it both tests pass (61.8 kB delivered);
-//! larger replies still fragment and are still lost.
+//! Background: rustdds 0.15.1 as published sends a sample larger than its per-reader datagram
+//! budget (1452 bytes when the Fast DDS reader advertises an Ethernet-MTU unicast address, as
+//! rmw_fastrtps does even with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) as DATA_FRAG with
+//! 256-byte fragments, several per submessage. Fast DDS never delivers it (no NACK_FRAG
+//! either); rustdds resends it every 100 ms, and since the reliable response reader delivers
+//! in order, every later reply to that client stalls behind it: `ros2 param dump` on an arm
+//! node (24 parameters) hung. The workspace builds rustdds from third_party/rustdds with
+//! patches/rustdds-0.15.1-local-address-mtu.patch applied (a peer at one of this host's own
+//! addresses gets the loopback MTU, the kernel routes it over `lo`), so same-host replies up
+//! to one UDP datagram (~64 KB) go unfragmented. Replies larger than that still fragment
+//! (not reached by any node of the suite: an arm node's full dump is about 4 kB).
 
 mod common;
 
@@ -100,14 +98,12 @@ fn get_parameters_reply_below_one_datagram_reaches_rclpy() {
 }
 
 #[test]
-#[ignore = "known bug: rustdds DATA_FRAG replies are not delivered by Fast DDS (see module doc)"]
 fn get_parameters_reply_of_4_kb_reaches_rclpy() {
     // 24 parameters like an arm node: 12 of the demo + 12 double arrays of 32.
     check(40, 12, 32, 3_000);
 }
 
 #[test]
-#[ignore = "known bug: rustdds DATA_FRAG replies are not delivered by Fast DDS (see module doc)"]
 fn get_parameters_reply_of_60_kb_reaches_rclpy() {
     // Far larger than a 1500-byte datagram, near the 64 KiB of one UDP datagram.
     check(41, 60, 120, 55_000);
