@@ -46,6 +46,9 @@ pub struct WorldConfig {
     pub platforms: Vec<PlatformConfig>,
     /// Arms.
     pub arms: Vec<ArmConfig>,
+    /// Scheduled external wrenches on the object (world time after settling; empty: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub external_wrenches: Vec<crate::disturbance::ExternalWrench>,
 }
 
 fn default_ts() -> f64 {
@@ -303,6 +306,7 @@ impl WorldConfig {
                 },
             ],
             arms,
+            external_wrenches: vec![],
         }
     }
 }

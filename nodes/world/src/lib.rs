@@ -12,6 +12,7 @@
 //! | [`arm`] | joint dynamics (ABA) under computed torque + J^T f | (11)-(13) |
 //! | [`uncertainty`] | estimated grasps, arm geometry, encoder offsets | (6)-(9), (15)-(17) |
 //! | [`world`] | construction (IK, settling) and the 1 ms step | |
+//! | [`disturbance`] | scheduled external wrenches on the object (pushes, loads) | |
 //! | [`config`] | the world as data, [`WorldConfig::paper_team`] | IV |
 //!
 //! Conventions: SI units; twists and wrenches (linear; angular); quaternions in config files (w, x, y, z).
@@ -20,6 +21,7 @@
 
 pub mod arm;
 pub mod config;
+pub mod disturbance;
 pub mod errors;
 pub mod grasp;
 pub mod ik;
@@ -32,6 +34,7 @@ pub mod world;
 
 pub use arm::JointReference;
 pub use config::{ArmConfig, GraspConfig, JointGains, ObjectConfig, PlatformConfig, WorldConfig};
+pub use disturbance::ExternalWrench;
 pub use errors::WorldError;
 pub use grasp::{GraspGeometry, GraspSpring};
 pub use platform::PlatformDynamics;

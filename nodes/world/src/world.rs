@@ -15,6 +15,7 @@ use nalgebra::{DVector, Isometry3, Translation3, Vector3, Vector6};
 
 use crate::arm::{Arm, ArmParts, JointReference};
 use crate::config::WorldConfig;
+use crate::disturbance::scheduled_wrench;
 use crate::errors::WorldError;
 use crate::grasp::{
     coupling_wrench, object_reaction, point_velocity, quaternion_wxyz, GraspGeometry,
@@ -41,6 +42,8 @@ pub struct World {
     object_wrench: Vector6<f64>,
     /// External disturbance on the object (world axes: force at the centre of mass; torque).
     disturbance: Vector6<f64>,
+    /// Scheduled external wrenches are applied (false while settling).
+    schedule_on: bool,
     /// Hold references of the initial configuration (encoder coordinates).
     hold: Vec<JointReference>,
     zero_cmd: Vec<Vector3<f64>>,
@@ -117,6 +120,9 @@ impl World {
                     "grasp_spring.{name} must be >= 0, got {v}"
                 )));
             }
+        }
+        for (i, e) in c.external_wrenches.iter().enumerate() {
+            e.validate(&format!("external_wrenches[{i}]"))?;
         }
         let o = &c.object;
         if !(finite(&o.position)
@@ -291,6 +297,7 @@ impl World {
             arms,
             object_wrench: Vector6::zeros(),
             disturbance: Vector6::zeros(),
+            schedule_on: true,
             hold,
         };
         world.update_coupling();
@@ -307,6 +314,7 @@ impl World {
         let n = (duration / self.ts).round() as usize;
         let hold = std::mem::take(&mut self.hold);
         let cmd = std::mem::take(&mut self.zero_cmd);
+        self.schedule_on = false;
         let mut result = Ok(());
         for _ in 0..n {
             result = self.step(&hold, &cmd);
@@ -316,6 +324,7 @@ impl World {
         }
         self.hold = hold;
         self.zero_cmd = cmd;
+        self.schedule_on = true;
         self.time = 0.0;
         self.steps = 0;
         result
@@ -372,11 +381,17 @@ impl World {
             a.update_controller();
         }
         let h = self.h;
+        // the schedule is sampled once per step, at its start (an empty one changes nothing)
+        let external = if self.schedule_on && !self.config.external_wrenches.is_empty() {
+            self.disturbance + scheduled_wrench(&self.config.external_wrenches, self.time)
+        } else {
+            self.disturbance
+        };
         for _ in 0..self.config.substeps {
             for a in self.arms.iter_mut() {
                 a.integrate(&self.platforms[a.platform], &self.gravity, h);
             }
-            let on_object = self.object_wrench + self.disturbance;
+            let on_object = self.object_wrench + external;
             self.object.step(&on_object, &self.gravity, h);
             for p in self.platforms.iter_mut() {
                 p.integrate(h);
@@ -558,9 +573,18 @@ impl World {
     pub fn set_object_disturbance(&mut self, wrench: Vector6<f64>) {
         self.disturbance = wrench;
     }
-    /// The current external disturbance on the object.
+    /// The current external disturbance on the object (the one set by `set_object_disturbance`).
     pub fn object_disturbance(&self) -> Vector6<f64> {
         self.disturbance
+    }
+    /// The external wrench on the object during the next step: the set disturbance plus the config's
+    /// scheduled wrenches at the current time (world axes, force at the centre of mass; torque).
+    pub fn object_external_wrench(&self) -> Vector6<f64> {
+        if self.schedule_on {
+            self.disturbance + scheduled_wrench(&self.config.external_wrenches, self.time)
+        } else {
+            self.disturbance
+        }
     }
     /// Platform `k`.
     pub fn platform(&self, k: usize) -> &OmniPlatform {
