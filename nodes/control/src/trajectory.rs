@@ -1,12 +1,16 @@
 //! Object trajectory generators (section IV-B): the paper's figure eight, a straight line with
-//! acceleration ramps and a rest-to-rest waypoint path, each giving pose, twist and acceleration of the
-//! object at any time `t` (clamped to `[0, duration()]`), evaluated without allocation.
+//! acceleration ramps (the issue-9 straight transport: 5 m at 0.1 m/s with 0.1 m/s^2 ramps), a
+//! rest-to-rest waypoint path, a rotating arc (the object turns with its path, so grasp points are
+//! observable) and a hold at rest (pushes on the object at rest), each giving pose, twist and acceleration
+//! of the object at any time `t` (clamped to `[0, duration()]`), evaluated without allocation.
 //!
 //! Twists and accelerations are `(linear; angular)` of the object origin in **world** axes;
 //! [`TrajectorySample::body_twist`] gives the object-frame twist `xdot_obj,d^o` that (5) needs.
 
 use crate::errors::ControlError;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
+#[cfg(test)]
+use std::f64::consts::FRAC_PI_2;
 use std::f64::consts::{PI, TAU};
 
 /// Desired object motion at one instant.
@@ -342,6 +346,179 @@ impl Trajectory for WaypointPath {
     }
 }
 
+/// Trapezoidal profile of a path parameter `s` from 0 to 1: constant acceleration `sdd_max` up to
+/// `sd_max`, cruise, and down to rest (triangular when 1 is too short to reach the cruise rate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Trapezoid {
+    sd_max: f64,
+    sdd_max: f64,
+    t_acc: f64,
+    t_total: f64,
+}
+
+impl Trapezoid {
+    fn new(sd_max: f64, sdd_max: f64) -> Self {
+        if sd_max * sd_max / sdd_max >= 1.0 {
+            let t_acc = (1.0 / sdd_max).sqrt();
+            Trapezoid {
+                sd_max: sdd_max * t_acc,
+                sdd_max,
+                t_acc,
+                t_total: 2.0 * t_acc,
+            }
+        } else {
+            let t_acc = sd_max / sdd_max;
+            Trapezoid {
+                sd_max,
+                sdd_max,
+                t_acc,
+                t_total: 1.0 / sd_max + t_acc,
+            }
+        }
+    }
+    fn s(&self, t: f64) -> (f64, f64, f64) {
+        let t = t.clamp(0.0, self.t_total);
+        let (a, ta, tt) = (self.sdd_max, self.t_acc, self.t_total);
+        if t < ta {
+            (0.5 * a * t * t, a * t, a)
+        } else if t > tt - ta {
+            let u = tt - t;
+            (1.0 - 0.5 * a * u * u, a * u, if t < tt { -a } else { 0.0 })
+        } else {
+            (0.5 * a * ta * ta + self.sd_max * (t - ta), self.sd_max, 0.0)
+        }
+    }
+}
+
+/// A rotating arc: the object turns by `angle` about the vertical (world z) axis through a centre
+/// `radius` to its left (`angle > 0`, counter-clockwise seen from above) or right (`angle < 0`) in its
+/// start frame, keeping its pose fixed relative to the turning radius, like a carried table taken round a
+/// corner; `radius = 0` turns it in place. `p(t) = c + R_z(theta(t)) (p0 - c)`, `R(t) = R_z(theta(t)) R0`,
+/// twist `(omega x (p - c); omega)` with `omega = theta_dot z`; `theta(t)` has a trapezoidal profile
+/// bounded by `w_max`, `alpha_max` (and by `v_max`, `a_max` at the object origin when `radius > 0`).
+/// The body rotation makes the grasp points observable: a grasp point error `delta rho` commands the
+/// wrong velocity `omega x delta rho` to its arm (issue 9, grasp-point estimation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotatingArc {
+    pub start: Isometry3<f64>,
+    pub centre: Vector3<f64>,
+    pub angle: f64,
+    profile: Trapezoid,
+}
+
+impl RotatingArc {
+    pub fn new(
+        start: Isometry3<f64>,
+        radius: f64,
+        angle: f64,
+        v_max: f64,
+        a_max: f64,
+        w_max: f64,
+        alpha_max: f64,
+    ) -> Result<Self, ControlError> {
+        let bad = |reason: String| ControlError::InvalidTrajectory { reason };
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(bad(format!(
+                "rotating arc: radius must be >= 0, got {radius}"
+            )));
+        }
+        if !(angle.is_finite() && angle.abs() > 1e-9 && angle.abs() <= 2.0 * TAU) {
+            return Err(bad(format!(
+                "rotating arc: angle must be non-zero and at most 4 pi in size, got {angle}"
+            )));
+        }
+        for (n, x) in [
+            ("v_max", v_max),
+            ("a_max", a_max),
+            ("w_max", w_max),
+            ("alpha_max", alpha_max),
+        ] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(bad(format!("rotating arc: {n} must be > 0, got {x}")));
+            }
+        }
+        // the centre lies along the start frame's horizontal left (y) axis, on the turning side
+        let left = start.rotation * Vector3::y();
+        let left = Vector3::new(left.x, left.y, 0.0);
+        if radius > 0.0 && left.norm() < 1e-6 {
+            return Err(bad(
+                "rotating arc: the start frame's y axis is vertical; no horizontal turning side"
+                    .into(),
+            ));
+        }
+        let side = if radius > 0.0 {
+            left.normalize() * radius * angle.signum()
+        } else {
+            Vector3::zeros()
+        };
+        let centre = start.translation.vector + side;
+        let a = angle.abs();
+        let (w, al) = if radius > 0.0 {
+            (w_max.min(v_max / radius), alpha_max.min(a_max / radius))
+        } else {
+            (w_max, alpha_max)
+        };
+        Ok(RotatingArc {
+            start,
+            centre,
+            angle,
+            profile: Trapezoid::new(w / a, al / a),
+        })
+    }
+}
+
+impl Trajectory for RotatingArc {
+    fn duration(&self) -> f64 {
+        self.profile.t_total
+    }
+    fn sample(&self, t: f64) -> TrajectorySample {
+        let (s, sd, sdd) = self.profile.s(t);
+        let (th, w, al) = (self.angle * s, self.angle * sd, self.angle * sdd);
+        let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), th);
+        let r = rz * (self.start.translation.vector - self.centre);
+        let z = Vector3::z();
+        let omega = z * w;
+        let v = omega.cross(&r);
+        let a = (z * al).cross(&r) + omega.cross(&v);
+        TrajectorySample {
+            pose: Isometry3::from_parts((self.centre + r).into(), rz * self.start.rotation),
+            twist: Vector6::new(v.x, v.y, v.z, 0.0, 0.0, w),
+            acceleration: Vector6::new(a.x, a.y, a.z, 0.0, 0.0, al),
+        }
+    }
+}
+
+/// The object held at rest at `pose` for `duration` seconds (pushes on the object at rest).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold {
+    pub pose: Isometry3<f64>,
+    pub duration: f64,
+}
+
+impl Hold {
+    pub fn new(pose: Isometry3<f64>, duration: f64) -> Result<Self, ControlError> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(ControlError::InvalidTrajectory {
+                reason: format!("hold: duration must be >= 0, got {duration}"),
+            });
+        }
+        Ok(Hold { pose, duration })
+    }
+}
+
+impl Trajectory for Hold {
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+    fn sample(&self, _t: f64) -> TrajectorySample {
+        TrajectorySample {
+            pose: self.pose,
+            twist: Vector6::zeros(),
+            acceleration: Vector6::zeros(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -478,6 +655,65 @@ mod tests {
         );
         check_derivatives(&p, &[]);
         assert!(WaypointPath::new(Isometry3::identity(), &[(Isometry3::identity(), 0.0)]).is_err());
+    }
+
+    #[test]
+    fn issue9_straight_transport_5m() {
+        // 5 m at 0.1 m/s with 0.1 m/s^2 ramps: 1 s up (0.05 m), 49 s cruise (4.9 m), 1 s down: 51 s
+        let a = Isometry3::translation(0.0, 0.0, 0.9);
+        let b = Isometry3::translation(5.0, 0.0, 0.9);
+        let l = StraightLine::new(a, b, 0.1, 0.1, 1.0, 1.0).unwrap();
+        assert!((l.duration() - 51.0).abs() < 1e-9, "{}", l.duration());
+        assert!((l.sample(25.0).twist[0] - 0.1).abs() < 1e-12);
+        assert!((l.sample(0.5).acceleration[0] - 0.1).abs() < 1e-12);
+        assert!((l.sample(51.0).pose.translation.x - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rotating_arc_turns_about_its_centre() {
+        let start = Isometry3::translation(0.0, 0.0, 0.9);
+        let arc = RotatingArc::new(start, 0.5, FRAC_PI_2, 0.05, 0.05, 0.1, 0.1).unwrap();
+        // centre on the left (+y) for a positive turn; radius-limited rates: w = 0.1, alpha = 0.1
+        assert!((arc.centre - Vector3::new(0.0, 0.5, 0.9)).norm() < 1e-12);
+        let end = arc.sample(arc.duration());
+        assert!((end.pose.translation.vector - Vector3::new(0.5, 0.5, 0.9)).norm() < 1e-12);
+        assert!((end.pose.rotation.angle() - FRAC_PI_2).abs() < 1e-12);
+        // trapezoid in theta: 1 s ramps at 0.1 rad/s^2, cruise 0.1 rad/s
+        assert!((arc.duration() - (FRAC_PI_2 / 0.1 + 1.0)).abs() < 1e-9);
+        let mid = arc.sample(0.5 * arc.duration());
+        assert!((mid.twist[5] - 0.1).abs() < 1e-12);
+        assert!((mid.twist.fixed_rows::<3>(0).norm() - 0.05).abs() < 1e-12);
+        // every sample keeps its distance to the centre and its pose relative to the radius
+        for k in 0..=100 {
+            let s = arc.sample(arc.duration() * k as f64 / 100.0);
+            let r = s.pose.translation.vector - arc.centre;
+            assert!((r.norm() - 0.5).abs() < 1e-12);
+            let radial_in_body = s.pose.rotation.inverse() * r;
+            assert!((radial_in_body - Vector3::new(0.0, -0.5, 0.0)).norm() < 1e-12);
+        }
+        check_derivatives(&arc, &[1.0, arc.duration() - 1.0]);
+        // a right turn has its centre on the right; in place: no translation
+        let right = RotatingArc::new(start, 0.5, -1.0, 0.05, 0.05, 0.1, 0.1).unwrap();
+        assert!((right.centre - Vector3::new(0.0, -0.5, 0.9)).norm() < 1e-12);
+        let spin = RotatingArc::new(start, 0.0, 1.0, 0.05, 0.05, 0.2, 0.1).unwrap();
+        let s = spin.sample(3.0);
+        assert!((s.pose.translation.vector - start.translation.vector).norm() < 1e-15);
+        assert!(s.twist[5] > 0.0);
+        check_derivatives(&spin, &[2.0, spin.duration() - 2.0]);
+        assert!(RotatingArc::new(start, -1.0, 1.0, 0.1, 0.1, 0.1, 0.1).is_err());
+        assert!(RotatingArc::new(start, 1.0, 0.0, 0.1, 0.1, 0.1, 0.1).is_err());
+        assert!(RotatingArc::new(start, 1.0, 1.0, 0.1, 0.0, 0.1, 0.1).is_err());
+    }
+
+    #[test]
+    fn hold_stays_at_rest() {
+        let p = Isometry3::translation(0.0, 0.0, 0.9);
+        let h = Hold::new(p, 8.0).unwrap();
+        assert_eq!(h.duration(), 8.0);
+        let s = h.sample(3.0);
+        assert_eq!(s.pose, p);
+        assert_eq!(s.twist, Vector6::zeros());
+        assert!(Hold::new(p, -1.0).is_err());
     }
 
     #[test]
