@@ -20,6 +20,27 @@ pub enum ControlError {
     /// A kinematic model could not be used.
     #[error("kinematics: {reason}")]
     Kinematics { reason: String },
+    /// A weighted pseudo-inverse of the grasp matrix (25) does not exist for the given metric.
+    #[error("weighted pseudo-inverse of G: {reason}")]
+    SingularGrasp { reason: String },
+    /// A requested object rotational impedance (27) is lower than the translational arm impedances
+    /// already give through the grasp spread (see [`crate::object_impedance`]).
+    #[error(
+        "object rotational {quantity} too low about axis ({:.3}, {:.3}, {:.3}): requested {requested:.4}, \
+         the grasp spread already gives {bound:.4} (every arm would need a negative rotational {quantity}); \
+         raise the rotational {quantity} to at least {bound:.4} about that axis or lower the translational one",
+        axis[0], axis[1], axis[2]
+    )]
+    BelowGraspSpread {
+        /// `"M"`, `"D"` or `"K"`.
+        quantity: String,
+        /// Object-frame direction in which the requested rotational block is too low.
+        axis: [f64; 3],
+        /// `u^T X_rr u` requested in that direction.
+        requested: f64,
+        /// `u^T (sum_i -S(rho_i) A_i S(rho_i)) u`: what the translational blocks already give.
+        bound: f64,
+    },
 }
 
 impl ControlError {

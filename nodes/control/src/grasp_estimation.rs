@@ -1,0 +1,427 @@
+//! Online grasp-parameter estimation (issue 9, beyond the paper; cf. its companion paper [9]): per arm,
+//! a gradient-type update of the grasp orientation `eta_i` and grasp point `rho_i` from the arm's own
+//! commanded velocity (5) and the internal wrench (24) it feels, with a dead zone, a projection onto a
+//! cone / ball around the nominal grasp, and a convergence flag.
+//!
+//! # Error signal and update law (derived)
+//! Arm `i` commands the end-effector body twist (5) `xdot_i,d(theta_hat) = R_hat^T (v + omega x rho_hat;
+//! omega)` (`R_hat = R_oi` of `eta_hat`, `(v; omega)` the object body twist). With a wrong estimate the
+//! commanded pose drifts from the object-compatible one by `d` with `d_dot = xdot_i,d(theta_hat) -
+//! xdot_i^* ~ Y theta_tilde` (21), `theta_tilde = theta_hat - theta^*` and the regressor
+//! `Y = d xdot_i,d / d theta_hat`. The rigid object holds the end effector, so the impedance (28)
+//! deflects by `-d` and the arm feels the internal load (22)
+//! `h = -(M d_ddot + D d_dot + K d)` (load on the gripper, [`crate::object`]; quasi-statically `-K d`).
+//! The internal-force energy `V = 1/2 h^T K^-1 h = 1/2 d^T K d` changes at the rate
+//! `V_dot = d^T K d_dot = -h^T (xdot_i,d(theta_hat) - xdot_i^*)`, and its gradient with respect to the
+//! estimate is `dV_dot / d theta_hat = -Y^T h`. The update is the steepest descent of `V_dot`:
+//!
+//! `theta_hat_dot = gamma Y^T e`, `e = h_int - h_int,d` (the internal wrench error, so that a load
+//! distribution's internal target is not mistaken for a grasp error).
+//!
+//! It is a true descent for the total energy: with
+//! `E = 1/2 d_dot^T M d_dot + 1/2 d^T K d + 1/(2 gamma) theta_tilde^T theta_tilde`
+//! and `d_dot = Y theta_tilde`, `E_dot = d_dot^T (M d_ddot + K d) - d_dot^T (M d_ddot + D d_dot + K d)
+//! = -d_dot^T D d_dot <= 0`: the impedance damping dissipates, the estimate error stays bounded and its
+//! excited components (and the drift) go to zero under persistent excitation. (Without `D` the law would
+//! only oscillate; the internal-force feedback, [`crate::internal_force_feedback`], adds dissipation.)
+//!
+//! The regressors, perturbing the estimate as `R_hat exp(delta phi)` (body axes `Sigma_i`) and
+//! `rho_hat + delta rho` (object axes), with `(v_i; omega_i) = xdot_i,d` and `e_i = R_hat^T e^o`:
+//! - orientation: `d (R_hat^T u) / d delta phi = S(R_hat^T u)`, so `Y_eta = [S(v_i); S(omega_i)]` and
+//!   `delta phi_dot = gamma_eta (e_i,f x v_i + e_i,tau x omega_i)`, applied as
+//!   `eta_hat <- eta_hat exp(delta phi_dot Ts)`;
+//! - grasp point: `d (R_hat^T (omega x rho_hat)) / d rho_hat = R_hat^T S(omega)`, so
+//!   `rho_hat_dot = gamma_rho (e^o_f x omega)` (only the part of `rho` orthogonal to `omega` is observable).
+//!
+//! Check on the paper's case (`eta_4` biased by +5 deg about z, object moving in `+y`): the end effector
+//! runs too far in `+x`, the object pushes it back (`e_f` along `-x`), `e_f x v` is along `-z`: the
+//! estimate turns back by a negative angle about z.
+//!
+//! # Dead zone, projection, convergence, common mode
+//! - Dead zone: `e_f <- e_f max(0, 1 - dz_f / |e_f|)` (same for the torque): continuous, zero inside
+//!   the noise band.
+//! - Projection: after each update the relative rotation `eta_nom^-1 eta_hat` is limited to
+//!   `max_angle` (a cone about the nominal grasp, along the geodesic) and `|rho_hat - rho_nom|` to
+//!   `max_distance` (a ball).
+//! - Convergence: `converged` once the update rates stay below `converged_rate_orientation` and
+//!   `converged_rate_position` for `converged_time` seconds of **excited** motion (commanded speed or
+//!   rate above the `min_excitation_*` thresholds); unexcited samples neither count nor reset.
+//! - Common mode: rotating (or shifting) all grasps together is a rigid re-labelling of the object
+//!   frame: it produces no internal wrench and cannot be estimated; left free, the estimates of all arms
+//!   share the correction of one arm's bias. Set `reference_arm` on one arm to freeze it at its nominal
+//!   grasp (its estimate is always reported converged); the others then converge relative to it.
+//!
+//! Per step: a few 3-vector products and one quaternion exponential; nothing allocates.
+
+use crate::errors::ControlError;
+use crate::grasp::{desired_ee_velocity, GraspGeometry};
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
+
+/// Parameters of the grasp estimator of one arm (validate with [`Self::validate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GraspEstimationParams {
+    /// Sample time (s).
+    pub ts: f64,
+    /// Nominal grasp `(rho_nom, eta_nom)` (object frame): the start of the estimate and the centre of
+    /// the projection.
+    pub nominal: GraspGeometry,
+    /// Estimate the orientation `eta` / the grasp point `rho`.
+    pub estimate_orientation: bool,
+    pub estimate_position: bool,
+    /// `gamma_eta` (rad/J: rad/s per N m/s of `e_f x v`).
+    pub gain_orientation: f64,
+    /// `gamma_rho` (m/(N rad): m/s per N rad/s of `e_f x omega`).
+    pub gain_position: f64,
+    /// Dead zone on the internal force error (N) and torque error (N m).
+    pub dead_zone_force: f64,
+    pub dead_zone_torque: f64,
+    /// Cone half-angle about `eta_nom` (rad) and ball radius about `rho_nom` (m).
+    pub max_angle: f64,
+    pub max_distance: f64,
+    /// Freeze this arm at its nominal grasp (removes the unobservable common mode).
+    pub reference_arm: bool,
+    /// Convergence thresholds on the update rates (rad/s, m/s) and the time they must hold (s).
+    pub converged_rate_orientation: f64,
+    pub converged_rate_position: f64,
+    pub converged_time: f64,
+    /// Motion needed for a sample to count towards convergence: commanded grasp-point speed (m/s) or
+    /// object rotation rate (rad/s).
+    pub min_excitation_speed: f64,
+    pub min_excitation_rate: f64,
+}
+
+impl GraspEstimationParams {
+    /// Defaults for the paper's team (4 arms, `K = 200 N/m`, speeds ~0.1 m/s): orientation and
+    /// position estimation on, cone 10 deg, ball 15 cm, dead zone 0.3 N / 0.03 N m, converged below
+    /// 0.1 deg/s and 1 mm/s for 2 s of motion faster than 1 cm/s or 0.02 rad/s.
+    pub fn new(ts: f64, nominal: GraspGeometry) -> Self {
+        GraspEstimationParams {
+            ts,
+            nominal,
+            estimate_orientation: true,
+            estimate_position: true,
+            gain_orientation: 3.0,
+            gain_position: 3.0,
+            dead_zone_force: 0.3,
+            dead_zone_torque: 0.03,
+            max_angle: 10f64.to_radians(),
+            max_distance: 0.15,
+            reference_arm: false,
+            converged_rate_orientation: 0.1f64.to_radians(),
+            converged_rate_position: 0.001,
+            converged_time: 2.0,
+            min_excitation_speed: 0.01,
+            min_excitation_rate: 0.02,
+        }
+    }
+
+    /// Refuse non-finite or negative values with the parameter's name.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        if !(self.ts.is_finite() && self.ts > 0.0) {
+            return Err(ControlError::param(
+                "grasp_estimation.ts",
+                format!("must be a positive sample time, got {}", self.ts),
+            ));
+        }
+        if self.nominal.rho.iter().any(|x| !x.is_finite())
+            || self.nominal.eta.coords.iter().any(|x| !x.is_finite())
+        {
+            return Err(ControlError::param(
+                "grasp_estimation.nominal",
+                "non-finite grasp",
+            ));
+        }
+        for (name, v) in [
+            ("grasp_estimation.gain_orientation", self.gain_orientation),
+            ("grasp_estimation.gain_position", self.gain_position),
+            ("grasp_estimation.dead_zone_force", self.dead_zone_force),
+            ("grasp_estimation.dead_zone_torque", self.dead_zone_torque),
+            ("grasp_estimation.max_angle", self.max_angle),
+            ("grasp_estimation.max_distance", self.max_distance),
+            (
+                "grasp_estimation.converged_rate_orientation",
+                self.converged_rate_orientation,
+            ),
+            (
+                "grasp_estimation.converged_rate_position",
+                self.converged_rate_position,
+            ),
+            ("grasp_estimation.converged_time", self.converged_time),
+            (
+                "grasp_estimation.min_excitation_speed",
+                self.min_excitation_speed,
+            ),
+            (
+                "grasp_estimation.min_excitation_rate",
+                self.min_excitation_rate,
+            ),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ControlError::param(
+                    name,
+                    format!("must be finite and >= 0, got {v}"),
+                ));
+            }
+        }
+        if self.max_angle >= std::f64::consts::PI {
+            return Err(ControlError::param(
+                "grasp_estimation.max_angle",
+                format!("must be below pi (a cone), got {}", self.max_angle),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Mutable state of the estimator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GraspEstimationState {
+    /// Current estimate `(rho_hat, eta_hat)`.
+    pub estimate: GraspGeometry,
+    /// Excited time (s) the update rates have stayed below the thresholds.
+    pub settled_time: f64,
+    pub converged: bool,
+}
+
+impl GraspEstimationState {
+    /// Start at the nominal grasp.
+    pub fn new(p: &GraspEstimationParams) -> Self {
+        GraspEstimationState {
+            estimate: p.nominal,
+            settled_time: 0.0,
+            converged: p.reference_arm,
+        }
+    }
+    /// Angle (rad) between the estimate and the nominal orientation.
+    pub fn angle_from_nominal(&self, p: &GraspEstimationParams) -> f64 {
+        (p.nominal.eta.inverse() * self.estimate.eta).angle()
+    }
+    /// `rho_hat - rho_nom` (m).
+    pub fn offset_from_nominal(&self, p: &GraspEstimationParams) -> Vector3<f64> {
+        self.estimate.rho - p.nominal.rho
+    }
+}
+
+/// Output of one estimator step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GraspEstimationOutput {
+    /// Estimate after the update (use it for (5) from the next cycle on).
+    pub estimate: GraspGeometry,
+    pub converged: bool,
+    /// Update rates `|delta phi_dot|` (rad/s) and `|rho_hat_dot|` (m/s) of this step.
+    pub rate_orientation: f64,
+    pub rate_position: f64,
+    /// Size of this step's change of `rho_hat` (m) (`GraspEstimate.residual`).
+    pub position_step: f64,
+    /// The motion was fast enough to count towards convergence.
+    pub excited: bool,
+    /// The error was inside the dead zone (no update).
+    pub in_dead_zone: bool,
+    /// The projection onto the cone / ball was active.
+    pub projected: bool,
+    /// A non-finite input was ignored (no update).
+    pub input_rejected: bool,
+}
+
+#[inline]
+fn dead_zone(x: Vector3<f64>, dz: f64) -> Vector3<f64> {
+    let n = x.norm();
+    if n <= dz {
+        Vector3::zeros()
+    } else {
+        x * (1.0 - dz / n)
+    }
+}
+
+/// One estimator step. `object_twist`: the commanded object body twist `xdot_obj,d^o` (object axes,
+/// as the arm gets it); `internal_error`: this arm's internal wrench minus its target,
+/// `f_int,i^o - f_int,d,i^o`, in **object axes** at the grasp point (load on the gripper).
+pub fn grasp_estimation_step(
+    p: &GraspEstimationParams,
+    s: &mut GraspEstimationState,
+    object_twist: &Vector6<f64>,
+    internal_error: &Vector6<f64>,
+) -> GraspEstimationOutput {
+    let rejected = object_twist
+        .iter()
+        .chain(internal_error.iter())
+        .any(|x| !x.is_finite());
+    let cmd = desired_ee_velocity(&s.estimate, object_twist);
+    let v_i = Vector3::new(cmd[0], cmd[1], cmd[2]);
+    let w_i = Vector3::new(cmd[3], cmd[4], cmd[5]);
+    let omega_o = Vector3::new(object_twist[3], object_twist[4], object_twist[5]);
+    let excited = !rejected
+        && (v_i.norm() >= p.min_excitation_speed.max(1e-12)
+            || omega_o.norm() >= p.min_excitation_rate.max(1e-12));
+    let mut out = GraspEstimationOutput {
+        estimate: s.estimate,
+        converged: s.converged,
+        rate_orientation: 0.0,
+        rate_position: 0.0,
+        position_step: 0.0,
+        excited,
+        in_dead_zone: false,
+        projected: false,
+        input_rejected: rejected,
+    };
+    if p.reference_arm || rejected {
+        return out;
+    }
+    let e_f_o = dead_zone(
+        Vector3::new(internal_error[0], internal_error[1], internal_error[2]),
+        p.dead_zone_force,
+    );
+    let e_t_o = dead_zone(
+        Vector3::new(internal_error[3], internal_error[4], internal_error[5]),
+        p.dead_zone_torque,
+    );
+    out.in_dead_zone = e_f_o == Vector3::zeros() && e_t_o == Vector3::zeros();
+    let r_inv = s.estimate.eta.inverse();
+    let e_f_i = r_inv * e_f_o;
+    let e_t_i = r_inv * e_t_o;
+
+    let mut eta = s.estimate.eta;
+    if p.estimate_orientation {
+        let dphi = (e_f_i.cross(&v_i) + e_t_i.cross(&w_i)) * p.gain_orientation;
+        out.rate_orientation = dphi.norm();
+        eta *= UnitQuaternion::from_scaled_axis(dphi * p.ts);
+        eta.renormalize_fast();
+        let rel = p.nominal.eta.inverse() * eta;
+        let ang = rel.angle();
+        if ang > p.max_angle {
+            let axis = rel.scaled_axis() / ang;
+            eta = p.nominal.eta * UnitQuaternion::from_scaled_axis(axis * p.max_angle);
+            out.projected = true;
+        }
+    }
+    let mut rho = s.estimate.rho;
+    if p.estimate_position {
+        let drho = e_f_o.cross(&omega_o) * p.gain_position;
+        out.rate_position = drho.norm();
+        rho += drho * p.ts;
+        let off = rho - p.nominal.rho;
+        let n = off.norm();
+        if n > p.max_distance {
+            rho = p.nominal.rho + off * (p.max_distance / n);
+            out.projected = true;
+        }
+    }
+    out.position_step = (rho - s.estimate.rho).norm();
+    s.estimate = GraspGeometry::new(rho, eta);
+
+    if excited {
+        if out.rate_orientation <= p.converged_rate_orientation
+            && out.rate_position <= p.converged_rate_position
+        {
+            s.settled_time += p.ts;
+        } else {
+            s.settled_time = 0.0;
+        }
+        s.converged = s.settled_time + 1e-9 >= p.converged_time;
+    }
+    out.estimate = s.estimate;
+    out.converged = s.converged;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn nominal() -> GraspGeometry {
+        GraspGeometry::from_paper([-0.39, 0.28, 0.0], [1.0, 0.0, 0.0, 0.0])
+    }
+
+    #[test]
+    fn paper_bias_direction_turns_the_estimate_back() {
+        // estimate biased +5 deg about z, true grasp identity; object moving +y: the object pushes the
+        // end effector back in -x (object axes): the update must be a negative rotation about z
+        let mut p = GraspEstimationParams::new(0.001, nominal());
+        p.nominal.eta = UnitQuaternion::from_euler_angles(0.0, 0.0, 5f64.to_radians());
+        p.max_angle = 0.5;
+        let mut s = GraspEstimationState::new(&p);
+        let twist = Vector6::new(0.0, 0.078, 0.0, 0.0, 0.0, 0.0);
+        let e = Vector6::new(-2.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let yaw0 = s.estimate.eta.euler_angles().2;
+        let out = grasp_estimation_step(&p, &mut s, &twist, &e);
+        assert!(s.estimate.eta.euler_angles().2 < yaw0);
+        // closed form of the rate: gamma |e_f - dz| |v| (e_f orthogonal to v)
+        let expect = p.gain_orientation * (2.0 - p.dead_zone_force) * 0.078;
+        assert!(
+            (out.rate_orientation - expect).abs() < 1e-3 * expect,
+            "{out:?}"
+        );
+        assert_eq!(out.rate_position, 0.0); // no rotation: rho unobservable
+    }
+
+    #[test]
+    fn grasp_point_update_direction() {
+        // rho_hat too far in +x, object turning +z: the grasp point runs in +y, pushed back in -y
+        let p = GraspEstimationParams::new(0.001, nominal());
+        let mut s = GraspEstimationState::new(&p);
+        let twist = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.2);
+        let e = Vector6::new(0.0, -1.3, 0.0, 0.0, 0.0, 0.0);
+        let out = grasp_estimation_step(&p, &mut s, &twist, &e);
+        let d = s.offset_from_nominal(&p);
+        assert!(d.x < 0.0 && d.y.abs() < 1e-15 && d.z.abs() < 1e-15, "{d}");
+        let expect = p.gain_position * (1.3 - p.dead_zone_force) * 0.2;
+        assert!((out.rate_position - expect).abs() < 1e-12);
+        assert!((out.position_step - expect * 0.001).abs() < 1e-15);
+    }
+
+    #[test]
+    fn dead_zone_projection_reference_and_convergence() {
+        let mut p = GraspEstimationParams::new(0.001, nominal());
+        p.converged_time = 0.5;
+        let mut s = GraspEstimationState::new(&p);
+        let twist = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.3);
+        // inside the dead zone: no update, counts towards convergence
+        let small = Vector6::new(0.2, -0.1, 0.0, 0.0, 0.02, 0.0);
+        for _ in 0..499 {
+            let o = grasp_estimation_step(&p, &mut s, &twist, &small);
+            assert!(o.in_dead_zone && !o.converged);
+        }
+        let o = grasp_estimation_step(&p, &mut s, &twist, &small);
+        assert!(o.converged && s.estimate == p.nominal);
+        // a large persistent error drives the estimate to the cone and ball boundaries, resets convergence
+        let big = Vector6::new(0.0, 50.0, 0.0, 0.0, 0.0, 5.0);
+        let mut proj = false;
+        for _ in 0..20_000 {
+            proj |= grasp_estimation_step(&p, &mut s, &twist, &big).projected;
+        }
+        assert!(proj && !s.converged);
+        assert!(s.angle_from_nominal(&p) <= p.max_angle + 1e-12);
+        assert!((s.angle_from_nominal(&p) - p.max_angle).abs() < 1e-9);
+        assert!((s.offset_from_nominal(&p).norm() - p.max_distance).abs() < 1e-12);
+        // unexcited samples neither count nor reset
+        let t0 = s.settled_time;
+        grasp_estimation_step(&p, &mut s, &Vector6::zeros(), &small);
+        assert_eq!(s.settled_time, t0);
+        // reference arm: frozen, always converged
+        p.reference_arm = true;
+        let mut r = GraspEstimationState::new(&p);
+        let o = grasp_estimation_step(&p, &mut r, &twist, &big);
+        assert!(o.converged && r.estimate == p.nominal);
+        // NaN input is ignored
+        let mut q = GraspEstimationState::new(&GraspEstimationParams::new(0.001, nominal()));
+        let mut nan = big;
+        nan[1] = f64::NAN;
+        let o = grasp_estimation_step(&p, &mut q, &twist, &nan);
+        assert!(o.input_rejected && q.estimate == p.nominal);
+    }
+
+    #[test]
+    fn validate_names_the_parameter() {
+        let mut p = GraspEstimationParams::new(0.001, nominal());
+        assert!(p.validate().is_ok());
+        p.gain_position = -1.0;
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("gain_position"));
+        p.gain_position = 1.0;
+        p.max_angle = 4.0;
+        assert!(p.validate().unwrap_err().to_string().contains("max_angle"));
+    }
+}
