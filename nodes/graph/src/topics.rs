@@ -60,6 +60,10 @@ pub fn joint_reference(arm: &str) -> String {
 pub fn ee_pose(arm: &str) -> String {
     format!("/{arm}/ee_pose")
 }
+/// `/{arm}/grasp_estimate`
+pub fn grasp_estimate(arm: &str) -> String {
+    format!("/{arm}/grasp_estimate")
+}
 /// `/{platform}/cmd_vel`
 pub fn cmd_vel(platform: &str) -> String {
     format!("/{platform}/cmd_vel")
@@ -192,6 +196,14 @@ pub const TOPICS: &[TopicSpec] = &[
         content: "f_int per arm (24)",
     },
     TopicSpec {
+        name: "/{arm}/grasp_estimate",
+        type_name: "coop_msgs/msg/GraspEstimate",
+        publisher: "arm (grasp_estimation.enabled)",
+        subscribers: "recorder, anyone",
+        qos: Qos::Reliable,
+        content: "online grasp estimate rho_i, eta_i and its convergence state (issue 9)",
+    },
+    TopicSpec {
         name: TEAM_STATUS,
         type_name: "coop_msgs/msg/TeamStatus",
         publisher: "sim_bridge",
@@ -243,6 +255,7 @@ mod tests {
             wrench("{arm}"),
             joint_reference("{arm}"),
             ee_pose("{arm}"),
+            grasp_estimate("{arm}"),
             cmd_vel("{platform}"),
             ee_compensation("{platform}"),
             odom("{platform}"),
