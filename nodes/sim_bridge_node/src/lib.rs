@@ -358,6 +358,7 @@ impl SimBridge {
     fn publish_step(&mut self, k: u64) -> Result<(), NodeError> {
         let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
         self.outputs.fill(&mut self.world, k, self.ts_ns, with_tf);
+        self.outputs.summary.latency.published(k);
         self.publish_cached(with_tf)?;
         if let Some(t) = self.tracer.as_mut() {
             if k.is_multiple_of(self.trace_every) {
@@ -566,6 +567,7 @@ impl SimBridge {
                             continue;
                         };
                         let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                        self.outputs.summary.latency.arrived(i, step);
                         match Self::fill_reference(&self.joint_names[i], &m, &mut scratch) {
                             Ok(()) => {
                                 let offer = refs[i].offer(step, k, |slot| {
@@ -679,6 +681,7 @@ impl SimBridge {
                             continue;
                         };
                         let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                        self.outputs.summary.latency.arrived(i, step);
                         if step < held_step[i] {
                             continue;
                         }
