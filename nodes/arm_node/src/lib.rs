@@ -23,6 +23,7 @@
 
 pub mod kinematics;
 pub mod node;
+pub mod options;
 pub mod params;
 pub mod steps;
 

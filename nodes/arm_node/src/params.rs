@@ -81,6 +81,7 @@ pub const PAPER_STIFFNESS: [f64; 6] = [200.0, 200.0, 200.0, 10.0, 10.0, 10.0];
 
 /// Declares every parameter of the arm node, and the validator.
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
+    let b = crate::options::declare(b); // issue 9 options (off by default)
     b.declare(Param::string("mode", "lockstep").read_only().description("lockstep | realtime"))
         .declare(Param::f64("ts", 0.001).range(1e-5, 0.1, 0.0).read_only().description("Sample time Ts [s] (same in every node)"))
         .declare(Param::i64("arm_id", 1).int_range(1, 64, 0).read_only().description("1-based paper index i"))

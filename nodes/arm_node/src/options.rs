@@ -1,0 +1,664 @@
+//! Issue 9 options of the arm node (all off by default: with none enabled the node computes exactly
+//! what it computed before, bit for bit): internal-force feedback, online grasp estimation, a load
+//! share, and the data path they need.
+//!
+//! # Data path: `/object/internal_wrench` (explicit, optional)
+//! The internal wrench (24) needs every arm's wrench. An arm subscribes to
+//! `/object/internal_wrench` (internal_wrench_node) only when `internal_force_feedback.enabled` or
+//! `grasp_estimation.enabled` is set, and takes from it one 6-vector: the net object wrench
+//! `f_obj = sum_j G_j h_j^o` (23) of the **previous** step, from the per-arm `measured` entries (object
+//! axes, at each grasp point) and the team's grasp points `team.rho`. Its own wrench it takes fresh
+//! from its own sensor with its own (estimated) grasp. Chosen over subscribing to the other arms'
+//! `/{arm}/wrench` because those are in each arm's sensor frame: turning them into object axes would need
+//! every other arm's joint state, URDF and grasp in every arm node; the internal_wrench_node already
+//! does exactly that once, for everybody. Using step `k-1` keeps it off the critical path (like the
+//! platform compensation (33)): the internal_wrench_node computes `k-1` while the arms compute `k-1`.
+//! In lockstep the arm waits for `internal_wrench(k-1)`; if it has not come 0.5 s (wall) after every
+//! other input of the step, the newest one is used and counted (a lost sample must not hang the team).
+//!
+//! # Per step (after `arm_step(k)`, which gives the end-effector wrench `h_i` in base axes)
+//! 1. `R_bo = R_be eta_hat^-1`, `h_i^o = R_bo^T h_i`, `g^o = R_bo^T g`;
+//! 2. `f_int,i^o = h_i^o - B^K_i f_obj` (stiffness metric: `coop_control::load_distribution`,
+//!    `B^K_i` built at start from `team.rho` and this arm's stiffness, assumed the same for every arm);
+//! 3. target `f_int,d,i^o = c_i G_i^-1 w_g - B^K_i w_g` with `w_g = (m_o g^o; 0)`: the internal part of
+//!    the load distribution (shares `load_share`, equal by default), so the feedback keeps the shares;
+//! 4. grasp estimation (`coop_control::grasp_estimation`) with the commanded object twist of step `k`
+//!    and the error `e^o = f_int,i^o - f_int,d,i^o`; the new estimate is used by (5) and the gravity
+//!    compensation from step `k+1`, and published on `/{arm}/grasp_estimate` every
+//!    `grasp_estimation.publish_every` steps;
+//! 5. internal-force feedback (`coop_control::internal_force_feedback`) with `R_bo e^o` and `K_i` (base
+//!    axes): the change of its offset `xi` moves the suspension point `x_i,d(k+1)` (the reference (34)
+//!    follows through the CLIK).
+//!
+//! The load share alone needs no data path: the gravity compensation of `arm_step` removes
+//! `(1/N) G_i^-1 (m g; 0)`, which is linear in `m`, so a share `c_i` is the mass `c_i N m_o` there.
+
+use coop_control::grasp::GraspGeometry;
+use coop_control::grasp_estimation::{
+    grasp_estimation_step, GraspEstimationOutput, GraspEstimationParams, GraspEstimationState,
+};
+use coop_control::internal_force_feedback::{
+    internal_force_feedback_step, rotate_wrench, InternalForceFeedbackParams,
+    InternalForceFeedbackState,
+};
+use coop_control::load_distribution::{gravity_load_share, WeightedPseudoInverse};
+use coop_control::object::GraspMatrix;
+use coop_graph::{frames, topics};
+use coop_msgs::geometry_msgs::{Point, Quaternion as QuatMsg};
+use coop_msgs::msg::{GraspEstimate, InternalWrenchArray};
+use coop_msgs::std_msgs::Header;
+use coop_runtime::params::Param;
+use coop_runtime::{never, qos, NodeBuilder, NodeHandle, Publisher, Receiver, Subscription};
+use nalgebra::{Isometry3, Matrix6, UnitQuaternion, Vector3, Vector6};
+
+use crate::node::own_topic;
+use crate::params::{ParamSource, Tunables};
+use crate::steps::StepRing;
+use crate::NodeError;
+
+/// Largest team the options support (the pseudo-inverse is built for a fixed size).
+pub const MAX_TEAM: usize = 8;
+
+/// Declares the option parameters (read-only: chosen at start).
+pub fn declare(b: NodeBuilder) -> NodeBuilder {
+    b.declare(Param::bool("internal_force_feedback.enabled", false).read_only().description("Integral action on the internal wrench (issue 9); needs /object/internal_wrench and team.rho"))
+        .declare(Param::f64("internal_force_feedback.gain", 2.0).range(0.0, 100.0, 0.0).read_only().description("k_I [1/s]: inverse time constant of the internal-force decay"))
+        .declare(Param::f64("internal_force_feedback.max_translation", 0.05).range(0.0, 1.0, 0.0).read_only().description("Anti-windup clamp of the reference offset [m]"))
+        .declare(Param::f64("internal_force_feedback.max_rotation", 0.1).range(0.0, 3.0, 0.0).read_only().description("Anti-windup clamp of the reference rotation [rad]"))
+        .declare(Param::bool("grasp_estimation.enabled", false).read_only().description("Online estimation of this arm's grasp (issue 9); needs /object/internal_wrench and team.rho"))
+        .declare(Param::bool("grasp_estimation.orientation", true).read_only().description("Estimate eta_i"))
+        .declare(Param::bool("grasp_estimation.position", true).read_only().description("Estimate rho_i"))
+        .declare(Param::f64("grasp_estimation.gain_orientation", 3.0).range(0.0, 1e4, 0.0).read_only().description("gamma_eta [rad/J]"))
+        .declare(Param::f64("grasp_estimation.gain_position", 3.0).range(0.0, 1e4, 0.0).read_only().description("gamma_rho [m/(N rad)]"))
+        .declare(Param::f64("grasp_estimation.dead_zone_force", 0.3).range(0.0, 100.0, 0.0).read_only().description("Dead zone on the internal force error [N]"))
+        .declare(Param::f64("grasp_estimation.dead_zone_torque", 0.03).range(0.0, 100.0, 0.0).read_only().description("Dead zone on the internal torque error [N m]"))
+        .declare(Param::f64("grasp_estimation.max_angle", 10.0).range(0.0, 179.0, 0.0).read_only().description("Cone half-angle about the nominal eta [deg]"))
+        .declare(Param::f64("grasp_estimation.max_distance", 0.15).range(0.0, 10.0, 0.0).read_only().description("Ball radius about the nominal rho [m]"))
+        .declare(Param::bool("grasp_estimation.reference_arm", false).read_only().description("Freeze this arm at its nominal grasp (the common mode is not observable)"))
+        .declare(Param::f64("grasp_estimation.converged_time", 2.0).range(0.0, 1e3, 0.0).read_only().description("Excited time the update must stay small to count as converged [s]"))
+        .declare(Param::i64("grasp_estimation.publish_every", 10).int_range(1, 100000, 0).read_only().description("Publish /{arm}/grasp_estimate every n steps"))
+        .declare(Param::f64_array("team.rho", &[]).read_only().description("Grasp points of every arm of the team, 3 per arm in arm_id order (object frame) [m]; needed by the options").constraints("3 x n_arms finite values"))
+        .declare(Param::f64_array("load_share", &[]).read_only().description("Capacity shares of the object load, one per arm in arm_id order (empty: equal, the paper's)").constraints("n_arms values >= 0, not all zero"))
+}
+
+/// The validated options of one arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// 0-based index of this arm in the team.
+    pub index: usize,
+    pub n_arms: usize,
+    /// Normalised share `c_i` of this arm (`1/N` without `load_share`).
+    pub share: f64,
+    /// `load_share` was given.
+    pub shares_given: bool,
+    pub feedback: Option<InternalForceFeedbackParams>,
+    pub estimation: Option<GraspEstimationParams>,
+    pub publish_every: u64,
+    /// Team grasp points (object frame), `n_arms` used.
+    pub team_rho: [Vector3<f64>; MAX_TEAM],
+    /// `B^K_i` of the stiffness-metric pseudo-inverse (object axes).
+    pub split_block: Matrix6<f64>,
+}
+
+/// Mutable state of the options.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OptionsState {
+    pub feedback: InternalForceFeedbackState,
+    pub estimation: Option<GraspEstimationState>,
+    /// Last output of the estimator (for publishing).
+    pub last_estimate: Option<GraspEstimationOutput>,
+    /// Internal wrench error `f_int,i^o - f_int,d,i^o` of the last step (object axes).
+    pub last_error: Vector6<f64>,
+}
+
+macro_rules! split_block_for {
+    ($n:expr, $rho:expr, $k:expr, $i:expr, $($size:literal),*) => {
+        match $n {
+            $($size => {
+                let rho: [Vector3<f64>; $size] = core::array::from_fn(|j| $rho[j]);
+                let k: [Matrix6<f64>; $size] = [$k; $size];
+                WeightedPseudoInverse::<$size>::from_stiffness(GraspMatrix::new(rho), &k)
+                    .map(|w| *w.block($i))
+            })*
+            _ => unreachable!("team size checked"),
+        }
+    };
+}
+
+impl Options {
+    /// True if an option needs the team's wrenches.
+    pub fn needs_team(&self) -> bool {
+        self.feedback.is_some() || self.estimation.is_some()
+    }
+
+    /// Reads and validates the options. `Err((parameter, reason))`.
+    pub fn from_params(
+        s: &dyn ParamSource,
+        t: &Tunables,
+        arm_id: i64,
+        ts: f64,
+    ) -> Result<Options, (String, String)> {
+        let bad = |p: &str, r: String| (p.to_string(), r);
+        let b = |n: &str| s.bool(n).unwrap_or(false);
+        let f = |n: &str| s.f64(n).unwrap_or(0.0);
+        let n = t.n_arms;
+        let index = (arm_id - 1).max(0) as usize;
+        if index >= n {
+            return Err(bad(
+                "arm_id",
+                format!("arm_id {arm_id} is outside the team of n_arms = {n}"),
+            ));
+        }
+        let shares = s.f64s("load_share").unwrap_or_default();
+        let shares_given = !shares.is_empty();
+        let share = if shares_given {
+            if shares.len() != n {
+                return Err(bad(
+                    "load_share",
+                    format!(
+                        "needs one share per arm (n_arms = {n}), got {}",
+                        shares.len()
+                    ),
+                ));
+            }
+            if let Some(j) = shares.iter().position(|c| !(c.is_finite() && *c >= 0.0)) {
+                return Err(bad(
+                    "load_share",
+                    format!("share {j} must be finite and >= 0, got {}", shares[j]),
+                ));
+            }
+            let sum: f64 = shares.iter().sum();
+            if sum <= 0.0 {
+                return Err(bad("load_share", "at least one share must be > 0".into()));
+            }
+            shares[index] / sum
+        } else {
+            1.0 / n as f64
+        };
+        let fb_on = b("internal_force_feedback.enabled");
+        let est_on = b("grasp_estimation.enabled");
+        let mut team_rho = [Vector3::zeros(); MAX_TEAM];
+        let mut split_block = Matrix6::zeros();
+        if fb_on || est_on {
+            if n > MAX_TEAM {
+                return Err(bad(
+                    "n_arms",
+                    format!("the issue-9 options support teams of up to {MAX_TEAM} arms, got {n}"),
+                ));
+            }
+            let rho = s.f64s("team.rho").unwrap_or_default();
+            if rho.len() != 3 * n || rho.iter().any(|x| !x.is_finite()) {
+                return Err(bad("team.rho", format!("internal_force_feedback / grasp_estimation need the team's grasp points: 3 x n_arms = {} finite values, got {}", 3 * n, rho.len())));
+            }
+            for j in 0..n {
+                team_rho[j] = Vector3::new(rho[3 * j], rho[3 * j + 1], rho[3 * j + 2]);
+            }
+            let k = t.impedance.gains.k;
+            let d = k.diagonal();
+            let iso =
+                |a: usize| (d[a + 1] - d[a]).abs() + (d[a + 2] - d[a]).abs() <= 1e-9 * d[a].abs();
+            if !(iso(0) && iso(3)) || (k - Matrix6::from_diagonal(&d)).amax() > 0.0 {
+                return Err(bad("impedance.stiffness", format!("internal_force_feedback / grasp_estimation use the stiffness metric with K_i^o = K_i, which needs equal translational and equal rotational stiffnesses; got {:?}", d.as_slice())));
+            }
+            split_block = split_block_for!(n, team_rho, k, index, 1, 2, 3, 4, 5, 6, 7, 8)
+                .map_err(|e| bad("team.rho", e.to_string()))?;
+        }
+        let feedback = if fb_on {
+            Some(
+                InternalForceFeedbackParams::new(
+                    ts,
+                    f("internal_force_feedback.gain"),
+                    t.impedance.gains.k,
+                    f("internal_force_feedback.max_translation"),
+                    f("internal_force_feedback.max_rotation"),
+                )
+                .map_err(|e| bad("internal_force_feedback", e.to_string()))?,
+            )
+        } else {
+            None
+        };
+        let estimation = if est_on {
+            let mut p = GraspEstimationParams::new(ts, t.grasp);
+            p.estimate_orientation = b("grasp_estimation.orientation");
+            p.estimate_position = b("grasp_estimation.position");
+            p.gain_orientation = f("grasp_estimation.gain_orientation");
+            p.gain_position = f("grasp_estimation.gain_position");
+            p.dead_zone_force = f("grasp_estimation.dead_zone_force");
+            p.dead_zone_torque = f("grasp_estimation.dead_zone_torque");
+            p.max_angle = f("grasp_estimation.max_angle").to_radians();
+            p.max_distance = f("grasp_estimation.max_distance");
+            p.reference_arm = b("grasp_estimation.reference_arm");
+            p.converged_time = f("grasp_estimation.converged_time");
+            p.validate()
+                .map_err(|e| bad("grasp_estimation", e.to_string()))?;
+            Some(p)
+        } else {
+            None
+        };
+        Ok(Options {
+            index,
+            n_arms: n,
+            share,
+            shares_given,
+            feedback,
+            estimation,
+            publish_every: s.i64("grasp_estimation.publish_every").unwrap_or(10).max(1) as u64,
+            team_rho,
+            split_block,
+        })
+    }
+
+    /// The mass `arm_step`'s equal-share gravity compensation must use for this arm's share:
+    /// `c_i N m_o` (the object mass itself without `load_share`, bit for bit).
+    pub fn compensation_mass(&self, object_mass: f64) -> f64 {
+        if self.shares_given {
+            self.share * self.n_arms as f64 * object_mass
+        } else {
+            object_mass
+        }
+    }
+
+    /// Initial state.
+    pub fn state(&self) -> OptionsState {
+        OptionsState {
+            estimation: self.estimation.as_ref().map(GraspEstimationState::new),
+            ..Default::default()
+        }
+    }
+
+    /// Net object wrench `f_obj = sum_j G_j h_j^o` (23) from the per-arm object-frame wrenches at their
+    /// grasp points (the `measured` entries of `/object/internal_wrench`, arm_id order).
+    pub fn object_wrench(&self, measured: &[Vector6<f64>]) -> Vector6<f64> {
+        let mut w = Vector6::zeros();
+        for (j, h) in measured.iter().enumerate().take(self.n_arms) {
+            let f = Vector3::new(h[0], h[1], h[2]);
+            let t = Vector3::new(h[3], h[4], h[5]) + self.team_rho[j].cross(&f);
+            w += Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z);
+        }
+        w
+    }
+
+    /// One step of the options after `arm_step(k)` (module doc): updates the grasp estimate in
+    /// `grasp` and shifts the suspension point `x_d` by the feedback's change of offset.
+    /// `wrench_ee`: this arm's end-effector wrench of step `k` (base axes, load on the gripper);
+    /// `ee_rotation`: measured `R_be(k)`; `object_twist`: commanded object body twist of step `k`;
+    /// `f_obj`: net object wrench (of step `k-1`); `object_mass` the real `m_o`; `gravity_base` `g`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &self,
+        st: &mut OptionsState,
+        grasp: &mut GraspGeometry,
+        x_d: &mut Isometry3<f64>,
+        wrench_ee: &Vector6<f64>,
+        ee_rotation: &UnitQuaternion<f64>,
+        object_twist: &Vector6<f64>,
+        f_obj: &Vector6<f64>,
+        object_mass: f64,
+        gravity_base: &Vector3<f64>,
+    ) {
+        let r_bo = ee_rotation * grasp.eta.inverse();
+        let r_ob = r_bo.inverse();
+        let h_o = rotate_wrench(&r_ob, wrench_ee);
+        let g_o = r_ob * gravity_base;
+        let f_int = h_o - self.split_block * f_obj;
+        let w_g = g_o * object_mass;
+        let w_g = Vector6::new(w_g.x, w_g.y, w_g.z, 0.0, 0.0, 0.0);
+        let target =
+            gravity_load_share(self.share, &grasp.rho, object_mass, &g_o) - self.split_block * w_g;
+        let e_o = f_int - target;
+        st.last_error = e_o;
+        if let (Some(p), Some(s)) = (&self.estimation, st.estimation.as_mut()) {
+            let out = grasp_estimation_step(p, s, object_twist, &e_o);
+            *grasp = out.estimate;
+            st.last_estimate = Some(out);
+        }
+        if let Some(p) = &self.feedback {
+            let before = st.feedback.offset;
+            internal_force_feedback_step(
+                p,
+                &mut st.feedback,
+                &rotate_wrench(&r_bo, &e_o),
+                &Vector6::zeros(),
+            );
+            let d = st.feedback.offset - before;
+            x_d.translation.vector += Vector3::new(d[0], d[1], d[2]);
+            let rot_before =
+                UnitQuaternion::from_scaled_axis(Vector3::new(before[3], before[4], before[5]));
+            let o = st.feedback.offset;
+            let rot_after = UnitQuaternion::from_scaled_axis(Vector3::new(o[3], o[4], o[5]));
+            x_d.rotation = rot_after * rot_before.inverse() * x_d.rotation;
+        }
+    }
+}
+
+/// Wall time the lockstep loop waits for `internal_wrench(k-1)` once everything else of step `k` is in.
+pub const TEAM_INPUT_PATIENCE: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// Whether step `k` can be computed as far as the team input is concerned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TeamInput {
+    /// Not needed (no option uses it) or the first step (no previous step): zero object wrench.
+    None,
+    /// The net object wrench of step `k-1` (or the newest one after the patience ran out).
+    Ready(Vector6<f64>),
+    /// Lockstep: wait for `internal_wrench(k-1)`.
+    Wait,
+}
+
+/// The options with their topics: owned by the arm node, called at three places (input, gate, step).
+pub struct OptionsRuntime {
+    pub options: Options,
+    pub state: OptionsState,
+    arm_name: String,
+    ts_ns: i64,
+    sub: Option<Subscription<InternalWrenchArray>>,
+    publisher: Option<Publisher<GraspEstimate>>,
+    f_obj: StepRing<Vector6<f64>, 16>,
+    measured: Vec<Vector6<f64>>,
+    waiting: Option<(i64, std::time::Instant)>,
+    /// Steps computed with an older team input than `k-1` (lockstep patience ran out) / without any.
+    pub late_team_inputs: u64,
+    /// `/object/internal_wrench` messages dropped (wrong size, non-finite).
+    pub bad_team_inputs: u64,
+    /// The real object mass `m_o` (the target of the distribution).
+    pub object_mass: f64,
+    steps: u64,
+}
+
+impl OptionsRuntime {
+    /// Reads the options and creates the subscription / publisher they need (none when all are off).
+    pub fn new(
+        node: &NodeHandle,
+        s: &dyn ParamSource,
+        t: &Tunables,
+        ts: f64,
+    ) -> Result<OptionsRuntime, NodeError> {
+        let arm_id = s.i64("arm_id").unwrap_or(1);
+        let options = Options::from_params(s, t, arm_id, ts)
+            .map_err(|(param, reason)| NodeError::Config { param, reason })?;
+        let rel = qos::reliable_state();
+        let sub =
+            if options.needs_team() {
+                Some(node.subscription::<InternalWrenchArray>(
+                    topics::OBJECT_INTERNAL_WRENCH,
+                    rel.clone(),
+                )?)
+            } else {
+                None
+            };
+        let publisher = if options.estimation.is_some() {
+            Some(node.publisher::<GraspEstimate>(&own_topic(topics::grasp_estimate), rel)?)
+        } else {
+            None
+        };
+        let arm_name = node.namespace().trim_start_matches('/').to_string();
+        Ok(OptionsRuntime {
+            state: options.state(),
+            measured: vec![Vector6::zeros(); options.n_arms],
+            options,
+            arm_name,
+            ts_ns: crate::steps::ts_nanos(ts),
+            sub,
+            publisher,
+            f_obj: StepRing::default(),
+            waiting: None,
+            late_team_inputs: 0,
+            bad_team_inputs: 0,
+            object_mass: t.object_mass,
+            steps: 0,
+        })
+    }
+
+    /// The receiver of `/object/internal_wrench` (never ready when no option needs it).
+    pub fn receiver(&self) -> Receiver<InternalWrenchArray> {
+        match &self.sub {
+            Some(s) => s.receiver().clone(),
+            None => never(),
+        }
+    }
+
+    /// The estimator overrides the configured grasp.
+    pub fn estimating(&self) -> bool {
+        self.options.estimation.is_some()
+    }
+
+    /// Stores the net object wrench of a team input.
+    pub fn on_internal_wrench(&mut self, m: &InternalWrenchArray) {
+        if m.arms.len() != self.options.n_arms {
+            self.bad_team_inputs += 1;
+            return;
+        }
+        for (j, a) in m.arms.iter().enumerate() {
+            let (f, t) = (&a.measured.force, &a.measured.torque);
+            self.measured[j] = Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z);
+        }
+        if self
+            .measured
+            .iter()
+            .any(|h| h.iter().any(|x| !x.is_finite()))
+        {
+            self.bad_team_inputs += 1;
+            return;
+        }
+        let w = self.options.object_wrench(&self.measured);
+        self.f_obj
+            .insert(crate::steps::step_of(&m.header.stamp, self.ts_ns), w);
+    }
+
+    /// The team input of step `k` (module doc: `k-1`, lockstep waits with a patience).
+    pub fn team_input(&mut self, k: i64, first: bool, lockstep: bool) -> TeamInput {
+        if !self.options.needs_team() || first {
+            return TeamInput::None;
+        }
+        if let Some(w) = self.f_obj.get(k - 1) {
+            self.waiting = None;
+            return TeamInput::Ready(w);
+        }
+        let newest = self.f_obj.latest().filter(|(s, _)| *s < k);
+        if !lockstep {
+            return newest.map_or(TeamInput::None, |(_, w)| TeamInput::Ready(w));
+        }
+        match self.waiting {
+            Some((s, t0)) if s == k => {
+                if t0.elapsed() >= TEAM_INPUT_PATIENCE {
+                    self.waiting = None;
+                    self.late_team_inputs += 1;
+                    newest.map_or(TeamInput::None, |(_, w)| TeamInput::Ready(w))
+                } else {
+                    TeamInput::Wait
+                }
+            }
+            _ => {
+                self.waiting = Some((k, std::time::Instant::now()));
+                TeamInput::Wait
+            }
+        }
+    }
+
+    /// After `arm_step(k)`: the options' step (see [`Options::step`]) and the estimate's publication.
+    #[allow(clippy::too_many_arguments)]
+    pub fn after_step(
+        &mut self,
+        k: i64,
+        input: TeamInput,
+        grasp: &mut GraspGeometry,
+        x_d: &mut Isometry3<f64>,
+        wrench_ee: &Vector6<f64>,
+        ee_rotation: &UnitQuaternion<f64>,
+        object_twist: &Vector6<f64>,
+        gravity_base: &Vector3<f64>,
+    ) -> Result<(), NodeError> {
+        let TeamInput::Ready(f_obj) = input else {
+            return Ok(());
+        };
+        self.options.step(
+            &mut self.state,
+            grasp,
+            x_d,
+            wrench_ee,
+            ee_rotation,
+            object_twist,
+            &f_obj,
+            self.object_mass,
+            gravity_base,
+        );
+        self.steps += 1;
+        if let (Some(p), Some(out)) = (&self.publisher, self.state.last_estimate) {
+            if self.steps.is_multiple_of(self.options.publish_every) {
+                let (r, q) = (&out.estimate.rho, out.estimate.eta.quaternion());
+                p.publish(GraspEstimate {
+                    header: Header {
+                        stamp: crate::steps::stamp_of(k, self.ts_ns),
+                        frame_id: frames::OBJECT.to_string(),
+                    },
+                    arm_id: self.options.index as u32 + 1,
+                    arm_name: self.arm_name.clone(),
+                    rho: Point {
+                        x: r.x,
+                        y: r.y,
+                        z: r.z,
+                    },
+                    eta: QuatMsg {
+                        x: q.i,
+                        y: q.j,
+                        z: q.k,
+                        w: q.w,
+                    },
+                    converged: out.converged,
+                    residual: out.position_step,
+                })?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coop_control::impedance::ImpedanceGains;
+    use coop_control::load_distribution::LoadDistribution;
+
+    fn paper_rho() -> [Vector3<f64>; 4] {
+        [
+            Vector3::new(0.39, -0.24, 0.0),
+            Vector3::new(0.39, 0.24, 0.0),
+            Vector3::new(-0.39, -0.28, 0.0),
+            Vector3::new(-0.39, 0.28, 0.0),
+        ]
+    }
+
+    fn options(index: usize, shares: Option<[f64; 4]>, fb: bool) -> Options {
+        let k = ImpedanceGains::paper().k;
+        let rho = paper_rho();
+        let mut team_rho = [Vector3::zeros(); MAX_TEAM];
+        team_rho[..4].copy_from_slice(&rho);
+        let split =
+            WeightedPseudoInverse::<4>::from_stiffness(GraspMatrix::new(rho), &[k; 4]).unwrap();
+        let (share, given) = match shares {
+            Some(c) => (c[index] / c.iter().sum::<f64>(), true),
+            None => (0.25, false),
+        };
+        Options {
+            index,
+            n_arms: 4,
+            share,
+            shares_given: given,
+            feedback: fb
+                .then(|| InternalForceFeedbackParams::new(0.001, 2.0, k, 0.05, 0.1).unwrap()),
+            estimation: None,
+            publish_every: 10,
+            team_rho,
+            split_block: *split.block(index),
+        }
+    }
+
+    #[test]
+    fn the_load_share_is_the_compensation_mass_and_nothing_without_it() {
+        let o = options(0, Some([0.3, 0.2, 0.2, 0.3]), false);
+        assert!((o.compensation_mass(10.2) - 0.3 * 4.0 * 10.2).abs() < 1e-12);
+        let plain = options(0, None, false);
+        assert_eq!(plain.compensation_mass(3.2).to_bits(), 3.2f64.to_bits());
+    }
+
+    #[test]
+    fn the_shared_load_gives_no_error_and_a_push_moves_nothing() {
+        // object axes = base axes (identity end-effector and grasp orientation) for the check
+        let shares = [0.3, 0.2, 0.2, 0.3];
+        let rho = paper_rho();
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let m = 10.2;
+        let dist = LoadDistribution::<4>::new(GraspMatrix::new(rho), &shares).unwrap();
+        let w_g = Vector6::new(0.0, 0.0, -9.81 * m, 0.0, 0.0, 0.0);
+        let h: [Vector6<f64>; 4] = dist.desired_wrenches(&w_g);
+        let k = ImpedanceGains::paper().k;
+        let split =
+            WeightedPseudoInverse::<4>::from_stiffness(GraspMatrix::new(rho), &[k; 4]).unwrap();
+        for i in 0..4 {
+            let o = options(i, Some(shares), true);
+            let mut st = o.state();
+            let f_obj = o.object_wrench(&h);
+            assert!((f_obj - w_g).norm() < 1e-9);
+            let mut grasp = GraspGeometry::new(rho[i], UnitQuaternion::identity());
+            let mut x_d = Isometry3::identity();
+            o.step(
+                &mut st,
+                &mut grasp,
+                &mut x_d,
+                &h[i],
+                &UnitQuaternion::identity(),
+                &Vector6::zeros(),
+                &f_obj,
+                m,
+                &g,
+            );
+            assert!(
+                st.last_error.norm() < 1e-9,
+                "arm {i}: shares are the target: {}",
+                st.last_error
+            );
+            assert!(x_d.translation.vector.norm() < 1e-12);
+            // a push distributed through the stiffnesses (what a rigid object does) adds no error
+            let push = Vector6::new(20.0, 0.0, 0.0, 0.0, 0.0, 30.0);
+            let extra = split.distribute(&push);
+            let hp: [Vector6<f64>; 4] = core::array::from_fn(|j| h[j] + extra[j]);
+            let f_obj = o.object_wrench(&hp);
+            o.step(
+                &mut st,
+                &mut grasp,
+                &mut x_d,
+                &hp[i],
+                &UnitQuaternion::identity(),
+                &Vector6::zeros(),
+                &f_obj,
+                m,
+                &g,
+            );
+            assert!(
+                st.last_error.norm() < 1e-9,
+                "arm {i}: push: {}",
+                st.last_error
+            );
+            assert!(x_d.translation.vector.norm() < 1e-12);
+        }
+        // equal shares as the target would see the 30/20/20/30 load as internal: the feedback moves
+        let o = options(0, None, true);
+        let mut st = o.state();
+        let mut grasp = GraspGeometry::new(rho[0], UnitQuaternion::identity());
+        let mut x_d = Isometry3::identity();
+        o.step(
+            &mut st,
+            &mut grasp,
+            &mut x_d,
+            &h[0],
+            &UnitQuaternion::identity(),
+            &Vector6::zeros(),
+            &o.object_wrench(&h),
+            m,
+            &g,
+        );
+        assert!(st.last_error.norm() > 1.0, "{}", st.last_error);
+        // arm 1 carries more than an equal share (load on the gripper: -z); the reference yields down
+        assert!(st.last_error[2] < 0.0 && x_d.translation.z < 0.0);
+    }
+}
