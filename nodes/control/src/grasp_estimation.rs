@@ -38,8 +38,28 @@
 //! estimate turns back by a negative angle about z.
 //!
 //! # Dead zone, projection, convergence, common mode
-//! - Dead zone: `e_f <- e_f max(0, 1 - dz_f / |e_f|)` (same for the torque): continuous, zero inside
-//!   the noise band.
+//! - Noise: the error is first low-passed (`filter_time_constant`, first order; 0 disables), then
+//!   passed through the dead zone `e_f <- e_f max(0, 1 - dz_f / |e_f|)` (same for the torque):
+//!   continuous, zero inside the noise band.
+//!
+//! # With the internal-force feedback on: pass `e + K_i xi_i`
+//! The feedback ([`crate::internal_force_feedback`]) relieves the internal force by moving the
+//! reference by `xi`: the arm then feels `h = -K (d + xi)` instead of `-K d`. Fed the relieved error, the
+//! estimator would see only `~K Y theta_tilde / k_I`, the dead zone would mask estimate errors up to
+//! `dz k_I / (K |v|)`, and the feedback offset would wind up against the remaining drift. Pass instead
+//! the drift-equivalent error `e + K_i xi_i` (object axes;
+//! [`crate::internal_force_feedback::InternalForceFeedbackState::wrench_equivalent`] rotated by
+//! `R_bo^T`): the estimator then converges as without the feedback, and `xi` returns to zero once the
+//! estimate is right. Measured on the 5 m straight transport with a 5 deg bias (tests/team_options.rs):
+//! `e + K xi` gives 0.03 deg estimate error and 2 mm path error, `e` alone 0.40 deg and 24 mm.
+//!
+//! # Observability
+//! Only the components of `theta_tilde` that change the commanded velocity are seen: `rho` orthogonal
+//! to `omega`, `eta` about axes not parallel to the commanded velocity. With a constant body twist (an
+//! arc about a fixed vertical axis, a straight line) a yaw error and a planar grasp-point error are not
+//! separable: `- delta yaw z x v_g + omega z x delta rho` vanishes on a line of `(delta yaw, delta rho)`.
+//! On such motions estimate one of the two (`estimate_orientation` / `estimate_position`); with both on
+//! the internal force is still removed, but the estimate settles on that line.
 //! - Projection: after each update the relative rotation `eta_nom^-1 eta_hat` is limited to
 //!   `max_angle` (a cone about the nominal grasp, along the geodesic) and `|rho_hat - rho_nom|` to
 //!   `max_distance` (a ball).
@@ -72,7 +92,9 @@ pub struct GraspEstimationParams {
     pub gain_orientation: f64,
     /// `gamma_rho` (m/(N rad): m/s per N rad/s of `e_f x omega`).
     pub gain_position: f64,
-    /// Dead zone on the internal force error (N) and torque error (N m).
+    /// Time constant (s) of the first-order low-pass on the internal wrench error (0: none).
+    pub filter_time_constant: f64,
+    /// Dead zone on the (filtered) internal force error (N) and torque error (N m).
     pub dead_zone_force: f64,
     pub dead_zone_torque: f64,
     /// Cone half-angle about `eta_nom` (rad) and ball radius about `rho_nom` (m).
@@ -92,7 +114,8 @@ pub struct GraspEstimationParams {
 
 impl GraspEstimationParams {
     /// Defaults for the paper's team (4 arms, `K = 200 N/m`, speeds ~0.1 m/s): orientation and
-    /// position estimation on, cone 10 deg, ball 15 cm, dead zone 0.3 N / 0.03 N m, converged below
+    /// position estimation on, cone 10 deg, ball 15 cm, error low-pass 50 ms, dead zone 0.1 N / 0.01 N m,
+    /// converged below
     /// 0.1 deg/s and 1 mm/s for 2 s of motion faster than 1 cm/s or 0.02 rad/s.
     pub fn new(ts: f64, nominal: GraspGeometry) -> Self {
         GraspEstimationParams {
@@ -102,8 +125,9 @@ impl GraspEstimationParams {
             estimate_position: true,
             gain_orientation: 3.0,
             gain_position: 3.0,
-            dead_zone_force: 0.3,
-            dead_zone_torque: 0.03,
+            filter_time_constant: 0.05,
+            dead_zone_force: 0.1,
+            dead_zone_torque: 0.01,
             max_angle: 10f64.to_radians(),
             max_distance: 0.15,
             reference_arm: false,
@@ -134,6 +158,10 @@ impl GraspEstimationParams {
         for (name, v) in [
             ("grasp_estimation.gain_orientation", self.gain_orientation),
             ("grasp_estimation.gain_position", self.gain_position),
+            (
+                "grasp_estimation.filter_time_constant",
+                self.filter_time_constant,
+            ),
             ("grasp_estimation.dead_zone_force", self.dead_zone_force),
             ("grasp_estimation.dead_zone_torque", self.dead_zone_torque),
             ("grasp_estimation.max_angle", self.max_angle),
@@ -181,6 +209,8 @@ pub struct GraspEstimationState {
     /// Excited time (s) the update rates have stayed below the thresholds.
     pub settled_time: f64,
     pub converged: bool,
+    /// Low-passed internal wrench error (object axes).
+    pub filtered_error: Vector6<f64>,
 }
 
 impl GraspEstimationState {
@@ -190,6 +220,7 @@ impl GraspEstimationState {
             estimate: p.nominal,
             settled_time: 0.0,
             converged: p.reference_arm,
+            filtered_error: Vector6::zeros(),
         }
     }
     /// Angle (rad) between the estimate and the nominal orientation.
@@ -267,14 +298,11 @@ pub fn grasp_estimation_step(
     if p.reference_arm || rejected {
         return out;
     }
-    let e_f_o = dead_zone(
-        Vector3::new(internal_error[0], internal_error[1], internal_error[2]),
-        p.dead_zone_force,
-    );
-    let e_t_o = dead_zone(
-        Vector3::new(internal_error[3], internal_error[4], internal_error[5]),
-        p.dead_zone_torque,
-    );
+    let a = p.ts / (p.filter_time_constant + p.ts);
+    s.filtered_error += (internal_error - s.filtered_error) * a;
+    let fe = s.filtered_error;
+    let e_f_o = dead_zone(Vector3::new(fe[0], fe[1], fe[2]), p.dead_zone_force);
+    let e_t_o = dead_zone(Vector3::new(fe[3], fe[4], fe[5]), p.dead_zone_torque);
     out.in_dead_zone = e_f_o == Vector3::zeros() && e_t_o == Vector3::zeros();
     let r_inv = s.estimate.eta.inverse();
     let e_f_i = r_inv * e_f_o;
@@ -339,6 +367,7 @@ mod tests {
         let mut p = GraspEstimationParams::new(0.001, nominal());
         p.nominal.eta = UnitQuaternion::from_euler_angles(0.0, 0.0, 5f64.to_radians());
         p.max_angle = 0.5;
+        p.filter_time_constant = 0.0;
         let mut s = GraspEstimationState::new(&p);
         let twist = Vector6::new(0.0, 0.078, 0.0, 0.0, 0.0, 0.0);
         let e = Vector6::new(-2.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -357,7 +386,8 @@ mod tests {
     #[test]
     fn grasp_point_update_direction() {
         // rho_hat too far in +x, object turning +z: the grasp point runs in +y, pushed back in -y
-        let p = GraspEstimationParams::new(0.001, nominal());
+        let mut p = GraspEstimationParams::new(0.001, nominal());
+        p.filter_time_constant = 0.0;
         let mut s = GraspEstimationState::new(&p);
         let twist = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.2);
         let e = Vector6::new(0.0, -1.3, 0.0, 0.0, 0.0, 0.0);
@@ -376,7 +406,7 @@ mod tests {
         let mut s = GraspEstimationState::new(&p);
         let twist = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.3);
         // inside the dead zone: no update, counts towards convergence
-        let small = Vector6::new(0.2, -0.1, 0.0, 0.0, 0.02, 0.0);
+        let small = Vector6::new(0.06, -0.05, 0.0, 0.0, 0.008, 0.0);
         for _ in 0..499 {
             let o = grasp_estimation_step(&p, &mut s, &twist, &small);
             assert!(o.in_dead_zone && !o.converged);
