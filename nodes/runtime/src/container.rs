@@ -11,6 +11,7 @@ use ros2_client::dds::rustdds::{DomainParticipantBuilder, RTPSEntity};
 use crate::args::RosArgs;
 use crate::clock::SimTime;
 use crate::errors::RuntimeError;
+use crate::link_faults::{LineReport, LinkFaultConfig, LinkFaults};
 use crate::node::NodeBuilder;
 use crate::params::yaml::{load_file, FileSection};
 use crate::pubsub::{prefix_of, LocalRegistry};
@@ -143,6 +144,8 @@ pub(crate) struct ContainerInner {
     pub(crate) shutdown: Shutdown,
     pub(crate) sim: Arc<SimTime>,
     pub(crate) nodes: Mutex<Vec<String>>,
+    /// Link-fault injection on what this container takes from DDS (`COOP_LINK_FAULTS`).
+    pub(crate) link_faults: Option<LinkFaults>,
     domain_id: u16,
     localhost: bool,
 }
@@ -161,8 +164,19 @@ impl Container {
     }
 
     /// A container with the given arguments. Parameter files are read here: a malformed
-    /// file is an error naming it.
+    /// file is an error naming it. Link faults come from `COOP_LINK_FAULTS` (see
+    /// [`crate::link_faults`]); a malformed value is an error naming the entry.
     pub fn new(args: RosArgs, opts: ContainerOptions) -> Result<Container, RuntimeError> {
+        let faults = LinkFaultConfig::from_env()?;
+        Container::with_link_faults(args, opts, faults)
+    }
+
+    /// As [`Container::new`] with these link faults instead of the environment's (`None`: none).
+    pub fn with_link_faults(
+        args: RosArgs,
+        opts: ContainerOptions,
+        link_faults: Option<LinkFaultConfig>,
+    ) -> Result<Container, RuntimeError> {
         let mut files = vec![];
         for f in &args.params_files {
             files.extend(load_file(f)?);
@@ -195,6 +209,10 @@ impl Container {
                 shutdown,
                 sim: Arc::new(SimTime::default()),
                 nodes: Mutex::new(vec![]),
+                link_faults: match link_faults {
+                    Some(cfg) => LinkFaults::start(cfg)?,
+                    None => None,
+                },
                 domain_id,
                 localhost,
             }),
@@ -237,6 +255,18 @@ impl Container {
     /// dropped.
     pub fn close(&self, linger: Duration) {
         self.inner.pump.stop();
+        if let Some(lf) = &self.inner.link_faults {
+            lf.finish(); // prints the counts
+        }
         std::thread::sleep(linger);
+    }
+
+    /// Link-fault counts so far, one entry per subscription a rule matched (empty without faults).
+    pub fn link_fault_reports(&self) -> Vec<LineReport> {
+        self.inner
+            .link_faults
+            .as_ref()
+            .map(|lf| lf.reports())
+            .unwrap_or_default()
     }
 }

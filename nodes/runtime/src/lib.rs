@@ -10,6 +10,8 @@
 //!   channel a loop can `select!` on with other inputs and a timeout.
 //! - [`Clock`] (wall or /clock sim time), [`Logger`] (/rosout + stderr, throttled),
 //!   [`Shutdown`] (SIGINT/SIGTERM).
+//! - [`link_faults`]: loss, delay, jitter and reordering on chosen topics where they cross
+//!   DDS (`COOP_LINK_FAULTS`), for fault experiments.
 //!
 //! ```no_run
 //! use coop_msgs::geometry_msgs::WrenchStamped as Wrench;
@@ -41,6 +43,7 @@ pub mod builtin_msgs;
 pub mod clock;
 pub mod container;
 pub mod errors;
+pub mod link_faults;
 pub mod logging;
 pub mod message;
 pub mod names;

@@ -423,11 +423,16 @@ impl NodeHandle {
                 .map_err(RuntimeError::dds)?
         };
         attach_local(&bus, sink.clone(), &qos);
+        let faults = ci
+            .link_faults
+            .as_ref()
+            .and_then(|lf| lf.line_for(&resolved, &self.inner.fqn, &sink));
         ci.pump.add(Box::new(DdsSubItem {
             reader,
             sink,
             own_prefix: ci.own_prefix,
             topic: resolved,
+            faults,
         }))?;
         Ok(sub)
     }

@@ -38,6 +38,11 @@ pub(crate) struct Sink<T> {
 }
 
 impl<T> Sink<T> {
+    /// False once the subscription is dropped.
+    pub(crate) fn is_alive(&self) -> bool {
+        self.alive.load(Ordering::Acquire)
+    }
+
     /// Pushes, dropping the oldest when full. False if the subscription is gone.
     pub(crate) fn push(&self, m: T) -> bool {
         if !self.alive.load(Ordering::Acquire) {
@@ -302,6 +307,8 @@ pub(crate) struct DdsSubItem<T: Message> {
     /// GUID prefix of this container's participant (first 12 bytes of a Gid).
     pub(crate) own_prefix: [u8; 12],
     pub(crate) topic: String,
+    /// Link faults of this subscription (`crate::link_faults`), if a rule matches its topic.
+    pub(crate) faults: Option<Arc<crate::link_faults::FaultLine<T>>>,
 }
 
 pub(crate) fn prefix_of(g: Gid) -> [u8; 12] {
@@ -323,7 +330,11 @@ impl<T: Message> PumpItem for DdsSubItem<T> {
                     if prefix_of(info.publisher_gid()) == self.own_prefix {
                         continue; // came in memory
                     }
-                    if !self.sink.push(msg) {
+                    let alive = match &self.faults {
+                        Some(f) => f.admit(msg),
+                        None => self.sink.push(msg),
+                    };
+                    if !alive {
                         return false;
                     }
                 }
