@@ -225,6 +225,7 @@ fn grasp_point_run(
     duration: f64,
     estimate: Option<(bool, bool)>,
     with_feedback: bool,
+    rebuild_split: bool,
 ) -> (Vector3<f64>, f64, Option<f64>, f64, f64, f64, GraspGeometry) {
     let truth = paper_grasps();
     let mut nominal = truth;
@@ -244,6 +245,7 @@ fn grasp_point_run(
     let mut team = Team::new(truth, nominal, 3.2, o);
     let mut peak: f64 = 0.0;
     let mut t_in = None;
+    // every 100 ms the grasp-matrix split may be rebuilt from the current estimates
     for k in 0..((duration / TS) as usize) {
         team.step(&motion(k as f64 * TS));
         peak = peak.max(
@@ -257,7 +259,7 @@ fn grasp_point_run(
         } else if t_in.is_none() {
             t_in = Some(team.t);
         }
-        if estimate.is_some() && k % 100 == 0 {
+        if rebuild_split && estimate.is_some() && k % 100 == 0 {
             team.rebuild_from_estimates();
         }
     }
@@ -285,11 +287,17 @@ fn grasp_point_offset_converges_on_rotating_motions() {
         let w = trapezoid(t, 2.0, 0.1, 0.1);
         Vector6::new(w * 1.0, 0.0, 0.0, 0.0, 0.0, w)
     };
-    let (_, peak_none, _, _, _, path_none, _) = grasp_point_run(&arc, arc_dur + 1.0, None, false);
+    let (_, peak_none, _, _, _, path_none, _) =
+        grasp_point_run(&arc, arc_dur + 1.0, None, false, false);
     let (err, peak, t_in, _, others, path, _) =
-        grasp_point_run(&arc, arc_dur + 1.0, Some((false, true)), false);
+        grasp_point_run(&arc, arc_dur + 1.0, Some((false, true)), false, true);
     let (err_fb, peak_fb, t_in_fb, _, _, path_fb, _) =
-        grasp_point_run(&arc, arc_dur + 1.0, Some((false, true)), true);
+        grasp_point_run(&arc, arc_dur + 1.0, Some((false, true)), true, true);
+    // the split built once from the nominal grasp points (as a node does that reads team.rho once)
+    let (err_nom, _, t_in_nom, _, _, _, _) =
+        grasp_point_run(&arc, arc_dur + 1.0, Some((false, true)), false, false);
+    let (err_nom_fb, _, t_in_nom_fb, _, _, _, _) =
+        grasp_point_run(&arc, arc_dur + 1.0, Some((false, true)), true, false);
     eprintln!(
         "grasp point 4 off (10, 5) cm, arc 2 rad: without estimation peak internal {peak_none:.2} N, \
          path {path_none:.4} m; position estimation: error ({:.4}, {:.4}) m = {:.4} m, under 1 cm from \
@@ -300,8 +308,15 @@ fn grasp_point_offset_converges_on_rotating_motions() {
         err.norm(),
         err_fb.norm()
     );
+    eprintln!(
+        "  split from the nominal grasp points (not rebuilt): error {:.4} m (under 1 cm from \
+         {t_in_nom:?} s), with feedback {:.4} m (from {t_in_nom_fb:?} s)",
+        err_nom.norm(),
+        err_nom_fb.norm()
+    );
     assert!(err.norm() < 0.01 && t_in.is_some());
     assert!(err_fb.norm() < 0.01);
+    assert!(err_nom.norm() < 0.01 && err_nom_fb.norm() < 0.01);
     assert!(peak < 0.5 * peak_none);
 
     // both estimates on the arc: the internal force is removed, but the split between yaw and rho is
@@ -309,7 +324,7 @@ fn grasp_point_offset_converges_on_rotating_motions() {
     // the true grasp-point velocity (what internal forces can see), not at the true grasp; the other
     // arms' estimates share the correction, so the velocity error of arm 4 alone falls by ~80 %, not to 0
     let (err_both, peak_both, _, yaw_both, _, _, est) =
-        grasp_point_run(&arc, arc_dur + 1.0, Some((true, true)), false);
+        grasp_point_run(&arc, arc_dur + 1.0, Some((true, true)), false, true);
     let cruise = arc(0.5 * arc_dur);
     let truth = paper_grasps()[3];
     let mut start = truth;
