@@ -7,7 +7,9 @@
 //!   loopback discovery on `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`), many
 //!   [`NodeHandle`]s on it, in-memory delivery between them, DDS for everyone else.
 //! - [`Publisher`]/[`Subscription`] with explicit [`qos`] presets; a subscription is a
-//!   channel a loop can `select!` on with other inputs and a timeout.
+//!   channel a loop can `select!` on with other inputs and a timeout. [`Batch`]: a step's
+//!   publishes reach each in-memory subscriber node together (one wake-up, not one per
+//!   message); [`WaitSet`]: sleep until every input of a step arrived (woken once, by the last).
 //! - [`Clock`] (wall or /clock sim time), [`Logger`] (/rosout + stderr, throttled),
 //!   [`Shutdown`] (SIGINT/SIGTERM).
 //! - [`link_faults`]: loss, delay, jitter and reordering on chosen topics where they cross
@@ -65,5 +67,5 @@ pub use errors::{ArgsError, NameError, ParamError, RuntimeError};
 pub use logging::Logger;
 pub use message::Message;
 pub use node::{NodeBuilder, NodeHandle};
-pub use pubsub::{Publisher, Subscription};
+pub use pubsub::{Batch, Publisher, Subscription, WaitSet};
 pub use shutdown::Shutdown;

@@ -415,7 +415,8 @@ impl NodeHandle {
         let resolved = self.resolve_topic(topic)?;
         let ci = &self.inner.container.inner;
         let bus = ci.registry.bus::<T>(&resolved)?;
-        let (sub, sink) = make_subscription::<T>(&resolved, &qos, tap);
+        let owner = Arc::as_ptr(&self.inner) as usize;
+        let (sub, sink) = make_subscription::<T>(&resolved, &qos, tap, owner);
         let reader = {
             let mut rn = self.inner.ros.lock().unwrap();
             let t = self.dds_topic::<T>(&mut rn, &resolved, &qos)?;

@@ -10,9 +10,10 @@
 //! how a node loop blocks on several inputs.
 
 use std::any::{Any, TypeId};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::{Arc, Condvar, Mutex, OnceLock, RwLock};
 use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySendError};
@@ -28,30 +29,64 @@ use crate::qos::QosProfile;
 /// A callback that consumes messages instead of the queue (the runtime's /clock).
 pub(crate) type Tap<T> = Arc<dyn Fn(&T) + Send + Sync>;
 
-/// Sending end into one subscription's queue, with keep-last overflow.
+/// Sending end into one subscription's queue, with keep-last overflow. Cheap to clone (one
+/// `Arc`): the local bus, the pump and link faults share one.
 pub(crate) struct Sink<T> {
+    inner: Arc<SinkInner<T>>,
+}
+
+struct SinkInner<T> {
     tap: Option<Tap<T>>,
     tx: Sender<T>,
     rx: Receiver<T>,
     alive: Arc<AtomicBool>,
     dropped: Arc<AtomicU64>,
+    /// The node that owns the subscription (a [`Batch`] wakes each node once).
+    owner: usize,
+    /// Set by [`Subscription::wake_in`]: a push also marks this bit of the wait set.
+    wait: OnceLock<(Arc<WaitSet>, u64)>,
+    /// A message held back by the [`Batch`] open on the pushing thread.
+    pending: Mutex<Option<T>>,
 }
 
-impl<T> Sink<T> {
+impl<T: Send + 'static> Sink<T> {
     /// False once the subscription is dropped.
     pub(crate) fn is_alive(&self) -> bool {
-        self.alive.load(Ordering::Acquire)
+        self.inner.alive.load(Ordering::Acquire)
     }
 
-    /// Pushes, dropping the oldest when full. False if the subscription is gone.
+    /// Pushes, dropping the oldest when full. False if the subscription is gone. Inside a
+    /// [`Batch`] of this thread the message waits (in the sink, no allocation) until the batch
+    /// ends, when every node's messages are handed over back to back.
     pub(crate) fn push(&self, m: T) -> bool {
-        if !self.alive.load(Ordering::Acquire) {
+        let s = &*self.inner;
+        if !s.alive.load(Ordering::Acquire) {
             return false;
         }
-        if let Some(tap) = &self.tap {
+        if let Some(tap) = &s.tap {
             tap(&m);
             return true;
         }
+        if batch_open() {
+            let mut slot = s.pending.lock().unwrap();
+            let earlier = slot.replace(m);
+            drop(slot);
+            match earlier {
+                // A second message of the batch for this sink: the first one goes now.
+                Some(e) => return s.push_now(e),
+                None => {
+                    let me: Arc<dyn Flush> = self.inner.clone();
+                    batch_defer(me);
+                }
+            }
+            return true;
+        }
+        s.push_now(m)
+    }
+}
+
+impl<T: Send> SinkInner<T> {
+    fn push_now(&self, m: T) -> bool {
         match self.tx.try_send(m) {
             Ok(()) => {}
             Err(TrySendError::Full(m)) => {
@@ -61,6 +96,9 @@ impl<T> Sink<T> {
             }
             Err(TrySendError::Disconnected(_)) => return false,
         }
+        if let Some((ws, bit)) = self.wait.get() {
+            ws.mark(*bit);
+        }
         true
     }
 }
@@ -68,12 +106,185 @@ impl<T> Sink<T> {
 impl<T> Clone for Sink<T> {
     fn clone(&self) -> Self {
         Sink {
-            tap: self.tap.clone(),
-            tx: self.tx.clone(),
-            rx: self.rx.clone(),
-            alive: Arc::clone(&self.alive),
-            dropped: Arc::clone(&self.dropped),
+            inner: Arc::clone(&self.inner),
         }
+    }
+}
+
+/// What a [`Batch`] holds back: a sink with a pending message.
+trait Flush: Send + Sync {
+    fn owner(&self) -> usize;
+    fn flush(&self);
+}
+
+impl<T: Send> Flush for SinkInner<T> {
+    fn owner(&self) -> usize {
+        self.owner
+    }
+    fn flush(&self) {
+        let m = self.pending.lock().unwrap().take();
+        if let Some(m) = m {
+            self.push_now(m);
+        }
+    }
+}
+
+struct BatchState {
+    depth: usize,
+    pending: Vec<Arc<dyn Flush>>,
+}
+
+thread_local! {
+    static BATCH: RefCell<BatchState> = RefCell::new(BatchState {
+        depth: 0,
+        pending: Vec::with_capacity(64),
+    });
+}
+
+fn batch_open() -> bool {
+    BATCH.with(|b| b.borrow().depth > 0)
+}
+
+fn batch_defer(f: Arc<dyn Flush>) {
+    BATCH.with(|b| b.borrow_mut().pending.push(f));
+}
+
+/// Publishes of this thread held back until the guard drops, then handed to the in-memory
+/// subscriptions grouped by receiving node (first node first, in publish order within a
+/// node). A node thread blocked in `select!` is woken when its first input lands; handing
+/// all of its inputs over back to back means it finds them all on that one wake instead of
+/// being woken again for each (a step's outputs of the sim: joint states, wrenches, clock...).
+/// DDS writes are not held back. Nested batches flush when the outermost ends. A second
+/// message for the same subscription inside one batch sends the first one at once (order
+/// kept). Costs no allocation once the thread's list has grown to its batch size.
+///
+/// ```no_run
+/// # fn f(a: &coop_runtime::Publisher<coop_msgs::std_msgs::String>, m: coop_msgs::std_msgs::String) {
+/// let _batch = coop_runtime::Batch::begin();
+/// a.publish(m.clone()).unwrap();
+/// a.publish(m).unwrap();
+/// // dropped here: every local subscriber gets its messages now
+/// # }
+/// ```
+pub struct Batch {
+    _not_send: std::marker::PhantomData<*const ()>,
+}
+
+impl Batch {
+    /// Opens a batch on the calling thread.
+    pub fn begin() -> Batch {
+        BATCH.with(|b| b.borrow_mut().depth += 1);
+        Batch {
+            _not_send: std::marker::PhantomData,
+        }
+    }
+
+    /// Runs `f` inside a batch.
+    pub fn run<R>(f: impl FnOnce() -> R) -> R {
+        let _b = Batch::begin();
+        f()
+    }
+}
+
+impl Drop for Batch {
+    fn drop(&mut self) {
+        BATCH.with(|b| {
+            let mut st = b.borrow_mut();
+            st.depth -= 1;
+            if st.depth > 0 {
+                return;
+            }
+            // Group by owner, in order of first appearance (n is a few dozen: quadratic is fine
+            // and needs no allocation).
+            let p = &st.pending;
+            for i in 0..p.len() {
+                let owner = p[i].owner();
+                if p[..i].iter().any(|e| e.owner() == owner) {
+                    continue; // its group went with its first entry
+                }
+                for e in &p[i..] {
+                    if e.owner() == owner {
+                        e.flush();
+                    }
+                }
+            }
+            st.pending.clear();
+        });
+    }
+}
+
+/// Wakes one waiting thread once every subscription of a set has received something: a loop
+/// that needs several inputs of a step ([`WaitSet::wait_all`]) sleeps through the first
+/// arrivals and is woken once, by the last one, instead of once per message.
+/// Up to 64 subscriptions ([`Subscription::wake_in`] gives each its bit).
+pub struct WaitSet {
+    ready: AtomicU64,
+    want: AtomicU64,
+    next: AtomicU64,
+    lock: Mutex<()>,
+    cv: Condvar,
+}
+
+impl WaitSet {
+    pub fn new() -> Arc<WaitSet> {
+        Arc::new(WaitSet {
+            ready: AtomicU64::new(0),
+            want: AtomicU64::new(0),
+            next: AtomicU64::new(0),
+            lock: Mutex::new(()),
+            cv: Condvar::new(),
+        })
+    }
+
+    fn mark(&self, bit: u64) {
+        let now = self.ready.fetch_or(bit, Ordering::SeqCst) | bit;
+        let want = self.want.load(Ordering::SeqCst);
+        if want != 0 && now & want == want {
+            let _g = self.lock.lock().unwrap();
+            self.cv.notify_all();
+        }
+    }
+
+    /// Forgets what arrived so far (call before draining the queues, then wait).
+    pub fn clear(&self) {
+        self.ready.store(0, Ordering::SeqCst);
+    }
+
+    /// Bits of the subscriptions that received something since the last [`WaitSet::clear`].
+    pub fn ready(&self) -> u64 {
+        self.ready.load(Ordering::SeqCst)
+    }
+
+    /// Blocks until every subscription of `mask` received something since the last
+    /// [`WaitSet::clear`], or `deadline`, or `stop()` (checked every `poll`). True when all
+    /// arrived.
+    pub fn wait_all(
+        &self,
+        mask: u64,
+        deadline: Instant,
+        poll: Duration,
+        stop: impl Fn() -> bool,
+    ) -> bool {
+        let mut g = self.lock.lock().unwrap();
+        self.want.store(mask, Ordering::SeqCst);
+        let ok = loop {
+            if self.ready.load(Ordering::SeqCst) & mask == mask {
+                break true;
+            }
+            let now = Instant::now();
+            if now >= deadline || stop() {
+                break false;
+            }
+            let d = (deadline - now).min(poll);
+            g = self.cv.wait_timeout(g, d).unwrap().0;
+        };
+        self.want.store(0, Ordering::SeqCst);
+        ok
+    }
+
+    fn take_bit(&self) -> Option<u64> {
+        let i = self.next.fetch_add(1, Ordering::Relaxed);
+        (i < 64).then(|| 1u64 << i)
     }
 }
 
@@ -84,7 +295,7 @@ pub(crate) struct LocalBus<T> {
     latched: Mutex<Option<T>>,
 }
 
-impl<T: Clone> LocalBus<T> {
+impl<T: Clone + Send + 'static> LocalBus<T> {
     fn new() -> Self {
         LocalBus {
             sinks: RwLock::new(vec![]),
@@ -104,23 +315,32 @@ impl<T: Clone> LocalBus<T> {
     /// Delivers clones to every live local subscription; returns how many.
     fn deliver(&self, msg: &T) -> usize {
         let sinks = self.sinks.read().unwrap();
-        let mut dead = false;
-        let mut n = 0;
-        for s in sinks.iter() {
-            if s.push(msg.clone()) {
-                n += 1;
-            } else {
-                dead = true;
-            }
-        }
+        let n = sinks.iter().filter(|s| s.push(msg.clone())).count();
+        let dead = n < sinks.len();
         drop(sinks);
-        if dead {
-            self.sinks
-                .write()
-                .unwrap()
-                .retain(|s| s.alive.load(Ordering::Acquire));
-        }
+        self.prune(dead);
         n
+    }
+
+    /// Delivers `msg` itself to the last live local subscription and clones to the others
+    /// (one clone, so one set of allocations, fewer per message when DDS does not need it).
+    fn deliver_owned(&self, msg: T) -> usize {
+        let sinks = self.sinks.read().unwrap();
+        let Some((last, rest)) = sinks.split_last() else {
+            return 0;
+        };
+        let mut n = rest.iter().filter(|s| s.push(msg.clone())).count();
+        n += usize::from(last.push(msg));
+        let dead = n < sinks.len();
+        drop(sinks);
+        self.prune(dead);
+        n
+    }
+
+    fn prune(&self, dead: bool) {
+        if dead {
+            self.sinks.write().unwrap().retain(|s| s.is_alive());
+        }
     }
 }
 
@@ -177,10 +397,11 @@ impl<T: Message> Publisher<T> {
         if self.transient_local {
             *self.bus.latched.lock().unwrap() = Some(msg.clone());
         }
-        self.bus.deliver(&msg);
         if !self.transient_local && !self.remote.load(Ordering::Acquire) {
+            self.bus.deliver_owned(msg);
             return Ok(());
         }
+        self.bus.deliver(&msg);
         self.dds.publish(msg).map_err(|e| RuntimeError::Topic {
             topic: self.topic.clone(),
             reason: format!("DDS write failed: {e}"),
@@ -204,7 +425,7 @@ impl<T: Message> Publisher<T> {
             .read()
             .unwrap()
             .iter()
-            .filter(|s| s.alive.load(Ordering::Acquire))
+            .filter(|s| s.is_alive())
             .count()
     }
 }
@@ -215,9 +436,27 @@ pub struct Subscription<T: Message> {
     alive: Arc<AtomicBool>,
     dropped: Arc<AtomicU64>,
     topic: String,
+    sink: Sink<T>,
 }
 
 impl<T: Message> Subscription<T> {
+    /// Makes every message of this subscription (in memory or from DDS) also mark its bit in
+    /// `set`, so a loop can sleep in [`WaitSet::wait_all`] until all of its inputs arrived.
+    /// Returns the bit; an error if the subscription is already in a set or the set is full.
+    pub fn wake_in(&self, set: &Arc<WaitSet>) -> Result<u64, RuntimeError> {
+        let full = || RuntimeError::Topic {
+            topic: self.topic.clone(),
+            reason: "a wait set holds at most 64 subscriptions, a subscription joins one".into(),
+        };
+        let bit = set.take_bit().ok_or_else(full)?;
+        self.sink
+            .inner
+            .wait
+            .set((Arc::clone(set), bit))
+            .map_err(|_| full())?;
+        Ok(bit)
+    }
+
     /// Next message if one is queued (never blocks).
     pub fn try_recv(&self) -> Option<T> {
         match self.rx.try_recv() {
@@ -269,21 +508,28 @@ impl<T: Message> Drop for Subscription<T> {
     }
 }
 
-/// Makes a subscription and the sink that feeds it.
+/// Makes a subscription and the sink that feeds it. `owner` identifies the node (a
+/// [`Batch`] hands each node its messages together).
 pub(crate) fn make_subscription<T: Message>(
     topic: &str,
     qos: &QosProfile,
     tap: Option<Tap<T>>,
+    owner: usize,
 ) -> (Subscription<T>, Sink<T>) {
     let (tx, rx) = crossbeam_channel::bounded(crate::qos::depth(qos));
     let alive = Arc::new(AtomicBool::new(true));
     let dropped = Arc::new(AtomicU64::new(0));
     let sink = Sink {
-        tap,
-        tx,
-        rx: rx.clone(),
-        alive: Arc::clone(&alive),
-        dropped: Arc::clone(&dropped),
+        inner: Arc::new(SinkInner {
+            tap,
+            tx,
+            rx: rx.clone(),
+            alive: Arc::clone(&alive),
+            dropped: Arc::clone(&dropped),
+            owner,
+            wait: OnceLock::new(),
+            pending: Mutex::new(None),
+        }),
     };
     (
         Subscription {
@@ -291,6 +537,7 @@ pub(crate) fn make_subscription<T: Message>(
             alive,
             dropped,
             topic: topic.to_string(),
+            sink: sink.clone(),
         },
         sink,
     )
@@ -338,7 +585,7 @@ impl<T: Message> PumpItem for DdsSubItem<T> {
                         return false;
                     }
                 }
-                Ok(None) => return self.sink.alive.load(Ordering::Acquire),
+                Ok(None) => return self.sink.is_alive(),
                 Err(e) => {
                     eprintln!(
                         "coop_runtime: {}: dropped a sample that failed to deserialize: {e:?}",
@@ -351,5 +598,181 @@ impl<T: Message> PumpItem for DdsSubItem<T> {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coop_msgs::std_msgs::String as Text;
+
+    fn text(s: &str) -> Text {
+        Text { data: s.into() }
+    }
+
+    fn sub(owner: usize) -> (Subscription<Text>, Sink<Text>) {
+        make_subscription::<Text>("/t", &crate::qos::reliable_state(), None, owner)
+    }
+
+    #[test]
+    fn a_batch_holds_messages_until_it_ends() {
+        let (a, sa) = sub(1);
+        let (b, sb) = sub(2);
+        {
+            let _batch = Batch::begin();
+            assert!(sa.push(text("a1")));
+            assert!(sb.push(text("b1")));
+            {
+                let _inner = Batch::begin();
+                assert!(sa.push(text("a2"))); // second for the same sink: a1 goes at once
+            }
+            assert_eq!(a.try_recv().map(|m| m.data), Some("a1".into()));
+            assert!(a.try_recv().is_none(), "a2 held until the outer batch ends");
+            assert!(b.try_recv().is_none(), "b1 held until the outer batch ends");
+        }
+        assert_eq!(a.try_recv().map(|m| m.data), Some("a2".into()));
+        assert_eq!(b.try_recv().map(|m| m.data), Some("b1".into()));
+        // without a batch: at once
+        assert!(sb.push(text("b2")));
+        assert_eq!(b.try_recv().map(|m| m.data), Some("b2".into()));
+    }
+
+    #[test]
+    fn a_batch_is_per_thread() {
+        let (a, sa) = sub(1);
+        let _batch = Batch::begin();
+        std::thread::spawn(move || assert!(sa.push(text("x"))))
+            .join()
+            .unwrap();
+        assert_eq!(a.try_recv().map(|m| m.data), Some("x".into()));
+    }
+
+    struct Recorder {
+        owner: usize,
+        name: &'static str,
+        log: Arc<Mutex<Vec<&'static str>>>,
+    }
+
+    impl Flush for Recorder {
+        fn owner(&self) -> usize {
+            self.owner
+        }
+        fn flush(&self) {
+            self.log.lock().unwrap().push(self.name);
+        }
+    }
+
+    #[test]
+    fn a_batch_flushes_grouped_by_node_in_order_of_first_appearance() {
+        let log = Arc::new(Mutex::new(vec![]));
+        {
+            let _batch = Batch::begin();
+            for (owner, name) in [(1, "1a"), (2, "2b"), (1, "1c"), (3, "3d"), (2, "2e")] {
+                batch_defer(Arc::new(Recorder {
+                    owner,
+                    name,
+                    log: Arc::clone(&log),
+                }));
+            }
+        }
+        assert_eq!(*log.lock().unwrap(), ["1a", "1c", "2b", "2e", "3d"]);
+    }
+
+    #[test]
+    fn a_batch_hands_each_node_its_messages_together() {
+        // Owner 1 gets two messages published around one of owner 2: at the end of the batch
+        // owner 1's two arrive back to back, before owner 2's.
+        let (a1, sa1) = sub(1);
+        let (a2, sa2) = sub(1);
+        let (b, sb) = sub(2);
+        let ws = WaitSet::new();
+        let bits = [
+            a1.wake_in(&ws).unwrap(),
+            a2.wake_in(&ws).unwrap(),
+            b.wake_in(&ws).unwrap(),
+        ];
+        assert_eq!(bits, [1, 2, 4]);
+        {
+            let _batch = Batch::begin();
+            sa1.push(text("a1"));
+            sb.push(text("b"));
+            sa2.push(text("a2"));
+            assert_eq!(ws.ready(), 0, "nothing handed over inside the batch");
+        }
+        assert_eq!(ws.ready(), 7);
+        assert!(a1.try_recv().is_some() && a2.try_recv().is_some() && b.try_recv().is_some());
+    }
+
+    #[test]
+    fn wait_all_wakes_once_when_every_input_is_there() {
+        let (a, sa) = sub(1);
+        let (b, sb) = sub(2);
+        let ws = WaitSet::new();
+        let (ba, bb) = (a.wake_in(&ws).unwrap(), b.wake_in(&ws).unwrap());
+        ws.clear();
+        let far = Instant::now() + Duration::from_secs(10);
+        let t = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(30));
+            sa.push(text("a"));
+            std::thread::sleep(Duration::from_millis(30));
+            sb.push(text("b"));
+        });
+        let t0 = Instant::now();
+        assert!(ws.wait_all(ba | bb, far, Duration::from_millis(5), || false));
+        assert!(
+            t0.elapsed() >= Duration::from_millis(55),
+            "woke before the second input"
+        );
+        assert!(a.try_recv().is_some() && b.try_recv().is_some());
+        t.join().unwrap();
+        // deadline and stop
+        ws.clear();
+        let t0 = Instant::now();
+        assert!(!ws.wait_all(
+            ba,
+            t0 + Duration::from_millis(20),
+            Duration::from_millis(5),
+            || false
+        ));
+        assert!(t0.elapsed() >= Duration::from_millis(20));
+        assert!(!ws.wait_all(ba, far, Duration::from_millis(5), || true));
+        // a subscription joins one set only
+        assert!(a.wake_in(&ws).is_err());
+    }
+
+    #[test]
+    fn a_wait_set_holds_64_subscriptions() {
+        let ws = WaitSet::new();
+        let subs: Vec<_> = (0..65).map(|i| sub(i).0).collect();
+        for (i, s) in subs.iter().enumerate() {
+            let r = s.wake_in(&ws);
+            if i < 64 {
+                assert_eq!(r.unwrap(), 1u64 << i);
+            } else {
+                let e = r.unwrap_err().to_string();
+                assert!(e.contains("at most 64"), "{e}");
+            }
+        }
+    }
+
+    #[test]
+    fn owned_delivery_moves_the_message_into_the_last_subscription() {
+        let bus = LocalBus::<Text>::new();
+        let (a, sa) = sub(1);
+        let (b, sb) = sub(2);
+        bus.add_sink(sa, false);
+        bus.add_sink(sb, false);
+        assert_eq!(bus.deliver_owned(text("m")), 2);
+        assert_eq!(a.try_recv().unwrap().data, "m");
+        assert_eq!(b.try_recv().unwrap().data, "m");
+        drop(a);
+        assert_eq!(bus.deliver_owned(text("n")), 1);
+        assert_eq!(
+            bus.sinks.read().unwrap().len(),
+            1,
+            "the dead sink is pruned"
+        );
+        assert_eq!(b.try_recv().unwrap().data, "n");
+        assert_eq!(LocalBus::<Text>::new().deliver_owned(text("x")), 0);
     }
 }

@@ -1,6 +1,7 @@
 //! The container's DDS pump: one thread polling every DDS reader of the container
 //! (subscriptions and service servers) with mio and handing what arrives to in-memory
-//! queues, so node loops block on channels and wake once per message.
+//! queues, so node loops block on channels; what one poll round takes is handed over in one
+//! [`crate::Batch`], so a node woken by it finds all of its messages of that round at once.
 
 use std::collections::HashMap;
 use std::io;
@@ -60,6 +61,9 @@ impl Pump {
                         break;
                     }
                     let mut items = sh.items.lock().unwrap();
+                    // What one poll round takes from DDS reaches each node together (one
+                    // wake-up of a node for, say, its joint state and wrench of a step).
+                    let _batch = crate::pubsub::Batch::begin();
                     for ev in events.iter() {
                         let t = ev.token();
                         if t == WAKE {

@@ -69,6 +69,48 @@ pub fn set_current_thread_fifo(_priority: i32) -> Result<(), RealtimeError> {
     Err(RealtimeError::Unsupported)
 }
 
+/// Puts the calling thread on `SCHED_BATCH` (no privilege needed): a thread woken by a message
+/// then no longer preempts the thread that sent it. For lockstep, where throughput counts and
+/// latency does not: the sender (the sim publishing a step's outputs, a node publishing to
+/// several others) hands everything over before the receivers run, so each receiver finds all
+/// of its inputs on one wake-up instead of being woken, run and put back to sleep once per
+/// message on the sender's own core.
+#[cfg(target_os = "linux")]
+pub fn set_current_thread_batch() -> Result<(), RealtimeError> {
+    let param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: pthread_self() is valid for the calling thread; param outlives the call.
+    let rc =
+        unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_BATCH, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(RealtimeError::Refused {
+            priority: 0,
+            reason: std::io::Error::from_raw_os_error(rc).to_string(),
+        })
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+pub fn set_current_thread_batch() -> Result<(), RealtimeError> {
+    Err(RealtimeError::Unsupported)
+}
+
+/// Is the calling thread on `SCHED_BATCH`?
+#[cfg(target_os = "linux")]
+pub fn current_thread_is_batch() -> bool {
+    let mut policy = 0;
+    let mut param = libc::sched_param { sched_priority: 0 };
+    // SAFETY: valid out-pointers for the calling thread.
+    let rc = unsafe { libc::pthread_getschedparam(libc::pthread_self(), &mut policy, &mut param) };
+    rc == 0 && policy == libc::SCHED_BATCH
+}
+
+#[cfg(not(target_os = "linux"))]
+pub fn current_thread_is_batch() -> bool {
+    false
+}
+
 /// The calling thread's policy and priority: `Some(priority)` under `SCHED_FIFO`, `None`
 /// otherwise.
 #[cfg(target_os = "linux")]
@@ -99,6 +141,64 @@ pub fn try_realtime(logger: &crate::Logger, priority: i32) -> bool {
             false
         }
     }
+}
+
+/// Environment variable with a node binary's real-time policy (`auto`, `off`, `always`), the
+/// `--rt` of `coop_container` for the one-process-per-node shape.
+pub const ENV_RT: &str = "COOP_RT";
+
+/// The real-time policy of a node binary (the process shape), as `coop_container --rt`: with
+/// `COOP_RT` unset or `auto`, when the node's `mode` parameter is `realtime`, the calling thread
+/// (the node's loop) goes to `SCHED_FIFO` at `priority`, and so do the DDS threads of the process
+/// (rustdds event loop, pump) at [`priority::DDS`], since every message of this shape crosses
+/// them; `always` does it whatever the mode, `off` never (otherwise a lockstep node's loop goes
+/// to `SCHED_BATCH`, see [`set_current_thread_batch`]). A refusal is logged once with the
+/// kernel's reason and the node runs at normal priority. Call it on the node's loop thread,
+/// after the node and its topics exist. Returns whether the loop thread is now real-time.
+pub fn apply_for_binary(node: &crate::NodeHandle, priority: i32) -> bool {
+    let policy = std::env::var(ENV_RT).unwrap_or_default();
+    let wanted = match policy.trim() {
+        "off" => false,
+        "always" => true,
+        "" | "auto" => matches!(
+            node.params().get("mode"),
+            Some(crate::params::ParamValue::String(m)) if m == "realtime"
+        ),
+        other => {
+            crate::log_warn!(
+                node.logger(),
+                "{ENV_RT}={other}: expected auto, off or always; using auto"
+            );
+            matches!(
+                node.params().get("mode"),
+                Some(crate::params::ParamValue::String(m)) if m == "realtime"
+            )
+        }
+    };
+    let lockstep = matches!(
+        node.params().get("mode"),
+        Some(crate::params::ParamValue::String(m)) if m == "lockstep"
+    );
+    if !wanted {
+        if lockstep && policy.trim() != "off" {
+            if let Err(e) = set_current_thread_batch() {
+                crate::log_warn!(node.logger(), "SCHED_BATCH refused: {e}");
+            }
+        }
+        return false;
+    }
+    if !try_realtime(node.logger(), priority) {
+        return false;
+    }
+    match set_dds_threads_fifo(priority::DDS) {
+        Ok(n) => crate::log_info!(
+            node.logger(),
+            "{n} DDS threads at SCHED_FIFO priority {}",
+            priority::DDS
+        ),
+        Err(e) => crate::log_warn!(node.logger(), "DDS threads at normal priority: {e}"),
+    }
+    true
 }
 
 /// Puts the DDS plumbing threads of this process on `SCHED_FIFO` at `priority`: the
@@ -186,6 +286,19 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn batch_policy_needs_no_privilege() {
+        let (r, batch) = std::thread::spawn(|| {
+            let r = set_current_thread_batch();
+            (r, current_thread_is_batch())
+        })
+        .join()
+        .unwrap();
+        assert_eq!(r, Ok(()));
+        assert!(batch);
+        assert!(!current_thread_is_batch() || current_thread_fifo_priority().is_none());
     }
 
     #[test]
