@@ -63,8 +63,11 @@
 //! - Projection: after each update the relative rotation `eta_nom^-1 eta_hat` is limited to
 //!   `max_angle` (a cone about the nominal grasp, along the geodesic) and `|rho_hat - rho_nom|` to
 //!   `max_distance` (a ball).
-//! - Convergence: `converged` once the update rates stay below `converged_rate_orientation` and
-//!   `converged_rate_position` for `converged_time` seconds of **excited** motion (commanded speed or
+//! - Convergence: `converged` once the **mean** update rates (the applied change of the estimate per
+//!   second, low-passed over `converged_time / 4`, so that a dithering estimate at the dead-zone edge or
+//!   in noise counts as settled while a drifting one does not) stay below `converged_rate_orientation`
+//!   and `converged_rate_position`, without the projection acting (an estimate held on the cone or ball
+//!   is not converged), for `converged_time` seconds of **excited** motion (commanded speed or
 //!   rate above the `min_excitation_*` thresholds); unexcited samples neither count nor reset.
 //! - Common mode: rotating (or shifting) all grasps together is a rigid re-labelling of the object
 //!   frame: it produces no internal wrench and cannot be estimated; left free, the estimates of all arms
@@ -102,7 +105,7 @@ pub struct GraspEstimationParams {
     pub max_distance: f64,
     /// Freeze this arm at its nominal grasp (removes the unobservable common mode).
     pub reference_arm: bool,
-    /// Convergence thresholds on the update rates (rad/s, m/s) and the time they must hold (s).
+    /// Convergence thresholds on the mean update rates (rad/s, m/s) and the time they must hold (s).
     pub converged_rate_orientation: f64,
     pub converged_rate_position: f64,
     pub converged_time: f64,
@@ -211,6 +214,10 @@ pub struct GraspEstimationState {
     pub converged: bool,
     /// Low-passed internal wrench error (object axes).
     pub filtered_error: Vector6<f64>,
+    /// Mean update rates (low-passed over `converged_time / 4`): orientation (rad/s, body axes) and
+    /// grasp point (m/s, object axes).
+    pub mean_rate_orientation: Vector3<f64>,
+    pub mean_rate_position: Vector3<f64>,
 }
 
 impl GraspEstimationState {
@@ -221,6 +228,8 @@ impl GraspEstimationState {
             settled_time: 0.0,
             converged: p.reference_arm,
             filtered_error: Vector6::zeros(),
+            mean_rate_orientation: Vector3::zeros(),
+            mean_rate_position: Vector3::zeros(),
         }
     }
     /// Angle (rad) between the estimate and the nominal orientation.
@@ -239,9 +248,13 @@ pub struct GraspEstimationOutput {
     /// Estimate after the update (use it for (5) from the next cycle on).
     pub estimate: GraspGeometry,
     pub converged: bool,
-    /// Update rates `|delta phi_dot|` (rad/s) and `|rho_hat_dot|` (m/s) of this step.
+    /// Update rates `|delta phi_dot|` (rad/s) and `|rho_hat_dot|` (m/s) of this step (before the
+    /// projection).
     pub rate_orientation: f64,
     pub rate_position: f64,
+    /// Norms of the mean applied rates the convergence flag is judged on (rad/s, m/s).
+    pub mean_rate_orientation: f64,
+    pub mean_rate_position: f64,
     /// Size of this step's change of `rho_hat` (m) (`GraspEstimate.residual`).
     pub position_step: f64,
     /// The motion was fast enough to count towards convergence.
@@ -289,6 +302,8 @@ pub fn grasp_estimation_step(
         converged: s.converged,
         rate_orientation: 0.0,
         rate_position: 0.0,
+        mean_rate_orientation: s.mean_rate_orientation.norm(),
+        mean_rate_position: s.mean_rate_position.norm(),
         position_step: 0.0,
         excited,
         in_dead_zone: false,
@@ -316,7 +331,8 @@ pub fn grasp_estimation_step(
         eta.renormalize_fast();
         let rel = p.nominal.eta.inverse() * eta;
         let ang = rel.angle();
-        if ang > p.max_angle {
+        // (tolerance: an estimate left on the cone by the last projection is not projected again)
+        if ang > p.max_angle * (1.0 + 1e-9) + 1e-12 {
             let axis = rel.scaled_axis() / ang;
             eta = p.nominal.eta * UnitQuaternion::from_scaled_axis(axis * p.max_angle);
             out.projected = true;
@@ -329,17 +345,25 @@ pub fn grasp_estimation_step(
         rho += drho * p.ts;
         let off = rho - p.nominal.rho;
         let n = off.norm();
-        if n > p.max_distance {
+        if n > p.max_distance * (1.0 + 1e-9) + 1e-12 {
             rho = p.nominal.rho + off * (p.max_distance / n);
             out.projected = true;
         }
     }
     out.position_step = (rho - s.estimate.rho).norm();
+    let applied_w = (s.estimate.eta.inverse() * eta).scaled_axis() / p.ts;
+    let applied_v = (rho - s.estimate.rho) / p.ts;
     s.estimate = GraspGeometry::new(rho, eta);
 
     if excited {
-        if out.rate_orientation <= p.converged_rate_orientation
-            && out.rate_position <= p.converged_rate_position
+        let b = p.ts / (0.25 * p.converged_time + p.ts);
+        s.mean_rate_orientation += (applied_w - s.mean_rate_orientation) * b;
+        s.mean_rate_position += (applied_v - s.mean_rate_position) * b;
+        out.mean_rate_orientation = s.mean_rate_orientation.norm();
+        out.mean_rate_position = s.mean_rate_position.norm();
+        if !out.projected
+            && out.mean_rate_orientation <= p.converged_rate_orientation
+            && out.mean_rate_position <= p.converged_rate_position
         {
             s.settled_time += p.ts;
         } else {

@@ -38,14 +38,21 @@ struct Run {
     final_angle_deg: f64,
     converge_time: Option<f64>,
     peak_path_error: f64,
+    /// First time arm 4's estimator reported converged (and stayed so to the end).
+    converged_flag_at: Option<f64>,
 }
 
 /// Straight transport along x (`dist` at 0.1 m/s, 0.1 m/s^2 ramps), 5 deg bias on grasp 4.
 fn straight_bias(opts: Options<4>, dist: f64) -> Run {
+    straight_bias_noisy(opts, dist, (0.0, 0.0))
+}
+
+fn straight_bias_noisy(opts: Options<4>, dist: f64, noise: (f64, f64)) -> Run {
     let truth = paper_grasps();
     let mut nominal = truth;
     nominal[3] = yaw_biased(truth[3], 5.0);
     let mut team = Team::new(truth, nominal, 3.2, opts);
+    team.noise = noise;
     let dur = trapezoid_duration(dist, 0.1, 0.1);
     let n = (dur / TS).round() as usize + 1000;
     let mut run = Run {
@@ -54,6 +61,7 @@ fn straight_bias(opts: Options<4>, dist: f64) -> Run {
         final_angle_deg: 0.0,
         converge_time: None,
         peak_path_error: 0.0,
+        converged_flag_at: None,
     };
     let mut last_bad = 0.0;
     for k in 0..n {
@@ -72,6 +80,11 @@ fn straight_bias(opts: Options<4>, dist: f64) -> Run {
             last_bad = team.t;
         }
         run.peak_path_error = run.peak_path_error.max(team.path_error());
+        if !team.arms[3].est.converged {
+            run.converged_flag_at = None;
+        } else if run.converged_flag_at.is_none() {
+            run.converged_flag_at = Some(team.t);
+        }
     }
     run.final_angle_deg = team.orientation_error(3).to_degrees();
     if team.orientation_error(3) <= 0.5f64.to_radians() {
@@ -113,6 +126,28 @@ fn straight_transport_with_5deg_bias_estimation_and_feedback() {
     assert!(with.final_angle_deg < 0.5);
     assert!(with.converge_time.unwrap() < 10.0);
     assert!(with.peak_path_error < 0.03);
+    eprintln!(
+        "  converged flag of arm 4 from {:?} s",
+        with.converged_flag_at
+    );
+    assert!(with.converged_flag_at.is_some());
+
+    // with the JR3-like sensor noise of coop_world (0.1 N, 0.005 N m per axis, white at 1 kHz)
+    let mut o = Options::none();
+    o.estimation = Some(estimators(&nominal, 0));
+    o.feedback = Some(feedback(0.5));
+    let noisy = straight_bias_noisy(o, 5.0, (0.1, 0.005));
+    eprintln!(
+        "  with sensor noise: peak internal {:.2} N, bias estimate error {:.3} deg, within 0.5 deg after \
+         {:?} s, peak path error {:.4} m, converged flag from {:?} s",
+        noisy.peak_internal,
+        noisy.final_angle_deg,
+        noisy.converge_time,
+        noisy.peak_path_error,
+        noisy.converged_flag_at
+    );
+    assert!(noisy.peak_internal < 10.0 && noisy.final_angle_deg < 0.5);
+    assert!(noisy.converge_time.unwrap() < 10.0 && noisy.peak_path_error < 0.03);
 
     // the estimator must see the drift the feedback relieves (e + K xi): with the relieved error only,
     // the dead zone masks part of the bias and the feedback offset winds up against the remaining drift

@@ -83,6 +83,9 @@ pub struct Team<const N: usize> {
     pub arms: [Arm; N],
     pub split: WeightedPseudoInverse<N>,
     pub load: LoadDistribution<N>,
+    /// White sensor noise added to what the arms measure (N, N m per axis; 0: none), seeded.
+    pub noise: (f64, f64),
+    rng: rand::rngs::StdRng,
 }
 
 fn join(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
@@ -111,12 +114,7 @@ impl<const N: usize> Team<N> {
             let ee = object * true_grasps[i].ee_in_object();
             let est = match &opts.estimation {
                 Some(p) => GraspEstimationState::new(&p[i]),
-                None => GraspEstimationState {
-                    estimate: nominal[i],
-                    settled_time: 0.0,
-                    converged: false,
-                    filtered_error: Vector6::zeros(),
-                },
+                None => GraspEstimationState::new(&GraspEstimationParams::new(TS, nominal[i])),
             };
             Arm {
                 x_d: ee,
@@ -146,6 +144,8 @@ impl<const N: usize> Team<N> {
             arms,
             split,
             load,
+            noise: (0.0, 0.0),
+            rng: rand::SeedableRng::seed_from_u64(7),
         };
         team.settle_object();
         team
@@ -211,11 +211,21 @@ impl<const N: usize> Team<N> {
             );
         }
         self.settle_object();
+        let measured: [Vector6<f64>; N] = core::array::from_fn(|i| {
+            let mut h = self.arms[i].load;
+            if self.noise.0 > 0.0 || self.noise.1 > 0.0 {
+                for k in 0..6 {
+                    let sigma = if k < 3 { self.noise.0 } else { self.noise.1 };
+                    h[k] += sigma * gaussian(&mut self.rng);
+                }
+            }
+            h
+        });
         // team data: every arm's load in object axes (its own R_wo = R_we eta_hat^-1), net object wrench
         let r_wo: [UnitQuaternion<f64>; N] =
             core::array::from_fn(|i| self.arms[i].ee.rotation * self.arms[i].grasp.eta.inverse());
         let h_o: [Vector6<f64>; N] =
-            core::array::from_fn(|i| rotate_wrench(&r_wo[i].inverse(), &self.arms[i].load));
+            core::array::from_fn(|i| rotate_wrench(&r_wo[i].inverse(), &measured[i]));
         let f_obj = self.split.grasp.object_wrench(&h_o);
         for i in 0..N {
             let g_o = r_wo[i].inverse() * self.gravity;
@@ -249,7 +259,7 @@ impl<const N: usize> Team<N> {
             }
             // gravity compensation by shares, (28), suspension point from (5)
             let hg = gravity_load_share(self.load.shares[i], &a.grasp.rho, self.mass, &g_o);
-            let delta_f = a.load - rotate_wrench(&r_wo[i], &hg);
+            let delta_f = measured[i] - rotate_wrench(&r_wo[i], &hg);
             let xdot_b = desired_ee_velocity(&a.grasp, body_twist);
             let xdot_d = join(
                 &(a.x_d.rotation * lin(&xdot_b)),
@@ -286,6 +296,14 @@ impl<const N: usize> Team<N> {
     pub fn position_error(&self, i: usize) -> Vector3<f64> {
         self.arms[i].grasp.rho - self.true_grasps[i].rho
     }
+}
+
+/// Standard normal sample (Box-Muller).
+fn gaussian(rng: &mut rand::rngs::StdRng) -> f64 {
+    use rand::Rng;
+    let u1: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
+    let u2: f64 = rng.gen();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// Trapezoidal speed profile: `v_max` reached with `acc`, covering `dist`; returns the speed at `t`.
