@@ -529,3 +529,40 @@ fn figure_eight_bias_internal_force_spread_drops() {
     );
     assert!(sd_with < 0.2 * sd_none);
 }
+
+/// Short version of the closed loop that also runs unoptimised: two arms, 5 deg bias on arm 2, 6 s
+/// of motion along and across the bar; estimation + feedback must cut the internal force and most of
+/// the bias.
+#[test]
+fn short_two_arm_closed_loop() {
+    let truth = [
+        GraspGeometry::new(
+            Vector3::new(0.6, 0.0, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
+        ),
+        GraspGeometry::new(Vector3::new(-0.6, 0.0, 0.0), UnitQuaternion::identity()),
+    ];
+    let nominal = [truth[0], yaw_biased(truth[1], 5.0)];
+    let run = |options: bool| {
+        let mut o = Options::<2>::none();
+        if options {
+            o.estimation = Some(estimators(&nominal, 0));
+            o.feedback = Some(feedback(0.5));
+        }
+        let mut team = Team::new(truth, nominal, 2.0, o);
+        let mut peak: f64 = 0.0;
+        for k in 0..6000 {
+            let v = 0.1 * (k as f64 / 1000.0).min(1.0) * std::f64::consts::FRAC_1_SQRT_2;
+            team.step(&Vector6::new(v, v, 0.0, 0.0, 0.0, 0.0));
+            peak = peak.max(team.internal_force_norms()[1]);
+        }
+        (peak, team.orientation_error(1).to_degrees())
+    };
+    let (peak_none, err_none) = run(false);
+    let (peak, err) = run(true);
+    eprintln!(
+        "short 2-arm run: peak internal {peak_none:.2} N -> {peak:.2} N, bias {err_none:.2} -> {err:.3} deg"
+    );
+    assert!((err_none - 5.0).abs() < 1e-9);
+    assert!(err < 1.0 && peak < 0.5 * peak_none);
+}
