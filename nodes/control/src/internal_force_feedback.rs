@@ -315,6 +315,43 @@ mod tests {
     }
 
     #[test]
+    fn an_external_push_produces_no_correction() {
+        use crate::load_distribution::WeightedPseudoInverse;
+        use crate::object::GraspMatrix;
+        let g = GraspMatrix::new([
+            Vector3::new(0.39, -0.24, 0.0),
+            Vector3::new(0.39, 0.24, 0.0),
+            Vector3::new(-0.39, -0.28, 0.0),
+            Vector3::new(-0.39, 0.28, 0.0),
+        ]);
+        let k = ImpedanceGains::paper().k;
+        let split = WeightedPseudoInverse::from_stiffness(g, &[k; 4]).unwrap();
+        let paper = crate::load_distribution::LoadDistribution::equal(g).unwrap();
+        let p = params(5.0);
+        // a 20 N push and a 30 N m push as the arms take them through their impedances: G^+_K w
+        for w in [
+            Vector6::new(20.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 30.0),
+        ] {
+            let f = split.distribute(&w);
+            let f_obj = g.object_wrench(&f);
+            for i in 0..4 {
+                let mut s = InternalForceFeedbackState::default();
+                let f_int = split.internal_of(i, &f[i], &f_obj);
+                for _ in 0..1000 {
+                    internal_force_feedback_step(&p, &mut s, &f_int, &Vector6::zeros());
+                }
+                assert!(s.offset.norm() < 1e-12, "arm {i}: {}", s.offset);
+                // the paper's metric (25) would see an internal part of the torque push and correct it
+                let int_paper = f[i] - paper.inverse.share(i, &f_obj);
+                if w[5] != 0.0 {
+                    assert!(int_paper.norm() > 1.0, "arm {i}: {int_paper}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn rotate_wrench_is_blockwise_rotation() {
         let r = UnitQuaternion::from_euler_angles(0.2, -0.4, 1.0);
         let w = Vector6::new(1.0, 2.0, 3.0, -1.0, 0.5, 0.2);
