@@ -148,7 +148,10 @@ plat_group() { if [ "$shape" = team ]; then echo team; else echo "$1"; fi; }
 common=(-p "mode:=$mode")
 simargs=($(role sim_bridge) --params-file "$params" "${common[@]}"
          -p "summary_file:=$logdir/sim_summary.json" -p "trace_file:=$logdir/object_trace.csv")
-[ -n "$duration" ] && simargs+=(-p "duration:=$duration")
+if [ -n "$duration" ]; then
+  case "$duration" in *.*|*e*) ;; *) duration="$duration.0" ;; esac   # a ROS double parameter
+  simargs+=(-p "duration:=$duration")
+fi
 simargs+=("${extra[@]}")
 
 for a in $arms; do
@@ -157,12 +160,12 @@ done
 for p in $platforms; do
   node "$(plat_group "$p")" "$p" base_coordinator -r "__ns:=/$p" $(role base_coordinator) --params-file "$params" "${common[@]}"
 done
-# Robot shape: the object trajectory in a container of its own, started before the sim (as in the process
-# shape). Beside the sim it would publish step 0's desired twist the moment the sim starts, before the new
-# participant has discovered the robots' readers; it does not republish a step when /clock(k) is resent, so
-# that twist would be lost for good and the lockstep would wait forever.
+# The object trajectory goes with the sim (robot shape: in the sim's container): /clock -> desired twist is then
+# an in-memory hop, and the twist reaches the robots in the same DDS round as their joint states, one DDS hop
+# fewer on the critical path of a step. Its step-0 twist may be published before the robots' readers are
+# discovered; the sim resends step 0 (every resend_timeout) and the trajectory republishes a step on a resent
+# clock tick, so that is recovered.
 traj_group=$sim_group
-[ "$shape" = robot ] && traj_group=trajectory
 node "$traj_group" object_trajectory object_trajectory $(role object_trajectory) --params-file "$params" "${common[@]}"
 if [ $internal = 1 ]; then
   node "$sim_group" internal_wrench internal_wrench $(role internal_wrench) --params-file "$params" "${common[@]}" \

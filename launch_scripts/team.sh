@@ -8,6 +8,8 @@
 #
 # --shape: process (default) = one process per node; robot = one coop_container per robot, team = the whole
 # team and the sim in one coop_container (launch_scripts/shape_team.sh, which runs those two; --rt goes there).
+# --rt (default auto): real-time policy; auto = SCHED_FIFO for the sim/arm/coordinator loops (and the DDS threads
+# of their processes) in realtime mode; in the process shape the node binaries take it as COOP_RT.
 # The team layout comes from the file's /sim_bridge section (team.arms, team.platforms); every other node
 # finds its own section (/armI/arm, /platformK/base_coordinator, /object_trajectory, /internal_wrench).
 # Role defaults params/<role>.yaml are passed first when they exist, the variant file after them.
@@ -26,7 +28,7 @@ logdir=""
 timeout=""
 internal=1
 extra=()
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
 all_args=("$@")
 shape=process
 while [ $# -gt 0 ]; do
@@ -38,7 +40,7 @@ while [ $# -gt 0 ]; do
     --timeout) timeout=${2:?--timeout needs seconds}; shift 2 ;;
     --no-internal-wrench) internal=0; shift ;;
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
-    --rt) shift 2 ;; # for the container shapes (shape_team.sh)
+    --rt) export COOP_RT=${2:?--rt needs auto, off or always}; shift 2 ;; # containers: shape_team.sh; nodes: COOP_RT
     --) shift; extra=("$@"); break ;;
     -h|--help) usage; exit 0 ;;
     *) echo "team.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;

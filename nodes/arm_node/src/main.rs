@@ -16,7 +16,12 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let r = coop_arm_node::ArmNode::new(node).and_then(|n| n.run());
+    let rt = node.clone();
+    let r = coop_arm_node::ArmNode::new(node).and_then(|n| {
+        // SCHED_FIFO for the loop in realtime mode (COOP_RT=auto|off|always)
+        coop_runtime::realtime::apply_for_binary(&rt, coop_runtime::realtime::priority::CONTROL);
+        n.run()
+    });
     c.close(std::time::Duration::from_millis(100));
     match r {
         Ok(()) => ExitCode::SUCCESS,

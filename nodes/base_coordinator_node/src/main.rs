@@ -19,7 +19,13 @@ fn main() -> ExitCode {
                 return ExitCode::from(2);
             }
         };
-    let r = coop_base_coordinator_node::BaseCoordinatorNode::new(node).and_then(|n| n.run());
+    let rt = node.clone();
+    let r = coop_base_coordinator_node::BaseCoordinatorNode::new(node).and_then(|n| {
+        // SCHED_FIFO for the loop in realtime mode (COOP_RT=auto|off|always)
+        let prio = coop_runtime::realtime::priority::COORDINATION;
+        coop_runtime::realtime::apply_for_binary(&rt, prio);
+        n.run()
+    });
     c.close(std::time::Duration::from_millis(100));
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -33,6 +33,17 @@ impl RunReport {
     }
 }
 
+/// Lockstep nodes run on `SCHED_BATCH` (see [`coop_runtime::realtime::set_current_thread_batch`]):
+/// a node woken by a message does not preempt its sender, so the sim hands a step's outputs to
+/// every node before they run and each wakes once for them. `--rt off` keeps the normal policy.
+fn wants_batch(policy: RtPolicy, node: &NodeHandle) -> bool {
+    policy != RtPolicy::Off
+        && matches!(
+            node.params().get("mode"),
+            Some(coop_runtime::params::ParamValue::String(m)) if m == "lockstep"
+        )
+}
+
 fn wants_rt(policy: RtPolicy, c: Component, node: &NodeHandle) -> Option<i32> {
     let prio = c.rt_priority()?;
     match policy {
@@ -70,7 +81,9 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
             .map_err(|e| Failure::config(e.to_string()))
             .and_then(|node| {
                 let rt = wants_rt(spec.rt, comp, &node);
-                comp.instantiate(node.clone()).map(|run| (node, rt, run))
+                let batch = rt.is_none() && wants_batch(spec.rt, &node);
+                comp.instantiate(node.clone())
+                    .map(|run| (node, rt, batch, run))
             });
         match r {
             Ok(x) => built.push(x),
@@ -85,7 +98,7 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
             }
         }
     }
-    if built.iter().any(|(_, rt, _)| rt.is_some()) {
+    if built.iter().any(|(_, rt, _, _)| rt.is_some()) {
         let prio = coop_runtime::realtime::priority::DDS;
         match coop_runtime::realtime::set_dds_threads_fifo(prio) {
             Ok(n) => eprintln!("coop_container: {n} DDS threads at SCHED_FIFO priority {prio}"),
@@ -95,7 +108,7 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
     let (tx, rx) = std::sync::mpsc::channel::<usize>();
     let mut threads = vec![];
     let rt_count = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
-    for (idx, (node, rt, run)) in built.into_iter().enumerate() {
+    for (idx, (node, rt, batch, run)) in built.into_iter().enumerate() {
         let name = node.fully_qualified_name().to_string();
         let tname: String = name
             .trim_start_matches('/')
@@ -110,6 +123,10 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
                 if let Some(p) = rt {
                     if coop_runtime::realtime::try_realtime(node.logger(), p) {
                         rtc.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    }
+                } else if batch {
+                    if let Err(e) = coop_runtime::realtime::set_current_thread_batch() {
+                        coop_runtime::log_warn!(node.logger(), "SCHED_BATCH refused: {e}");
                     }
                 }
                 let r = run();
