@@ -42,16 +42,20 @@
 //!   passed through the dead zone `e_f <- e_f max(0, 1 - dz_f / |e_f|)` (same for the torque):
 //!   continuous, zero inside the noise band.
 //!
-//! # With the internal-force feedback on: pass `e + K_i xi_i`
+//! # With the internal-force feedback on: pass `e + K_i xi_i + D_i xi_dot_i`
 //! The feedback ([`crate::internal_force_feedback`]) relieves the internal force by moving the
-//! reference by `xi`: the arm then feels `h = -K (d + xi)` instead of `-K d`. Fed the relieved error, the
-//! estimator would see only `~K Y theta_tilde / k_I`, the dead zone would mask estimate errors up to
-//! `dz k_I / (K |v|)`, and the feedback offset would wind up against the remaining drift. Pass instead
-//! the drift-equivalent error `e + K_i xi_i` (object axes;
-//! [`crate::internal_force_feedback::InternalForceFeedbackState::wrench_equivalent`] rotated by
+//! reference by `xi`: the arm then feels `h = -(M, D, K)(d + xi)` instead of `-(M, D, K) d`. Fed the
+//! relieved error, the estimator sees only `~K Y theta_tilde / k_I`: the dead zone masks estimate errors
+//! up to `dz k_I / (K |v|)` and the feedback offset winds up against the remaining drift. Adding back
+//! `K_i xi` alone restores the error signal but not the dissipation: with `d + xi ~ 0` the damping term
+//! `D (d_dot + xi_dot)` vanishes and the (estimate, drift) pair oscillates, slowly. Pass the full relieved
+//! wrench, `e + K_i xi_i + D_i xi_dot_i` in object axes
+//! ([`crate::internal_force_feedback::InternalForceFeedbackState::relieved_wrench`] rotated by
 //! `R_bo^T`): the estimator then converges as without the feedback, and `xi` returns to zero once the
-//! estimate is right. Measured on the 5 m straight transport with a 5 deg bias (tests/team_options.rs):
-//! `e + K xi` gives 0.03 deg estimate error and 2 mm path error, `e` alone 0.40 deg and 24 mm.
+//! estimate is right. Measured on the 5 m straight transport with a 5 deg bias (tests/team_options.rs,
+//! k_I = 0.5 / 2 1/s): within 0.5 deg after 1.2 / 1.2 s with `e + K xi + D xi_dot` (path error 2 mm),
+//! 1.3 / 12.3 s with `e + K xi`; with `e` alone the estimate stays 0.40 / 1.26 deg off and the object
+//! path error reaches 24 / 46 mm.
 //!
 //! # Observability
 //! Only the components of `theta_tilde` that change the commanded velocity are seen: `rho` orthogonal

@@ -135,19 +135,33 @@ impl InternalForceFeedbackParams {
     }
 }
 
-/// Mutable state: the integrated reference offset `xi = (xi_p; xi_theta)`.
+/// Mutable state: the integrated reference offset `xi = (xi_p; xi_theta)` and its rate over the last
+/// step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct InternalForceFeedbackState {
     pub offset: Vector6<f64>,
+    /// `(xi(k+1) - xi(k)) / Ts` of the last step.
+    pub rate: Vector6<f64>,
 }
 
 impl InternalForceFeedbackState {
-    /// The wrench the impedance spring would produce for the current offset, `K_i xi` (diagnostics).
+    /// The wrench the impedance spring would produce for the current offset, `K_i xi`.
     pub fn wrench_equivalent(&self, p: &InternalForceFeedbackParams) -> Vector6<f64> {
         p.stiffness * self.offset
     }
+    /// The internal wrench the feedback has relieved, `K_i xi + D_i xi_dot` (`D_i` the impedance (28)
+    /// damping, same axes): add it to the internal wrench error fed to the grasp estimator
+    /// ([`crate::grasp_estimation`], "With the internal-force feedback on").
+    pub fn relieved_wrench(
+        &self,
+        p: &InternalForceFeedbackParams,
+        damping: &Matrix6<f64>,
+    ) -> Vector6<f64> {
+        p.stiffness * self.offset + damping * self.rate
+    }
     pub fn reset(&mut self) {
         self.offset = Vector6::zeros();
+        self.rate = Vector6::zeros();
     }
 }
 
@@ -211,6 +225,7 @@ pub fn internal_force_feedback_step(
     let th = Vector3::new(xi[3], xi[4], xi[5]);
     let w = left_jacobian(&th) * Vector3::new(rate[3], rate[4], rate[5]);
     s.offset = next;
+    s.rate = rate;
     InternalForceFeedbackOutput {
         offset: Isometry3::from_parts(Translation3::new(xi[0], xi[1], xi[2]), exp_quat(&th)),
         twist: Vector6::new(rate[0], rate[1], rate[2], w.x, w.y, w.z),

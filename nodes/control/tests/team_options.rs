@@ -149,18 +149,47 @@ fn straight_transport_with_5deg_bias_estimation_and_feedback() {
     assert!(noisy.peak_internal < 10.0 && noisy.final_angle_deg < 0.5);
     assert!(noisy.converge_time.unwrap() < 10.0 && noisy.peak_path_error < 0.03);
 
-    // the estimator must see the drift the feedback relieves (e + K xi): with the relieved error only,
-    // the dead zone masks part of the bias and the feedback offset winds up against the remaining drift
+    // the team data path one step late (the net object wrench of step k-1, as the arm node takes it)
     let mut o = Options::none();
     o.estimation = Some(estimators(&nominal, 0));
     o.feedback = Some(feedback(0.5));
-    o.estimate_with_feedback_offset = false;
-    let masked = straight_bias(o, 5.0);
+    o.object_wrench_one_step_late = true;
+    let late = straight_bias(o, 5.0);
     eprintln!(
-        "  estimator fed the relieved error only: bias estimate error {:.3} deg, peak path error {:.4} m",
-        masked.final_angle_deg, masked.peak_path_error
+        "  object wrench one step late: peak internal {:.2} N, bias estimate error {:.3} deg after {:?} s, \
+         peak path error {:.4} m",
+        late.peak_internal, late.final_angle_deg, late.converge_time, late.peak_path_error
     );
-    assert!(masked.peak_path_error > 2.0 * with.peak_path_error);
+    assert!(late.peak_internal < 10.0 && late.final_angle_deg < 0.5 && late.peak_path_error < 0.03);
+
+    // the estimator must get back what the feedback relieves, K xi + D xi_dot: with the relieved error
+    // only, the dead zone masks part of the bias and the feedback offset winds up against the remaining
+    // drift; with K xi only, the damping is lost and a fast feedback makes the estimate oscillate slowly
+    for gain in [0.5, 2.0] {
+        let mut times = Vec::new();
+        for input in [
+            EstimatorInput::PlusRelieved,
+            EstimatorInput::PlusStiffness,
+            EstimatorInput::Relieved,
+        ] {
+            let mut o = Options::none();
+            o.estimation = Some(estimators(&nominal, 0));
+            o.feedback = Some(feedback(gain));
+            o.estimator_input = input;
+            let r = straight_bias(o, 5.0);
+            eprintln!(
+                "  k_I {gain}, estimator fed {input:?}: peak internal {:.2} N, bias error {:.3} deg, within \
+                 0.5 deg after {:?} s, peak path error {:.4} m",
+                r.peak_internal, r.final_angle_deg, r.converge_time, r.peak_path_error
+            );
+            times.push((r.converge_time.unwrap_or(f64::INFINITY), r.peak_path_error));
+        }
+        assert!(times[0].0 < 5.0 && times[0].1 < 0.01, "{times:?}");
+        assert!(
+            times[0].0 <= times[1].0 && times[0].1 <= times[2].1,
+            "{times:?}"
+        );
+    }
 
     // estimation alone (the impedance damping dissipates) and feedback alone
     let mut o = Options::none();

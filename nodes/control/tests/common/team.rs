@@ -45,13 +45,26 @@ pub struct Arm {
     pub load: Vector6<f64>,
 }
 
+/// The internal wrench error the grasp estimator gets while the feedback is on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EstimatorInput {
+    /// `e` (what the arm feels, relieved by the feedback).
+    Relieved,
+    /// `e + K xi`.
+    PlusStiffness,
+    /// `e + K xi + D xi_dot` (the library's recommendation).
+    PlusRelieved,
+}
+
 pub struct Options<const N: usize> {
     pub feedback: Option<InternalForceFeedbackParams>,
     /// Regulate the internal wrench to the load distribution's internal part (else to zero).
     pub feedback_to_distribution: bool,
     pub estimation: Option<[GraspEstimationParams; N]>,
-    /// Feed the estimator `e + K xi` (the internal wrench without the feedback's relief).
-    pub estimate_with_feedback_offset: bool,
+    /// What the estimator is fed when the feedback is on.
+    pub estimator_input: EstimatorInput,
+    /// Use the net object wrench of the previous sample (a team data path one step late).
+    pub object_wrench_one_step_late: bool,
     pub shares: [f64; N],
 }
 
@@ -61,7 +74,8 @@ impl<const N: usize> Options<N> {
             feedback: None,
             feedback_to_distribution: true,
             estimation: None,
-            estimate_with_feedback_offset: true,
+            estimator_input: EstimatorInput::PlusRelieved,
+            object_wrench_one_step_late: false,
             shares: [1.0; N],
         }
     }
@@ -86,6 +100,7 @@ pub struct Team<const N: usize> {
     /// White sensor noise added to what the arms measure (N, N m per axis; 0: none), seeded.
     pub noise: (f64, f64),
     rng: rand::rngs::StdRng,
+    last_object_wrench: Vector6<f64>,
 }
 
 fn join(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
@@ -146,6 +161,7 @@ impl<const N: usize> Team<N> {
             load,
             noise: (0.0, 0.0),
             rng: rand::SeedableRng::seed_from_u64(7),
+            last_object_wrench: Vector6::zeros(),
         };
         team.settle_object();
         team
@@ -226,7 +242,13 @@ impl<const N: usize> Team<N> {
             core::array::from_fn(|i| self.arms[i].ee.rotation * self.arms[i].grasp.eta.inverse());
         let h_o: [Vector6<f64>; N] =
             core::array::from_fn(|i| rotate_wrench(&r_wo[i].inverse(), &measured[i]));
-        let f_obj = self.split.grasp.object_wrench(&h_o);
+        let f_now = self.split.grasp.object_wrench(&h_o);
+        let f_obj = if self.opts.object_wrench_one_step_late {
+            self.last_object_wrench
+        } else {
+            f_now
+        };
+        self.last_object_wrench = f_now;
         for i in 0..N {
             let g_o = r_wo[i].inverse() * self.gravity;
             let weight = join(&(g_o * self.mass), &Vector3::zeros());
@@ -239,10 +261,14 @@ impl<const N: usize> Team<N> {
             let e_o = f_int - target;
             let a = &mut self.arms[i];
             if let Some(p) = &self.opts.estimation {
-                // with the feedback on, the estimator sees the drift-equivalent wrench e + K xi
-                let e_est = match &self.opts.feedback {
-                    Some(fb) if self.opts.estimate_with_feedback_offset => {
+                // with the feedback on, the estimator sees the relieved wrench added back
+                let e_est = match (&self.opts.feedback, self.opts.estimator_input) {
+                    (Some(fb), EstimatorInput::PlusStiffness) => {
                         e_o + rotate_wrench(&r_wo[i].inverse(), &a.fb.wrench_equivalent(fb))
+                    }
+                    (Some(fb), EstimatorInput::PlusRelieved) => {
+                        let w = a.fb.relieved_wrench(fb, &self.k_arm.d);
+                        e_o + rotate_wrench(&r_wo[i].inverse(), &w)
                     }
                     _ => e_o,
                 };
