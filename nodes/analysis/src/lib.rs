@@ -13,10 +13,12 @@
 //! | [`schema`] | the JSON written (`coop_analysis/run/v1`, `coop_analysis/report/v1`) | - |
 //! | [`plots`] | Fig. 6, Fig. 7/8 and more as PNG + SVG | Fig. 6-8 |
 //! | [`report`] | markdown per run and the comparison with the paper | IV-B |
+//! | [`compare`] | a faulty run beside its nominal run: the internal-force cost of the fault | (24) |
 //!
 //! The command line is `coop-analyze` (see `src/main.rs`, or `coop-analyze --help`).
 
 pub mod analysis;
+pub mod compare;
 pub mod errors;
 pub mod internal;
 pub mod params;

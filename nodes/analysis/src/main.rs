@@ -12,6 +12,7 @@ coop-analyze: internal wrenches (24), tracking and end-effector drift (9) of a r
 USAGE:
   coop-analyze --bag BAG --params FILE [--params FILE ...] --out DIR [options]
   coop-analyze report --runs DIR1,DIR2[,...] --out DIR
+  coop-analyze compare --nominal DIR --faulty DIR --out DIR
 
   BAG      a rosbag2 bag folder (metadata.yaml + .mcap) or a bare .mcap file
   FILE     ROS 2 parameter file(s) of the run (e.g. params/paper_biased.yaml; the arms' grasp.rho,
@@ -30,6 +31,11 @@ OPTIONS (run):
   --true-grasp             use the true grasps (sim bridge world file) in (24)-(25) and for the
                            sensor -> object rotation instead of the controllers' estimates (the paper's)
   --no-plots               JSON and markdown only
+
+COMPARE: the analysed run folders (each with the run JSON this tool wrote, optionally the runtime's
+  link_faults_<pid>.json and the sim bridge's sim_summary.json, also in a subfolder such as logs/);
+  writes compare.md and compare.json: sigma and peaks of f_int per arm side by side, tracking,
+  link-fault counts per topic, realtime on-time figures.
 
 Exit codes: 0 ok, 2 bad arguments or input, 1 failure while writing.
 ";
@@ -54,6 +60,9 @@ fn run(args: Vec<String>) -> Result<(), (u8, AnalysisError)> {
     if args.iter().any(|a| a == "-h" || a == "--help") || args.is_empty() {
         print!("{HELP}");
         return Ok(());
+    }
+    if args.first().map(|s| s.as_str()) == Some("compare") {
+        return compare_cmd(&args[1..]).map_err(bad);
     }
     let mut it = args.iter().peekable();
     let report_mode = args.first().map(|s| s.as_str()) == Some("report");
@@ -219,6 +228,56 @@ fn run(args: Vec<String>) -> Result<(), (u8, AnalysisError)> {
             a.internal_force.mean[1],
             a.internal_force.mean[2],
             a.peaks.iter().map(|p| (p.t * 100.0).round() / 100.0).collect::<Vec<_>>()
+        );
+    }
+    Ok(())
+}
+
+fn compare_cmd(args: &[String]) -> Result<(), AnalysisError> {
+    let (mut nominal, mut faulty, mut out) = (None, None, None);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let slot = match a.as_str() {
+            "--nominal" => &mut nominal,
+            "--faulty" => &mut faulty,
+            "--out" => &mut out,
+            other => {
+                return Err(AnalysisError::Args {
+                    arg: other.into(),
+                    reason: "unknown option of compare (--nominal, --faulty, --out)".into(),
+                })
+            }
+        };
+        *slot = Some(PathBuf::from(it.next().ok_or_else(|| {
+            AnalysisError::Args {
+                arg: a.clone(),
+                reason: "needs a folder".into(),
+            }
+        })?));
+    }
+    let need = |v: Option<PathBuf>, name: &str| {
+        v.ok_or_else(|| AnalysisError::Args {
+            arg: name.into(),
+            reason: "missing".into(),
+        })
+    };
+    let (nominal, faulty, out) = (
+        need(nominal, "--nominal")?,
+        need(faulty, "--faulty")?,
+        need(out, "--out")?,
+    );
+    let (md, json, c) = coop_analysis::compare::compare_to_dir(&nominal, &faulty, &out)?;
+    println!(
+        "coop-analyze: `{}` vs `{}`: {}, {}",
+        c.faulty.run_name,
+        c.nominal.run_name,
+        md.display(),
+        json.display()
+    );
+    for a in &c.arms {
+        println!(
+            "  {}: sigma(f_int) {:.3} -> {:.3} N, peak {:.3} -> {:.3} N",
+            a.name, a.nominal.sigma, a.faulty.sigma, a.nominal.peak, a.faulty.peak
         );
     }
     Ok(())

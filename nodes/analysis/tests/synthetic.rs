@@ -712,3 +712,76 @@ fn synthetic_run_end_to_end() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `coop-analyze compare`: the same synthetic bag analysed with the true grasps ("nominal") and
+/// with the biased estimate ("faulty"), plus a link-fault report and a sim summary in the faulty
+/// run's logs/: the comparison carries each run's figures and the summed counts.
+#[test]
+fn compare_puts_two_analysed_runs_side_by_side() {
+    let dir = std::env::temp_dir().join(format!("coop_analysis_compare_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let bag = dir.join("bag");
+    write_bag(&bag);
+    let mut reports = vec![];
+    for (name, biased) in [("nominal", false), ("faulty", true)] {
+        let mut tp = TeamParams::from_files(&[params_file(&dir, biased)]).unwrap();
+        tp.resolve_offsets_from_urdf().unwrap();
+        let cfg = AnalysisConfig {
+            run_name: name.into(),
+            ..Default::default()
+        };
+        let o = coop_analysis::analyze_to_dir(&bag, &tp, &cfg, &dir.join(name), false).unwrap();
+        reports.push(o.report);
+    }
+    let logs = dir.join("faulty/logs");
+    std::fs::create_dir_all(&logs).unwrap();
+    std::fs::write(
+        logs.join("link_faults_1.json"),
+        r#"{"pid": 1, "seed": 1, "rules": [{"pattern": "/object/desired_*", "loss": 0.05, "delay_s": 0.005, "jitter_s": 0.0, "reorder": 0.0, "hold_s": 0.015, "retransmit_s": null}],
+            "lines": [{"topic": "/object/desired_twist", "node": "/arm1/arm", "pattern": "/object/desired_*", "received": 1000, "dropped": 52, "retransmitted": 0, "delayed": 948, "reordered": 0, "reorder_timeouts": 0, "delivered": 948, "pending": 0}]}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        logs.join("sim_summary.json"),
+        r#"{"stop_reason": "duration reached", "steps": 4000, "wall_time": 4.2, "resends": 0,
+            "realtime": {"steps": 4000, "on_time_steps": 3900, "late_refs": 120, "max_lateness_us": 800.0}}"#,
+    )
+    .unwrap();
+    let (md, json, c) = coop_analysis::compare::compare_to_dir(
+        &dir.join("nominal"),
+        &dir.join("faulty"),
+        &dir.join("cmp"),
+    )
+    .unwrap();
+    assert!(md.is_file() && json.is_file());
+    assert_eq!(c.arms.len(), 4);
+    for (i, a) in c.arms.iter().enumerate() {
+        assert_eq!(
+            a.nominal.sigma,
+            reports[0].arms[i].internal_force.std_vector
+        );
+        assert_eq!(a.faulty.sigma, reports[1].arms[i].internal_force.std_vector);
+        assert_eq!(a.faulty.peak, reports[1].arms[i].internal_force.max_norm);
+        assert_eq!(
+            a.nominal.peak_raw,
+            reports[0].arms[i].internal_force_raw.max_norm
+        );
+    }
+    assert!(c.nominal.link_faults.is_empty());
+    let lt = &c.faulty.link_faults;
+    assert_eq!((lt.len(), lt[0].received, lt[0].dropped), (1, 1000, 52));
+    let sim = c.faulty.sim.as_ref().unwrap();
+    assert!((sim.on_time_share.unwrap() - 0.975).abs() < 1e-12);
+    let text = std::fs::read_to_string(&md).unwrap();
+    assert!(text.contains("| `/object/desired_twist` | 5.0 %, 5.0 ms, 0.0 ms | 1 | 1000 | 52 | 5.20 % | 948 | 0 |"), "{text}");
+    assert!(
+        text.contains("| faulty | duration reached | 4000 | 4.2 | 0 | 97.50 % | 120 | 800 |"),
+        "{text}"
+    );
+    // a folder without a run JSON is refused with the reason
+    let e = coop_analysis::compare::compare_to_dir(&logs, &dir.join("faulty"), &dir.join("cmp"))
+        .unwrap_err();
+    assert!(e.to_string().contains("no run JSON"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
