@@ -1,4 +1,4 @@
-//! Online grasp-parameter estimation (issue 9, beyond the paper; cf. its companion paper [9]): per arm,
+//! Online grasp-parameter estimation (issue 9, beyond the paper; cf. its companion paper, ref. 9): per arm,
 //! a gradient-type update of the grasp orientation `eta_i` and grasp point `rho_i` from the arm's own
 //! commanded velocity (5) and the internal wrench (24) it feels, with a dead zone, a projection onto a
 //! cone / ball around the nominal grasp, and a convergence flag.

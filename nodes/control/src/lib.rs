@@ -20,6 +20,17 @@
 //!   `LOCAL_WORLD_ALIGNED`).
 //! - Orientation errors and deflections are rotation vectors (`log` of a rotation), never Euler angles.
 
+//!
+//! ## Beyond the paper (issue 9; each off unless the arm node enables it)
+//! - [`load_distribution`]: weighted pseudo-inverses of `G` (capacity shares, stiffness metric) and the
+//!   internal target of a load distribution;
+//! - [`internal_force_feedback`]: integral action on the internal wrench in the stiffness metric (an
+//!   external push is not corrected);
+//! - [`grasp_estimation`]: online gradient estimate of `eta_i`, `rho_i` from the commanded velocity and
+//!   the internal wrench (dead zone, cone/ball projection, convergence flag, reference arm);
+//! - [`object_impedance`]: the user's object impedance (27) -> block-diagonal arm impedances (28),
+//!   refused below the grasp spread.
+
 // Index loops over joints/arms mirror the equations; iterator chains would obscure them.
 #![allow(clippy::needless_range_loop)]
 
