@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use coop_world::{JointReference, World};
+use nalgebra::{Vector3, Vector6};
 
 use crate::errors::NodeError;
 
@@ -186,7 +187,7 @@ impl LatencyRecorder {
             return;
         }
         let k = step as u64;
-        if k + 1 <= self.last[i] {
+        if k < self.last[i] {
             return; // a duplicate or an older step
         }
         let (ks, tp) = self.published[(k % self.published.len() as u64) as usize];
@@ -195,6 +196,82 @@ impl LatencyRecorder {
         }
         self.last[i] = k + 1;
         self.per_arm[i].record(t_ns.saturating_sub(tp));
+    }
+}
+
+/// Internal wrench (24) of arm `i` with the no-squeeze inverse (25), for any team size:
+/// `f_int,i = f_i - (1/N) G_i^{-1} sum_j G_j f_j`, with `G_j (f; mu) = (f; mu + rho_j x f)` and
+/// `G_i^{-1} (f; mu) = (f; mu - rho_i x f)`. `f` in object axes at the grasp points. No allocation.
+pub fn internal_wrenches(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vector6<f64>]) {
+    let n = rho.len().min(f.len()).min(out.len());
+    if n == 0 {
+        return;
+    }
+    let mut net = Vector6::zeros();
+    for (r, w) in rho.iter().zip(f).take(n) {
+        let fl = Vector3::new(w[0], w[1], w[2]);
+        let mu = Vector3::new(w[3], w[4], w[5]) + r.cross(&fl);
+        net += Vector6::new(fl.x, fl.y, fl.z, mu.x, mu.y, mu.z);
+    }
+    let share = net / n as f64;
+    let fs = Vector3::new(share[0], share[1], share[2]);
+    for i in 0..n {
+        let mu = Vector3::new(share[3], share[4], share[5]) - rho[i].cross(&fs);
+        out[i] = f[i] - Vector6::new(fs.x, fs.y, fs.z, mu.x, mu.y, mu.z);
+    }
+}
+
+/// Peak and last |f_int| (force part of (24)) per arm from the TRUE coupling wrenches at the TRUE grasps,
+/// every step, any team size (the bench's check that a team settles rather than fights itself).
+/// Buffers are sized at the first step; no allocation after that.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct InternalForces {
+    rho: Vec<Vector3<f64>>,
+    f: Vec<Vector6<f64>>,
+    out: Vec<Vector6<f64>>,
+    pub peak_force: Vec<f64>,
+    pub last_force: Vec<f64>,
+    pub steps: u64,
+}
+
+impl InternalForces {
+    /// Evaluates the world's current state.
+    pub fn track(&mut self, world: &World) {
+        let n = world.num_arms();
+        if self.rho.len() != n {
+            self.rho = (0..n).map(|i| world.true_grasp(i).rho).collect();
+            self.f = vec![Vector6::zeros(); n];
+            self.out = vec![Vector6::zeros(); n];
+            self.peak_force = vec![0.0; n];
+            self.last_force = vec![0.0; n];
+        }
+        let r_o = world.object_pose().rotation;
+        for i in 0..n {
+            let w = world.coupling_wrench_world(i);
+            let f = r_o.inverse_transform_vector(&Vector3::new(w[0], w[1], w[2]));
+            let mu = r_o.inverse_transform_vector(&Vector3::new(w[3], w[4], w[5]));
+            self.f[i] = Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z);
+        }
+        internal_wrenches(&self.rho, &self.f, &mut self.out);
+        for i in 0..n {
+            let a = self.out[i].fixed_rows::<3>(0).norm();
+            self.last_force[i] = a;
+            if a > self.peak_force[i] || a.is_nan() {
+                self.peak_force[i] = a;
+            }
+        }
+        self.steps += 1;
+    }
+
+    pub fn to_json(&self) -> serde_json::Value {
+        let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+        serde_json::json!({
+            "steps": self.steps,
+            "peak_force_n": self.peak_force,
+            "last_force_n": self.last_force,
+            "max_peak_force_n": max(&self.peak_force),
+            "max_last_force_n": max(&self.last_force),
+        })
     }
 }
 
@@ -248,6 +325,8 @@ pub struct Summary {
     pub final_platform_poses: Vec<[f64; 3]>,
     /// Sensor-to-reference latency per arm (both modes).
     pub latency: LatencyRecorder,
+    /// Internal forces of the true grasp wrenches, every published step.
+    pub internal: InternalForces,
 }
 
 impl Summary {
@@ -339,6 +418,7 @@ impl Summary {
                 "late_cycles": rt.steps - rt.on_time_steps,
                 "missed_cycles": rt.overruns,
             },
+            "internal_forces": self.internal.to_json(),
             "latency": self.arms.iter().zip(&self.latency.per_arm)
                 .map(|(a, h)| (a.clone(), h.to_json()))
                 .collect::<serde_json::Map<String, serde_json::Value>>(),
@@ -489,6 +569,52 @@ mod tests {
         assert!((j["mean_us"].as_f64().unwrap() - 5000.5).abs() < 1e-9);
         assert!(LatencyHistogram::new().quantile(0.5).is_none());
         assert!(LatencyHistogram::new().to_json()["median_us"].is_null());
+    }
+
+    #[test]
+    fn internal_wrench_of_a_squeeze_is_the_squeeze_and_of_a_shared_load_is_zero() {
+        let rho = [
+            Vector3::new(0.5, 0.0, 0.0),
+            Vector3::new(-0.5, 0.0, 0.0),
+            Vector3::new(0.0, 0.7, 0.1),
+        ];
+        // a shared load: every arm holds a third of the weight, the torques balance the lever arms
+        let f: Vec<Vector6<f64>> = rho
+            .iter()
+            .map(|r| {
+                let fl = Vector3::new(0.0, 0.0, -3.0);
+                let mu = Vector3::new(0.2, -0.1, 0.3) - r.cross(&fl);
+                Vector6::new(fl.x, fl.y, fl.z, mu.x, mu.y, mu.z)
+            })
+            .collect();
+        let mut out = [Vector6::zeros(); 3];
+        internal_wrenches(&rho, &f, &mut out);
+        for o in &out {
+            assert!(o.norm() < 1e-12, "{o}");
+        }
+        // a squeeze between arms 1 and 2 along x: purely internal, arm 3 sees none
+        let mut g = f.clone();
+        g[0][0] += -4.0;
+        g[1][0] += 4.0;
+        internal_wrenches(&rho, &g, &mut out);
+        assert!((out[0].fixed_rows::<3>(0) - Vector3::new(-4.0, 0.0, 0.0)).norm() < 1e-12);
+        assert!((out[1].fixed_rows::<3>(0) - Vector3::new(4.0, 0.0, 0.0)).norm() < 1e-12);
+        assert!(out[2].norm() < 1e-12);
+        // 16 arms (beyond any const-generic dispatch): a shared load is still internal-free
+        let rho16: Vec<Vector3<f64>> = (0..16)
+            .map(|i| Vector3::new((i as f64).cos(), (i as f64).sin(), 0.0))
+            .collect();
+        let f16: Vec<Vector6<f64>> = rho16
+            .iter()
+            .map(|r| {
+                let fl = Vector3::new(0.1, 0.0, -1.0);
+                let mu = -r.cross(&fl);
+                Vector6::new(fl.x, fl.y, fl.z, mu.x, mu.y, mu.z)
+            })
+            .collect();
+        let mut out16 = vec![Vector6::zeros(); 16];
+        internal_wrenches(&rho16, &f16, &mut out16);
+        assert!(out16.iter().all(|o| o.norm() < 1e-12));
     }
 
     #[test]
