@@ -4,7 +4,7 @@
 #
 #   launch_scripts/shape_team.sh [--shape process|robot|team] [--params FILE] [--mode lockstep|realtime]
 #                                [--duration S] [--log-dir DIR] [--timeout S] [--no-internal-wrench]
-#                                [--rt auto|off|always] [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
+#                                [--rt auto|off|always|batch] [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
 # Shapes (the nodes, names, parameters and topics are the same in all three; only the processes differ):
 #   process  one process per node (what launch_scripts/team.sh starts): every message crosses DDS.
@@ -14,7 +14,8 @@
 #   team     the whole team and the sim in one coop_container: no DDS hop on the critical path
 #            (every topic still on DDS for outside subscribers: recorder, rclpy, Foxglove).
 # An arm goes with the platform its /armI/arm section names (`platform:`). Other options as team.sh; --rt is
-# the containers' real-time policy (auto: SCHED_FIFO for sim/arm/coordinator threads in realtime mode).
+# the containers' real-time policy (auto: SCHED_FIFO for sim/arm/coordinator threads in realtime mode; always: in
+# lockstep too, the fastest lockstep here, it needs root or CAP_SYS_NICE; batch: lockstep nodes on SCHED_BATCH).
 # Exit code: 0 if every process exited 0, else 1 (2 for bad usage).
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,7 +28,7 @@ timeout=""
 internal=1
 rt=auto
 extra=()
-usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
@@ -45,7 +46,7 @@ while [ $# -gt 0 ]; do
 done
 case "$mode" in lockstep|realtime) ;; *) echo "shape_team.sh: --mode must be lockstep or realtime, got '$mode'" >&2; exit 2 ;; esac
 case "$shape" in process|robot|team) ;; *) echo "shape_team.sh: --shape must be process, robot or team, got '$shape'" >&2; exit 2 ;; esac
-case "$rt" in auto|off|always) ;; *) echo "shape_team.sh: --rt must be auto, off or always, got '$rt'" >&2; exit 2 ;; esac
+case "$rt" in auto|off|always|batch) ;; *) echo "shape_team.sh: --rt must be auto, off, always or batch, got '$rt'" >&2; exit 2 ;; esac
 cd "$root"
 [ -f "$params" ] || { echo "shape_team.sh: parameter file '$params' not found" >&2; exit 2; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}

@@ -3,7 +3,7 @@
 # started on exit, Ctrl-C or failure.
 #
 #   launch_scripts/team.sh [--params FILE] [--mode lockstep|realtime] [--duration S] [--log-dir DIR]
-#                          [--timeout S] [--no-internal-wrench] [--shape process|robot|team] [--rt auto|off|always]
+#                          [--timeout S] [--no-internal-wrench] [--shape process|robot|team] [--rt auto|off|always|batch]
 #                          [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
 # --shape: process (default) = one process per node; robot = one coop_container per robot, team = the whole

@@ -16,7 +16,7 @@ use coop_runtime::ContainerOptions;
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "-h" || a == "--help") && !args.iter().any(|a| a == "--node") {
-        println!("usage: coop_container [--rt auto|off|always] [--ros-args GLOBAL... --] --node KIND [--ros-args ARGS...] [-- --node KIND ...]");
+        println!("usage: coop_container [--rt auto|off|always|batch] [--ros-args GLOBAL... --] --node KIND [--ros-args ARGS...] [-- --node KIND ...]");
         println!("kinds: {}", coop_container::KINDS.join(", "));
         return ExitCode::SUCCESS;
     }

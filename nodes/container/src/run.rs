@@ -33,11 +33,10 @@ impl RunReport {
     }
 }
 
-/// Lockstep nodes run on `SCHED_BATCH` (see [`coop_runtime::realtime::set_current_thread_batch`]):
-/// a node woken by a message does not preempt its sender, so the sim hands a step's outputs to
-/// every node before they run and each wakes once for them. `--rt off` keeps the normal policy.
+/// With `--rt batch`, lockstep nodes run on `SCHED_BATCH` (see
+/// [`coop_runtime::realtime::set_current_thread_batch`] and [`RtPolicy::Batch`]).
 fn wants_batch(policy: RtPolicy, node: &NodeHandle) -> bool {
-    policy != RtPolicy::Off
+    policy == RtPolicy::Batch
         && matches!(
             node.params().get("mode"),
             Some(coop_runtime::params::ParamValue::String(m)) if m == "lockstep"
@@ -49,7 +48,7 @@ fn wants_rt(policy: RtPolicy, c: Component, node: &NodeHandle) -> Option<i32> {
     match policy {
         RtPolicy::Off => None,
         RtPolicy::Always => Some(prio),
-        RtPolicy::Auto => {
+        RtPolicy::Auto | RtPolicy::Batch => {
             let realtime = matches!(
                 node.params().get("mode"),
                 Some(coop_runtime::params::ParamValue::String(m)) if m == "realtime"

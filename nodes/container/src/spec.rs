@@ -22,6 +22,12 @@ pub enum RtPolicy {
     Off,
     /// SCHED_FIFO for those threads whatever their mode (lockstep benchmarks).
     Always,
+    /// As `Auto`, and the node threads of lockstep nodes on SCHED_BATCH (no privilege needed):
+    /// a woken node does not preempt its sender, so a step's batched outputs reach each node in
+    /// one wake-up. Measured here: fastest on an idle machine, but under other CPU load a
+    /// SCHED_BATCH thread waits for the running task's slice on every wake-up (lockstep fell
+    /// from 6.5x to under 1x real time beside parallel builds), so it is not the default.
+    Batch,
 }
 
 /// One node of a container.
@@ -41,13 +47,13 @@ pub struct ContainerSpec {
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpecError {
-    #[error("coop_container: no --node given (usage: coop_container [--rt auto|off|always] --node KIND [--ros-args ...] [-- --node KIND ...])")]
+    #[error("coop_container: no --node given (usage: coop_container [--rt auto|off|always|batch] --node KIND [--ros-args ...] [-- --node KIND ...])")]
     NoNodes,
     #[error("coop_container: unknown component '{kind}' (known: {known})")]
     UnknownKind { kind: String, known: String },
     #[error("coop_container: '{0}' needs a value")]
     MissingValue(String),
-    #[error("coop_container: bad --rt value '{0}' (expected auto, off or always)")]
+    #[error("coop_container: bad --rt value '{0}' (expected auto, off, always or batch)")]
     BadRt(String),
     #[error("coop_container: unexpected argument '{arg}' {place} (arguments of a node go in its --ros-args section)")]
     Unexpected { arg: String, place: String },
@@ -88,6 +94,7 @@ impl ContainerSpec {
                     "auto" => RtPolicy::Auto,
                     "off" => RtPolicy::Off,
                     "always" => RtPolicy::Always,
+                    "batch" => RtPolicy::Batch,
                     other => return Err(SpecError::BadRt(other.into())),
                 };
             } else {
@@ -157,6 +164,7 @@ impl ContainerSpec {
             RtPolicy::Auto => {}
             RtPolicy::Off => out.extend(["--rt".to_string(), "off".into()]),
             RtPolicy::Always => out.extend(["--rt".to_string(), "always".into()]),
+            RtPolicy::Batch => out.extend(["--rt".to_string(), "batch".into()]),
         }
         let g = ros_args_to_vec(&self.global);
         if !g.is_empty() {

@@ -151,8 +151,9 @@ pub const ENV_RT: &str = "COOP_RT";
 /// `COOP_RT` unset or `auto`, when the node's `mode` parameter is `realtime`, the calling thread
 /// (the node's loop) goes to `SCHED_FIFO` at `priority`, and so do the DDS threads of the process
 /// (rustdds event loop, pump) at [`priority::DDS`], since every message of this shape crosses
-/// them; `always` does it whatever the mode, `off` never (otherwise a lockstep node's loop goes
-/// to `SCHED_BATCH`, see [`set_current_thread_batch`]). A refusal is logged once with the
+/// them; `always` does it whatever the mode, `off` never; `batch` as `auto`, and a lockstep
+/// node's loop goes to `SCHED_BATCH` (see [`set_current_thread_batch`]: it helps on an idle
+/// machine, it hurts beside other CPU load). A refusal is logged once with the
 /// kernel's reason and the node runs at normal priority. Call it on the node's loop thread,
 /// after the node and its topics exist. Returns whether the loop thread is now real-time.
 pub fn apply_for_binary(node: &crate::NodeHandle, priority: i32) -> bool {
@@ -160,14 +161,14 @@ pub fn apply_for_binary(node: &crate::NodeHandle, priority: i32) -> bool {
     let wanted = match policy.trim() {
         "off" => false,
         "always" => true,
-        "" | "auto" => matches!(
+        "" | "auto" | "batch" => matches!(
             node.params().get("mode"),
             Some(crate::params::ParamValue::String(m)) if m == "realtime"
         ),
         other => {
             crate::log_warn!(
                 node.logger(),
-                "{ENV_RT}={other}: expected auto, off or always; using auto"
+                "{ENV_RT}={other}: expected auto, off, always or batch; using auto"
             );
             matches!(
                 node.params().get("mode"),
@@ -180,7 +181,7 @@ pub fn apply_for_binary(node: &crate::NodeHandle, priority: i32) -> bool {
         Some(crate::params::ParamValue::String(m)) if m == "lockstep"
     );
     if !wanted {
-        if lockstep && policy.trim() != "off" {
+        if lockstep && policy.trim() == "batch" {
             if let Err(e) = set_current_thread_batch() {
                 crate::log_warn!(node.logger(), "SCHED_BATCH refused: {e}");
             }
