@@ -39,6 +39,11 @@ pub struct DropCounters {
     pub past_step: u64,
     pub held_steps: u64,
     pub output_non_finite: u64,
+    /// Joint states off this node's step grid (stamp not a multiple of `ts`) or skipping steps in lockstep.
+    pub joint_state_off_grid: u64,
+    /// Desired twists / compensations older than the last computed step (realtime: out of order).
+    pub twist_past_step: u64,
+    pub compensation_past_step: u64,
 }
 
 impl DropCounters {
@@ -49,8 +54,42 @@ impl DropCounters {
             + self.wrench_non_finite
             + self.twist_non_finite
             + self.compensation_non_finite
+            + self.joint_state_off_grid
+    }
+
+    /// (topic, reason, count) of every counter, for /diagnostics.
+    pub fn entries(&self, platform: &str) -> [(String, &'static str, u64); 12] {
+        let js = own_topic(topics::joint_states);
+        let wr = own_topic(topics::wrench);
+        let tw = topics::OBJECT_DESIRED_TWIST.to_string();
+        let comp = topics::ee_compensation(platform);
+        [
+            (js.clone(), "non-finite", self.joint_state_non_finite),
+            (js.clone(), "wrong length", self.joint_state_length),
+            (js.clone(), "unknown joint names", self.joint_state_names),
+            (js.clone(), "off the step grid", self.joint_state_off_grid),
+            (wr, "non-finite", self.wrench_non_finite),
+            (tw.clone(), "non-finite", self.twist_non_finite),
+            (tw, "past step", self.twist_past_step),
+            (comp.clone(), "non-finite", self.compensation_non_finite),
+            (comp, "past step", self.compensation_past_step),
+            (js, "past step (joint_states/wrench)", self.past_step),
+            ("joint_reference".into(), "held steps", self.held_steps),
+            (
+                "joint_reference".into(),
+                "non-finite output held",
+                self.output_non_finite,
+            ),
+        ]
     }
 }
+
+/// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
+pub const DIAGNOSTICS: &str = "/diagnostics";
+
+/// Consecutive joint states off the step grid after which the node refuses to run (`ts` differs from the
+/// sim bridge's): one stray packet is only dropped and counted.
+pub const OFF_GRID_LIMIT: u32 = 3;
 
 /// Relative name of a topic of this node's own namespace (`/{ns}/x` -> `x`), from `coop_graph`.
 pub fn own_topic(f: fn(&str) -> String) -> String {
@@ -148,10 +187,20 @@ pub struct ArmNode {
     wr: StepRing<Vector6<f64>, 8>,
     tw: StepRing<Vector6<f64>, 16>,
     comp: StepRing<Vector6<f64>, 8>,
+    /// Issue 9 options (internal-force feedback, grasp estimation, load share): off by default.
+    opts: crate::options::OptionsRuntime,
     last: Option<Cached>,
     counters: DropCounters,
     reported: DropCounters,
     drop_log: std::sync::atomic::AtomicI64,
+    diag_pub: Publisher<coop_msgs::diagnostic_msgs::DiagnosticArray>,
+    last_diag: std::time::Instant,
+    /// Wall time of the last joint state (realtime stale check).
+    last_js_wall: Option<std::time::Instant>,
+    /// Last joint-state step on the grid and the consecutive off-grid count.
+    last_js_step: Option<i64>,
+    off_grid_run: u32,
+    holding: Option<String>,
 }
 
 fn tuner(
@@ -247,6 +296,9 @@ impl ArmNode {
         params
             .validate()
             .map_err(|e| bad("(arm parameters)", e.to_string()))?;
+        let opts = crate::options::OptionsRuntime::new(&node, &*store, &t, ts)?;
+        let mut params = params;
+        params.object_mass = opts.options.compensation_mass(t.object_mass);
         let platform = s("platform");
         let rel = qos::reliable_state();
         let js_sub =
@@ -258,7 +310,9 @@ impl ArmNode {
             node.subscription::<TwistStamped>(&topics::ee_compensation(&platform), rel.clone())?;
         let ref_pub =
             node.publisher::<JointTrajectory>(&own_topic(topics::joint_reference), rel.clone())?;
-        let pose_pub = node.publisher::<PoseStamped>(&own_topic(topics::ee_pose), rel)?;
+        let pose_pub = node.publisher::<PoseStamped>(&own_topic(topics::ee_pose), rel.clone())?;
+        let diag_pub =
+            node.publisher::<coop_msgs::diagnostic_msgs::DiagnosticArray>(DIAGNOSTICS, rel)?;
         let (tx, rx) = bounded::<Tunables>(1);
         {
             let (store, rx2, n2) = (Arc::clone(&store), rx.clone(), node.clone());
@@ -295,10 +349,17 @@ impl ArmNode {
             wr: StepRing::default(),
             tw: StepRing::default(),
             comp: StepRing::default(),
+            opts,
             last: None,
             counters: DropCounters::default(),
             reported: DropCounters::default(),
             drop_log: std::sync::atomic::AtomicI64::new(coop_runtime::logging::THROTTLE_INIT),
+            diag_pub,
+            last_diag: std::time::Instant::now(),
+            last_js_wall: None,
+            last_js_step: None,
+            off_grid_run: 0,
+            holding: None,
             node,
         })
     }
@@ -317,6 +378,7 @@ impl ArmNode {
             self.tw_sub.receiver().clone(),
             self.comp_sub.receiver().clone(),
         );
+        let team = self.opts.receiver();
         loop {
             select! {
                 recv(stop.receiver()) -> _ => break,
@@ -324,22 +386,131 @@ impl ArmNode {
                 recv(wr) -> m => if let Ok(m) = m { self.on_wrench(&m)? },
                 recv(tw) -> m => if let Ok(m) = m { self.on_twist(&m) },
                 recv(comp) -> m => if let Ok(m) = m { self.on_compensation(&m) },
-                default(Duration::from_millis(500)) => self.report_waiting(),
+                recv(team) -> m => if let Ok(m) = m { self.opts.on_internal_wrench(&m) },
+                default(Duration::from_millis(100)) => { self.report_waiting(); self.check_silence(); },
             }
             if let Ok(t) = self.tunables.try_recv() {
                 self.apply(t);
             }
             while self.try_compute()? {}
             self.report_drops();
+            if self.last_diag.elapsed() >= Duration::from_secs(1) {
+                self.publish_diagnostics();
+            }
         }
         Ok(())
     }
 
+    /// Realtime: no joint state/wrench for longer than `stale_timeout` (wall): the sim bridge holds this
+    /// arm's last reference; say so (throttled) and in the diagnostics.
+    fn check_silence(&mut self) {
+        if self.mode != Mode::Realtime || self.last.is_none() {
+            return;
+        }
+        if let Some(t) = self.last_js_wall {
+            let age = t.elapsed().as_secs_f64();
+            if age > self.stale_timeout {
+                let why = format!("no joint_states/wrench for {age:.3} s (stale_timeout {} s): the last reference (step {}) is held", self.stale_timeout, self.last_step().unwrap_or(-1));
+                log_throttle!(
+                    self.node.logger(),
+                    LogLevel::Warn,
+                    Duration::from_secs(1),
+                    "{why}"
+                );
+                self.holding = Some(why);
+            }
+        }
+    }
+
+    /// The 1 Hz DiagnosticArray: counters per topic and reason, holding or not.
+    fn publish_diagnostics(&mut self) {
+        use coop_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
+        self.last_diag = std::time::Instant::now();
+        let c = self.counters;
+        let mut values: Vec<KeyValue> = c
+            .entries(&self.platform)
+            .iter()
+            .map(|(t, r, n)| KeyValue {
+                key: format!("dropped {t} {r}"),
+                value: n.to_string(),
+            })
+            .collect();
+        values.push(KeyValue {
+            key: "dropped total".into(),
+            value: c.bad_inputs().to_string(),
+        });
+        values.push(KeyValue {
+            key: "last step".into(),
+            value: self.last_step().unwrap_or(-1).to_string(),
+        });
+        let (level, message) = match &self.holding {
+            Some(why) => (DiagnosticStatus::WARN, format!("HOLDING: {why}")),
+            None if c.bad_inputs() > 0 => (
+                DiagnosticStatus::WARN,
+                "running; inputs dropped".to_string(),
+            ),
+            None => (DiagnosticStatus::OK, "running".to_string()),
+        };
+        let msg = DiagnosticArray {
+            header: Header {
+                stamp: stamp_of(self.last_step().unwrap_or(0), self.ts_ns),
+                frame_id: String::new(),
+            },
+            status: vec![DiagnosticStatus {
+                level,
+                name: self.node.fully_qualified_name().to_string(),
+                message,
+                hardware_id: String::new(),
+                values,
+            }],
+        };
+        if let Err(e) = self.diag_pub.publish(msg) {
+            coop_runtime::log_error!(self.node.logger(), "diagnostics: {e}");
+        }
+    }
+
+    /// Checks that a joint state is on this node's step grid (and, in lockstep, the next step or a resend).
+    /// Err after OFF_GRID_LIMIT consecutive ones: this node's `ts` is not the sim bridge's.
+    fn check_grid(&mut self, m: &JointState, k: i64) -> Result<bool, NodeError> {
+        let ns = m.header.stamp.to_nanos();
+        let off = ns.rem_euclid(self.ts_ns) != 0;
+        let gap = self.mode == Mode::Lockstep && self.last_js_step.is_some_and(|l| k > l + 1);
+        if !off && !gap {
+            self.off_grid_run = 0;
+            self.last_js_step = Some(self.last_js_step.map_or(k, |l| l.max(k)));
+            return Ok(true);
+        }
+        self.counters.joint_state_off_grid += 1;
+        self.off_grid_run += 1;
+        if self.off_grid_run >= OFF_GRID_LIMIT {
+            let what = if off {
+                format!(
+                    "joint_states stamped {ns} ns are not multiples of ts = {} ns",
+                    self.ts_ns
+                )
+            } else {
+                format!(
+                    "lockstep joint_states jump from step {} to step {k} (of ts = {} ns)",
+                    self.last_js_step.unwrap_or(-1),
+                    self.ts_ns
+                )
+            };
+            return Err(NodeError::Config {
+                param: "ts".into(),
+                reason: format!("{what}, {OFF_GRID_LIMIT} times in a row: this node's ts differs from the sim bridge's (every node must use the same ts)"),
+            });
+        }
+        Ok(false)
+    }
+
     fn apply(&mut self, t: Tunables) {
         let p = &mut self.params;
-        p.grasp = t.grasp;
+        if !self.opts.estimating() {
+            p.grasp = t.grasp; // with grasp estimation the estimate stays (options.rs)
+        }
         p.n_arms = t.n_arms;
-        p.object_mass = t.object_mass;
+        p.object_mass = self.opts.options.compensation_mass(t.object_mass);
+        self.opts.object_mass = t.object_mass;
         p.gravity_compensation = t.gravity_compensation;
         p.impedance = t.impedance;
         p.tool_mass = t.tool_mass;
@@ -394,6 +565,11 @@ impl ArmNode {
             }
             return Ok(());
         }
+        if !self.check_grid(m, k)? {
+            return Ok(());
+        }
+        self.last_js_wall = Some(std::time::Instant::now());
+        self.holding = None;
         if self.old_step(k)? {
             return Ok(());
         }
@@ -424,7 +600,16 @@ impl ArmNode {
             self.counters.twist_non_finite += 1;
             return;
         }
-        self.tw.insert(step_of(&m.header.stamp, self.ts_ns), v);
+        let k = step_of(&m.header.stamp, self.ts_ns);
+        let newest = match self.mode {
+            Mode::Lockstep => self.last_step(),
+            Mode::Realtime => self.tw.latest().map(|(s, _)| s),
+        };
+        if newest.is_some_and(|l| k < l) {
+            self.counters.twist_past_step += 1;
+            return;
+        }
+        self.tw.insert(k, v);
     }
 
     fn on_compensation(&mut self, m: &TwistStamped) {
@@ -433,7 +618,16 @@ impl ArmNode {
             self.counters.compensation_non_finite += 1;
             return;
         }
-        self.comp.insert(step_of(&m.header.stamp, self.ts_ns), v);
+        let k = step_of(&m.header.stamp, self.ts_ns);
+        let newest = match self.mode {
+            Mode::Lockstep => self.last_step().map(|l| l - 1),
+            Mode::Realtime => self.comp.latest().map(|(s, _)| s),
+        };
+        if newest.is_some_and(|l| k < l) {
+            self.counters.compensation_past_step += 1;
+            return;
+        }
+        self.comp.insert(k, v);
     }
 
     /// Computes the next step whose inputs are complete. Returns true if a step was computed.
@@ -500,6 +694,12 @@ impl ArmNode {
                 }
             }
         };
+        let team = self
+            .opts
+            .team_input(k, last.is_none(), self.mode == Mode::Lockstep);
+        if team == crate::options::TeamInput::Wait {
+            return Ok(false);
+        }
         let qv = SVector::<f64, ARM_DOF>::from(q);
         if self.state.is_none() {
             self.state = Some(ArmState::new(&mut self.kin, qv)); // q_r(0) from the first joint state
@@ -534,6 +734,16 @@ impl ArmNode {
                     .chain(out.q_r_ddot.iter())
                     .all(|x| x.is_finite());
                 if finite {
+                    self.opts.after_step(
+                        k,
+                        team,
+                        &mut self.params.grasp,
+                        &mut state.x_d,
+                        &out.wrench_ee,
+                        &out.ee_pose.rotation,
+                        &twist,
+                        &self.params.gravity_base,
+                    )?;
                     (out.q_r, out.q_r_dot, out.q_r_ddot)
                 } else {
                     *state = before;

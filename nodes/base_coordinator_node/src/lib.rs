@@ -212,7 +212,15 @@ pub struct BaseCoordinatorNode {
     rings: [Ring; 2],
     last: Option<(i64, TwistStamped, TwistStamped)>,
     dropped_non_finite: u64,
+    /// Per arm side: non-finite poses, poses of a step older than the computed one.
+    non_finite: [u64; 2],
+    past_step: [u64; 2],
+    diag_pub: Publisher<coop_msgs::diagnostic_msgs::DiagnosticArray>,
+    last_diag: std::time::Instant,
 }
+
+/// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
+pub const DIAGNOSTICS: &str = "/diagnostics";
 
 fn twist_msg(stamp: Time, frame: &str, v: &Vector6<f64>) -> TwistStamped {
     TwistStamped {
@@ -270,7 +278,10 @@ impl BaseCoordinatorNode {
             node.subscription::<PoseStamped>(&topics::ee_pose(&arms[1]), rel.clone())?,
         ];
         let cmd_pub = node.publisher::<TwistStamped>(&topics::cmd_vel(&platform), rel.clone())?;
-        let comp_pub = node.publisher::<TwistStamped>(&topics::ee_compensation(&platform), rel)?;
+        let comp_pub =
+            node.publisher::<TwistStamped>(&topics::ee_compensation(&platform), rel.clone())?;
+        let diag_pub =
+            node.publisher::<coop_msgs::diagnostic_msgs::DiagnosticArray>(DIAGNOSTICS, rel)?;
         log_info!(
             node.logger(),
             "{} up: {} + {} -> {}, {}",
@@ -291,6 +302,10 @@ impl BaseCoordinatorNode {
             rings: [Ring::default(); 2],
             last: None,
             dropped_non_finite: 0,
+            non_finite: [0; 2],
+            past_step: [0; 2],
+            diag_pub,
+            last_diag: std::time::Instant::now(),
             node,
         })
     }
@@ -309,15 +324,79 @@ impl BaseCoordinatorNode {
                 default(Duration::from_millis(500)) => {}
             }
             while self.try_compute()? {}
+            if self.last_diag.elapsed() >= Duration::from_secs(1) {
+                self.publish_diagnostics();
+            }
         }
         Ok(())
+    }
+
+    /// Dropped inputs: (topic, reason, count).
+    pub fn drop_counts(&self) -> Vec<(String, &'static str, u64)> {
+        let mut v = vec![];
+        for side in 0..2 {
+            let t = topics::ee_pose(&self.arms[side]);
+            v.push((t.clone(), "non-finite", self.non_finite[side]));
+            v.push((t, "past step", self.past_step[side]));
+        }
+        v
+    }
+
+    /// The 1 Hz DiagnosticArray: dropped inputs per topic and reason.
+    fn publish_diagnostics(&mut self) {
+        use coop_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
+        self.last_diag = std::time::Instant::now();
+        let counts = self.drop_counts();
+        let mut values: Vec<KeyValue> = counts
+            .iter()
+            .map(|(t, r, n)| KeyValue {
+                key: format!("dropped {t} {r}"),
+                value: n.to_string(),
+            })
+            .collect();
+        let bad: u64 = self.non_finite.iter().sum();
+        values.push(KeyValue {
+            key: "dropped total".into(),
+            value: bad.to_string(),
+        });
+        let last = self.last.as_ref().map_or(-1, |c| c.0);
+        values.push(KeyValue {
+            key: "last step".into(),
+            value: last.to_string(),
+        });
+        let msg = DiagnosticArray {
+            header: Header {
+                stamp: Time::from_nanos(last.max(0) * self.ts_ns),
+                frame_id: String::new(),
+            },
+            status: vec![DiagnosticStatus {
+                level: if bad > 0 {
+                    DiagnosticStatus::WARN
+                } else {
+                    DiagnosticStatus::OK
+                },
+                name: self.node.fully_qualified_name().to_string(),
+                message: if bad > 0 {
+                    "running; inputs dropped".into()
+                } else {
+                    "running".into()
+                },
+                hardware_id: String::new(),
+                values,
+            }],
+        };
+        if let Err(e) = self.diag_pub.publish(msg) {
+            coop_runtime::log_error!(self.node.logger(), "diagnostics: {e}");
+        }
     }
 
     fn on_pose(&mut self, side: usize, m: &PoseStamped) -> Result<(), NodeError> {
         let k = step_of(&m.header.stamp, self.ts_ns);
         let p = Vector3::new(m.pose.position.x, m.pose.position.y, m.pose.position.z);
-        if p.iter().any(|x| !x.is_finite()) {
+        let o = &m.pose.orientation;
+        if p.iter().any(|x| !x.is_finite()) || ![o.x, o.y, o.z, o.w].iter().all(|x| x.is_finite()) {
             self.dropped_non_finite += 1;
+            self.non_finite[side] += 1;
             log_throttle!(
                 self.node.logger(),
                 LogLevel::Warn,
@@ -345,7 +424,10 @@ impl BaseCoordinatorNode {
                 self.comp_pub.publish(comp.clone())?;
                 return Ok(());
             }
-            Some((s, _, _)) if k < *s => return Ok(()),
+            Some((s, _, _)) if k < *s => {
+                self.past_step[side] += 1;
+                return Ok(());
+            }
             _ => {}
         }
         self.rings[side].insert(k, p);

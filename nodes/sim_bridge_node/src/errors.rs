@@ -1,4 +1,4 @@
-//! Errors of the sim bridge: configuration (exit code 2) and runtime failures (exit code 1).
+//! Errors of the sim bridge: configuration (exit code 2), runtime failures (exit code 1), a fault stop (3).
 
 use std::path::PathBuf;
 
@@ -27,6 +27,9 @@ pub enum NodeError {
         #[source]
         source: coop_world::WorldError,
     },
+    /// The team was stopped by a fault (silent input, internal force limit) and not resumed.
+    #[error("team stopped by a fault: {0}")]
+    Fault(String),
     /// Summary or trace file cannot be written.
     #[error("cannot write '{}': {reason}", file.display())]
     Output { file: PathBuf, reason: String },
@@ -44,6 +47,7 @@ impl NodeError {
             | NodeError::Runtime(coop_runtime::RuntimeError::Args(_))
             | NodeError::Runtime(coop_runtime::RuntimeError::Name(_))
             | NodeError::Runtime(coop_runtime::RuntimeError::Env { .. }) => 2,
+            NodeError::Fault(_) => 3,
             _ => 1,
         }
     }

@@ -1,0 +1,507 @@
+//! The team's safe stop, decided by the sim bridge (it owns the world and sees every input of a step):
+//!
+//! - **silence**: a watchdog per input source (every arm's `joint_reference`, every platform's `cmd_vel`, the
+//!   object trajectory's desired twist) remembers the wall time of its last message. After RUNNING, when the
+//!   inputs of a step have not all arrived within `stale_stop_timeout` (wall clock: in lockstep the sim would
+//!   otherwise wait forever; in realtime the sources whose last message is older), the team stops, naming
+//!   the sources that went silent, longest silent first.
+//! - **internal force**: after every world step, the internal part (24) of the TRUE coupling wrenches at the
+//!   TRUE grasps (object axes); `|f_int|` above `internal_force_limit` or `|mu_int|` above
+//!   `internal_torque_limit` at any arm stops the team.
+//!
+//! Stopped: status STOPPED with the reason and `arm_fault[]`; every arm is held at the joint reference it had
+//! when the fault was seen, platforms get zero velocity (realtime: the world keeps stepping so; lockstep: the
+//! world is frozen at the step, simulated time does not advance). A std_msgs/String on `/team/resume`
+//! (reliable, volatile: an old command never resumes a later fault) resumes the team if every arm answers
+//! again; restarting a node alone never does. Without a resume within `fault_hold_time` (wall) the run ends
+//! with the fault (exit code 3).
+
+use std::time::{Duration, Instant};
+
+use coop_control::internal::internal_wrench;
+use coop_control::object::GraspMatrix;
+use coop_world::World;
+use nalgebra::{Vector3, Vector6};
+
+/// Topic of the explicit resume command (std_msgs/msg/String; the data is logged as who/why).
+pub const TEAM_RESUME: &str = "/team/resume";
+/// Topic of the diagnostics of every node (diagnostic_msgs/msg/DiagnosticArray, 1 Hz).
+pub const DIAGNOSTICS: &str = "/diagnostics";
+/// Largest team the internal-force monitor handles.
+pub const MAX_ARMS: usize = 8;
+
+/// What the watchdog watches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SourceKind {
+    /// `/{arm}/joint_reference`.
+    Arm(usize),
+    /// `/{platform}/cmd_vel`.
+    Platform(usize),
+    /// `/object/desired_twist`.
+    Trajectory,
+}
+
+/// One watched input.
+#[derive(Debug, Clone)]
+pub struct Source {
+    pub kind: SourceKind,
+    /// Node/topic name for the reason text, e.g. `arm2 (/arm2/joint_reference)`.
+    pub label: String,
+    /// Wall time of the last message (the watchdog's start if none yet).
+    pub last: Instant,
+    /// Step of the last message (-1: none).
+    pub last_step: i64,
+}
+
+/// Last-arrival times of every input source.
+#[derive(Debug, Clone)]
+pub struct Watchdog {
+    pub sources: Vec<Source>,
+    pub bound: Duration,
+}
+
+impl Watchdog {
+    pub fn new(arms: &[String], platforms: &[String], bound: Duration) -> Watchdog {
+        let now = Instant::now();
+        let mut sources = vec![];
+        for (i, a) in arms.iter().enumerate() {
+            sources.push(Source {
+                kind: SourceKind::Arm(i),
+                label: format!("{a} ({})", coop_graph::topics::joint_reference(a)),
+                last: now,
+                last_step: -1,
+            });
+        }
+        for (j, p) in platforms.iter().enumerate() {
+            sources.push(Source {
+                kind: SourceKind::Platform(j),
+                label: format!("{p} base coordinator ({})", coop_graph::topics::cmd_vel(p)),
+                last: now,
+                last_step: -1,
+            });
+        }
+        sources.push(Source {
+            kind: SourceKind::Trajectory,
+            label: format!(
+                "object_trajectory ({})",
+                coop_graph::topics::OBJECT_DESIRED_TWIST
+            ),
+            last: now,
+            last_step: -1,
+        });
+        Watchdog { sources, bound }
+    }
+
+    fn index(&self, kind: SourceKind) -> Option<usize> {
+        self.sources.iter().position(|s| s.kind == kind)
+    }
+
+    /// A message of `kind` for `step` arrived now.
+    pub fn heard(&mut self, kind: SourceKind, step: i64) {
+        self.heard_at(kind, step, Instant::now());
+    }
+
+    pub fn heard_at(&mut self, kind: SourceKind, step: i64, now: Instant) {
+        if let Some(i) = self.index(kind) {
+            let s = &mut self.sources[i];
+            s.last = now;
+            s.last_step = s.last_step.max(step);
+        }
+    }
+
+    /// Restarts every clock (e.g. at RUNNING or a resume: silence is counted from there).
+    pub fn reset(&mut self, now: Instant) {
+        for s in &mut self.sources {
+            s.last = now;
+        }
+    }
+
+    /// Sources silent for longer than the bound at `now`, longest silent first: (index, silence).
+    pub fn silent(&self, now: Instant) -> Vec<(usize, Duration)> {
+        let mut v: Vec<(usize, Duration)> = self
+            .sources
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (i, now.saturating_duration_since(s.last)))
+            .filter(|(_, d)| *d > self.bound)
+            .collect();
+        v.sort_by_key(|b| std::cmp::Reverse(b.1));
+        v
+    }
+
+    /// Whether any source is silent (allocation free: the per-step check).
+    pub fn any_silent(&self, now: Instant) -> bool {
+        self.sources
+            .iter()
+            .any(|s| now.saturating_duration_since(s.last) > self.bound)
+    }
+
+    /// The reason text for silent sources (None if none is silent).
+    pub fn reason(&self, now: Instant) -> Option<(String, Vec<SourceKind>)> {
+        if !self.any_silent(now) {
+            return None;
+        }
+        let silent = self.silent(now);
+        if silent.is_empty() {
+            return None;
+        }
+        let parts: Vec<String> = silent
+            .iter()
+            .map(|(i, d)| {
+                let s = &self.sources[*i];
+                format!(
+                    "{} silent for {:.3} s (last step {})",
+                    s.label,
+                    d.as_secs_f64(),
+                    s.last_step
+                )
+            })
+            .collect();
+        Some((
+            format!(
+                "stale inputs (stale_stop_timeout {} s): {}",
+                self.bound.as_secs_f64(),
+                parts.join("; ")
+            ),
+            silent.iter().map(|(i, _)| self.sources[*i].kind).collect(),
+        ))
+    }
+}
+
+/// Internal wrench (24) of every arm from the true coupling wrenches at the true grasps (object axes).
+#[derive(Debug, Clone)]
+pub struct ForceMonitor {
+    pub force_limit: f64,
+    pub torque_limit: f64,
+    /// Per arm: largest |f_int| and |mu_int| seen.
+    pub peak_force: Vec<f64>,
+    pub peak_torque: Vec<f64>,
+    /// Step of the largest |f_int| of each arm.
+    pub peak_force_step: Vec<u64>,
+    /// Latest values, per arm.
+    pub force: Vec<f64>,
+    pub torque: Vec<f64>,
+    rho: Vec<Vector3<f64>>,
+    f: Vec<Vector6<f64>>,
+}
+
+fn split_n<const N: usize>(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vector6<f64>]) {
+    let g = GraspMatrix::<N>::new(core::array::from_fn(|i| rho[i]));
+    let fa: [Vector6<f64>; N] = core::array::from_fn(|i| f[i]);
+    let int = internal_wrench(&g, &fa);
+    out[..N].copy_from_slice(&int);
+}
+
+/// (24) for 1..=MAX_ARMS arms; false for another size.
+pub fn internal_part(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vector6<f64>]) -> bool {
+    if rho.len() != f.len() || out.len() < f.len() {
+        return false;
+    }
+    match rho.len() {
+        1 => split_n::<1>(rho, f, out),
+        2 => split_n::<2>(rho, f, out),
+        3 => split_n::<3>(rho, f, out),
+        4 => split_n::<4>(rho, f, out),
+        5 => split_n::<5>(rho, f, out),
+        6 => split_n::<6>(rho, f, out),
+        7 => split_n::<7>(rho, f, out),
+        8 => split_n::<8>(rho, f, out),
+        _ => return false,
+    }
+    true
+}
+
+impl ForceMonitor {
+    /// Limits <= 0 disable the check (the values are still computed for the summary).
+    pub fn new(world: &World, force_limit: f64, torque_limit: f64) -> ForceMonitor {
+        let n = world.num_arms();
+        ForceMonitor {
+            force_limit,
+            torque_limit,
+            peak_force: vec![0.0; n],
+            peak_torque: vec![0.0; n],
+            peak_force_step: vec![0; n],
+            force: vec![0.0; n],
+            torque: vec![0.0; n],
+            rho: (0..n)
+                .map(|i| world.true_grasp(i).rho)
+                .collect::<Vec<Vector3<f64>>>(),
+            f: vec![Vector6::zeros(); n],
+        }
+    }
+
+    /// Forgets the latest values (after a resume).
+    pub fn reset_latest(&mut self) {
+        self.force.iter_mut().for_each(|x| *x = 0.0);
+        self.torque.iter_mut().for_each(|x| *x = 0.0);
+    }
+
+    /// Evaluates step `k` of the world. Allocation free; Some((arm, reason)) when a limit is exceeded.
+    pub fn check(&mut self, world: &World, k: u64) -> Option<(usize, String)> {
+        let n = self.rho.len();
+        if n == 0 || n > MAX_ARMS {
+            return None;
+        }
+        let r_o = world.object_pose().rotation;
+        for i in 0..n {
+            let w = world.coupling_wrench_world(i);
+            let f = r_o.inverse_transform_vector(&Vector3::new(w[0], w[1], w[2]));
+            let mu = r_o.inverse_transform_vector(&Vector3::new(w[3], w[4], w[5]));
+            self.f[i] = Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z);
+        }
+        let mut out = [Vector6::zeros(); MAX_ARMS];
+        if !internal_part(&self.rho, &self.f, &mut out) {
+            return None;
+        }
+        let mut worst: Option<(usize, String)> = None;
+        for (i, fi) in out.iter().enumerate().take(n) {
+            let fa = fi.fixed_rows::<3>(0).norm();
+            let ta = fi.fixed_rows::<3>(3).norm();
+            self.force[i] = fa;
+            self.torque[i] = ta;
+            if fa > self.peak_force[i] {
+                self.peak_force[i] = fa;
+                self.peak_force_step[i] = k;
+            }
+            self.peak_torque[i] = self.peak_torque[i].max(ta);
+            if worst.is_none() {
+                if self.force_limit > 0.0 && fa > self.force_limit {
+                    worst = Some((
+                        i,
+                        format!(
+                            "|f_int| = {fa:.2} N > internal_force_limit {} N",
+                            self.force_limit
+                        ),
+                    ));
+                } else if self.torque_limit > 0.0 && ta > self.torque_limit {
+                    worst = Some((
+                        i,
+                        format!(
+                            "|mu_int| = {ta:.3} N m > internal_torque_limit {} N m",
+                            self.torque_limit
+                        ),
+                    ));
+                }
+            }
+        }
+        worst
+    }
+}
+
+/// What the summary records about a fault stop.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FaultRecord {
+    /// Reason of the (first) safe stop.
+    pub reason: String,
+    /// Step at which the team stopped.
+    pub step: u64,
+    /// Wall time from the last message of the silent source to the stop (silence faults), s.
+    pub detect_wall_s: f64,
+    /// Simulated time from the last step that source answered to the stop, s.
+    pub detect_sim_s: f64,
+    /// Arms flagged in arm_fault[].
+    pub faulty_arms: Vec<String>,
+    /// Resumes accepted / refused.
+    pub resumes: u64,
+    pub refused_resumes: Vec<String>,
+    /// Largest platform speed |(vx, vy)| at the end of the hold, m/s.
+    pub platform_speed_at_end: f64,
+    /// Steps the world took while stopped (realtime).
+    pub held_steps: u64,
+}
+
+impl FaultRecord {
+    pub fn to_json(&self, monitor: Option<&ForceMonitor>, arms: &[String]) -> serde_json::Value {
+        let forces = monitor.map(|m| {
+            arms.iter()
+                .enumerate()
+                .map(|(i, a)| {
+                    serde_json::json!({
+                        "arm": a,
+                        "peak_internal_force": m.peak_force.get(i),
+                        "peak_internal_force_step": m.peak_force_step.get(i),
+                        "peak_internal_torque": m.peak_torque.get(i),
+                        "last_internal_force": m.force.get(i),
+                    })
+                })
+                .collect::<Vec<_>>()
+        });
+        serde_json::json!({
+            "stopped": !self.reason.is_empty(),
+            "reason": self.reason,
+            "step": self.step,
+            "detect_wall_s": self.detect_wall_s,
+            "detect_sim_s": self.detect_sim_s,
+            "faulty_arms": self.faulty_arms,
+            "resumes": self.resumes,
+            "refused_resumes": self.refused_resumes,
+            "platform_speed_at_end": self.platform_speed_at_end,
+            "held_steps": self.held_steps,
+            "internal_force_limit": monitor.map(|m| m.force_limit),
+            "internal_torque_limit": monitor.map(|m| m.torque_limit),
+            "internal_forces": forces,
+        })
+    }
+}
+
+/// Diagnostic counters of refused inputs, per topic and reason.
+#[derive(Debug, Clone, Default)]
+pub struct DropCounts {
+    pub entries: Vec<(String, String, u64)>,
+}
+
+impl DropCounts {
+    pub fn count(&mut self, topic: &str, reason: &str) {
+        if let Some(e) = self
+            .entries
+            .iter_mut()
+            .find(|(t, r, _)| t == topic && r == reason)
+        {
+            e.2 += 1;
+        } else {
+            self.entries
+                .push((topic.to_string(), reason.to_string(), 1));
+        }
+    }
+
+    pub fn total(&self) -> u64 {
+        self.entries.iter().map(|e| e.2).sum()
+    }
+}
+
+/// A 1 Hz DiagnosticArray of a node: one status named after the node, a key per (topic, reason).
+pub fn diagnostic_array(
+    node: &str,
+    stamp: coop_msgs::builtin_interfaces::Time,
+    counts: &DropCounts,
+    state: &str,
+    extra: &[(String, String)],
+) -> coop_msgs::diagnostic_msgs::DiagnosticArray {
+    use coop_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
+    let mut values: Vec<KeyValue> = counts
+        .entries
+        .iter()
+        .map(|(t, r, n)| KeyValue {
+            key: format!("dropped {t} {r}"),
+            value: n.to_string(),
+        })
+        .collect();
+    values.push(KeyValue {
+        key: "dropped total".into(),
+        value: counts.total().to_string(),
+    });
+    for (k, v) in extra {
+        values.push(KeyValue {
+            key: k.clone(),
+            value: v.clone(),
+        });
+    }
+    let level = if state.starts_with("STOPPED") {
+        DiagnosticStatus::ERROR
+    } else if counts.total() > 0 {
+        DiagnosticStatus::WARN
+    } else {
+        DiagnosticStatus::OK
+    };
+    DiagnosticArray {
+        header: coop_msgs::std_msgs::Header {
+            stamp,
+            frame_id: String::new(),
+        },
+        status: vec![DiagnosticStatus {
+            level,
+            name: node.to_string(),
+            message: state.to_string(),
+            hardware_id: String::new(),
+            values,
+        }],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_longest_silent_source_is_named_first() {
+        let arms = vec!["arm1".to_string(), "arm2".to_string()];
+        let pl = vec!["platform1".to_string()];
+        let t0 = Instant::now();
+        let mut w = Watchdog::new(&arms, &pl, Duration::from_millis(500));
+        w.reset(t0);
+        let now = t0 + Duration::from_millis(2000);
+        w.heard_at(SourceKind::Arm(0), 10, now);
+        w.heard_at(SourceKind::Trajectory, 11, now);
+        w.heard_at(SourceKind::Platform(0), 9, t0 + Duration::from_millis(1000));
+        let (reason, kinds) = w.reason(now).expect("silent");
+        assert_eq!(kinds, vec![SourceKind::Arm(1), SourceKind::Platform(0)]);
+        assert!(
+            reason.contains("arm2 (/arm2/joint_reference) silent for 2.000 s"),
+            "{reason}"
+        );
+        assert!(reason.contains("platform1 base coordinator"), "{reason}");
+        assert!(!reason.contains("arm1 ("), "{reason}");
+        w.heard_at(SourceKind::Arm(1), 12, now);
+        w.heard_at(SourceKind::Platform(0), 12, now);
+        assert!(w.reason(now).is_none());
+    }
+
+    #[test]
+    fn internal_part_of_a_squeeze_is_the_squeeze_and_exerts_no_net_wrench() {
+        let rho = [Vector3::new(0.5, 0.0, 0.0), Vector3::new(-0.5, 0.0, 0.0)];
+        // a squeeze: equal and opposite forces along the line of the grasps
+        let f = [
+            Vector6::new(-20.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            Vector6::new(20.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        ];
+        let mut out = [Vector6::zeros(); 2];
+        assert!(internal_part(&rho, &f, &mut out));
+        assert!((out[0] - f[0]).norm() < 1e-9, "{}", out[0]);
+        assert!((out[1] - f[1]).norm() < 1e-9);
+        // any wrenches: the internal part exerts no net wrench on the object (sum F = 0, sum mu + rho x F = 0)
+        // and is a projection (its internal part is itself)
+        let f = [
+            Vector6::new(1.0, -2.0, -15.7, 0.3, 0.1, -0.2),
+            Vector6::new(-4.0, 0.5, -12.0, -0.1, 0.4, 0.7),
+        ];
+        assert!(internal_part(&rho, &f, &mut out));
+        let (mut sf, mut sm) = (Vector3::zeros(), Vector3::zeros());
+        for i in 0..2 {
+            let fi = Vector3::new(out[i][0], out[i][1], out[i][2]);
+            sf += fi;
+            sm += Vector3::new(out[i][3], out[i][4], out[i][5]) + rho[i].cross(&fi);
+        }
+        assert!(sf.norm() < 1e-9 && sm.norm() < 1e-9, "{sf} {sm}");
+        let once = out;
+        assert!(internal_part(&rho, &once, &mut out));
+        assert!((out[0] - once[0]).norm() < 1e-9 && (out[1] - once[1]).norm() < 1e-9);
+        assert!(!internal_part(&rho, &f[..1], &mut out));
+    }
+
+    #[test]
+    fn drop_counts_are_per_topic_and_reason_and_reach_the_diagnostics() {
+        let mut c = DropCounts::default();
+        c.count("/arm1/joint_reference", "non-finite");
+        c.count("/arm1/joint_reference", "non-finite");
+        c.count("/platform1/cmd_vel", "out-of-order");
+        assert_eq!(c.total(), 3);
+        let d = diagnostic_array("/sim_bridge", Default::default(), &c, "RUNNING", &[]);
+        let s = &d.status[0];
+        assert_eq!(s.level, coop_msgs::diagnostic_msgs::DiagnosticStatus::WARN);
+        let v = |k: &str| {
+            s.values
+                .iter()
+                .find(|x| x.key == k)
+                .map(|x| x.value.clone())
+        };
+        assert_eq!(
+            v("dropped /arm1/joint_reference non-finite").as_deref(),
+            Some("2")
+        );
+        assert_eq!(
+            v("dropped /platform1/cmd_vel out-of-order").as_deref(),
+            Some("1")
+        );
+        assert_eq!(v("dropped total").as_deref(), Some("3"));
+    }
+}
