@@ -209,3 +209,287 @@ pub fn run_team_ok(params: &str, mode: &str, duration: f64, domain: u16, logs: &
         logs_text(logs)
     );
 }
+
+// ---------------------------------------------------------------------------------------------------------
+// Fault tests: the team's nodes as separate children (not team.sh, which stops everyone when one node ends),
+// so that one node can be SIGKILLed and restarted while the others run on.
+
+/// One node of a [`Team`]: its command line and the running child.
+pub struct TeamNode {
+    pub name: String,
+    pub args: Vec<String>,
+    pub bin: PathBuf,
+    pub child: Option<Group>,
+    pub starts: u32,
+}
+
+/// The nodes of a parameter file's team, each its own process group, logs `<logs>/<name>[.N].log`.
+pub struct Team {
+    pub nodes: Vec<TeamNode>,
+    pub logs: PathBuf,
+    pub domain: u16,
+}
+
+fn role_args(role: &str) -> Vec<String> {
+    let f = workspace_root().join(format!("params/{role}.yaml"));
+    if f.is_file() {
+        vec!["--params-file".into(), format!("params/{role}.yaml")]
+    } else {
+        vec![]
+    }
+}
+
+impl Team {
+    /// The team of `params` (arms/platforms as given: the file's /sim_bridge section must agree), `mode`,
+    /// extra sim bridge ROS arguments (`-p name:=value` pairs). Nothing is started yet.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        params: &str,
+        arms: &[&str],
+        platforms: &[&str],
+        mode: &str,
+        duration: f64,
+        domain: u16,
+        logs: &Path,
+        sim_extra: &[&str],
+    ) -> Team {
+        let bins = bin_dir();
+        let common = |role: &str| -> Vec<String> {
+            let mut v = vec!["--ros-args".to_string()];
+            v.extend(role_args(role));
+            v.extend(["--params-file".into(), params.to_string()]);
+            v.extend(["-p".into(), format!("mode:={mode}")]);
+            v
+        };
+        let mut nodes = vec![];
+        for a in arms {
+            let mut args = common("arm");
+            args.splice(1..1, ["-r".to_string(), format!("__ns:=/{a}")]);
+            nodes.push(TeamNode::new(a, bins.join("arm_node"), args));
+        }
+        for p in platforms {
+            let mut args = common("base_coordinator");
+            args.splice(1..1, ["-r".to_string(), format!("__ns:=/{p}")]);
+            nodes.push(TeamNode::new(p, bins.join("base_coordinator_node"), args));
+        }
+        nodes.push(TeamNode::new(
+            "object_trajectory",
+            bins.join("object_trajectory_node"),
+            common("object_trajectory"),
+        ));
+        let mut iw = common("internal_wrench");
+        iw.extend([
+            "-p".into(),
+            format!(
+                "summary_file:={}",
+                logs.join("internal_wrench_summary.json").display()
+            ),
+        ]);
+        nodes.push(TeamNode::new(
+            "internal_wrench",
+            bins.join("internal_wrench_node"),
+            iw,
+        ));
+        let mut sim = common("sim_bridge");
+        sim.extend([
+            "-p".into(),
+            format!("summary_file:={}", logs.join("sim_summary.json").display()),
+            "-p".into(),
+            format!("trace_file:={}", logs.join("object_trace.csv").display()),
+            "-p".into(),
+            format!("duration:={duration:?}"),
+        ]);
+        sim.extend(sim_extra.iter().map(|s| s.to_string()));
+        nodes.push(TeamNode::new(
+            "sim_bridge",
+            bins.join("sim_bridge_node"),
+            sim,
+        ));
+        Team {
+            nodes,
+            logs: logs.to_path_buf(),
+            domain,
+        }
+    }
+
+    fn index(&self, name: &str) -> usize {
+        self.nodes
+            .iter()
+            .position(|n| n.name == name)
+            .unwrap_or_else(|| panic!("no node '{name}' in the team"))
+    }
+
+    /// Appends ROS arguments to one node's command line (before it starts), e.g. `-p ts:=0.002`.
+    pub fn extra_args(&mut self, name: &str, args: &[&str]) {
+        let i = self.index(name);
+        self.nodes[i]
+            .args
+            .extend(args.iter().map(|s| s.to_string()));
+    }
+
+    /// Starts every node, the sim bridge last (after 1 s, as team.sh does).
+    pub fn start_all(&mut self) {
+        let names: Vec<String> = self.nodes.iter().map(|n| n.name.clone()).collect();
+        for n in &names {
+            if n == "sim_bridge" {
+                std::thread::sleep(Duration::from_secs(1));
+            }
+            self.start(n);
+        }
+    }
+
+    /// (Re)starts one node with its same arguments; its log is `<name>.log`, then `<name>.2.log`, ...
+    pub fn start(&mut self, name: &str) {
+        let i = self.index(name);
+        let (logs, domain) = (self.logs.clone(), self.domain);
+        let n = &mut self.nodes[i];
+        n.starts += 1;
+        let log = if n.starts == 1 {
+            logs.join(format!("{}.log", n.name))
+        } else {
+            logs.join(format!("{}.{}.log", n.name, n.starts))
+        };
+        let f = std::fs::File::create(&log).expect("log file");
+        let mut cmd = Command::new(&n.bin);
+        cmd.current_dir(workspace_root())
+            .args(&n.args)
+            .stdin(Stdio::null())
+            .stdout(f.try_clone().expect("log"))
+            .stderr(f);
+        ros_env(&mut cmd, domain);
+        n.child = Some(Group::spawn(cmd, &format!("{} (domain {domain})", n.name)));
+    }
+
+    /// SIGKILL of one node (no chance to say goodbye).
+    pub fn kill(&mut self, name: &str) -> ExitStatus {
+        let i = self.index(name);
+        let g = self.nodes[i].child.as_mut().expect("running");
+        let _ = Command::new("kill")
+            .args(["-KILL", &g.child.id().to_string()])
+            .status();
+        g.child.wait().expect("wait")
+    }
+
+    /// Exit status of a node if it has ended.
+    pub fn try_exit(&mut self, name: &str) -> Option<ExitStatus> {
+        let i = self.index(name);
+        let g = self.nodes[i].child.as_mut()?;
+        g.child.try_wait().expect("try_wait")
+    }
+
+    /// Waits for a node to end (panics with the logs on timeout).
+    pub fn wait(&mut self, name: &str, timeout: Duration) -> ExitStatus {
+        let t0 = Instant::now();
+        loop {
+            if let Some(s) = self.try_exit(name) {
+                return s;
+            }
+            assert!(
+                t0.elapsed() < timeout,
+                "{name} did not end within {timeout:?}:\n{}",
+                logs_text(&self.logs)
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// The log of a node's latest start.
+    pub fn log(&self, name: &str) -> String {
+        let n = &self.nodes[self.index(name)];
+        let f = if n.starts <= 1 {
+            self.logs.join(format!("{name}.log"))
+        } else {
+            self.logs.join(format!("{name}.{}.log", n.starts))
+        };
+        std::fs::read_to_string(f).unwrap_or_default()
+    }
+
+    /// Polls a node's log until it contains `needle`; the wall time it took, None on timeout.
+    pub fn wait_log(&self, name: &str, needle: &str, timeout: Duration) -> Option<Duration> {
+        let t0 = Instant::now();
+        while t0.elapsed() < timeout {
+            if self.log(name).contains(needle) {
+                return Some(t0.elapsed());
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        None
+    }
+
+    /// Interrupts every node still running (SIGINT, then SIGKILL after 3 s).
+    pub fn stop_all(&mut self) {
+        for n in &mut self.nodes {
+            if let Some(g) = n.child.as_mut() {
+                if let Ok(None) = g.child.try_wait() {
+                    let _ = Command::new("kill")
+                        .args(["-INT", &g.child.id().to_string()])
+                        .status();
+                }
+            }
+        }
+        let t0 = Instant::now();
+        for n in &mut self.nodes {
+            if let Some(g) = n.child.as_mut() {
+                while t0.elapsed() < Duration::from_secs(3) {
+                    if let Ok(Some(_)) = g.child.try_wait() {
+                        break;
+                    }
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+            }
+        }
+        // Group's drop kills whatever is left
+        for n in &mut self.nodes {
+            n.child = None;
+        }
+    }
+}
+
+impl TeamNode {
+    fn new(name: &str, bin: PathBuf, args: Vec<String>) -> TeamNode {
+        TeamNode {
+            name: name.to_string(),
+            args,
+            bin,
+            child: None,
+            starts: 0,
+        }
+    }
+}
+
+impl Drop for Team {
+    fn drop(&mut self) {
+        self.stop_all();
+    }
+}
+
+/// recorder_node (next to the node binaries) recording `topics` to `bag` on `domain`.
+pub fn recorder(bag: &Path, topics: &[&str], domain: u16, log: &Path) -> Group {
+    let bin = bin_dir().join("recorder_node");
+    assert!(
+        bin.is_file(),
+        "{} is missing: build it with the node binaries (cargo build --release --bins)",
+        bin.display()
+    );
+    let _ = std::fs::remove_dir_all(bag);
+    let list = format!("[{}]", topics.join(", "));
+    let mut cmd = Command::new(bin);
+    cmd.args(["--ros-args", "-p"])
+        .arg(format!("output:={}", bag.display()))
+        .args(["-p", &format!("topics:={list}")])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(log).expect("log"));
+    ros_env(&mut cmd, domain);
+    Group::spawn(cmd, "recorder_node")
+}
+
+/// Runs a python script of tests/python with the venv; (exit status, stdout, stderr).
+pub fn python(script: &str, args: &[&str], domain: u16) -> Command {
+    let mut cmd = Command::new(venv_python());
+    cmd.arg(workspace_root().join("tests/python").join(script))
+        .args(args)
+        .stdin(Stdio::null());
+    ros_env(&mut cmd, domain);
+    cmd
+}
