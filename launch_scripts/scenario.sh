@@ -71,7 +71,7 @@ for n in $names; do
     rm -rf "$rdir"; mkdir -p "$rdir"
     phase "$n/$v: recording to $rdir/bag"
     "$bin/recorder_node" --ros-args -p output:="$rdir/bag" \
-      -p "regex:=/object/.*|/arm[0-9]+/grasp_estimate|/team/status" >"$rdir/recorder.log" 2>&1 &
+      -p "regex:=/object/.*|/arm[0-9]+/grasp_estimate|/team/status" -p reliability:=best_effort >"$rdir/recorder.log" 2>&1 &
     recorder_pid=$!
     sleep 1
     team_args=(--params "$params" --mode lockstep --log-dir "$rdir/logs" --timeout 1800 --shape "$shape")

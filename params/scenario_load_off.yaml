@@ -4,7 +4,7 @@
   ros__parameters: {mode: lockstep, ts: 0.001, use_sim_time: true}
 /sim_bridge:
   ros__parameters:
-    duration: 8.0
+    duration: 7.5
     world_file: params/world_load.yaml
     team:
       arms: [arm1, arm2, arm3, arm4]
@@ -125,7 +125,7 @@
     start:
       position: [0.0, 0.0, 0.9]
     arms: [arm1, arm2, arm3, arm4]
-    hold: {duration: 8.0}
+    hold: {duration: 7.5}
 /internal_wrench:
   ros__parameters:
     arms: [arm1, arm2, arm3, arm4]
