@@ -625,3 +625,79 @@ fn bad_urdf_yaml_and_command_lines_exit_2_naming_file_and_reason() {
     assert!(e.contains("world_bad.yaml"), "{e}");
     eprintln!("bad world file: {}", e.lines().last().unwrap_or(""));
 }
+
+/// (7) SIGKILL of the object trajectory in lockstep: the arms cannot compute the next step (no desired
+/// twist), the sim bridge stops the team naming the trajectory first (longest silent), and the run ends with
+/// the fault (exit 3). The recorder's bag of that run (SIGINT after the fault) ends STOPPED with that reason.
+#[test]
+fn sigkill_of_the_object_trajectory_in_lockstep_stops_the_team_naming_it() {
+    let _g = lock();
+    let logs = log_dir("faults_kill_trajectory");
+    let domain = 197;
+    let bag = logs.join("bag");
+    let mut rec = recorder(
+        &bag,
+        &["/team/status", "/diagnostics"],
+        domain,
+        &logs.join("recorder.log"),
+    );
+    let mut team = Team::new(
+        PARAMS,
+        &ARMS,
+        &PLATFORMS,
+        "lockstep",
+        10.0,
+        domain,
+        &logs,
+        &[
+            "-p",
+            "stale_stop_timeout:=0.5",
+            "-p",
+            "fault_hold_time:=0.5",
+        ],
+    );
+    team.start_all();
+    assert!(
+        team.wait_log("sim_bridge", "progress: t = 1 s", Duration::from_secs(90))
+            .is_some(),
+        "{}",
+        logs_text(&logs)
+    );
+    let t_kill = Instant::now();
+    team.kill("object_trajectory");
+    team.wait_log("sim_bridge", "STOPPED at step", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("no safe stop after the kill\n{}", logs_text(&logs)));
+    let stop_ms = t_kill.elapsed().as_secs_f64() * 1e3;
+    let s = team.wait("sim_bridge", Duration::from_secs(20));
+    assert_eq!(code(s), Some(3), "sim bridge {s}\n{}", logs_text(&logs));
+    team.stop_all();
+    let _ = Command::new("kill")
+        .args(["-INT", &rec.child.id().to_string()])
+        .status();
+    assert!(rec.wait(Duration::from_secs(20)).success());
+    let sum = read_json(&logs.join("sim_summary.json"));
+    let reason = sum["fault"]["reason"].as_str().unwrap().to_string();
+    let stale = reason.split("stale inputs").nth(1).unwrap_or("");
+    let first = stale.split("; ").next().unwrap_or("");
+    assert!(
+        first.contains("object_trajectory (/object/desired_twist) silent"),
+        "{reason}"
+    );
+    let out = Command::new(venv_python())
+        .arg(workspace_root().join("tests/python/faults_bag_check.py"))
+        .arg(&bag)
+        .output()
+        .expect("bag check");
+    let b = json_out(&out, "bag check");
+    let st = b["statuses"].as_array().unwrap();
+    let last = st.last().expect("statuses");
+    assert_eq!(last[1], 3, "last status {last}");
+    assert!(
+        last[2].as_str().unwrap().contains("object_trajectory"),
+        "{last}"
+    );
+    eprintln!(
+        "lockstep SIGKILL object_trajectory: STOPPED {stop_ms:.0} ms (wall) after the kill, at step {}; {reason}",
+        sum["fault"]["step"]
+    );
+}
