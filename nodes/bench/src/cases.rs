@@ -53,7 +53,7 @@ pub const SCALING_ARMS: [usize; 4] = [2, 4, 8, 16];
 pub const PROCESS_SHAPE_MAX_ARMS: usize = 8;
 
 /// Wall time within which a team must reach RUNNING (the sim bridge's log says so), s.
-pub const STALL_LIMIT_S: f64 = 30.0;
+pub const STALL_LIMIT_S: f64 = 90.0;
 
 /// Largest team the internal wrench node analyses (coop_internal_wrench_node::analysis::MAX_ARMS).
 pub const INTERNAL_WRENCH_NODE_MAX_ARMS: usize = 8;

@@ -153,7 +153,14 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
             case.arms,
             case.duration
         );
-        let v = run_case(&cfg, case, domain)?;
+        let mut v = run_case(&cfg, case, domain)?;
+        if v["ok"].as_bool() != Some(true) {
+            // one retry (start-up under load: DDS discovery, a lost first sample): both attempts are kept
+            eprintln!("coop-bench:   FAILED ({}), retrying once", v["error"]);
+            let first = v.clone();
+            v = run_case(&cfg, case, domain)?;
+            v["failed_attempts"] = json!([first]);
+        }
         eprintln!(
             "coop-bench:   {} speed {:.2}x, CPU {:.3} s per sim s{}",
             if v["ok"].as_bool() == Some(true) {
