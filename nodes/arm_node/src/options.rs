@@ -13,7 +13,7 @@
 //! every other arm's joint state, URDF and grasp in every arm node; the internal_wrench_node already
 //! does exactly that once, for everybody. Using step `k-1` keeps it off the critical path (like the
 //! platform compensation (33)): the internal_wrench_node computes `k-1` while the arms compute `k-1`.
-//! In lockstep the arm waits for `internal_wrench(k-1)`; if it has not come 0.5 s (wall) after every
+//! In lockstep the arm waits for `internal_wrench(k-1)`; if it has not come 50 ms (wall) after every
 //! other input of the step, the newest one is used and counted (a lost sample must not hang the team).
 //!
 //! # Per step (after `arm_step(k)`, which gives the end-effector wrench `h_i` in base axes)
@@ -23,7 +23,8 @@
 //! 3. target `f_int,d,i^o = c_i G_i^-1 w_g - B^K_i w_g` with `w_g = (m_o g^o; 0)`: the internal part of
 //!    the load distribution (shares `load_share`, equal by default), so the feedback keeps the shares;
 //! 4. grasp estimation (`coop_control::grasp_estimation`) with the commanded object twist of step `k`
-//!    and the error `e^o = f_int,i^o - f_int,d,i^o`; the new estimate is used by (5) and the gravity
+//!    and the error `e^o = f_int,i^o - f_int,d,i^o` (plus, with the feedback on, the wrench it has
+//!    relieved, `R_bo^T (K_i xi + D_i xi_dot)`); the new estimate is used by (5) and the gravity
 //!    compensation from step `k+1`, and published on `/{arm}/grasp_estimate` every
 //!    `grasp_estimation.publish_every` steps;
 //! 5. internal-force feedback (`coop_control::internal_force_feedback`) with `R_bo e^o` and `K_i` (base
@@ -98,6 +99,8 @@ pub struct Options {
     pub team_rho: [Vector3<f64>; MAX_TEAM],
     /// `B^K_i` of the stiffness-metric pseudo-inverse (object axes).
     pub split_block: Matrix6<f64>,
+    /// Impedance damping `D_i` (base axes): the feedback's relieved wrench `K xi + D xi_dot`.
+    pub damping: Matrix6<f64>,
 }
 
 /// Mutable state of the options.
@@ -245,6 +248,7 @@ impl Options {
             publish_every: s.i64("grasp_estimation.publish_every").unwrap_or(10).max(1) as u64,
             team_rho,
             split_block,
+            damping: t.impedance.gains.d,
         })
     }
 
@@ -308,7 +312,15 @@ impl Options {
         let e_o = f_int - target;
         st.last_error = e_o;
         if let (Some(p), Some(s)) = (&self.estimation, st.estimation.as_mut()) {
-            let out = grasp_estimation_step(p, s, object_twist, &e_o);
+            // with the feedback on, what it has already relieved is part of the grasp error
+            // (coop_control::grasp_estimation, "With the internal-force feedback on")
+            let e_est = match &self.feedback {
+                Some(f) => {
+                    e_o + rotate_wrench(&r_ob, &st.feedback.relieved_wrench(f, &self.damping))
+                }
+                None => e_o,
+            };
+            let out = grasp_estimation_step(p, s, object_twist, &e_est);
             *grasp = out.estimate;
             st.last_estimate = Some(out);
         }
@@ -332,7 +344,7 @@ impl Options {
 }
 
 /// Wall time the lockstep loop waits for `internal_wrench(k-1)` once everything else of step `k` is in.
-pub const TEAM_INPUT_PATIENCE: std::time::Duration = std::time::Duration::from_millis(500);
+pub const TEAM_INPUT_PATIENCE: std::time::Duration = std::time::Duration::from_millis(50);
 
 /// Whether step `k` can be computed as far as the team input is concerned.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -570,6 +582,7 @@ mod tests {
             publish_every: 10,
             team_rho,
             split_block: *split.block(index),
+            damping: ImpedanceGains::paper().d,
         }
     }
 

@@ -12,7 +12,7 @@
 use std::time::Duration;
 
 use coop_control::trajectory::{
-    FigureEight, StraightLine, Trajectory, TrajectorySample, WaypointPath,
+    FigureEight, Hold, RotatingArc, StraightLine, Trajectory, TrajectorySample, WaypointPath,
 };
 use coop_graph::{frames, topics};
 use coop_msgs::builtin_interfaces::Time;
@@ -173,8 +173,27 @@ pub fn build_trajectory(s: &dyn Source) -> Result<Box<dyn Trajectory + Send>, St
                 WaypointPath::new(start, &wps).map_err(|r| e("waypoints", r))?,
             ))
         }
+        "arc" => {
+            // a rotating arc (issue 9): the object turns about a vertical axis with its path
+            let t = RotatingArc::new(
+                start,
+                num(s, "arc.radius")?,
+                num(s, "arc.angle")?,
+                num(s, "arc.speed")?,
+                num(s, "arc.accel")?,
+                num(s, "arc.angular_speed")?,
+                num(s, "arc.angular_accel")?,
+            )
+            .map_err(|r| e("arc", r))?;
+            Ok(Box::new(t))
+        }
+        "hold" => {
+            // the object at rest (issue 9: pushes on the held object)
+            let t = Hold::new(start, num(s, "hold.duration")?).map_err(|r| e("hold", r))?;
+            Ok(Box::new(t))
+        }
         o => Err(format!(
-            "parameter 'kind' must be figure_eight, line or waypoints, got '{o}'"
+            "parameter 'kind' must be figure_eight, line, waypoints, arc or hold, got '{o}'"
         )),
     }
 }
@@ -203,7 +222,7 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
     .declare(
         Param::string("kind", "figure_eight")
             .read_only()
-            .description("figure_eight | line | waypoints"),
+            .description("figure_eight | line | waypoints | arc | hold"),
     )
     .declare(
         Param::f64("figure_eight.diameter", 0.5)
@@ -257,6 +276,13 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
             .read_only()
             .description("Peak speed on each segment [m/s]"),
     )
+    .declare(Param::f64("arc.radius", 1.0).range(0.0, 1e3, 0.0).read_only().description("Rotating arc: turning radius, centre to the left of the start (angle > 0) [m]; 0 turns in place"))
+    .declare(Param::f64("arc.angle", std::f64::consts::FRAC_PI_2).range(-12.6, 12.6, 0.0).read_only().description("Rotating arc: turn angle about world z [rad] (> 0 counter-clockwise)"))
+    .declare(Param::f64("arc.speed", 0.05).range(0.0, 10.0, 0.0).read_only().description("Rotating arc: speed bound of the object origin [m/s]"))
+    .declare(Param::f64("arc.accel", 0.05).range(0.0, 100.0, 0.0).read_only().description("Rotating arc: acceleration bound of the object origin [m/s^2]"))
+    .declare(Param::f64("arc.angular_speed", 0.05).range(0.0, 10.0, 0.0).read_only().description("Rotating arc: turn rate bound [rad/s]"))
+    .declare(Param::f64("arc.angular_accel", 0.05).range(0.0, 100.0, 0.0).read_only().description("Rotating arc: turn acceleration bound [rad/s^2]"))
+    .declare(Param::f64("hold.duration", 10.0).range(0.0, 1e5, 0.0).read_only().description("Hold: time at rest at the start pose [s]"))
     .declare(
         Param::f64_array("start.position", &[0.0, 0.0, 0.0])
             .read_only()
