@@ -20,6 +20,14 @@
 //! ahead (`start_delay`); STOPPED with reason "duration reached" once `t_k >= t_s + duration` (then the node
 //! exits 0), "shutdown requested" on SIGINT/SIGTERM, or the failure.
 //!
+//! Safe stop ([`safety`]): after RUNNING, a step whose inputs are not all there within `stale_stop_timeout`
+//! (wall clock; lockstep no longer waits forever) or a node silent that long (realtime), or an internal force
+//! (24) of the true grasp wrenches above `internal_force_limit` / `internal_torque_limit`, stops the team:
+//! STOPPED with the reason (which node/topic, longest silent first) and `arm_fault[]`, every arm held, the
+//! platforms at zero velocity. Only a `/team/resume` (std_msgs/String) resumes it; without one within
+//! `fault_hold_time` the run ends (exit code 3). Refused inputs (non-finite, wrong length, unknown joint
+//! names, out of order) are counted per topic and reason on `/diagnostics` (1 Hz).
+//!
 //! The world is data: `world_file` (a [`coop_world::WorldConfig`] YAML, e.g. `params/world_paper.yaml`), with
 //! the ROS parameters `world.*` / `uncertainty.*` overriding its truth (see [`setup`]).
 //! Optional outputs for tests and tools: `summary_file` (JSON at exit: final state, hashes, timing) and
@@ -28,11 +36,13 @@
 pub mod errors;
 pub mod inputs;
 pub mod outputs;
+pub mod safety;
 pub mod setup;
 pub mod summary;
 
 use std::time::{Duration, Instant};
 
+use coop_msgs::diagnostic_msgs::DiagnosticArray;
 use coop_msgs::geometry_msgs::{PoseStamped, TwistStamped, WrenchStamped};
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::nav_msgs::Odometry;
@@ -53,6 +63,7 @@ use nalgebra::Vector3;
 pub use errors::NodeError;
 use inputs::{step_of, Offer, StepRing};
 use outputs::Outputs;
+use safety::{DropCounts, FaultRecord, ForceMonitor, SourceKind, Watchdog};
 use setup::WorldOverrides;
 use summary::{Summary, Tracer};
 
@@ -126,6 +137,26 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
         .declare(Param::string("summary_file", "").description("JSON summary written at exit (empty: none)"))
         .declare(Param::string("trace_file", "").description("CSV trace of object/platform poses (empty: none)"))
         .declare(Param::i64("trace_every", 10).int_range(1, 1_000_000, 0).description("Trace every N steps"))
+        .declare(
+            Param::f64("stale_stop_timeout", 2.0)
+                .range(0.01, 3600.0, 0.0)
+                .description("After RUNNING: stop the team (STOPPED, arms held, platforms zero velocity) when a step's inputs are not all there for this wall time (lockstep) / a source is silent this long (realtime), s"),
+        )
+        .declare(
+            Param::f64("internal_force_limit", 40.0)
+                .range(0.0, 1e6, 0.0)
+                .description("Stop the team when |f_int| (24) of the true grasp wrenches exceeds this at any arm, N (0: off)"),
+        )
+        .declare(
+            Param::f64("internal_torque_limit", 15.0)
+                .range(0.0, 1e6, 0.0)
+                .description("Stop the team when |mu_int| (24) exceeds this at any arm, N m (0: off)"),
+        )
+        .declare(
+            Param::f64("fault_hold_time", 3.0)
+                .range(0.0, 1e6, 0.0)
+                .description("After a fault stop: hold (waiting for /team/resume) this wall time, then end the run (exit 3), s"),
+        )
         .declare(Param::f64("linger", 0.5).range(0.0, 10.0, 0.0).description("Wait before exit so reliable readers get the last messages, s"))
         .validator(validate)
 }
@@ -177,6 +208,19 @@ pub struct SimBridge {
     trace_every: u64,
     /// Joint names of each arm (world order) and the permutation from a message's order, if it differs.
     joint_names: Vec<Vec<String>>,
+    /// Safe stop: watchdog of the inputs, internal-force monitor, what happened.
+    stale_stop_timeout: Duration,
+    fault_hold_time: Duration,
+    watchdog: Watchdog,
+    monitor: ForceMonitor,
+    fault: FaultRecord,
+    arm_fault: Vec<bool>,
+    drops: DropCounts,
+    sub_twist: Option<Subscription<TwistStamped>>,
+    sub_resume: Option<Subscription<StringMsg>>,
+    pub_diag: Publisher<DiagnosticArray>,
+    last_diag: Instant,
+    state_text: String,
 }
 
 impl SimBridge {
@@ -274,7 +318,33 @@ impl SimBridge {
             )?)
         };
         let start_delay = p.get_f64("start_delay").unwrap_or(0.05);
+        let stale_stop_timeout =
+            Duration::from_secs_f64(p.get_f64("stale_stop_timeout").unwrap_or(2.0));
+        let monitor = ForceMonitor::new(
+            &world,
+            p.get_f64("internal_force_limit").unwrap_or(40.0),
+            p.get_f64("internal_torque_limit").unwrap_or(15.0),
+        );
+        let sub_twist =
+            Some(node.subscription::<TwistStamped>(
+                coop_graph::topics::OBJECT_DESIRED_TWIST,
+                rel.clone(),
+            )?);
+        let sub_resume = Some(node.subscription::<StringMsg>(safety::TEAM_RESUME, rel.clone())?);
+        let pub_diag = node.publisher::<DiagnosticArray>(safety::DIAGNOSTICS, rel.clone())?;
         Ok(SimBridge {
+            stale_stop_timeout,
+            fault_hold_time: Duration::from_secs_f64(p.get_f64("fault_hold_time").unwrap_or(3.0)),
+            watchdog: Watchdog::new(&arms, &platforms, stale_stop_timeout),
+            monitor,
+            fault: FaultRecord::default(),
+            arm_fault: vec![false; arms.len()],
+            drops: DropCounts::default(),
+            sub_twist,
+            sub_resume,
+            pub_diag,
+            last_diag: Instant::now(),
+            state_text: "WAITING".into(),
             mode,
             ts,
             ts_ns,
@@ -329,6 +399,11 @@ impl SimBridge {
             k as f64 * self.ts
         );
         self.outputs.summary.stop_reason = reason;
+        self.fault.platform_speed_at_end = (0..self.world.num_platforms())
+            .map(|j| self.world.platform_velocity(j).xy().norm())
+            .fold(0.0, f64::max);
+        self.outputs.summary.fault = self.fault.to_json(Some(&self.monitor), &self.arms);
+        self.publish_diagnostics();
         self.outputs.summary.finish(&self.world);
         if let Some(t) = self.tracer.as_mut() {
             t.flush()?;
@@ -341,14 +416,115 @@ impl SimBridge {
         self.node.container().close(self.linger);
         match err {
             Some(e) => Err(e),
+            None if !self.fault.reason.is_empty()
+                && self.outputs.summary.stop_reason.starts_with("fault") =>
+            {
+                Err(NodeError::Fault(self.outputs.summary.stop_reason.clone()))
+            }
             None => Ok(self.outputs.summary.clone()),
         }
     }
 
+    /// The 1 Hz DiagnosticArray on /diagnostics: refused inputs per topic and reason, team state, peaks.
+    fn publish_diagnostics(&mut self) {
+        self.last_diag = Instant::now();
+        let k = self.outputs.summary.steps;
+        let (sec, nanosec) = inputs::stamp_of(k, self.ts_ns);
+        let mut extra = vec![("step".to_string(), k.to_string())];
+        for (i, a) in self.arms.iter().enumerate() {
+            extra.push((
+                format!("{a} internal force peak N"),
+                format!(
+                    "{:.3}",
+                    self.monitor.peak_force.get(i).copied().unwrap_or(0.0)
+                ),
+            ));
+        }
+        let msg = safety::diagnostic_array(
+            self.node.fully_qualified_name(),
+            coop_msgs::builtin_interfaces::Time { sec, nanosec },
+            &self.drops,
+            &self.state_text,
+            &extra,
+        );
+        if let Err(e) = self.pub_diag.publish(msg) {
+            log_error!(self.node.logger(), "diagnostics: {e}");
+        }
+    }
+
+    fn maybe_diagnostics(&mut self) {
+        if self.last_diag.elapsed() >= Duration::from_secs(1) {
+            self.publish_diagnostics();
+        }
+    }
+
+    /// Counts and reports (throttled) a refused input.
+    fn refuse(&mut self, topic: &str, reason: &str, detail: &str) {
+        self.drops.count(topic, reason);
+        self.outputs.summary.bad_inputs += 1;
+        log_throttle!(
+            self.node.logger(),
+            LogLevel::Warn,
+            Duration::from_secs(1),
+            "{topic}: dropped ({reason}): {detail}; {} inputs dropped so far",
+            self.drops.total()
+        );
+    }
+
+    /// The safe stop: STOPPED with the reason, the faulty arms flagged; the loops then hold.
+    fn safe_stop(
+        &mut self,
+        k: u64,
+        reason: String,
+        arms: &[usize],
+        detect_wall: f64,
+        detect_sim: f64,
+    ) {
+        for &i in arms {
+            if let Some(f) = self.arm_fault.get_mut(i) {
+                *f = true;
+            }
+        }
+        if self.fault.reason.is_empty() {
+            self.fault.reason = reason.clone();
+            self.fault.step = k;
+            self.fault.detect_wall_s = detect_wall;
+            self.fault.detect_sim_s = detect_sim;
+        }
+        self.fault.faulty_arms = self
+            .arms
+            .iter()
+            .zip(&self.arm_fault)
+            .filter(|(_, f)| **f)
+            .map(|(a, _)| a.clone())
+            .collect();
+        let text = format!(
+            "fault: {reason}; every arm holds, platforms stopped; send {} to resume",
+            safety::TEAM_RESUME
+        );
+        coop_runtime::log_error!(
+            self.node.logger(),
+            "STOPPED at step {k} (t = {:.3} s): {text}",
+            k as f64 * self.ts
+        );
+        self.publish_status(TeamStatus::STOPPED, &text, k, k);
+        // a resume sent before the fault does not count
+        if let Some(r) = &self.sub_resume {
+            while r.try_recv().is_some() {}
+        }
+    }
+
     fn publish_status(&mut self, state: u8, reason: &str, k: u64, stamp_step: u64) {
-        let msg = self
+        self.state_text = match state {
+            TeamStatus::WAITING => "WAITING".to_string(),
+            TeamStatus::RUNNING => "RUNNING".to_string(),
+            TeamStatus::HOLDING => "HOLDING".to_string(),
+            _ => format!("STOPPED: {reason}"),
+        };
+        let mut msg = self
             .outputs
             .status(state, reason, stamp_step, self.ts_ns, &self.arms);
+        msg.arm_fault.clone_from(&self.arm_fault);
         if let Err(e) = self.pub_status.publish(msg) {
             log_error!(self.node.logger(), "team status at step {k}: {e}");
         }
@@ -392,25 +568,49 @@ impl SimBridge {
         Ok(())
     }
 
-    /// Copies a joint reference message into `slot` (world joint order). Err: a reason to log.
+    /// Copies a joint reference message into `slot` (world joint order). Err: (reason class, text to log).
     fn fill_reference(
         names: &[String],
         m: &JointTrajectory,
         slot: &mut JointReference,
-    ) -> Result<(), String> {
+    ) -> Result<(), (&'static str, String)> {
+        Self::fill_reference_unchecked(names, m, slot)?;
+        if slot
+            .positions
+            .iter()
+            .chain(&slot.velocities)
+            .chain(&slot.accelerations)
+            .any(|x| !x.is_finite())
+        {
+            return Err((
+                "non-finite",
+                "joint_reference has a NaN or infinite value".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn fill_reference_unchecked(
+        names: &[String],
+        m: &JointTrajectory,
+        slot: &mut JointReference,
+    ) -> Result<(), (&'static str, String)> {
         let Some(pt) = m.points.first() else {
-            return Err("joint_reference without a point".into());
+            return Err(("no point", "joint_reference without a point".into()));
         };
         let n = names.len();
         if pt.positions.len() != n
             || !(pt.velocities.is_empty() || pt.velocities.len() == n)
             || !(pt.accelerations.is_empty() || pt.accelerations.len() == n)
         {
-            return Err(format!(
+            return Err((
+                "wrong length",
+                format!(
                 "joint_reference has {} positions, {} velocities, {} accelerations for {n} joints",
                 pt.positions.len(),
                 pt.velocities.len(),
                 pt.accelerations.len()
+            ),
             ));
         }
         let same_order =
@@ -435,9 +635,12 @@ impl SimBridge {
         if !same_order
             && (m.joint_names.len() != n || names.iter().any(|x| !m.joint_names.contains(x)))
         {
-            return Err(format!(
-                "joint_reference joint_names {:?} are not the arm's joints {names:?}",
-                m.joint_names
+            return Err((
+                "unknown joint names",
+                format!(
+                    "joint_reference joint_names {:?} are not the arm's joints {names:?}",
+                    m.joint_names
+                ),
             ));
         }
         copy(&mut slot.positions, &pt.positions);
@@ -457,6 +660,72 @@ impl SimBridge {
             }
             _ => false,
         }
+    }
+
+    /// Handles a desired twist of the object trajectory (watchdog only).
+    fn on_twist(&mut self, m: &TwistStamped) {
+        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+        self.watchdog.heard(SourceKind::Trajectory, step);
+    }
+
+    /// A cmd_vel message: Some((step, v)) if usable, else counted and None.
+    fn cmd_of(&mut self, j: usize, m: &TwistStamped) -> Option<(i64, Vector3<f64>)> {
+        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+        let v = Vector3::new(m.twist.linear.x, m.twist.linear.y, m.twist.angular.z);
+        let all_finite = v.iter().all(|x| x.is_finite())
+            && m.twist.linear.z.is_finite()
+            && m.twist.angular.x.is_finite()
+            && m.twist.angular.y.is_finite();
+        if !all_finite {
+            let topic = coop_graph::topics::cmd_vel(&self.platforms[j]);
+            self.refuse(&topic, "non-finite", &format!("cmd_vel of step {step}"));
+            return None;
+        }
+        self.watchdog.heard(SourceKind::Platform(j), step);
+        Some((step, v))
+    }
+
+    /// Reason of a stale stop in lockstep at step `k` (`waited` since the step was first sent).
+    fn lockstep_stale_reason(
+        &self,
+        k: u64,
+        waited: Duration,
+        missing: &[String],
+        now: Instant,
+    ) -> (String, Vec<usize>, f64, f64) {
+        let (text, kinds) = match self.watchdog.reason(now) {
+            Some((t, kinds)) => (t, kinds),
+            None => (String::new(), vec![]),
+        };
+        let silent_arms: Vec<usize> = kinds
+            .iter()
+            .filter_map(|s| match s {
+                SourceKind::Arm(i) => Some(*i),
+                _ => None,
+            })
+            .collect();
+        let first = self.watchdog.silent(now).first().copied();
+        let (wall, sim) = match first {
+            Some((i, d)) => {
+                let s = &self.watchdog.sources[i];
+                (
+                    d.as_secs_f64(),
+                    (k as i64 - s.last_step).max(0) as f64 * self.ts,
+                )
+            }
+            None => (waited.as_secs_f64(), 0.0),
+        };
+        let reason = format!(
+            "step {k} incomplete for {:.3} s (wall): waiting for {} {}",
+            waited.as_secs_f64(),
+            missing.join(", "),
+            if text.is_empty() {
+                String::new()
+            } else {
+                format!("; {text}")
+            }
+        );
+        (reason, silent_arms, wall, sim)
     }
 
     fn run_lockstep(&mut self) -> Result<String, NodeError> {
@@ -481,6 +750,8 @@ impl SimBridge {
         let stop = self.node.shutdown().clone();
         let sub_refs = std::mem::take(&mut self.sub_refs);
         let sub_cmds = std::mem::take(&mut self.sub_cmds);
+        let sub_twist = self.sub_twist.take().expect("twist subscription");
+        let sub_resume = self.sub_resume.take().expect("resume subscription");
         let mut sel = Select::new();
         for s in &sub_refs {
             sel.recv(s.receiver());
@@ -488,6 +759,8 @@ impl SimBridge {
         for s in &sub_cmds {
             sel.recv(s.receiver());
         }
+        let twist_index = sel.recv(sub_twist.receiver());
+        let resume_index = sel.recv(sub_resume.receiver());
         let stop_index = sel.recv(stop.receiver());
         // The step's inputs wake this thread once, when the last one is there (bit 0: not in the
         // set, the plain select below waits for it).
@@ -503,6 +776,9 @@ impl SimBridge {
 
         let mut k: u64 = 0;
         let mut ks: Option<u64> = None;
+        // the step without a cmd_vel of its previous step: 0, and the step at which a resume happened
+        let mut fresh_step: u64 = 0;
+        let mut stopped: Option<Instant> = None;
         self.publish_status(
             TeamStatus::WAITING,
             "waiting for every arm's first joint reference",
@@ -511,11 +787,14 @@ impl SimBridge {
         );
         self.publish_step(0)?;
         let mut last_send = Instant::now();
+        let mut step_sent = last_send;
         let mut wall_start: Option<Instant> = None;
         let result;
         loop {
-            let complete =
-                refs.iter().all(|r| r.has(k)) && (k == 0 || cmds.iter().all(|c| c.has(k - 1)));
+            self.maybe_diagnostics();
+            let complete = stopped.is_none()
+                && refs.iter().all(|r| r.has(k))
+                && (k == fresh_step || cmds.iter().all(|c| c.has(k - 1)));
             if complete {
                 for (dst, r) in step_refs.iter_mut().zip(&refs) {
                     let src = &r.get(k).expect("checked").r;
@@ -524,7 +803,7 @@ impl SimBridge {
                     dst.accelerations.clone_from(&src.accelerations);
                 }
                 for (dst, c) in step_cmds.iter_mut().zip(&cmds) {
-                    *dst = if k == 0 {
+                    *dst = if k == fresh_step {
                         Vector3::zeros()
                     } else {
                         *c.get(k - 1).expect("checked")
@@ -541,6 +820,7 @@ impl SimBridge {
                     ks = Some(s);
                     self.outputs.summary.start_step = s;
                     self.publish_status(TeamStatus::RUNNING, "", k, s);
+                    self.watchdog.reset(Instant::now());
                     log_info!(
                         self.node.logger(),
                         "RUNNING: every arm answered step 0; trajectory starts at t_s = {:.3} s",
@@ -565,26 +845,39 @@ impl SimBridge {
                         if wall > 0.0 { sim / wall } else { 0.0 }
                     );
                 }
+                if let Some((i, why)) = self.monitor.check(&self.world, k) {
+                    // the world stays at step k (frozen: every arm holds its reference, platforms stand)
+                    let reason =
+                        format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
+                    self.safe_stop(k, reason, &[i], 0.0, 0.0);
+                    stopped = Some(Instant::now());
+                }
                 self.publish_step(k)?;
                 last_send = Instant::now();
+                step_sent = last_send;
                 continue;
             }
-            let deadline = last_send + self.resend_timeout;
-            waits.clear();
-            if sel.try_ready().is_err() {
-                let missing = |bits: &[u64], has: &dyn Fn(usize) -> bool| {
-                    (0..bits.len())
-                        .filter(|&i| !has(i))
-                        .fold(0, |m, i| m | bits[i])
-                };
-                let mut mask = missing(&ref_bits, &|i| refs[i].has(k));
-                if k != 0 {
-                    mask |= missing(&cmd_bits, &|j| cmds[j].has(k - 1));
-                }
-                if mask != 0 {
-                    waits.wait_all(mask, deadline, Duration::from_millis(50), || {
-                        stop.is_triggered()
-                    });
+            let mut deadline = last_send + self.resend_timeout;
+            if stopped.is_none() && ks.is_some() {
+                deadline = deadline.min(step_sent + self.stale_stop_timeout);
+            }
+            if stopped.is_none() {
+                waits.clear();
+                if sel.try_ready().is_err() {
+                    let missing = |bits: &[u64], has: &dyn Fn(usize) -> bool| {
+                        (0..bits.len())
+                            .filter(|&i| !has(i))
+                            .fold(0, |m, i| m | bits[i])
+                    };
+                    let mut mask = missing(&ref_bits, &|i| refs[i].has(k));
+                    if k != fresh_step {
+                        mask |= missing(&cmd_bits, &|j| cmds[j].has(k - 1));
+                    }
+                    if mask != 0 {
+                        waits.wait_all(mask, deadline, Duration::from_millis(50), || {
+                            stop.is_triggered()
+                        });
+                    }
                 }
             }
             match sel.select_deadline(deadline) {
@@ -594,6 +887,52 @@ impl SimBridge {
                         let _ = op.recv(stop.receiver());
                         result = Ok("shutdown requested".to_string());
                         break;
+                    } else if i == twist_index {
+                        if let Ok(m) = op.recv(sub_twist.receiver()) {
+                            self.on_twist(&m);
+                        }
+                    } else if i == resume_index {
+                        let Ok(m) = op.recv(sub_resume.receiver()) else {
+                            continue;
+                        };
+                        let Some(_) = stopped else {
+                            log_info!(
+                                self.node.logger(),
+                                "{}: '{}' while not stopped: nothing to resume",
+                                safety::TEAM_RESUME,
+                                m.data
+                            );
+                            continue;
+                        };
+                        let missing: Vec<&str> = self
+                            .arms
+                            .iter()
+                            .zip(&refs)
+                            .filter(|(_, r)| !r.has(k))
+                            .map(|(a, _)| a.as_str())
+                            .collect();
+                        if missing.is_empty() {
+                            stopped = None;
+                            fresh_step = k;
+                            self.fault.resumes += 1;
+                            self.arm_fault.iter_mut().for_each(|f| *f = false);
+                            self.monitor.reset_latest();
+                            let why = format!(
+                                "resumed at step {k} by {} ('{}')",
+                                safety::TEAM_RESUME,
+                                m.data
+                            );
+                            log_info!(self.node.logger(), "RUNNING: {why}");
+                            self.publish_status(TeamStatus::RUNNING, &why, k, ks.unwrap_or(k));
+                            self.watchdog.reset(Instant::now());
+                            step_sent = Instant::now();
+                        } else {
+                            let why = format!("resume refused at step {k}: no joint_reference of this step from {missing:?}");
+                            coop_runtime::log_warn!(self.node.logger(), "{why}");
+                            self.fault.refused_resumes.push(why.clone());
+                            let text = format!("fault: {}; {why}", self.fault.reason);
+                            self.publish_status(TeamStatus::STOPPED, &text, k, k);
+                        }
                     } else if i < n {
                         let Ok(m) = op.recv(sub_refs[i].receiver()) else {
                             continue;
@@ -602,25 +941,24 @@ impl SimBridge {
                         self.outputs.summary.latency.arrived(i, step);
                         match Self::fill_reference(&self.joint_names[i], &m, &mut scratch) {
                             Ok(()) => {
+                                self.watchdog.heard(SourceKind::Arm(i), step);
                                 let offer = refs[i].offer(step, k, |slot| {
                                     slot.r.positions.clone_from(&scratch.positions);
                                     slot.r.velocities.clone_from(&scratch.velocities);
                                     slot.r.accelerations.clone_from(&scratch.accelerations);
                                 });
                                 if offer == Offer::TooFar {
-                                    log_throttle!(self.node.logger(), LogLevel::Warn, Duration::from_secs(1),
-                                        "{}: joint_reference of step {step} while at step {k}: dropped", self.arms[i]);
+                                    let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                                    self.refuse(
+                                        &topic,
+                                        "future step",
+                                        &format!("step {step} while at step {k}"),
+                                    );
                                 }
                             }
-                            Err(e) => {
-                                log_throttle!(
-                                    self.node.logger(),
-                                    LogLevel::Warn,
-                                    Duration::from_secs(1),
-                                    "{}: {e} (ignored)",
-                                    self.arms[i]
-                                );
-                                self.outputs.summary.bad_inputs += 1;
+                            Err((why, text)) => {
+                                let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                                self.refuse(&topic, why, &text);
                             }
                         }
                     } else {
@@ -628,10 +966,10 @@ impl SimBridge {
                         let Ok(m) = op.recv(sub_cmds[j].receiver()) else {
                             continue;
                         };
-                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
-                        let v = Vector3::new(m.twist.linear.x, m.twist.linear.y, m.twist.angular.z);
-                        // cmd_vel(j) is used at step j + 1: offer it against the step it is waited for.
-                        let _ = cmds[j].offer(step, k.saturating_sub(1), |slot| *slot = v);
+                        if let Some((step, v)) = self.cmd_of(j, &m) {
+                            // cmd_vel(j) is used at step j + 1: offer it against the step it is waited for.
+                            let _ = cmds[j].offer(step, k.saturating_sub(1), |slot| *slot = v);
+                        }
                     }
                 }
                 Err(_) => {
@@ -639,26 +977,49 @@ impl SimBridge {
                         result = Ok("shutdown requested".to_string());
                         break;
                     }
-                    let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
-                    self.publish_cached(with_tf)?;
-                    self.outputs.summary.resends += 1;
-                    let missing: Vec<&str> = self
+                    let now = Instant::now();
+                    let missing: Vec<String> = self
                         .arms
                         .iter()
                         .zip(&refs)
                         .filter(|(_, r)| !r.has(k))
-                        .map(|(a, _)| a.as_str())
+                        .map(|(a, _)| coop_graph::topics::joint_reference(a))
                         .chain(
                             self.platforms
                                 .iter()
                                 .zip(&cmds)
-                                .filter(|(_, c)| k > 0 && !c.has(k - 1))
-                                .map(|(p, _)| p.as_str()),
+                                .filter(|(_, c)| k > fresh_step && !c.has(k - 1))
+                                .map(|(p, _)| coop_graph::topics::cmd_vel(p)),
                         )
                         .collect();
-                    log_throttle!(self.node.logger(), LogLevel::Info, Duration::from_secs(2),
-                        "step {k}: resent outputs; waiting for joint_reference/cmd_vel of {missing:?}");
-                    last_send = Instant::now();
+                    if let Some(t) = stopped {
+                        if now.saturating_duration_since(t) >= self.fault_hold_time {
+                            result = Ok(format!("fault: {}", self.fault.reason));
+                            break;
+                        }
+                    } else if ks.is_some()
+                        && now.saturating_duration_since(step_sent) >= self.stale_stop_timeout
+                    {
+                        let waited = now.saturating_duration_since(step_sent);
+                        let (reason, arms, wall, sim) =
+                            self.lockstep_stale_reason(k, waited, &missing, now);
+                        self.safe_stop(k, reason, &arms, wall, sim);
+                        stopped = Some(now);
+                    }
+                    if now >= last_send + self.resend_timeout {
+                        let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
+                        self.publish_cached(with_tf)?;
+                        self.outputs.summary.resends += 1;
+                        if stopped.is_none() {
+                            log_throttle!(
+                                self.node.logger(),
+                                LogLevel::Info,
+                                Duration::from_secs(2),
+                                "step {k}: resent outputs; waiting for {missing:?}"
+                            );
+                        }
+                        last_send = now;
+                    }
                 }
             }
         }
@@ -676,9 +1037,15 @@ impl SimBridge {
         let mut scratch = JointReference::default();
         let mut held_cmd = vec![Vector3::<f64>::zeros(); np];
         let mut cmd_step: Vec<i64> = vec![-1; np];
+        // stopped: the references frozen at the stop and zero platform velocity
+        let mut frozen: Vec<JointReference> = held.clone();
+        let zero_cmd = vec![Vector3::<f64>::zeros(); np];
+        let mut stopped: Option<Instant> = None;
         let stop = self.node.shutdown().clone();
         let sub_refs = std::mem::take(&mut self.sub_refs);
         let sub_cmds = std::mem::take(&mut self.sub_cmds);
+        let sub_twist = self.sub_twist.take().expect("twist subscription");
+        let sub_resume = self.sub_resume.take().expect("resume subscription");
         let mut sel = Select::new();
         for s in &sub_refs {
             sel.recv(s.receiver());
@@ -686,6 +1053,8 @@ impl SimBridge {
         for s in &sub_cmds {
             sel.recv(s.receiver());
         }
+        let twist_index = sel.recv(sub_twist.receiver());
+        let resume_index = sel.recv(sub_resume.receiver());
         let stop_index = sel.recv(stop.receiver());
         let ts = Duration::from_nanos(self.ts_ns as u64);
         let mut k: u64 = 0;
@@ -708,6 +1077,45 @@ impl SimBridge {
                         let _ = op.recv(stop.receiver());
                         result = Ok("shutdown requested".to_string());
                         break 'outer;
+                    } else if i == twist_index {
+                        if let Ok(m) = op.recv(sub_twist.receiver()) {
+                            self.on_twist(&m);
+                        }
+                    } else if i == resume_index {
+                        let Ok(m) = op.recv(sub_resume.receiver()) else {
+                            continue;
+                        };
+                        if stopped.is_none() {
+                            log_info!(
+                                self.node.logger(),
+                                "{}: '{}' while not stopped: nothing to resume",
+                                safety::TEAM_RESUME,
+                                m.data
+                            );
+                            continue;
+                        }
+                        match self.watchdog.reason(Instant::now()) {
+                            None => {
+                                stopped = None;
+                                self.fault.resumes += 1;
+                                self.arm_fault.iter_mut().for_each(|f| *f = false);
+                                self.monitor.reset_latest();
+                                let why = format!(
+                                    "resumed at step {k} by {} ('{}')",
+                                    safety::TEAM_RESUME,
+                                    m.data
+                                );
+                                log_info!(self.node.logger(), "RUNNING: {why}");
+                                self.publish_status(TeamStatus::RUNNING, &why, k, ks.unwrap_or(k));
+                            }
+                            Some((silent, _)) => {
+                                let why = format!("resume refused at step {k}: {silent}");
+                                coop_runtime::log_warn!(self.node.logger(), "{why}");
+                                self.fault.refused_resumes.push(why.clone());
+                                let text = format!("fault: {}; {why}", self.fault.reason);
+                                self.publish_status(TeamStatus::STOPPED, &text, k, k);
+                            }
+                        }
                     } else if i < n {
                         let Ok(m) = op.recv(sub_refs[i].receiver()) else {
                             continue;
@@ -715,22 +1123,23 @@ impl SimBridge {
                         let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
                         self.outputs.summary.latency.arrived(i, step);
                         if step < held_step[i] {
+                            let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                            self.refuse(
+                                &topic,
+                                "out-of-order",
+                                &format!("step {step} after step {}", held_step[i]),
+                            );
                             continue;
                         }
                         match Self::fill_reference(&self.joint_names[i], &m, &mut scratch) {
                             Ok(()) => {
                                 std::mem::swap(&mut held[i], &mut scratch);
                                 held_step[i] = step;
+                                self.watchdog.heard(SourceKind::Arm(i), step);
                             }
-                            Err(e) => {
-                                self.outputs.summary.bad_inputs += 1;
-                                log_throttle!(
-                                    self.node.logger(),
-                                    LogLevel::Warn,
-                                    Duration::from_secs(1),
-                                    "{}: {e}",
-                                    self.arms[i]
-                                );
+                            Err((why, text)) => {
+                                let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                                self.refuse(&topic, why, &text);
                             }
                         }
                     } else {
@@ -738,11 +1147,18 @@ impl SimBridge {
                         let Ok(m) = op.recv(sub_cmds[j].receiver()) else {
                             continue;
                         };
-                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
-                        if step >= cmd_step[j] {
-                            cmd_step[j] = step;
-                            held_cmd[j] =
-                                Vector3::new(m.twist.linear.x, m.twist.linear.y, m.twist.angular.z);
+                        if let Some((step, v)) = self.cmd_of(j, &m) {
+                            if step >= cmd_step[j] {
+                                cmd_step[j] = step;
+                                held_cmd[j] = v;
+                            } else {
+                                let topic = coop_graph::topics::cmd_vel(&self.platforms[j]);
+                                self.refuse(
+                                    &topic,
+                                    "out-of-order",
+                                    &format!("step {step} after step {}", cmd_step[j]),
+                                );
+                            }
                         }
                     }
                 }
@@ -750,6 +1166,37 @@ impl SimBridge {
             if stop.is_triggered() {
                 result = Ok("shutdown requested".to_string());
                 break;
+            }
+            self.maybe_diagnostics();
+            let now = Instant::now();
+            if let Some(t) = stopped {
+                if now.saturating_duration_since(t) >= self.fault_hold_time {
+                    result = Ok(format!("fault: {}", self.fault.reason));
+                    break;
+                }
+            } else if ks.is_some() {
+                if let Some((reason, kinds)) = self.watchdog.reason(now) {
+                    let arms: Vec<usize> = kinds
+                        .iter()
+                        .filter_map(|s| match s {
+                            SourceKind::Arm(i) => Some(*i),
+                            _ => None,
+                        })
+                        .collect();
+                    let (wall, sim) = match self.watchdog.silent(now).first() {
+                        Some((i, d)) => (
+                            d.as_secs_f64(),
+                            (k as i64 - self.watchdog.sources[*i].last_step).max(0) as f64
+                                * self.ts,
+                        ),
+                        None => (0.0, 0.0),
+                    };
+                    for (dst, src) in frozen.iter_mut().zip(&held) {
+                        dst.clone_from(src);
+                    }
+                    self.safe_stop(k, reason, &arms, wall, sim);
+                    stopped = Some(now);
+                }
             }
             let rt = &mut self.outputs.summary.realtime;
             rt.steps += 1;
@@ -772,24 +1219,45 @@ impl SimBridge {
                 rt.overruns += 1;
             }
             rt.max_lateness_us = rt.max_lateness_us.max(lateness.as_secs_f64() * 1e6);
-            self.world
-                .step(&held, &held_cmd)
-                .map_err(|source| NodeError::Step { step: k, source })?;
+            if stopped.is_some() {
+                self.fault.held_steps += 1;
+                self.world
+                    .step(&frozen, &zero_cmd)
+                    .map_err(|source| NodeError::Step { step: k, source })?;
+            } else {
+                self.world
+                    .step(&held, &held_cmd)
+                    .map_err(|source| NodeError::Step { step: k, source })?;
+            }
             k += 1;
-            self.outputs.summary.record_step(k, &held);
+            self.outputs
+                .summary
+                .record_step(k, if stopped.is_some() { &frozen } else { &held });
             self.outputs.summary.wall_time = t0.elapsed().as_secs_f64();
             if ks.is_none() && held_step.iter().all(|&s| s >= 0) {
                 let s = k + self.start_delay_steps;
                 ks = Some(s);
                 self.outputs.summary.start_step = s;
                 self.publish_status(TeamStatus::RUNNING, "", k, s);
+                self.watchdog.reset(Instant::now());
                 log_info!(
                     self.node.logger(),
                     "RUNNING: every arm sent a reference; trajectory starts at t_s = {:.3} s",
                     s as f64 * self.ts
                 );
             }
-            if self.duration_reached(k, ks) {
+            if let Some((i, why)) = self.monitor.check(&self.world, k) {
+                if stopped.is_none() && ks.is_some() {
+                    for (dst, src) in frozen.iter_mut().zip(&held) {
+                        dst.clone_from(src);
+                    }
+                    let reason =
+                        format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
+                    self.safe_stop(k, reason, &[i], 0.0, 0.0);
+                    stopped = Some(Instant::now());
+                }
+            }
+            if self.duration_reached(k, ks) && stopped.is_none() {
                 result = Ok("duration reached".to_string());
                 break;
             }
