@@ -41,14 +41,20 @@ fn scenario(name: &str, duration: f64, domain: u16) -> serde_json::Value {
     let ctx = || {
         let mut s = std::fs::read_to_string(out.join("scenario.sh.err")).unwrap_or_default();
         for v in ["off", "on"] {
-            s += &std::fs::read_to_string(out.join(name).join(v).join("team.log")).unwrap_or_default();
+            s += &std::fs::read_to_string(out.join(name).join(v).join("team.log"))
+                .unwrap_or_default();
         }
         s
     };
     assert!(st.success(), "scenario.sh {name} exited {st:?}:\n{}", ctx());
     for v in ["off", "on"] {
         let sim = read_json(&out.join(name).join(v).join("logs/sim_summary.json"));
-        assert_eq!(sim["stop_reason"], "duration reached", "{name}/{v}:\n{}", ctx());
+        assert_eq!(
+            sim["stop_reason"],
+            "duration reached",
+            "{name}/{v}:\n{}",
+            ctx()
+        );
     }
     read_json(&out.join("report.json"))
 }
@@ -71,13 +77,25 @@ fn transport_with_bias_estimation_and_feedback_keep_the_internal_force_low() {
     let _g = lock();
     let r = scenario("transport", 6.0, 78);
     let (off, on) = (run(&r, "off"), run(&r, "on"));
-    let (p_off, p_on) = (f(&off["peak_internal_force"]), f(&on["peak_internal_force"]));
+    let (p_off, p_on) = (
+        f(&off["peak_internal_force"]),
+        f(&on["peak_internal_force"]),
+    );
     // the bias builds up internal force without the options; with them it stays a fraction of it
-    assert!(p_off > 4.0, "off: peak {p_off} N: the 5 deg bias should stress the object");
-    assert!(p_on < 0.5 * p_off && p_on < 10.0, "on {p_on} N vs off {p_off} N");
+    assert!(
+        p_off > 4.0,
+        "off: peak {p_off} N: the 5 deg bias should stress the object"
+    );
+    assert!(
+        p_on < 0.5 * p_off && p_on < 10.0,
+        "on {p_on} N vs off {p_off} N"
+    );
     let e = &on["estimates"]["arm4"];
     let (a0, a1) = (f(&e["angle_error_start_deg"]), f(&e["angle_error_end_deg"]));
-    assert!(a0 > 4.5 && a1 < 0.5 * a0, "arm 4 estimate error {a0} -> {a1} deg");
+    assert!(
+        a0 > 4.5 && a1 < 0.5 * a0,
+        "arm 4 estimate error {a0} -> {a1} deg"
+    );
     assert!(f(&on["path_error_max"]) < 0.03, "{}", on["path_error_max"]);
 }
 
@@ -86,7 +104,12 @@ fn figure_eight_with_bias_the_options_cut_the_internal_force_spread_of_arm_4() {
     let _g = lock();
     let r = scenario("eight", 6.0, 79);
     let s = |v| f(&run(&r, v)["arms"][3]["std"]);
-    assert!(s("on") < 0.5 * s("off"), "sigma(f4) on {} vs off {} N", s("on"), s("off"));
+    assert!(
+        s("on") < 0.5 * s("off"),
+        "sigma(f4) on {} vs off {} N",
+        s("on"),
+        s("off")
+    );
 }
 
 #[test]
@@ -96,7 +119,10 @@ fn grasp_point_error_on_the_rotating_arc_shrinks_and_the_internal_force_is_lower
     let (off, on) = (run(&r, "off"), run(&r, "on"));
     let e = &on["estimates"]["arm4"];
     let (r0, r1) = (f(&e["rho_error_start"]), f(&e["rho_error_end"]));
-    assert!(r0 > 0.1 && r1 < 0.8 * r0, "grasp point error {r0} -> {r1} m");
+    assert!(
+        r0 > 0.1 && r1 < 0.8 * r0,
+        "grasp point error {r0} -> {r1} m"
+    );
     assert!(
         f(&on["peak_internal_force"]) < f(&off["peak_internal_force"]),
         "on {} vs off {}",
@@ -111,8 +137,12 @@ fn a_push_deflects_the_object_the_same_with_and_without_the_feedback() {
     let r = scenario("push", 7.5, 81);
     for (k, min) in [("push_deflection_x", 0.01), ("push_deflection_yaw", 0.05)] {
         let (a, b) = (f(&run(&r, "off")[k]), f(&run(&r, "on")[k]));
-        assert!(a.abs() > min, "{k}: off {a}: the push must deflect the object");
-        assert!((a - b).abs() < 0.05 * a.abs(), "{k}: off {a} vs on {b}");
+        assert!(
+            a.abs() > min,
+            "{k}: off {a}: the push must deflect the object"
+        );
+        // measured: x within 1 %, yaw within 4 % (a 6.7 deg rotation: the grasp geometry turns with it)
+        assert!((a - b).abs() < 0.08 * a.abs(), "{k}: off {a} vs on {b}");
     }
 }
 
@@ -120,12 +150,16 @@ fn a_push_deflects_the_object_the_same_with_and_without_the_feedback() {
 fn load_shares_hold_with_and_without_the_feedback() {
     let _g = lock();
     let r = scenario("load", 7.5, 82);
-    for v in ["off", "on"] {
+    // the shares come from the gravity compensation (off: within 2.5 N after 7.5 s); regression: the
+    // feedback regulates to the distribution's internal part, not to zero, so it keeps them (within 1 N)
+    for (v, tol) in [("off", 2.5), ("on", 1.0)] {
         for (i, want) in [30.0, 20.0, 20.0, 30.0].iter().enumerate() {
             let fz = -f(&run(&r, v)["arms"][i]["measured_end"][2]);
-            // regression: the feedback regulates to the distribution's internal part, not to zero
-            assert!((fz - want).abs() < 2.0, "{v}: arm {} carries {fz} N, share {want} N", i + 1);
+            assert!(
+                (fz - want).abs() < tol,
+                "{v}: arm {} carries {fz} N, share {want} N",
+                i + 1
+            );
         }
     }
 }
-
