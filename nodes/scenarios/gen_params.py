@@ -26,7 +26,11 @@ def arm(doc, a):
     return doc[f"/{a}/arm"]["ros__parameters"]
 
 
-def options(doc, feedback, estimation, shares=None):
+def options(doc, feedback, estimation, shares=None, estimating=(3,), what=("orientation", "position")):
+    """estimating: indices of the arms whose grasp is estimated; the others are frozen (reference_arm).
+    With only arm 1 frozen, the unbiased arms 2 and 3 also descend their own share of the internal force
+    the bias of arm 4 causes and ran to the 10 deg cone in 7.5 s runs (issue 9 report); so by default only
+    the suspect arm estimates."""
     for i, a in enumerate(ARMS):
         p = arm(doc, a)
         p["team"] = {"rho": TRUE_RHO}
@@ -36,9 +40,10 @@ def options(doc, feedback, estimation, shares=None):
         if estimation:
             # dead zone above the 2 N grip squeeze of arm 4 and the encoder-offset forces of arms 1-2:
             # a constant internal force is no grasp error (it would drive the estimate to the cone)
-            p["grasp_estimation"] = {"enabled": True, "reference_arm": i == 0, "max_angle": 10.0,
+            p["grasp_estimation"] = {"enabled": True, "reference_arm": i not in estimating, "max_angle": 10.0,
                                      "max_distance": 0.15, "dead_zone_force": 2.5,
-                                     "dead_zone_torque": 0.1}
+                                     "dead_zone_torque": 0.1, "orientation": "orientation" in what,
+                                     "position": "position" in what}
         if shares:
             p["load_share"] = shares
 
@@ -77,7 +82,8 @@ def main():
     trajectory(d, "line", line={"direction": [1.0, 0.0, 0.0], "length": 5.0, "speed": 0.1, "accel": 0.1})
     sim(d, duration=52.0)
     variants("transport", d, "Straight 5 m transport (+x) at 0.1 m/s, 0.1 m/s^2 ramps, 5 deg bias on the "
-             "estimated grasp 4 (world unchanged).", lambda x: options(x, True, True))
+             "estimated grasp 4 (world unchanged).",
+             lambda x: options(x, True, True, what=("orientation",)))
 
     # 2. grasp point 4 off by (10, 5) cm (estimate) on a rotating arc
     d = copy.deepcopy(unbiased)
@@ -86,7 +92,9 @@ def main():
                               "angular_speed": 0.05, "angular_accel": 0.05})
     sim(d, duration=34.0)
     variants("arc", d, "Rotating arc (radius 1 m, 90 deg, 0.05 rad/s), estimated grasp point 4 off by "
-             "(+10, +5) cm (world unchanged).", lambda x: options(x, True, True))
+             "(+10, +5) cm (world unchanged).",
+             # position only: estimating both, the grasp-point error drove eta_4 to the 10 deg cone in 1 s
+             lambda x: options(x, True, True, what=("position",)))
 
     # 3. object at rest, pushes of 20 N (+x) and 30 N m (about z)
     w = yaml.safe_load((P / "world_paper.yaml").read_text())
@@ -126,7 +134,8 @@ def main():
 
     # 5. the paper's figure eight with the 5 deg bias
     variants("eight", copy.deepcopy(biased), "The paper's figure eight with the 5 deg bias on grasp 4 "
-             "(= paper_biased.yaml).", lambda x: options(x, True, True))
+             "(= paper_biased.yaml).",
+             lambda x: options(x, True, True, what=("orientation",)))
 
 
 if __name__ == "__main__":
