@@ -244,6 +244,16 @@ pub fn validate(r: &Value) -> Result<(), BenchError> {
     }
 }
 
+/// The shape, marked when the run failed (its figures are then those of the part that ran).
+fn shape_cell(c: &Value) -> String {
+    let s = c["shape"].as_str().unwrap_or("").to_string();
+    if c["ok"].as_bool() == Some(true) {
+        s
+    } else {
+        format!("{s} (FAILED)")
+    }
+}
+
 fn fx(x: f64, d: usize) -> String {
     if x.is_finite() {
         format!("{x:.d$}")
@@ -267,7 +277,7 @@ pub fn table(r: &Value) -> String {
     for c in cases(r, "lockstep") {
         s.push_str(&format!(
             "| {} | {}x | {} | {} | {} | {} |\n",
-            c["shape"].as_str().unwrap_or(""),
+            shape_cell(c),
             fx(num(c, "speed"), 2),
             fx(num(c, "cpu_s_per_sim_s"), 3),
             fx(num(c, "cpu_per_arm"), 3),
@@ -281,7 +291,7 @@ pub fn table(r: &Value) -> String {
         let rt = &c["realtime"];
         s.push_str(&format!(
             "| {} | {} % | {} | {} | {} | {} | {} | {} | {} |\n",
-            c["shape"].as_str().unwrap_or(""),
+            shape_cell(c),
             fx(rt["on_time_share"].as_f64().unwrap_or(f64::NAN) * 100.0, 2),
             rt["late_cycles"],
             rt["missed_cycles"],
@@ -300,7 +310,7 @@ pub fn table(r: &Value) -> String {
         s.push_str(&format!(
             "| {} | {} | {}x | {} | {} | {} | {} |\n",
             c["arms"],
-            shape,
+            shape_cell(c),
             fx(num(c, "speed"), 2),
             fx(num(c, "arm_throughput"), 2),
             fx(num(c, "arm_throughput") / base, 2),
