@@ -138,7 +138,7 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
         .declare(Param::string("trace_file", "").description("CSV trace of object/platform poses (empty: none)"))
         .declare(Param::i64("trace_every", 10).int_range(1, 1_000_000, 0).description("Trace every N steps"))
         .declare(
-            Param::f64("stale_stop_timeout", 2.0)
+            Param::f64("stale_stop_timeout", 5.0)
                 .range(0.01, 3600.0, 0.0)
                 .description("After RUNNING: stop the team (STOPPED, arms held, platforms zero velocity) when a step's inputs are not all there for this wall time (lockstep) / a source is silent this long (realtime), s"),
         )
@@ -319,7 +319,7 @@ impl SimBridge {
         };
         let start_delay = p.get_f64("start_delay").unwrap_or(0.05);
         let stale_stop_timeout =
-            Duration::from_secs_f64(p.get_f64("stale_stop_timeout").unwrap_or(2.0));
+            Duration::from_secs_f64(p.get_f64("stale_stop_timeout").unwrap_or(5.0));
         let monitor = ForceMonitor::new(
             &world,
             p.get_f64("internal_force_limit").unwrap_or(40.0),
@@ -789,9 +789,19 @@ impl SimBridge {
         let mut last_send = Instant::now();
         let mut step_sent = last_send;
         let mut wall_start: Option<Instant> = None;
+        let mut last_turn = Instant::now();
         let result;
         loop {
             self.maybe_diagnostics();
+            let now = Instant::now();
+            let gap = now.saturating_duration_since(last_turn);
+            if gap > safety::STALL + self.resend_timeout {
+                // this process was not running: nobody can be blamed for that time
+                self.watchdog.shift(gap, now);
+                step_sent = (step_sent + gap).min(now);
+                self.fault.stalls += 1;
+            }
+            last_turn = now;
             let complete = stopped.is_none()
                 && refs.iter().all(|r| r.has(k))
                 && (k == fresh_step || cmds.iter().all(|c| c.has(k - 1)));
@@ -1067,6 +1077,7 @@ impl SimBridge {
         );
         self.publish_step(0)?;
         let t0 = Instant::now();
+        let mut last_turn = t0;
         let result;
         'outer: loop {
             let deadline = t0 + ts * (k as u32 + 1);
@@ -1169,6 +1180,12 @@ impl SimBridge {
             }
             self.maybe_diagnostics();
             let now = Instant::now();
+            let gap = now.saturating_duration_since(last_turn);
+            if gap > safety::STALL {
+                self.watchdog.shift(gap, now);
+                self.fault.stalls += 1;
+            }
+            last_turn = now;
             if let Some(t) = stopped {
                 if now.saturating_duration_since(t) >= self.fault_hold_time {
                     result = Ok(format!("fault: {}", self.fault.reason));

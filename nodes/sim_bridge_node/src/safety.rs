@@ -23,6 +23,10 @@ use coop_control::object::GraspMatrix;
 use coop_world::World;
 use nalgebra::{Vector3, Vector6};
 
+/// A gap between two turns of the sim bridge's loop longer than this means the sim bridge itself was not
+/// running (it wakes at least every resend_timeout / every step): the watchdog does not count it.
+pub const STALL: Duration = Duration::from_millis(500);
+
 /// Topic of the explicit resume command (std_msgs/msg/String; the data is logged as who/why).
 pub const TEAM_RESUME: &str = "/team/resume";
 /// Topic of the diagnostics of every node (diagnostic_msgs/msg/DiagnosticArray, 1 Hz).
@@ -113,6 +117,14 @@ impl Watchdog {
     pub fn reset(&mut self, now: Instant) {
         for s in &mut self.sources {
             s.last = now;
+        }
+    }
+
+    /// The supervisor itself did not run for `d` (starved by the OS: its inputs could not be heard): every
+    /// silence is shortened by that much, so that a stalled machine is not taken for silent nodes.
+    pub fn shift(&mut self, d: Duration, now: Instant) {
+        for s in &mut self.sources {
+            s.last = (s.last + d).min(now);
         }
     }
 
@@ -308,6 +320,8 @@ pub struct FaultRecord {
     pub platform_speed_at_end: f64,
     /// Steps the world took while stopped (realtime).
     pub held_steps: u64,
+    /// Times the sim bridge itself was not running for longer than STALL (not counted as silence).
+    pub stalls: u64,
 }
 
 impl FaultRecord {
@@ -337,6 +351,7 @@ impl FaultRecord {
             "refused_resumes": self.refused_resumes,
             "platform_speed_at_end": self.platform_speed_at_end,
             "held_steps": self.held_steps,
+            "stalls": self.stalls,
             "internal_force_limit": monitor.map(|m| m.force_limit),
             "internal_torque_limit": monitor.map(|m| m.torque_limit),
             "internal_forces": forces,
