@@ -42,6 +42,8 @@ pub const OBJECT_DESIRED_TWIST: &str = "/object/desired_twist";
 pub const OBJECT_POSE: &str = "/object/pose";
 pub const OBJECT_INTERNAL_WRENCH: &str = "/object/internal_wrench";
 pub const TEAM_STATUS: &str = "/team/status";
+pub const TEAM_RESUME: &str = "/team/resume";
+pub const DIAGNOSTICS: &str = "/diagnostics";
 pub const TF: &str = "/tf";
 
 /// `/{arm}/joint_states`
@@ -210,6 +212,22 @@ pub const TOPICS: &[TopicSpec] = &[
         subscribers: "object_trajectory, anyone",
         qos: Qos::Latched,
         content: "team state (waiting, running, holding, stopped) and why",
+    },
+    TopicSpec {
+        name: TEAM_RESUME,
+        type_name: "std_msgs/msg/String",
+        publisher: "operator (ros2 topic pub --once)",
+        subscribers: "sim_bridge",
+        qos: Qos::Reliable,
+        content: "explicit resume after a safe stop (data: why); restarting a node never resumes",
+    },
+    TopicSpec {
+        name: DIAGNOSTICS,
+        type_name: "diagnostic_msgs/msg/DiagnosticArray",
+        publisher: "arms, base_coordinators, sim_bridge",
+        subscribers: "anyone (rqt_runtime_monitor, Foxglove)",
+        qos: Qos::Reliable,
+        content: "1 Hz: dropped inputs per topic and reason, holding / fault state",
     },
 ];
 
