@@ -85,7 +85,7 @@ impl DropCounters {
 }
 
 /// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
-pub const DIAGNOSTICS: &str = "/diagnostics";
+pub const DIAGNOSTICS: &str = coop_graph::topics::DIAGNOSTICS;
 
 /// Consecutive joint states off the step grid after which the node refuses to run (`ts` differs from the
 /// sim bridge's): one stray packet is only dropped and counted.

@@ -220,7 +220,7 @@ pub struct BaseCoordinatorNode {
 }
 
 /// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
-pub const DIAGNOSTICS: &str = "/diagnostics";
+pub const DIAGNOSTICS: &str = coop_graph::topics::DIAGNOSTICS;
 
 fn twist_msg(stamp: Time, frame: &str, v: &Vector6<f64>) -> TwistStamped {
     TwistStamped {

@@ -28,9 +28,9 @@ use nalgebra::{Vector3, Vector6};
 pub const STALL: Duration = Duration::from_millis(500);
 
 /// Topic of the explicit resume command (std_msgs/msg/String; the data is logged as who/why).
-pub const TEAM_RESUME: &str = "/team/resume";
+pub const TEAM_RESUME: &str = coop_graph::topics::TEAM_RESUME;
 /// Topic of the diagnostics of every node (diagnostic_msgs/msg/DiagnosticArray, 1 Hz).
-pub const DIAGNOSTICS: &str = "/diagnostics";
+pub const DIAGNOSTICS: &str = coop_graph::topics::DIAGNOSTICS;
 /// Largest team the internal-force monitor handles.
 pub const MAX_ARMS: usize = 8;
 
