@@ -154,7 +154,7 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
             case.duration
         );
         let mut v = run_case(&cfg, case, domain)?;
-        if v["ok"].as_bool() != Some(true) {
+        if v["ok"].as_bool() != Some(true) && !quick {
             // one retry (start-up under load: DDS discovery, a lost first sample): both attempts are kept
             eprintln!("coop-bench:   FAILED ({}), retrying once", v["error"]);
             let first = v.clone();

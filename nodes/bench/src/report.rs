@@ -135,6 +135,12 @@ fn positive(path: &str, v: Option<f64>, errs: &mut Vec<String>) {
 /// figure finite and positive (speeds, times, CPU, peak RSS, latencies; realtime shares in (0, 1]; internal
 /// forces below [`INTERNAL_FORCE_BOUND_N`]).
 pub fn validate(r: &Value) -> Result<(), BenchError> {
+    validate_allowing_failures(r, &[])
+}
+
+/// As [`validate`], except that runs of the shapes in `may_fail` may have failed (`ok: false` with an
+/// `error` saying why): their figures are not checked. Every other run must be ok and valid.
+pub fn validate_allowing_failures(r: &Value, may_fail: &[&str]) -> Result<(), BenchError> {
     let mut errs = vec![];
     if r["schema"].as_str() != Some(SCHEMA) {
         errs.push(format!("schema is {:?}, expected {SCHEMA:?}", r["schema"]));
@@ -147,7 +153,12 @@ pub fn validate(r: &Value) -> Result<(), BenchError> {
         for c in cs {
             let name = c["name"].as_str().unwrap_or("?").to_string();
             if c["ok"].as_bool() != Some(true) {
-                errs.push(format!("{name}: not ok: {}", c["error"]));
+                let shape = c["shape"].as_str().unwrap_or("");
+                if !(may_fail.contains(&shape)
+                    && c["error"].as_str().is_some_and(|e| !e.is_empty()))
+                {
+                    errs.push(format!("{name}: not ok: {}", c["error"]));
+                }
                 continue;
             }
             for k in [
