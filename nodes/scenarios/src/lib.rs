@@ -315,7 +315,9 @@ pub fn summarize(
     truth: &TrueGrasps,
     push_windows: Option<[(f64, f64); 3]>,
 ) -> Summary {
-    let t0 = run.internal[0].first().map_or(0.0, |s| s.0);
+    // times are sim time from step 0 (the stamps), so the push windows (world time) and settling
+    // times do not depend on when the recorder caught the first sample
+    let t0 = 0.0;
     let mut s = Summary {
         scenario: scenario.into(),
         variant: variant.into(),
