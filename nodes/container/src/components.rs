@@ -79,8 +79,11 @@ impl Component {
         match self {
             Component::SimBridge => Some(priority::SIM),
             Component::Arm => Some(priority::CONTROL),
-            Component::BaseCoordinator => Some(priority::COORDINATION),
-            Component::ObjectTrajectory | Component::InternalWrench => None,
+            // the desired twist of every step: on the 1 kHz path of every arm
+            Component::BaseCoordinator | Component::ObjectTrajectory => {
+                Some(priority::COORDINATION)
+            }
+            Component::InternalWrench => None,
         }
     }
 

@@ -20,7 +20,13 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let r = coop_object_trajectory_node::ObjectTrajectoryNode::new(node).and_then(|n| n.run());
+    let rt = node.clone();
+    let r = coop_object_trajectory_node::ObjectTrajectoryNode::new(node).and_then(|n| {
+        // SCHED_FIFO in realtime mode (COOP_RT): every arm needs its desired twist each step
+        let prio = coop_runtime::realtime::priority::COORDINATION;
+        coop_runtime::realtime::apply_for_binary(&rt, prio);
+        n.run()
+    });
     c.close(std::time::Duration::from_millis(100));
     match r {
         Ok(()) => ExitCode::SUCCESS,
