@@ -2,7 +2,8 @@
 
   faults_resume.py --data "operator: arm2 restarted" [--timeout 20]
 
-Waits until the sim bridge's subscription is matched, publishes 5 times 0.3 s apart, prints {"ok": true, "matched_after_s": t}.
+Waits until the sim bridge's subscription is matched, publishes 12 times 0.4 s apart (the first samples can be lost while the
+sim bridge's reader is still matching under load; a resume while running is only logged), prints {"ok": true, "matched_after_s": t}.
 """
 import argparse
 import json
@@ -30,9 +31,9 @@ def main():
     t_match = time.monotonic() - t0
     # a sample written right after the match can reach a reader that has not matched this writer yet:
     # send it a few times (the sim bridge ignores a resume while not stopped)
-    for _ in range(5 if matched else 0):
+    for _ in range(12 if matched else 0):
         pub.publish(String(data=a.data))
-        t_end = time.monotonic() + 0.3
+        t_end = time.monotonic() + 0.4
         while time.monotonic() < t_end:
             rclpy.spin_once(node, timeout_sec=0.05)
     print(json.dumps({"ok": matched, "matched_after_s": t_match}))

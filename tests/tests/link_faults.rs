@@ -54,8 +54,8 @@ fn link_totals(dir: &std::path::Path) -> std::collections::BTreeMap<String, Tota
             t.delivered += n("delivered");
         }
     }
-    // robot shape: platform1, platform2, trajectory, sim containers
-    assert_eq!(files, 4, "one report per container in {}", dir.display());
+    // robot shape: platform1, platform2, and the sim's container (which also runs the trajectory)
+    assert_eq!(files, 3, "one report per container in {}", dir.display());
     out
 }
 
