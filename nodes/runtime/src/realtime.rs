@@ -12,17 +12,25 @@
 //! ```
 
 /// Priorities used by the suite (Linux `SCHED_FIFO` range 1..=99; the kernel's own
-/// threaded interrupts run at 50, so the control path sits just above them, the sim above
-/// the controllers it clocks).
+/// threaded interrupts run at 50, so the suite's threads sit above them).
+///
+/// Every thread of the suite runs at ONE priority, on purpose. The in-process queues
+/// (crossbeam channels) are lock-free: a reader that finds a slot claimed but not yet written
+/// spins with `sched_yield` until the writer finishes. Under `SCHED_FIFO` a higher-priority
+/// reader that preempted a lower-priority writer on the same core then spins forever (the
+/// writer never runs again: priority inversion); this froze an arm thread at 100 % of a core
+/// in realtime runs with the arms at 70 and the coordinators at 60. Threads of equal FIFO
+/// priority never preempt each other, and a yielding one hands the core to them.
 pub mod priority {
+    const SUITE: i32 = 70;
     /// The simulated world's stepping thread (it clocks everyone).
-    pub const SIM: i32 = 80;
+    pub const SIM: i32 = SUITE;
     /// Arm loops (sensor -> joint reference, the critical path).
-    pub const CONTROL: i32 = 70;
+    pub const CONTROL: i32 = SUITE;
     /// Base coordinators and other per-step nodes.
-    pub const COORDINATION: i32 = 60;
+    pub const COORDINATION: i32 = SUITE;
     /// The DDS event loop and the container's pump (every sample between processes).
-    pub const DDS: i32 = 75;
+    pub const DDS: i32 = SUITE;
 }
 
 /// Why a real-time priority could not be set.
