@@ -12,59 +12,13 @@ use coop_sim_bridge_node::setup::{self, WorldOverrides};
 use coop_world::World;
 use nalgebra::Vector3;
 
-// Counting global allocator: counts, per thread, the allocations (alloc, alloc_zeroed, realloc) made while
-// that thread has counting switched on, so the test harness's other threads do not disturb the count.
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-fn note() {
-    if COUNTING.with(|c| c.get()) {
-        ALLOCS.with(|a| a.set(a.get() + 1));
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc_zeroed(l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(p, l, n) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` on this thread.
-fn allocations<R>(f: impl FnOnce() -> R) -> (u64, R) {
-    COUNTING.with(|c| c.set(true));
-    let before = ALLOCS.with(|a| a.get());
-    let r = f();
-    let n = ALLOCS.with(|a| a.get()) - before;
-    COUNTING.with(|c| c.set(false));
-    (n, r)
-}
+static GLOBAL: coop_test_support::alloc::Counting = coop_test_support::alloc::Counting;
+use coop_test_support::alloc::allocations;
 
 #[test]
 fn the_counting_allocator_counts() {
-    let (n, v) = allocations(|| std::hint::black_box(vec![1u8; 100]));
-    assert!(n >= 1, "a Vec allocation was not counted");
-    drop(v);
+    coop_test_support::alloc::assert_counts();
 }
 
 #[test]
