@@ -162,7 +162,9 @@ fn robot_shape_realtime_run_over_a_lossy_delayed_link() {
     // the trajectory started through the lossy status (also in the bag below); how far the object got
     // is not checked: in realtime on 2 loaded cores the robot shape's arms often hold on a late desired
     // twist whatever the link does (the nominal run too)
-    let traj = std::fs::read_to_string(logs.join("trajectory.log")).unwrap();
+    // the robot shape runs the trajectory in the sim's container (its log lines are in sim.log), so
+    // /team/status reaches it in memory there and meets no link (the counts above are then all zero)
+    let traj = std::fs::read_to_string(logs.join("sim.log")).unwrap();
     assert!(traj.contains("RUNNING: trajectory starts"), "{traj}");
     let trace = read_trace(&logs.join("object_trace.csv"));
     let (first, last) = (trace.first().unwrap().2, trace.last().unwrap().2);
