@@ -23,6 +23,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import rclpy  # noqa: E402
+from rclpy.duration import Duration  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy  # noqa: E402
 from geometry_msgs.msg import WrenchStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
@@ -78,6 +79,8 @@ def main():
     ap.add_argument("--rate", type=float, default=200.0)
     ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--linger", type=float, default=1.5)
+    ap.add_argument("--ack-timeout", type=float, default=8.0,
+                    help="longest wait for the subscribers' acknowledgements after publishing")
     ap.add_argument("--wait-for", default="/py/wrench,/py/joints,/py/odom,/py/int",
                     help="TOPIC[=N],...: topics that must have (N, default 1) subscribers "
                          "before publishing")
@@ -91,6 +94,7 @@ def main():
     latched.publish(m)
     published["/py/latched"] = [plain_rclpy(m)]
     pubs = {
+        "/py/latched": (latched, None),
         "/py/wrench": (node.create_publisher(WrenchStamped, "/py/wrench", qos()), wrench),
         "/py/joints": (node.create_publisher(JointState, "/py/joints", qos()), joints),
         "/py/odom": (node.create_publisher(Odometry, "/py/odom", qos()), odom),
@@ -110,10 +114,18 @@ def main():
         time.sleep(0.5)
         for i in range(a.count):
             for topic, (p, make) in pubs.items():
+                if make is None:
+                    continue
                 msg = make(i)
                 p.publish(msg)
                 published.setdefault(topic, []).append(plain_rclpy(msg))
             time.sleep(1.0 / a.rate)
+        # Reliable delivery, the latched sample's late-joiner repair included, ends with the
+        # subscribers' acknowledgements; Fast DDS repeats a lost heartbeat only every 3 s, so a
+        # fixed linger alone loses the latched sample when the first exchange misses.
+        for p, _ in pubs.values():
+            if p.get_subscription_count() > 0:
+                p.wait_for_all_acked(Duration(seconds=a.ack_timeout))
         t1 = time.monotonic()
         while time.monotonic() - t1 < a.linger:
             rclpy.spin_once(node, timeout_sec=0.05)

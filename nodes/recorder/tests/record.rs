@@ -242,7 +242,7 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
         .args(["--count", "100", "--timeout", "40"])
         .args([
             "--wait-for",
-            "/py/wrench=3,/py/joints=3,/py/odom=3,/py/int=2",
+            "/py/latched=3,/py/wrench=3,/py/joints=3,/py/odom=3,/py/int=2",
         ]);
     let mut py = Proc::spawn(cmd);
     let st = py.wait_exit(Duration::from_secs(90));
@@ -554,7 +554,7 @@ fn record_sh_wraps_a_run() {
         .arg(venv_python())
         .arg(&script)
         .args(["--count", "30", "--timeout", "40"])
-        .args(["--wait-for", "/py/wrench,/py/joints,/py/odom"]);
+        .args(["--wait-for", "/py/latched,/py/wrench,/py/joints,/py/odom"]);
     let mut p = Proc::spawn(cmd);
     let st = p.wait_exit(Duration::from_secs(120));
     let out = p.stdout_text();
