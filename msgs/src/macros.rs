@@ -5,6 +5,8 @@
 //! official `.msg` files, so a Rust field that drifts from ROS fails loudly.
 //! `derive_default` derives `Default`; `custom_default` leaves it to a hand-written impl
 //! (for ROS default values such as `Quaternion.w = 1`, or arrays longer than 32).
+//! `Clone` is written out with a field-wise `clone_from` (capacity of strings and vectors
+//! reused: copying into a recycled message allocates nothing once it has the sizes).
 
 macro_rules! ros_message {
     (
@@ -24,13 +26,30 @@ macro_rules! ros_message {
     };
     (@struct derive_default; $(#[$m:meta])* $name:ident { $( $(#[$fm:meta])* $field:ident : $fty:ty ),* }) => {
         $(#[$m])*
-        #[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+        #[derive(Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
         pub struct $name { $( $(#[$fm])* pub $field: $fty, )* }
+        ros_message!(@clone $name { $( $field ),* });
     };
     (@struct custom_default; $(#[$m:meta])* $name:ident { $( $(#[$fm:meta])* $field:ident : $fty:ty ),* }) => {
         $(#[$m])*
-        #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
         pub struct $name { $( $(#[$fm])* pub $field: $fty, )* }
+        ros_message!(@clone $name { $( $field ),* });
+    };
+    // Clone with a field-wise `clone_from` (derive(Clone) replaces the whole value, allocating
+    // every String and Vec anew): copying into a reused message (coop_runtime's loaned
+    // messages) keeps the capacity of its strings and vectors, so a steady stream allocates
+    // nothing.
+    (@clone $name:ident { $( $field:ident ),* }) => {
+        impl Clone for $name {
+            fn clone(&self) -> Self {
+                $name { $( $field: Clone::clone(&self.$field), )* }
+            }
+            fn clone_from(&mut self, source: &Self) {
+                let _ = source;
+                $( Clone::clone_from(&mut self.$field, &source.$field); )*
+            }
+        }
     };
 }
 

@@ -10,6 +10,8 @@
 //!   channel a loop can `select!` on with other inputs and a timeout. [`Batch`]: a step's
 //!   publishes reach each in-memory subscriber node together (one wake-up, not one per
 //!   message); [`WaitSet`]: sleep until every input of a step arrived (woken once, by the last).
+//! - [`loan`]: loaned messages ([`Publisher::loan`], [`Subscription::recycle`]): a topic's
+//!   pool of messages reused in place, so steady in-container streams allocate nothing.
 //! - [`Clock`] (wall or /clock sim time), [`Logger`] (/rosout + stderr, throttled),
 //!   [`Shutdown`] (SIGINT/SIGTERM).
 //! - [`link_faults`]: loss, delay, jitter and reordering on chosen topics where they cross
@@ -46,6 +48,7 @@ pub mod clock;
 pub mod container;
 pub mod errors;
 pub mod link_faults;
+pub mod loan;
 pub mod logging;
 pub mod message;
 pub mod names;

@@ -8,6 +8,11 @@
 //! Every message thus wakes a waiting loop exactly once; `crossbeam_channel::select!` over
 //! several [`Subscription::receiver`]s and [`crate::Shutdown::receiver`] with a timeout is
 //! how a node loop blocks on several inputs.
+//!
+//! Loaned messages ([`crate::loan`]): [`Publisher::loan`] takes a message from the topic's
+//! pool, [`Subscription::recycle`] gives a received one back; the local bus copies for the
+//! 2nd..Nth subscriber by `clone_from` into pooled messages. Steady-state cycles allocate
+//! nothing.
 
 use std::any::{Any, TypeId};
 use std::cell::RefCell;
@@ -22,6 +27,7 @@ use ros2_client::qos::Durability;
 use ros2_client::Gid;
 
 use crate::errors::RuntimeError;
+use crate::loan::{pool_size, Pool};
 use crate::message::Message;
 use crate::pump::PumpItem;
 use crate::qos::QosProfile;
@@ -47,6 +53,9 @@ struct SinkInner<T> {
     wait: OnceLock<(Arc<WaitSet>, u64)>,
     /// A message held back by the [`Batch`] open on the pushing thread.
     pending: Mutex<Option<T>>,
+    /// The topic's message pool (set when attached to the local bus): evicted and
+    /// recycled messages go back there.
+    pool: OnceLock<Arc<Pool<T>>>,
 }
 
 impl<T: Send + 'static> Sink<T> {
@@ -61,10 +70,12 @@ impl<T: Send + 'static> Sink<T> {
     pub(crate) fn push(&self, m: T) -> bool {
         let s = &*self.inner;
         if !s.alive.load(Ordering::Acquire) {
+            s.recycle(m);
             return false;
         }
         if let Some(tap) = &s.tap {
             tap(&m);
+            s.recycle(m);
             return true;
         }
         if batch_open() {
@@ -90,9 +101,13 @@ impl<T: Send> SinkInner<T> {
         match self.tx.try_send(m) {
             Ok(()) => {}
             Err(TrySendError::Full(m)) => {
-                let _ = self.rx.try_recv();
+                if let Ok(old) = self.rx.try_recv() {
+                    self.recycle(old);
+                }
                 self.dropped.fetch_add(1, Ordering::Relaxed);
-                let _ = self.tx.try_send(m);
+                if let Err(TrySendError::Full(m)) = self.tx.try_send(m) {
+                    self.recycle(m);
+                }
             }
             Err(TrySendError::Disconnected(_)) => return false,
         }
@@ -100,6 +115,16 @@ impl<T: Send> SinkInner<T> {
             ws.mark(*bit);
         }
         true
+    }
+}
+
+impl<T: Send> SinkInner<T> {
+    /// Gives `m` to the topic's pool (dropped when there is none or it is full).
+    fn recycle(&self, m: T) -> bool {
+        match self.pool.get() {
+            Some(p) => p.give(m),
+            None => false,
+        }
     }
 }
 
@@ -293,6 +318,8 @@ pub(crate) struct LocalBus<T> {
     sinks: RwLock<Vec<Sink<T>>>,
     /// Last message of a transient-local publisher, for late local subscribers.
     latched: Mutex<Option<T>>,
+    /// Free list of messages ([`crate::loan`]).
+    pool: Arc<Pool<T>>,
 }
 
 impl<T: Clone + Send + 'static> LocalBus<T> {
@@ -300,36 +327,61 @@ impl<T: Clone + Send + 'static> LocalBus<T> {
         LocalBus {
             sinks: RwLock::new(vec![]),
             latched: Mutex::new(None),
+            pool: Arc::new(Pool::new()),
         }
     }
 
     fn add_sink(&self, sink: Sink<T>, transient_local: bool) {
+        let _ = sink.inner.pool.set(Arc::clone(&self.pool));
         if transient_local {
-            if let Some(m) = self.latched.lock().unwrap().clone() {
+            let m = self
+                .latched
+                .lock()
+                .unwrap()
+                .as_ref()
+                .map(|l| self.pool.copy_of(l));
+            if let Some(m) = m {
                 sink.push(m);
             }
         }
-        self.sinks.write().unwrap().push(sink);
+        let mut sinks = self.sinks.write().unwrap();
+        sinks.push(sink);
+        let depths = sinks
+            .iter()
+            .filter(|s| s.is_alive())
+            .map(|s| s.inner.tx.capacity().unwrap_or(1))
+            .sum();
+        drop(sinks);
+        self.pool.reserve(pool_size(depths));
     }
 
-    /// Delivers clones to every live local subscription; returns how many.
+    /// Delivers copies (`clone_from` into pooled messages) to every live local subscription;
+    /// returns how many.
     fn deliver(&self, msg: &T) -> usize {
         let sinks = self.sinks.read().unwrap();
-        let n = sinks.iter().filter(|s| s.push(msg.clone())).count();
+        let n = sinks
+            .iter()
+            .filter(|s| s.is_alive() && s.push(self.pool.copy_of(msg)))
+            .count();
         let dead = n < sinks.len();
         drop(sinks);
         self.prune(dead);
         n
     }
 
-    /// Delivers `msg` itself to the last live local subscription and clones to the others
-    /// (one clone, so one set of allocations, fewer per message when DDS does not need it).
+    /// Delivers `msg` itself to the last local subscription and copies (`clone_from` into
+    /// pooled messages) to the others. With no subscription `msg` goes back to the pool.
     fn deliver_owned(&self, msg: T) -> usize {
         let sinks = self.sinks.read().unwrap();
         let Some((last, rest)) = sinks.split_last() else {
+            drop(sinks);
+            self.pool.give(msg);
             return 0;
         };
-        let mut n = rest.iter().filter(|s| s.push(msg.clone())).count();
+        let mut n = rest
+            .iter()
+            .filter(|s| s.is_alive() && s.push(self.pool.copy_of(&msg)))
+            .count();
         n += usize::from(last.push(msg));
         let dead = n < sinks.len();
         drop(sinks);
@@ -395,7 +447,11 @@ impl<T: Message> Publisher<T> {
     /// publishers, whose history late joiners need).
     pub fn publish(&self, msg: T) -> Result<(), RuntimeError> {
         if self.transient_local {
-            *self.bus.latched.lock().unwrap() = Some(msg.clone());
+            let mut latched = self.bus.latched.lock().unwrap();
+            match &mut *latched {
+                Some(l) => l.clone_from(&msg),
+                None => *latched = Some(msg.clone()),
+            }
         }
         if !self.transient_local && !self.remote.load(Ordering::Acquire) {
             self.bus.deliver_owned(msg);
@@ -406,6 +462,27 @@ impl<T: Message> Publisher<T> {
             topic: self.topic.clone(),
             reason: format!("DDS write failed: {e}"),
         })
+    }
+
+    /// A message to fill and [`Publisher::publish`]: one from the topic's pool
+    /// ([`crate::loan`]), else `T::default()`. Its contents are an earlier message's: set every
+    /// field (`clone_from`, `clear` + `extend`, so the capacity is reused).
+    pub fn loan(&self) -> T
+    where
+        T: Default,
+    {
+        self.bus.pool.take().unwrap_or_default()
+    }
+
+    /// Publishes a copy of `msg` made in a loaned message (`clone_from`: no allocation once
+    /// the pool's messages have `msg`'s sizes), for a node that keeps its output message.
+    pub fn publish_from(&self, msg: &T) -> Result<(), RuntimeError> {
+        self.publish(self.bus.pool.copy_of(msg))
+    }
+
+    /// Messages in the topic's pool now, and how many it can hold ([`crate::loan`]).
+    pub fn pool_status(&self) -> (usize, usize) {
+        (self.bus.pool.len(), self.bus.pool.capacity())
     }
 
     /// The resolved topic name.
@@ -478,13 +555,23 @@ impl<T: Message> Subscription<T> {
         self.rx.recv_deadline(deadline).ok()
     }
 
-    /// The newest queued message, dropping older ones (for state topics).
+    /// The newest queued message; older ones go back to the topic's pool (for state topics).
     pub fn latest(&self) -> Option<T> {
         let mut last = None;
         while let Ok(m) = self.rx.try_recv() {
-            last = Some(m);
+            if let Some(older) = last.replace(m) {
+                self.sink.inner.recycle(older);
+            }
         }
         last
+    }
+
+    /// Gives a received message back to its topic's pool, for the next
+    /// [`Publisher::loan`] (or a copy to another subscriber) on this topic in this container
+    /// to reuse ([`crate::loan`]). A message from DDS may be recycled too. False when the pool
+    /// is full: the message is dropped (freed).
+    pub fn recycle(&self, msg: T) -> bool {
+        self.sink.inner.recycle(msg)
     }
 
     /// The channel, for `crossbeam_channel::select!` over several inputs.
@@ -529,6 +616,7 @@ pub(crate) fn make_subscription<T: Message>(
             owner,
             wait: OnceLock::new(),
             pending: Mutex::new(None),
+            pool: OnceLock::new(),
         }),
     };
     (
