@@ -6,11 +6,14 @@
 //! that makes the discretised impedance unstable at `ts`, via `coop_control::impedance::impedance_stability`),
 //! and the accepted state is prepared off the control thread ([`Tunables`]) and handed to the loop.
 
+use coop_control::errors::ControlError;
 use coop_control::grasp::GraspGeometry;
 use coop_control::impedance::{DiscreteImpedance, Discretisation, ImpedanceGains};
+use coop_control::object_impedance::{arm_impedances_from_object, ObjectImpedance};
+use coop_control::tuning::rotate_matrix;
 use coop_runtime::params::{Param, ParamStore, ParamView};
 use coop_runtime::NodeBuilder;
-use nalgebra::{Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
 
 /// Reads parameter values from the validator's proposed view or from the committed store.
 pub trait ParamSource {
@@ -79,6 +82,14 @@ pub const PAPER_MASS: [f64; 6] = [6.0, 6.0, 6.0, 0.5, 0.5, 0.5];
 pub const PAPER_DAMPING: [f64; 6] = [200.0, 200.0, 200.0, 10.0, 10.0, 10.0];
 pub const PAPER_STIFFNESS: [f64; 6] = [200.0, 200.0, 200.0, 10.0, 10.0, 10.0];
 
+/// The object impedance (27) the paper's arms compose on the paper's grasp (equal shares):
+/// `M_o = diag(24 I3; 2 + 6 s)`, `D_o = diag(800 I3; 40 + 200 s)`, `K_o` as `D_o`, with the grasp spread
+/// `s = (sum y_i^2, sum x_i^2, sum x_i^2 + y_i^2) = (0.272, 0.6084, 0.8804) m^2`. With these defaults,
+/// `object_impedance.enabled` gives back `PAPER_*` for every arm.
+pub const PAPER_OBJECT_MASS: [f64; 6] = [24.0, 24.0, 24.0, 3.632, 5.6504, 7.2824];
+pub const PAPER_OBJECT_DAMPING: [f64; 6] = [800.0, 800.0, 800.0, 94.4, 161.68, 216.08];
+pub const PAPER_OBJECT_STIFFNESS: [f64; 6] = PAPER_OBJECT_DAMPING;
+
 /// Declares every parameter of the arm node, and the validator.
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
     let b = crate::options::declare(b); // issue 9 options (off by default)
@@ -105,6 +116,12 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
         .declare(Param::f64("stale_timeout", 0.1).range(0.0, 3600.0, 0.0).description("Realtime: hold the last reference when the desired twist or the compensation is older than this [s of step time]"))
         .declare(Param::f64("tool.mass", 0.0).range(0.0, 100.0, 0.0).description("Mass between sensor and grasp counted in the wrench [kg], removed"))
         .declare(Param::f64_array("tool.com", &[0.0, 0.0, 0.0]).description("Its centre of mass in the sensor frame [m]"))
+        .declare(Param::bool("object_impedance.enabled", false).description("Issue 9: derive this arm's impedance (28) from the desired object impedance (M_o, D_o, K_o) and team.rho (coop_control::object_impedance); impedance.* are then ignored"))
+        .declare(Param::f64_array("object_impedance.mass", &PAPER_OBJECT_MASS).description("diag M_o (translational kg; rotational kg m^2), object frame at the centre of mass").constraints("6 finite values; rotational part above the grasp spread"))
+        .declare(Param::f64_array("object_impedance.damping", &PAPER_OBJECT_DAMPING).description("diag D_o (N s/m; N m s/rad)").constraints("6 finite values; rotational part at least the grasp spread"))
+        .declare(Param::f64_array("object_impedance.stiffness", &PAPER_OBJECT_STIFFNESS).description("diag K_o (N/m; N m/rad)").constraints("6 finite values; rotational part at least the grasp spread (paper grasp, 800 N/m: 176.08 N m/rad about z)"))
+        .declare(Param::f64_array("object_impedance.object_orientation", &[1.0, 0.0, 0.0, 0.0]).description("Orientation (w, x, y, z) of the object frame in this arm's root frame, the axes the arm impedance is expressed in (a 180 deg yaw leaves diagonal blocks unchanged)").constraints("unit quaternion (norm within 1e-2 of 1)"))
+        .declare(Param::f64("object_impedance.coupling_tolerance", 1e-6).range(0.0, 1.0, 0.0).description("Relative translation-rotation coupling accepted when the share-weighted grasp centroid is off the centre of mass"))
         .validator(|v: &ParamView<'_>| validate(v).map(|_| ()))
 }
 
@@ -163,26 +180,36 @@ pub fn validate(s: &dyn ParamSource) -> Result<Tunables, String> {
             qn.norm()
         ));
     }
-    let m = arr::<6>(s, "impedance.mass")?;
-    let d = arr::<6>(s, "impedance.damping")?;
-    let k = arr::<6>(s, "impedance.stiffness")?;
+    let n_arms = s.i64("n_arms").ok_or("parameter 'n_arms' missing")?;
+    if n_arms < 1 {
+        return Err(format!("parameter 'n_arms' must be >= 1, got {n_arms}"));
+    }
+    let gains = if s.bool("object_impedance.enabled").unwrap_or(false) {
+        arm_impedance_from_object(s, n_arms as usize)?
+    } else {
+        let m = arr::<6>(s, "impedance.mass")?;
+        let d = arr::<6>(s, "impedance.damping")?;
+        let k = arr::<6>(s, "impedance.stiffness")?;
+        ImpedanceGains {
+            m: Matrix6::from_diagonal(&Vector6::from(m)),
+            d: Matrix6::from_diagonal(&Vector6::from(d)),
+            k: Matrix6::from_diagonal(&Vector6::from(k)),
+        }
+    };
     // signs, definiteness and the stability of the exact ZOH discretisation at ts are checked by
     // coop_control (a singular K, i.e. a zero stiffness, is only marginally stable and refused)
-    let gains = ImpedanceGains {
-        m: Matrix6::from_diagonal(&Vector6::from(m)),
-        d: Matrix6::from_diagonal(&Vector6::from(d)),
-        k: Matrix6::from_diagonal(&Vector6::from(k)),
-    };
+    let (m, d, k) = (gains.m.diagonal(), gains.d.diagonal(), gains.k.diagonal());
     let impedance = DiscreteImpedance::new(gains, ts, Discretisation::ExactZoh).map_err(|e| {
-        format!("impedance (M {m:?}, D {d:?}, K {k:?}) refused at ts = {ts} s: {e}")
+        format!(
+            "impedance (M {:?}, D {:?}, K {:?}) refused at ts = {ts} s: {e}",
+            m.as_slice(),
+            d.as_slice(),
+            k.as_slice()
+        )
     })?;
     let ik_gain = num(s, "ik.gain")?;
     if ik_gain * ts >= 2.0 {
         return Err(format!("parameter 'ik.gain' = {ik_gain} makes the discrete CLIK loop unstable at ts = {ts} s (need ik.gain * ts < 2)"));
-    }
-    let n_arms = s.i64("n_arms").ok_or("parameter 'n_arms' missing")?;
-    if n_arms < 1 {
-        return Err(format!("parameter 'n_arms' must be >= 1, got {n_arms}"));
     }
     Ok(Tunables {
         grasp: GraspGeometry::new(Vector3::from(rho), UnitQuaternion::from_quaternion(qn)),
@@ -199,6 +226,100 @@ pub fn validate(s: &dyn ParamSource) -> Result<Tunables, String> {
         stale_timeout: num(s, "stale_timeout")?,
         tool_mass: num(s, "tool.mass")?,
         tool_com: Vector3::from(arr::<3>(s, "tool.com")?),
+    })
+}
+
+/// Largest team `object_impedance` supports (the split is built for a fixed size).
+pub const MAX_OBJECT_IMPEDANCE_TEAM: usize = 8;
+
+macro_rules! object_split_for {
+    ($n:expr, $grasps:expr, $desired:expr, $shares:expr, $tol:expr, $i:expr, $($size:literal),*) => {
+        match $n {
+            $($size => {
+                let g: [GraspGeometry; $size] = core::array::from_fn(|j| $grasps[j]);
+                let c: [f64; $size] = core::array::from_fn(|j| $shares[j]);
+                arm_impedances_from_object(&g, $desired, &c, $tol).map(|s| s.arms_object_axes[$i])
+            })*
+            _ => unreachable!("team size checked"),
+        }
+    };
+}
+
+/// This arm's impedance (28) from the desired object impedance (issue 9, item 4): the per-arm block of
+/// `coop_control::object_impedance::arm_impedances_from_object` for the team's grasp points `team.rho`
+/// and shares (`load_share`, equal without it), in object axes, turned into this arm's root axes with
+/// `object_impedance.object_orientation` (`X_b = R_bo X_o R_bo^T`). A refusal names the parameter and the
+/// library's reason (e.g. a rotational stiffness below the grasp-spread bound).
+fn arm_impedance_from_object(s: &dyn ParamSource, n: usize) -> Result<ImpedanceGains, String> {
+    if n > MAX_OBJECT_IMPEDANCE_TEAM {
+        return Err(format!("object_impedance supports teams of up to {MAX_OBJECT_IMPEDANCE_TEAM} arms, got n_arms = {n}"));
+    }
+    let index = (s.i64("arm_id").unwrap_or(1) - 1).max(0) as usize;
+    if index >= n {
+        return Err(format!(
+            "parameter 'arm_id' = {} is outside the team of n_arms = {n}",
+            index + 1
+        ));
+    }
+    let rho = s.f64s("team.rho").unwrap_or_default();
+    if rho.len() != 3 * n || rho.iter().any(|x| !x.is_finite()) {
+        return Err(format!("parameter 'team.rho': object_impedance needs the team's grasp points, 3 x n_arms = {} finite values, got {}", 3 * n, rho.len()));
+    }
+    let grasps: Vec<GraspGeometry> = (0..n)
+        .map(|j| {
+            GraspGeometry::new(
+                Vector3::new(rho[3 * j], rho[3 * j + 1], rho[3 * j + 2]),
+                UnitQuaternion::identity(),
+            )
+        })
+        .collect();
+    let mut shares = s.f64s("load_share").unwrap_or_default();
+    if shares.is_empty() {
+        shares = vec![1.0; n];
+    } else if shares.len() != n {
+        return Err(format!(
+            "parameter 'load_share' needs one share per arm (n_arms = {n}), got {}",
+            shares.len()
+        ));
+    }
+    let o = arr::<4>(s, "object_impedance.object_orientation")?;
+    let q = Quaternion::new(o[0], o[1], o[2], o[3]);
+    if (q.norm() - 1.0).abs() > 1e-2 {
+        return Err(format!("parameter 'object_impedance.object_orientation' (w, x, y, z) = {o:?} is not a unit quaternion (norm {:.4})", q.norm()));
+    }
+    let r_bo = UnitQuaternion::from_quaternion(q)
+        .to_rotation_matrix()
+        .into_inner();
+    let tol = s.f64("object_impedance.coupling_tolerance").unwrap_or(1e-6);
+    let m = arr::<6>(s, "object_impedance.mass")?;
+    let d = arr::<6>(s, "object_impedance.damping")?;
+    let k = arr::<6>(s, "object_impedance.stiffness")?;
+    let diag3 =
+        |x: &[f64; 6], a: usize| Matrix3::from_diagonal(&Vector3::new(x[a], x[a + 1], x[a + 2]));
+    let desired = ObjectImpedance {
+        m_t: diag3(&m, 0),
+        m_r: diag3(&m, 3),
+        d_t: diag3(&d, 0),
+        d_r: diag3(&d, 3),
+        k_t: diag3(&k, 0),
+        k_r: diag3(&k, 3),
+    };
+    let block = object_split_for!(n, grasps, &desired, shares, tol, index, 1, 2, 3, 4, 5, 6, 7, 8)
+        .map_err(|e| {
+            let param = match &e {
+                ControlError::BelowGraspSpread { quantity, .. } => match quantity.as_str() {
+                    "M" => "object_impedance.mass",
+                    "D" => "object_impedance.damping",
+                    _ => "object_impedance.stiffness",
+                },
+                _ => "object_impedance",
+            };
+            format!("parameter '{param}' refused for arm {}: {e}", index + 1)
+        })?;
+    Ok(ImpedanceGains {
+        m: rotate_matrix(&block.m, &r_bo),
+        d: rotate_matrix(&block.d, &r_bo),
+        k: rotate_matrix(&block.k, &r_bo),
     })
 }
 
@@ -309,5 +430,153 @@ mod tests {
             let e = validate(&m).unwrap_err();
             assert!(e.contains(why), "{name}: '{e}' lacks '{why}'");
         }
+    }
+
+    fn with_object_impedance(arm_id: i64, k: [f64; 6]) -> Map {
+        use coop_runtime::params::ParamValue as V;
+        let mut m = paper();
+        for (n, v) in [
+            ("object_impedance.enabled", V::Boolean(true)),
+            ("arm_id", V::Integer(arm_id)),
+            (
+                "team.rho",
+                V::DoubleArray(vec![
+                    0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0,
+                ]),
+            ),
+            (
+                "object_impedance.mass",
+                V::DoubleArray(PAPER_OBJECT_MASS.to_vec()),
+            ),
+            (
+                "object_impedance.damping",
+                V::DoubleArray(PAPER_OBJECT_DAMPING.to_vec()),
+            ),
+            ("object_impedance.stiffness", V::DoubleArray(k.to_vec())),
+            (
+                "object_impedance.object_orientation",
+                V::DoubleArray(vec![1.0, 0.0, 0.0, 0.0]),
+            ),
+            ("object_impedance.coupling_tolerance", V::Double(1e-6)),
+        ] {
+            m.0.insert(n, v);
+        }
+        // impedance.* are ignored with the object impedance on
+        m.0.insert("impedance.stiffness", V::DoubleArray(vec![1.0; 6]));
+        m
+    }
+
+    #[test]
+    fn the_papers_object_impedance_gives_every_arm_the_papers_impedance() {
+        for arm in 1..=4 {
+            let t = validate(&with_object_impedance(arm, PAPER_OBJECT_STIFFNESS)).unwrap();
+            let g = t.impedance.gains;
+            let want = |x: [f64; 6]| Matrix6::from_diagonal(&Vector6::from(x));
+            assert!(
+                (g.k - want(PAPER_STIFFNESS)).amax() < 1e-9,
+                "arm {arm}: K {}",
+                g.k
+            );
+            assert!(
+                (g.d - want(PAPER_DAMPING)).amax() < 1e-9,
+                "arm {arm}: D {}",
+                g.d
+            );
+            assert!(
+                (g.m - want(PAPER_MASS)).amax() < 1e-9,
+                "arm {arm}: M {}",
+                g.m
+            );
+        }
+    }
+
+    #[test]
+    fn a_requested_object_stiffness_composes_back_from_the_four_arms() {
+        use coop_control::object_impedance::compose_object_impedance;
+        let k_o = [1600.0, 1600.0, 1600.0, 300.0, 400.0, 500.0];
+        let rho = [
+            [0.39, -0.24, 0.0],
+            [0.39, 0.24, 0.0],
+            [-0.39, -0.28, 0.0],
+            [-0.39, 0.28, 0.0],
+        ];
+        let grasps: [GraspGeometry; 4] =
+            core::array::from_fn(|j| GraspGeometry::from_paper(rho[j], [1.0, 0.0, 0.0, 0.0]));
+        let arms: [ImpedanceGains; 4] = core::array::from_fn(|j| {
+            validate(&with_object_impedance(j as i64 + 1, k_o))
+                .unwrap()
+                .impedance
+                .gains
+        });
+        // per arm: 400 N/m, rotational (K_o,rr - 400 s) / 4 = (47.8, 39.16, 36.96) N m/rad
+        assert!((arms[0].k[(0, 0)] - 400.0).abs() < 1e-9);
+        assert!((arms[2].k[(5, 5)] - (500.0 - 400.0 * 0.8804) / 4.0).abs() < 1e-9);
+        let o = compose_object_impedance(&grasps, &arms);
+        let want = Matrix6::from_diagonal(&Vector6::from(k_o));
+        assert!((o.k - want).amax() < 1e-9, "composed K_o {}", o.k);
+    }
+
+    #[test]
+    fn an_object_stiffness_below_the_grasp_spread_is_refused_with_the_bound() {
+        let e = validate(&with_object_impedance(
+            4,
+            [800.0, 800.0, 800.0, 94.4, 161.68, 50.0],
+        ))
+        .unwrap_err();
+        for want in [
+            "'object_impedance.stiffness'",
+            "arm 4",
+            "requested 50.0000",
+            "176.0800",
+        ] {
+            assert!(e.contains(want), "'{e}' lacks '{want}'");
+        }
+        // the mass has its own bound (M_rr must stay positive definite per arm)
+        use coop_runtime::params::ParamValue as V;
+        let mut m = with_object_impedance(1, PAPER_OBJECT_STIFFNESS);
+        m.0.insert(
+            "object_impedance.mass",
+            V::DoubleArray(vec![24.0, 24.0, 24.0, 3.632, 5.6504, 5.0]),
+        );
+        let e = validate(&m).unwrap_err();
+        assert!(e.contains("'object_impedance.mass'"), "{e}");
+        // without the team's grasp points there is no split
+        let mut m = with_object_impedance(1, PAPER_OBJECT_STIFFNESS);
+        m.0.insert("team.rho", V::DoubleArray(vec![0.39, -0.24, 0.0]));
+        let e = validate(&m).unwrap_err();
+        assert!(
+            e.contains("'team.rho'") && e.contains("12 finite values"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_object_orientation_turns_the_block_into_the_arm_root_axes() {
+        use coop_runtime::params::ParamValue as V;
+        let k_o = [1600.0, 1600.0, 1600.0, 300.0, 400.0, 500.0];
+        let plain = validate(&with_object_impedance(1, k_o))
+            .unwrap()
+            .impedance
+            .gains
+            .k;
+        // a 180 deg yaw (robot 1 faces -x) leaves the diagonal blocks as they are
+        let mut m = with_object_impedance(1, k_o);
+        m.0.insert(
+            "object_impedance.object_orientation",
+            V::DoubleArray(vec![0.0, 0.0, 0.0, 1.0]),
+        );
+        let k = validate(&m).unwrap().impedance.gains.k;
+        assert!((k - plain).amax() < 1e-9);
+        // 90 deg yaw: the object's x axis is the root's y axis
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        m.0.insert(
+            "object_impedance.object_orientation",
+            V::DoubleArray(vec![h, 0.0, 0.0, h]),
+        );
+        let k = validate(&m).unwrap().impedance.gains.k;
+        assert!(
+            (k[(3, 3)] - plain[(4, 4)]).abs() < 1e-9 && (k[(4, 4)] - plain[(3, 3)]).abs() < 1e-9
+        );
+        assert!((k[(5, 5)] - plain[(5, 5)]).abs() < 1e-9);
     }
 }
