@@ -28,6 +28,11 @@
 //! `fault_hold_time` the run ends (exit code 3). Refused inputs (non-finite, wrong length, unknown joint
 //! names, out of order) are counted per topic and reason on `/diagnostics` (1 Hz).
 //!
+//! Scheduling ([`stepping`]): the bridge is a sequence of non-blocking turns ([`Spin::spin_once`]), so a
+//! container's one-thread executor can run it beside the other nodes; [`SimBridge::run`] is the
+//! thread-per-node loop over the same turns (lockstep: one wake-up per step, when its last input arrived)
+//! and [`SimBridge::finish`] publishes STOPPED and writes the summary.
+//!
 //! The world is data: `world_file` (a [`coop_world::WorldConfig`] YAML, e.g. `params/world_paper.yaml`), with
 //! the ROS parameters `world.*` / `uncertainty.*` overriding its truth (see [`setup`]).
 //! Optional outputs for tests and tools: `summary_file` (JSON at exit: final state, hashes, timing) and
@@ -38,7 +43,9 @@ pub mod inputs;
 pub mod outputs;
 pub mod safety;
 pub mod setup;
+pub mod stepping;
 pub mod summary;
+mod turn;
 
 use std::time::{Duration, Instant};
 
@@ -57,14 +64,17 @@ use coop_runtime::{
     Subscription,
 };
 use coop_world::{JointReference, World};
-use crossbeam_channel::Select;
+use crossbeam_channel::{Receiver, Select};
 use nalgebra::Vector3;
+use std::sync::Arc;
 
 pub use errors::NodeError;
-use inputs::{step_of, Offer, StepRing};
+use inputs::step_of;
 use outputs::Outputs;
 use safety::{DropCounts, FaultRecord, ForceMonitor, SourceKind, Watchdog};
 use setup::WorldOverrides;
+use stepping::Stepping;
+pub use stepping::{Spin, Turn};
 use summary::{Summary, Tracer};
 
 /// Default node name.
@@ -216,11 +226,20 @@ pub struct SimBridge {
     fault: FaultRecord,
     arm_fault: Vec<bool>,
     drops: DropCounts,
-    sub_twist: Option<Subscription<TwistStamped>>,
-    sub_resume: Option<Subscription<StringMsg>>,
+    sub_twist: Subscription<TwistStamped>,
+    sub_resume: Subscription<StringMsg>,
     pub_diag: Publisher<DiagnosticArray>,
     last_diag: Instant,
     state_text: String,
+    /// The loop state between turns ([`stepping`]).
+    stepping: Stepping,
+    /// Why the run ended (set by the turn that returned `Done`).
+    end_reason: Option<String>,
+    /// Lockstep gather of the thread-per-node loop: every reference and cmd_vel marks its bit here, so
+    /// [`SimBridge::run`] sleeps until every missing input of the step arrived (one wake-up per step).
+    waits: Arc<coop_runtime::WaitSet>,
+    ref_bits: Vec<u64>,
+    cmd_bits: Vec<u64>,
 }
 
 impl SimBridge {
@@ -325,12 +344,18 @@ impl SimBridge {
             p.get_f64("internal_force_limit").unwrap_or(40.0),
             p.get_f64("internal_torque_limit").unwrap_or(15.0),
         );
-        let sub_twist =
-            Some(node.subscription::<TwistStamped>(
-                coop_graph::topics::OBJECT_DESIRED_TWIST,
-                rel.clone(),
-            )?);
-        let sub_resume = Some(node.subscription::<StringMsg>(safety::TEAM_RESUME, rel.clone())?);
+        let sub_twist = node
+            .subscription::<TwistStamped>(coop_graph::topics::OBJECT_DESIRED_TWIST, rel.clone())?;
+        let sub_resume = node.subscription::<StringMsg>(safety::TEAM_RESUME, rel.clone())?;
+        let waits = coop_runtime::WaitSet::new();
+        let ref_bits = sub_refs
+            .iter()
+            .map(|s| s.wake_in(&waits))
+            .collect::<Result<Vec<u64>, _>>()?;
+        let cmd_bits = sub_cmds
+            .iter()
+            .map(|s| s.wake_in(&waits))
+            .collect::<Result<Vec<u64>, _>>()?;
         let pub_diag = node.publisher::<DiagnosticArray>(safety::DIAGNOSTICS, rel.clone())?;
         Ok(SimBridge {
             stale_stop_timeout,
@@ -345,6 +370,11 @@ impl SimBridge {
             pub_diag,
             last_diag: Instant::now(),
             state_text: "WAITING".into(),
+            stepping: Stepping::Start,
+            end_reason: None,
+            waits,
+            ref_bits,
+            cmd_bits,
             mode,
             ts,
             ts_ns,
@@ -380,17 +410,87 @@ impl SimBridge {
         &self.world
     }
 
-    /// Runs until the duration is reached, a shutdown is requested or the world fails; publishes the final
-    /// status, writes the summary and returns it.
+    /// Runs until the duration is reached, a shutdown is requested or the world fails (the thread-per-node
+    /// loop over [`Spin::spin_once`]); publishes the final status, writes the summary and returns it.
     pub fn run(mut self) -> Result<Summary, NodeError> {
-        let result = match self.mode {
-            Mode::Lockstep => self.run_lockstep(),
-            Mode::Realtime => self.run_realtime(),
-        };
-        let (reason, err) = match result {
-            Ok(r) => (r, None),
+        let ended = self.spin_alone();
+        self.finish(ended)
+    }
+
+    /// The thread-per-node loop: turns until `Done` or the shutdown; between turns it sleeps until a
+    /// message arrives or the turn's deadline passes. Lockstep: while step k misses inputs it sleeps in
+    /// the [`coop_runtime::WaitSet`] until all of them arrived (one wake-up per step, not one per input).
+    fn spin_alone(&mut self) -> Result<(), NodeError> {
+        let stop = self.node.shutdown().clone();
+        let refs: Vec<Receiver<JointTrajectory>> =
+            self.sub_refs.iter().map(|s| s.receiver().clone()).collect();
+        let cmds: Vec<Receiver<TwistStamped>> =
+            self.sub_cmds.iter().map(|s| s.receiver().clone()).collect();
+        let twist = self.sub_twist.receiver().clone();
+        let resume = self.sub_resume.receiver().clone();
+        let mut sel = Select::new();
+        for r in &refs {
+            sel.recv(r);
+        }
+        for r in &cmds {
+            sel.recv(r);
+        }
+        sel.recv(&twist);
+        sel.recv(&resume);
+        sel.recv(stop.receiver());
+        loop {
+            if stop.is_triggered() {
+                return Ok(());
+            }
+            let until = match self.spin_once(Instant::now())? {
+                Turn::Busy => continue,
+                Turn::Done => return Ok(()),
+                Turn::Idle { until } => until,
+            };
+            let until = until.unwrap_or_else(|| Instant::now() + Duration::from_secs(1));
+            if let Stepping::Lockstep(l) = &self.stepping {
+                let mask = l.missing_mask(&self.ref_bits, &self.cmd_bits);
+                if mask != 0 {
+                    self.waits.clear();
+                    // a message queued before the clear is seen here; one after it marks its bit
+                    if sel.try_ready().is_err() {
+                        self.waits
+                            .wait_all(mask, until, Duration::from_millis(50), || {
+                                stop.is_triggered()
+                            });
+                    }
+                }
+            }
+            let _ = sel.ready_deadline(until);
+        }
+    }
+
+    /// Ends the run: publishes STOPPED with the reason (`ended`: the loop's result; Ok without a reason of
+    /// its own = the shutdown), the final diagnostics, writes the summary, closes the container (linger)
+    /// and returns the summary (Err: the failure, or [`NodeError::Fault`] after a fault stop).
+    pub fn finish(mut self, ended: Result<(), NodeError>) -> Result<Summary, NodeError> {
+        let (reason, err) = match ended {
+            Ok(()) => (
+                self.end_reason
+                    .take()
+                    .unwrap_or_else(|| "shutdown requested".to_string()),
+                None,
+            ),
             Err(e) => (format!("failed: {e}"), Some(e)),
         };
+        self.outputs.summary.steps = self.stepping.step();
+        let rt = &self.outputs.summary.realtime;
+        if self.mode == Mode::Realtime && rt.steps > 0 {
+            log_info!(
+                self.node.logger(),
+                "realtime: {} steps, {:.1} % with every reference on time, {} late references, {} overruns, max lateness {:.0} us",
+                rt.steps,
+                100.0 * rt.on_time_steps as f64 / rt.steps as f64,
+                rt.late_refs,
+                rt.overruns,
+                rt.max_lateness_us
+            );
+        }
         let k = self.outputs.summary.steps;
         self.publish_status(TeamStatus::STOPPED, &reason, k, k);
         log_info!(
@@ -458,6 +558,11 @@ impl SimBridge {
         }
     }
 
+    /// When the next 1 Hz diagnostics are due.
+    fn next_diagnostics(&self) -> Instant {
+        self.last_diag + Duration::from_secs(1)
+    }
+
     /// Counts and reports (throttled) a refused input.
     fn refuse(&mut self, topic: &str, reason: &str, detail: &str) {
         self.drops.count(topic, reason);
@@ -509,9 +614,7 @@ impl SimBridge {
         );
         self.publish_status(TeamStatus::STOPPED, &text, k, k);
         // a resume sent before the fault does not count
-        if let Some(r) = &self.sub_resume {
-            while r.try_recv().is_some() {}
-        }
+        while self.sub_resume.try_recv().is_some() {}
     }
 
     fn publish_status(&mut self, state: u8, reason: &str, k: u64, stamp_step: u64) {
@@ -549,21 +652,23 @@ impl SimBridge {
     fn publish_cached(&self, with_tf: bool) -> Result<(), NodeError> {
         // In-memory subscribers get their messages of the step together when this ends (an arm
         // wakes once for its joint state and wrench, not once for each).
+        // The outputs stay cached here (resends): each is published as a copy made in a loaned message
+        // of its topic's pool (no allocation once the pool's messages have the outputs' sizes).
         let _batch = coop_runtime::Batch::begin();
         let o = &self.outputs;
-        self.pub_clock.publish(o.clock.clone())?;
+        self.pub_clock.publish_from(&o.clock)?;
         for (p, m) in self.pub_joint_states.iter().zip(&o.joint_states) {
-            p.publish(m.clone())?;
+            p.publish_from(m)?;
         }
         for (p, m) in self.pub_wrench.iter().zip(&o.wrenches) {
-            p.publish(m.clone())?;
+            p.publish_from(m)?;
         }
         for (p, m) in self.pub_odom.iter().zip(&o.odoms) {
-            p.publish(m.clone())?;
+            p.publish_from(m)?;
         }
-        self.pub_object.publish(o.object_pose.clone())?;
+        self.pub_object.publish_from(&o.object_pose)?;
         if with_tf {
-            self.pub_tf.publish(o.tf.clone())?;
+            self.pub_tf.publish_from(&o.tf)?;
         }
         Ok(())
     }
@@ -726,573 +831,5 @@ impl SimBridge {
             }
         );
         (reason, silent_arms, wall, sim)
-    }
-
-    fn run_lockstep(&mut self) -> Result<String, NodeError> {
-        let n = self.arms.len();
-        let np = self.platforms.len();
-        let blank = RefSlot::default();
-        let mut refs: Vec<StepRing<RefSlot>> = (0..n)
-            .map(|i| {
-                let mut b = blank.clone();
-                b.r = self.world.hold_reference(i).clone();
-                StepRing::new(RING_DEPTH, b)
-            })
-            .collect();
-        let mut cmds: Vec<StepRing<Vector3<f64>>> = (0..np)
-            .map(|_| StepRing::new(RING_DEPTH, Vector3::zeros()))
-            .collect();
-        let mut step_refs: Vec<JointReference> = (0..n)
-            .map(|i| self.world.hold_reference(i).clone())
-            .collect();
-        let mut step_cmds = vec![Vector3::<f64>::zeros(); np];
-        let mut scratch = JointReference::default();
-        let stop = self.node.shutdown().clone();
-        let sub_refs = std::mem::take(&mut self.sub_refs);
-        let sub_cmds = std::mem::take(&mut self.sub_cmds);
-        let sub_twist = self.sub_twist.take().expect("twist subscription");
-        let sub_resume = self.sub_resume.take().expect("resume subscription");
-        let mut sel = Select::new();
-        for s in &sub_refs {
-            sel.recv(s.receiver());
-        }
-        for s in &sub_cmds {
-            sel.recv(s.receiver());
-        }
-        let twist_index = sel.recv(sub_twist.receiver());
-        let resume_index = sel.recv(sub_resume.receiver());
-        let stop_index = sel.recv(stop.receiver());
-        // The step's inputs wake this thread once, when the last one is there (bit 0: not in the
-        // set, the plain select below waits for it).
-        let waits = coop_runtime::WaitSet::new();
-        let ref_bits: Vec<u64> = sub_refs
-            .iter()
-            .map(|s| s.wake_in(&waits).unwrap_or(0))
-            .collect();
-        let cmd_bits: Vec<u64> = sub_cmds
-            .iter()
-            .map(|s| s.wake_in(&waits).unwrap_or(0))
-            .collect();
-
-        let mut k: u64 = 0;
-        let mut ks: Option<u64> = None;
-        // the step without a cmd_vel of its previous step: 0, and the step at which a resume happened
-        let mut fresh_step: u64 = 0;
-        let mut stopped: Option<Instant> = None;
-        self.publish_status(
-            TeamStatus::WAITING,
-            "waiting for every arm's first joint reference",
-            0,
-            0,
-        );
-        self.publish_step(0)?;
-        let mut last_send = Instant::now();
-        let mut step_sent = last_send;
-        let mut wall_start: Option<Instant> = None;
-        let mut last_turn = Instant::now();
-        let result;
-        loop {
-            self.maybe_diagnostics();
-            let now = Instant::now();
-            let gap = now.saturating_duration_since(last_turn);
-            if gap > safety::STALL + self.resend_timeout {
-                // this process was not running: nobody can be blamed for that time
-                self.watchdog.shift(gap, now);
-                step_sent = (step_sent + gap).min(now);
-                self.fault.stalls += 1;
-            }
-            last_turn = now;
-            let complete = stopped.is_none()
-                && refs.iter().all(|r| r.has(k))
-                && (k == fresh_step || cmds.iter().all(|c| c.has(k - 1)));
-            if complete {
-                for (dst, r) in step_refs.iter_mut().zip(&refs) {
-                    let src = &r.get(k).expect("checked").r;
-                    dst.positions.clone_from(&src.positions);
-                    dst.velocities.clone_from(&src.velocities);
-                    dst.accelerations.clone_from(&src.accelerations);
-                }
-                for (dst, c) in step_cmds.iter_mut().zip(&cmds) {
-                    *dst = if k == fresh_step {
-                        Vector3::zeros()
-                    } else {
-                        *c.get(k - 1).expect("checked")
-                    };
-                }
-                self.world
-                    .step(&step_refs, &step_cmds)
-                    .map_err(|source| NodeError::Step { step: k, source })?;
-                k += 1;
-                self.outputs.summary.record_step(k, &step_refs);
-                if k == 1 {
-                    wall_start = Some(Instant::now());
-                    let s = self.start_step();
-                    ks = Some(s);
-                    self.outputs.summary.start_step = s;
-                    self.publish_status(TeamStatus::RUNNING, "", k, s);
-                    self.watchdog.reset(Instant::now());
-                    log_info!(
-                        self.node.logger(),
-                        "RUNNING: every arm answered step 0; trajectory starts at t_s = {:.3} s",
-                        s as f64 * self.ts
-                    );
-                }
-                if let Some(w) = wall_start {
-                    self.outputs.summary.wall_time = w.elapsed().as_secs_f64();
-                }
-                if self.duration_reached(k, ks) {
-                    result = Ok("duration reached".to_string());
-                    break;
-                }
-                // one progress line per simulated second (not per step: logging formats)
-                let per_second = (1.0 / self.ts).round() as u64;
-                if per_second > 0 && k.is_multiple_of(per_second) {
-                    let wall = self.outputs.summary.wall_time;
-                    let sim = k as f64 * self.ts;
-                    log_info!(
-                        self.node.logger(),
-                        "progress: t = {sim:.0} s simulated, {:.2}x real time",
-                        if wall > 0.0 { sim / wall } else { 0.0 }
-                    );
-                }
-                if let Some((i, why)) = self.monitor.check(&self.world, k) {
-                    // the world stays at step k (frozen: every arm holds its reference, platforms stand)
-                    let reason =
-                        format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
-                    self.safe_stop(k, reason, &[i], 0.0, 0.0);
-                    stopped = Some(Instant::now());
-                }
-                self.publish_step(k)?;
-                last_send = Instant::now();
-                step_sent = last_send;
-                continue;
-            }
-            let mut deadline = last_send + self.resend_timeout;
-            if stopped.is_none() && ks.is_some() {
-                deadline = deadline.min(step_sent + self.stale_stop_timeout);
-            }
-            if stopped.is_none() {
-                waits.clear();
-                if sel.try_ready().is_err() {
-                    let missing = |bits: &[u64], has: &dyn Fn(usize) -> bool| {
-                        (0..bits.len())
-                            .filter(|&i| !has(i))
-                            .fold(0, |m, i| m | bits[i])
-                    };
-                    let mut mask = missing(&ref_bits, &|i| refs[i].has(k));
-                    if k != fresh_step {
-                        mask |= missing(&cmd_bits, &|j| cmds[j].has(k - 1));
-                    }
-                    if mask != 0 {
-                        waits.wait_all(mask, deadline, Duration::from_millis(50), || {
-                            stop.is_triggered()
-                        });
-                    }
-                }
-            }
-            match sel.select_deadline(deadline) {
-                Ok(op) => {
-                    let i = op.index();
-                    if i == stop_index {
-                        let _ = op.recv(stop.receiver());
-                        result = Ok("shutdown requested".to_string());
-                        break;
-                    } else if i == twist_index {
-                        if let Ok(m) = op.recv(sub_twist.receiver()) {
-                            self.on_twist(&m);
-                        }
-                    } else if i == resume_index {
-                        let Ok(m) = op.recv(sub_resume.receiver()) else {
-                            continue;
-                        };
-                        let Some(_) = stopped else {
-                            log_info!(
-                                self.node.logger(),
-                                "{}: '{}' while not stopped: nothing to resume",
-                                safety::TEAM_RESUME,
-                                m.data
-                            );
-                            continue;
-                        };
-                        let missing: Vec<&str> = self
-                            .arms
-                            .iter()
-                            .zip(&refs)
-                            .filter(|(_, r)| !r.has(k))
-                            .map(|(a, _)| a.as_str())
-                            .collect();
-                        if missing.is_empty() {
-                            stopped = None;
-                            fresh_step = k;
-                            self.fault.resumes += 1;
-                            self.arm_fault.iter_mut().for_each(|f| *f = false);
-                            self.monitor.reset_latest();
-                            let why = format!(
-                                "resumed at step {k} by {} ('{}')",
-                                safety::TEAM_RESUME,
-                                m.data
-                            );
-                            log_info!(self.node.logger(), "RUNNING: {why}");
-                            self.publish_status(TeamStatus::RUNNING, &why, k, ks.unwrap_or(k));
-                            self.watchdog.reset(Instant::now());
-                            step_sent = Instant::now();
-                        } else {
-                            let why = format!("resume refused at step {k}: no joint_reference of this step from {missing:?}");
-                            coop_runtime::log_warn!(self.node.logger(), "{why}");
-                            self.fault.refused_resumes.push(why.clone());
-                            let text = format!("fault: {}; {why}", self.fault.reason);
-                            self.publish_status(TeamStatus::STOPPED, &text, k, k);
-                        }
-                    } else if i < n {
-                        let Ok(m) = op.recv(sub_refs[i].receiver()) else {
-                            continue;
-                        };
-                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
-                        self.outputs.summary.latency.arrived(i, step);
-                        match Self::fill_reference(&self.joint_names[i], &m, &mut scratch) {
-                            Ok(()) => {
-                                self.watchdog.heard(SourceKind::Arm(i), step);
-                                let offer = refs[i].offer(step, k, |slot| {
-                                    slot.r.positions.clone_from(&scratch.positions);
-                                    slot.r.velocities.clone_from(&scratch.velocities);
-                                    slot.r.accelerations.clone_from(&scratch.accelerations);
-                                });
-                                if offer == Offer::TooFar {
-                                    let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                                    self.refuse(
-                                        &topic,
-                                        "future step",
-                                        &format!("step {step} while at step {k}"),
-                                    );
-                                }
-                            }
-                            Err((why, text)) => {
-                                let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                                self.refuse(&topic, why, &text);
-                            }
-                        }
-                    } else {
-                        let j = i - n;
-                        let Ok(m) = op.recv(sub_cmds[j].receiver()) else {
-                            continue;
-                        };
-                        if let Some((step, v)) = self.cmd_of(j, &m) {
-                            // cmd_vel(j) is used at step j + 1: offer it against the step it is waited for.
-                            let _ = cmds[j].offer(step, k.saturating_sub(1), |slot| *slot = v);
-                        }
-                    }
-                }
-                Err(_) => {
-                    if stop.is_triggered() {
-                        result = Ok("shutdown requested".to_string());
-                        break;
-                    }
-                    let now = Instant::now();
-                    let missing: Vec<String> = self
-                        .arms
-                        .iter()
-                        .zip(&refs)
-                        .filter(|(_, r)| !r.has(k))
-                        .map(|(a, _)| coop_graph::topics::joint_reference(a))
-                        .chain(
-                            self.platforms
-                                .iter()
-                                .zip(&cmds)
-                                .filter(|(_, c)| k > fresh_step && !c.has(k - 1))
-                                .map(|(p, _)| coop_graph::topics::cmd_vel(p)),
-                        )
-                        .collect();
-                    if let Some(t) = stopped {
-                        if now.saturating_duration_since(t) >= self.fault_hold_time {
-                            result = Ok(format!("fault: {}", self.fault.reason));
-                            break;
-                        }
-                    } else if ks.is_some()
-                        && now.saturating_duration_since(step_sent) >= self.stale_stop_timeout
-                    {
-                        let waited = now.saturating_duration_since(step_sent);
-                        let (reason, arms, wall, sim) =
-                            self.lockstep_stale_reason(k, waited, &missing, now);
-                        self.safe_stop(k, reason, &arms, wall, sim);
-                        stopped = Some(now);
-                    }
-                    if now >= last_send + self.resend_timeout {
-                        let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
-                        self.publish_cached(with_tf)?;
-                        self.outputs.summary.resends += 1;
-                        if stopped.is_none() {
-                            log_throttle!(
-                                self.node.logger(),
-                                LogLevel::Info,
-                                Duration::from_secs(2),
-                                "step {k}: resent outputs; waiting for {missing:?}"
-                            );
-                        }
-                        last_send = now;
-                    }
-                }
-            }
-        }
-        self.outputs.summary.steps = k;
-        result
-    }
-
-    fn run_realtime(&mut self) -> Result<String, NodeError> {
-        let n = self.arms.len();
-        let np = self.platforms.len();
-        let mut held: Vec<JointReference> = (0..n)
-            .map(|i| self.world.hold_reference(i).clone())
-            .collect();
-        let mut held_step: Vec<i64> = vec![-1; n];
-        let mut scratch = JointReference::default();
-        let mut held_cmd = vec![Vector3::<f64>::zeros(); np];
-        let mut cmd_step: Vec<i64> = vec![-1; np];
-        // stopped: the references frozen at the stop and zero platform velocity
-        let mut frozen: Vec<JointReference> = held.clone();
-        let zero_cmd = vec![Vector3::<f64>::zeros(); np];
-        let mut stopped: Option<Instant> = None;
-        let stop = self.node.shutdown().clone();
-        let sub_refs = std::mem::take(&mut self.sub_refs);
-        let sub_cmds = std::mem::take(&mut self.sub_cmds);
-        let sub_twist = self.sub_twist.take().expect("twist subscription");
-        let sub_resume = self.sub_resume.take().expect("resume subscription");
-        let mut sel = Select::new();
-        for s in &sub_refs {
-            sel.recv(s.receiver());
-        }
-        for s in &sub_cmds {
-            sel.recv(s.receiver());
-        }
-        let twist_index = sel.recv(sub_twist.receiver());
-        let resume_index = sel.recv(sub_resume.receiver());
-        let stop_index = sel.recv(stop.receiver());
-        let ts = Duration::from_nanos(self.ts_ns as u64);
-        let mut k: u64 = 0;
-        let mut ks: Option<u64> = None;
-        self.publish_status(
-            TeamStatus::WAITING,
-            "waiting for every arm's first joint reference",
-            0,
-            0,
-        );
-        self.publish_step(0)?;
-        let t0 = Instant::now();
-        let mut last_turn = t0;
-        let result;
-        'outer: loop {
-            let deadline = t0 + ts * (k as u32 + 1);
-            while let Ok(op) = sel.select_deadline(deadline) {
-                {
-                    let i = op.index();
-                    if i == stop_index {
-                        let _ = op.recv(stop.receiver());
-                        result = Ok("shutdown requested".to_string());
-                        break 'outer;
-                    } else if i == twist_index {
-                        if let Ok(m) = op.recv(sub_twist.receiver()) {
-                            self.on_twist(&m);
-                        }
-                    } else if i == resume_index {
-                        let Ok(m) = op.recv(sub_resume.receiver()) else {
-                            continue;
-                        };
-                        if stopped.is_none() {
-                            log_info!(
-                                self.node.logger(),
-                                "{}: '{}' while not stopped: nothing to resume",
-                                safety::TEAM_RESUME,
-                                m.data
-                            );
-                            continue;
-                        }
-                        match self.watchdog.reason(Instant::now()) {
-                            None => {
-                                stopped = None;
-                                self.fault.resumes += 1;
-                                self.arm_fault.iter_mut().for_each(|f| *f = false);
-                                self.monitor.reset_latest();
-                                let why = format!(
-                                    "resumed at step {k} by {} ('{}')",
-                                    safety::TEAM_RESUME,
-                                    m.data
-                                );
-                                log_info!(self.node.logger(), "RUNNING: {why}");
-                                self.publish_status(TeamStatus::RUNNING, &why, k, ks.unwrap_or(k));
-                            }
-                            Some((silent, _)) => {
-                                let why = format!("resume refused at step {k}: {silent}");
-                                coop_runtime::log_warn!(self.node.logger(), "{why}");
-                                self.fault.refused_resumes.push(why.clone());
-                                let text = format!("fault: {}; {why}", self.fault.reason);
-                                self.publish_status(TeamStatus::STOPPED, &text, k, k);
-                            }
-                        }
-                    } else if i < n {
-                        let Ok(m) = op.recv(sub_refs[i].receiver()) else {
-                            continue;
-                        };
-                        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
-                        self.outputs.summary.latency.arrived(i, step);
-                        if step < held_step[i] {
-                            let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                            self.refuse(
-                                &topic,
-                                "out-of-order",
-                                &format!("step {step} after step {}", held_step[i]),
-                            );
-                            continue;
-                        }
-                        match Self::fill_reference(&self.joint_names[i], &m, &mut scratch) {
-                            Ok(()) => {
-                                std::mem::swap(&mut held[i], &mut scratch);
-                                held_step[i] = step;
-                                self.watchdog.heard(SourceKind::Arm(i), step);
-                            }
-                            Err((why, text)) => {
-                                let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                                self.refuse(&topic, why, &text);
-                            }
-                        }
-                    } else {
-                        let j = i - n;
-                        let Ok(m) = op.recv(sub_cmds[j].receiver()) else {
-                            continue;
-                        };
-                        if let Some((step, v)) = self.cmd_of(j, &m) {
-                            if step >= cmd_step[j] {
-                                cmd_step[j] = step;
-                                held_cmd[j] = v;
-                            } else {
-                                let topic = coop_graph::topics::cmd_vel(&self.platforms[j]);
-                                self.refuse(
-                                    &topic,
-                                    "out-of-order",
-                                    &format!("step {step} after step {}", cmd_step[j]),
-                                );
-                            }
-                        }
-                    }
-                }
-            }
-            if stop.is_triggered() {
-                result = Ok("shutdown requested".to_string());
-                break;
-            }
-            self.maybe_diagnostics();
-            let now = Instant::now();
-            let gap = now.saturating_duration_since(last_turn);
-            if gap > safety::STALL {
-                self.watchdog.shift(gap, now);
-                self.fault.stalls += 1;
-            }
-            last_turn = now;
-            if let Some(t) = stopped {
-                if now.saturating_duration_since(t) >= self.fault_hold_time {
-                    result = Ok(format!("fault: {}", self.fault.reason));
-                    break;
-                }
-            } else if ks.is_some() {
-                if let Some((reason, kinds)) = self.watchdog.reason(now) {
-                    let arms: Vec<usize> = kinds
-                        .iter()
-                        .filter_map(|s| match s {
-                            SourceKind::Arm(i) => Some(*i),
-                            _ => None,
-                        })
-                        .collect();
-                    let (wall, sim) = match self.watchdog.silent(now).first() {
-                        Some((i, d)) => (
-                            d.as_secs_f64(),
-                            (k as i64 - self.watchdog.sources[*i].last_step).max(0) as f64
-                                * self.ts,
-                        ),
-                        None => (0.0, 0.0),
-                    };
-                    for (dst, src) in frozen.iter_mut().zip(&held) {
-                        dst.clone_from(src);
-                    }
-                    self.safe_stop(k, reason, &arms, wall, sim);
-                    stopped = Some(now);
-                }
-            }
-            let rt = &mut self.outputs.summary.realtime;
-            rt.steps += 1;
-            for &s in &held_step {
-                if s == k as i64 {
-                    rt.on_time_refs += 1;
-                } else {
-                    rt.late_refs += 1;
-                    if s + 1 == k as i64 {
-                        rt.one_step_late_refs += 1;
-                    }
-                }
-                rt.reference_age_sum += (k as i64 - s).max(0) as u64;
-            }
-            if held_step.iter().all(|&s| s == k as i64) {
-                rt.on_time_steps += 1;
-            }
-            let lateness = Instant::now().saturating_duration_since(deadline);
-            if lateness > ts {
-                rt.overruns += 1;
-            }
-            rt.max_lateness_us = rt.max_lateness_us.max(lateness.as_secs_f64() * 1e6);
-            if stopped.is_some() {
-                self.fault.held_steps += 1;
-                self.world
-                    .step(&frozen, &zero_cmd)
-                    .map_err(|source| NodeError::Step { step: k, source })?;
-            } else {
-                self.world
-                    .step(&held, &held_cmd)
-                    .map_err(|source| NodeError::Step { step: k, source })?;
-            }
-            k += 1;
-            self.outputs
-                .summary
-                .record_step(k, if stopped.is_some() { &frozen } else { &held });
-            self.outputs.summary.wall_time = t0.elapsed().as_secs_f64();
-            if ks.is_none() && held_step.iter().all(|&s| s >= 0) {
-                let s = k + self.start_delay_steps;
-                ks = Some(s);
-                self.outputs.summary.start_step = s;
-                self.publish_status(TeamStatus::RUNNING, "", k, s);
-                self.watchdog.reset(Instant::now());
-                log_info!(
-                    self.node.logger(),
-                    "RUNNING: every arm sent a reference; trajectory starts at t_s = {:.3} s",
-                    s as f64 * self.ts
-                );
-            }
-            if let Some((i, why)) = self.monitor.check(&self.world, k) {
-                if stopped.is_none() && ks.is_some() {
-                    for (dst, src) in frozen.iter_mut().zip(&held) {
-                        dst.clone_from(src);
-                    }
-                    let reason =
-                        format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
-                    self.safe_stop(k, reason, &[i], 0.0, 0.0);
-                    stopped = Some(Instant::now());
-                }
-            }
-            if self.duration_reached(k, ks) && stopped.is_none() {
-                result = Ok("duration reached".to_string());
-                break;
-            }
-            self.publish_step(k)?;
-        }
-        self.outputs.summary.steps = k;
-        let rt = &self.outputs.summary.realtime;
-        if rt.steps > 0 {
-            log_info!(
-                self.node.logger(),
-                "realtime: {} steps, {:.1} % with every reference on time, {} late references, {} overruns, max lateness {:.0} us",
-                rt.steps,
-                100.0 * rt.on_time_steps as f64 / rt.steps as f64,
-                rt.late_refs,
-                rt.overruns,
-                rt.max_lateness_us
-            );
-        }
-        result
     }
 }

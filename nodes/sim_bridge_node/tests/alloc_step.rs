@@ -1,9 +1,9 @@
 //! No allocation on the sim bridge's 1 kHz path: the per-step work of `SimBridge` (world step, the step's
 //! output messages filled in place, the summary's reference hash, latency histogram and internal-force
 //! tracker) over 1000 steps of the paper's team after a warm-up, counted by a counting global allocator.
-//! Not covered here (not reachable without DDS): `Publisher::publish` of the runtime, which takes each
-//! message by value, so `publish_cached` clones every output message per step (JointState and TFMessage
-//! hold Vecs/Strings: allocations per step, on the runtime side).
+//! The second test counts a WHOLE lockstep turn in a container (in-memory delivery): receive the 4 references
+//! and 2 cmd_vel (recycled), step, publish every output (loaned copies of the cached outputs), with scripted
+//! peers answering with loaned messages.
 
 use std::path::PathBuf;
 
@@ -69,4 +69,208 @@ fn a_thousand_sim_bridge_steps_allocate_nothing() {
     assert_eq!(out.summary.latency.per_arm[0].count, 1100);
     assert_eq!(out.summary.internal.steps, 1100);
     assert!(world.platform_pose(0).x != cfg.platforms[0].pose[0]);
+}
+
+/// The paper team's scripted peers in the bridge's container: every output of a step drained and
+/// recycled, each arm answering its joint state with a loaned reference, each platform with a loaned
+/// cmd_vel (the arm and coordinator nodes do the same with their loaned messages).
+mod turn {
+    use coop_msgs::diagnostic_msgs::DiagnosticArray;
+    use coop_msgs::geometry_msgs::{PoseStamped, TwistStamped, WrenchStamped};
+    use coop_msgs::nav_msgs::Odometry;
+    use coop_msgs::rosgraph_msgs::Clock;
+    use coop_msgs::sensor_msgs::JointState;
+    use coop_msgs::tf2_msgs::TFMessage;
+    use coop_msgs::trajectory_msgs::JointTrajectory;
+    use coop_runtime::{qos, Container, NodeHandle, Publisher, Subscription};
+    use coop_sim_bridge_node::inputs::step_of;
+
+    pub struct Peers {
+        pub _node: NodeHandle,
+        pub js: Vec<Subscription<JointState>>,
+        pub wrench: Vec<Subscription<WrenchStamped>>,
+        pub odom: Vec<Subscription<Odometry>>,
+        pub object: Subscription<PoseStamped>,
+        pub clock: Subscription<Clock>,
+        pub tf: Subscription<TFMessage>,
+        pub diag: Subscription<DiagnosticArray>,
+        pub refs: Vec<Publisher<JointTrajectory>>,
+        pub cmds: Vec<Publisher<TwistStamped>>,
+        /// Step of the last joint state of arm 1.
+        pub step: i64,
+        /// /diagnostics messages received.
+        pub diagnostics: u64,
+    }
+
+    fn drain<T: coop_runtime::Message>(s: &Subscription<T>) -> u64 {
+        let mut n = 0;
+        while let Some(m) = s.try_recv() {
+            s.recycle(m);
+            n += 1;
+        }
+        n
+    }
+
+    impl Peers {
+        pub fn new(c: &Container, arms: &[String], platforms: &[String]) -> Peers {
+            let node = c.node("peers").build().unwrap();
+            let rel = qos::reliable_state();
+            fn sub<T: coop_runtime::Message>(n: &NodeHandle, t: &str) -> Subscription<T> {
+                n.subscription(t, qos::reliable_state()).unwrap()
+            }
+            Peers {
+                js: arms
+                    .iter()
+                    .map(|a| sub(&node, &coop_graph::topics::joint_states(a)))
+                    .collect(),
+                wrench: arms
+                    .iter()
+                    .map(|a| sub(&node, &coop_graph::topics::wrench(a)))
+                    .collect(),
+                odom: platforms
+                    .iter()
+                    .map(|p| sub(&node, &coop_graph::topics::odom(p)))
+                    .collect(),
+                object: sub(&node, coop_graph::topics::OBJECT_POSE),
+                clock: sub(&node, coop_graph::topics::CLOCK),
+                tf: sub(&node, coop_graph::topics::TF),
+                diag: sub(&node, coop_graph::topics::DIAGNOSTICS),
+                refs: arms
+                    .iter()
+                    .map(|a| {
+                        node.publisher(&coop_graph::topics::joint_reference(a), rel.clone())
+                            .unwrap()
+                    })
+                    .collect(),
+                cmds: platforms
+                    .iter()
+                    .map(|p| {
+                        node.publisher(&coop_graph::topics::cmd_vel(p), rel.clone())
+                            .unwrap()
+                    })
+                    .collect(),
+                step: -1,
+                diagnostics: 0,
+                _node: node,
+            }
+        }
+
+        /// Drains every output of the bridge and answers the joint states (loaned messages).
+        pub fn answer(&mut self) {
+            for (i, s) in self.js.iter().enumerate() {
+                while let Some(js) = s.try_recv() {
+                    if i == 0 {
+                        self.step =
+                            step_of(js.header.stamp.sec, js.header.stamp.nanosec, 1_000_000);
+                    }
+                    let mut r = self.refs[i].loan();
+                    r.header.clone_from(&js.header);
+                    r.joint_names.clone_from(&js.name);
+                    r.points.resize_with(1, Default::default);
+                    let pt = &mut r.points[0];
+                    pt.positions.clear();
+                    pt.positions.extend_from_slice(&js.position[..7]);
+                    pt.velocities.clear();
+                    pt.velocities.resize(7, 0.0);
+                    pt.accelerations.clear();
+                    pt.accelerations.resize(7, 0.0);
+                    pt.effort.clear();
+                    self.refs[i].publish(r).unwrap();
+                    if i < self.cmds.len() {
+                        let mut c = self.cmds[i].loan();
+                        c.header.clone_from(&js.header);
+                        c.twist.linear.x = 0.01;
+                        self.cmds[i].publish(c).unwrap();
+                    }
+                    s.recycle(js);
+                }
+            }
+            for s in &self.wrench {
+                drain(s);
+            }
+            for s in &self.odom {
+                drain(s);
+            }
+            drain(&self.object);
+            drain(&self.clock);
+            drain(&self.tf);
+            self.diagnostics += drain(&self.diag);
+        }
+    }
+}
+
+#[test]
+fn a_thousand_whole_lockstep_turns_allocate_nothing() {
+    use coop_runtime::{Container, ContainerOptions, RosArgs};
+    use coop_sim_bridge_node::{declare, SimBridge, Spin, Turn, DEFAULT_NAME};
+    use std::time::Instant;
+
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let dir = std::env::temp_dir().join(format!("simbridge_alloc_turn_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let params = dir.join("p.yaml");
+    std::fs::write(
+        &params,
+        format!(
+            "/sim_bridge:\n  ros__parameters:\n    world_file: {}\n    mode: lockstep\n    settle_time: 0.1\n    resend_timeout: 30.0\n    stale_stop_timeout: 3600.0\n    linger: 0.0\n",
+            root.join("params/world_paper.yaml").display()
+        ),
+    )
+    .unwrap();
+    // Fixed ROS domain 56 (one container, in-memory delivery; no peers expected).
+    let c = Container::new(
+        RosArgs::parse(&["--ros-args", "--params-file", params.to_str().unwrap()]).unwrap(),
+        ContainerOptions {
+            domain_id: Some(56),
+            localhost_only: Some(true),
+            signal_handlers: false,
+        },
+    )
+    .unwrap();
+    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let mut peers = turn::Peers::new(
+        &c,
+        &s(&["arm1", "arm2", "arm3", "arm4"]),
+        &s(&["platform1", "platform2"]),
+    );
+    let mut bridge = SimBridge::new(declare(c.node(DEFAULT_NAME)).build().unwrap()).unwrap();
+    // One step = the bridge's turn (receives 4 references + 2 cmd_vel, steps the world, publishes every
+    // output of the next step) + the peers' answers.
+    let step = |bridge: &mut SimBridge, peers: &mut turn::Peers| {
+        let t = bridge.spin_once(Instant::now()).unwrap();
+        peers.answer();
+        t
+    };
+    assert_eq!(step(&mut bridge, &mut peers), Turn::Busy);
+    for _ in 0..1100 {
+        assert_eq!(step(&mut bridge, &mut peers), Turn::Busy);
+    }
+    let start = peers.step;
+    assert!(start >= 1100, "the warm-up stepped: at step {start}");
+    // Per turn: allowed to allocate only where the bridge logs (its progress line every simulated second)
+    // or publishes its 1 Hz (wall clock) /diagnostics; every other turn allocates nothing.
+    let mut zero = 0;
+    let mut allocating = vec![];
+    for _ in 0..1000 {
+        let diag_before = peers.diagnostics;
+        let (n, t) = allocations(|| step(&mut bridge, &mut peers));
+        assert_eq!(t, Turn::Busy, "every turn steps (its inputs are all there)");
+        let k = peers.step;
+        let logged = k % 1000 == 0 || peers.diagnostics > diag_before;
+        if n == 0 {
+            zero += 1;
+        } else if !logged {
+            allocating.push((k, n));
+        }
+    }
+    assert_eq!(peers.step, start + 1000, "1000 turns stepped 1000 times");
+    assert!(
+        allocating.is_empty(),
+        "turns that allocated (step, allocations): {allocating:?}"
+    );
+    assert!(zero >= 990, "only {zero} of 1000 turns allocated nothing");
+    let summary = bridge.finish(Ok(())).unwrap();
+    assert_eq!(summary.steps as i64, peers.step);
+    assert_eq!(summary.resends, 0);
+    c.close(std::time::Duration::from_millis(10));
 }

@@ -1,0 +1,672 @@
+//! The bridge's loop as a sequence of non-blocking turns ([`Spin`]): the state that the blocking loops of
+//! the lockstep and realtime modes used to keep in locals (input rings, step counters, deadlines, the stop
+//! state), and one turn of each mode.
+//!
+//! A turn drains every subscription with `try_recv` in a fixed order (joint references in arm order,
+//! cmd_vel in platform order, the object's desired twist, `/team/resume`), calls the handlers, then
+//! - lockstep: steps the world when every input of step k is there and publishes step k+1 ([`Turn::Busy`]);
+//!   otherwise resends step k's outputs after `resend_timeout`, stops the team after `stale_stop_timeout`,
+//!   ends the run after `fault_hold_time` without a resume, and returns [`Turn::Idle`] until the earliest of
+//!   those deadlines (and the 1 Hz diagnostics);
+//! - realtime: steps the world when the 1 kHz tick is due (holding the last reference and cmd_vel), else
+//!   returns `Idle { until: next tick }`;
+//! - both: [`Turn::Done`] once the run has ended (duration reached, fault hold expired, shutdown requested).
+//!
+//! [`crate::SimBridge::run`] is the thread-per-node loop over these turns ([`crate::SimBridge::finish`]
+//! writes the summary); a one-thread executor calls [`Spin::spin_once`] itself and `finish` at the end.
+
+use std::time::{Duration, Instant};
+
+use coop_msgs::msg::TeamStatus;
+use coop_msgs::std_msgs::String as StringMsg;
+use coop_runtime::{log_info, log_throttle, LogLevel};
+use coop_world::JointReference;
+use nalgebra::Vector3;
+
+use crate::inputs::{step_of, Offer, StepRing};
+use crate::safety::{self, SourceKind};
+use crate::{NodeError, RefSlot, SimBridge, RING_DEPTH};
+
+pub use crate::turn::{Spin, Turn};
+
+/// The loop state of the current mode.
+pub(crate) enum Stepping {
+    /// Nothing published yet: the first turn publishes WAITING and step 0.
+    Start,
+    Lockstep(Box<Lockstep>),
+    Realtime(Box<Realtime>),
+}
+
+impl Stepping {
+    /// The step the world is at.
+    pub(crate) fn step(&self) -> u64 {
+        match self {
+            Stepping::Start => 0,
+            Stepping::Lockstep(l) => l.k,
+            Stepping::Realtime(r) => r.k,
+        }
+    }
+}
+
+/// Lockstep: step `k` is published and waits for `joint_reference(k)` of every arm and `cmd_vel(k-1)` of
+/// every platform.
+pub(crate) struct Lockstep {
+    refs: Vec<StepRing<RefSlot>>,
+    cmds: Vec<StepRing<Vector3<f64>>>,
+    step_refs: Vec<JointReference>,
+    step_cmds: Vec<Vector3<f64>>,
+    scratch: JointReference,
+    pub(crate) k: u64,
+    ks: Option<u64>,
+    /// The step without a cmd_vel of its previous step: 0, and the step at which a resume happened.
+    fresh_step: u64,
+    /// Since when the team is stopped by a fault.
+    stopped: Option<Instant>,
+    last_send: Instant,
+    /// When step k was first sent (the stale-stop clock).
+    step_sent: Instant,
+    wall_start: Option<Instant>,
+    last_turn: Instant,
+}
+
+impl Lockstep {
+    /// Bits (of the bridge's WaitSet) of the inputs step k still waits for; 0 when stopped.
+    pub(crate) fn missing_mask(&self, ref_bits: &[u64], cmd_bits: &[u64]) -> u64 {
+        if self.stopped.is_some() {
+            return 0;
+        }
+        let mut mask = 0;
+        for (r, b) in self.refs.iter().zip(ref_bits) {
+            if !r.has(self.k) {
+                mask |= b;
+            }
+        }
+        if self.k != self.fresh_step {
+            for (c, b) in self.cmds.iter().zip(cmd_bits) {
+                if !c.has(self.k - 1) {
+                    mask |= b;
+                }
+            }
+        }
+        mask
+    }
+
+    fn complete(&self) -> bool {
+        self.stopped.is_none()
+            && self.refs.iter().all(|r| r.has(self.k))
+            && (self.k == self.fresh_step || self.cmds.iter().all(|c| c.has(self.k - 1)))
+    }
+}
+
+/// Realtime: the world steps on the wall clock at 1/Ts, holding the last inputs.
+pub(crate) struct Realtime {
+    held: Vec<JointReference>,
+    held_step: Vec<i64>,
+    scratch: JointReference,
+    held_cmd: Vec<Vector3<f64>>,
+    cmd_step: Vec<i64>,
+    /// Stopped: the references frozen at the stop and zero platform velocity.
+    frozen: Vec<JointReference>,
+    zero_cmd: Vec<Vector3<f64>>,
+    stopped: Option<Instant>,
+    pub(crate) k: u64,
+    ks: Option<u64>,
+    t0: Instant,
+    ts: Duration,
+    last_turn: Instant,
+}
+
+impl Realtime {
+    /// Deadline of the tick that steps the world from k to k+1.
+    fn deadline(&self) -> Instant {
+        self.t0 + self.ts * (self.k as u32 + 1)
+    }
+}
+
+impl Spin for SimBridge {
+    type Error = NodeError;
+
+    /// One turn of the bridge (see the module docs). Never blocks, never sleeps. After `Done`, every
+    /// further turn is `Done`; an `Err` is a failure of the run (world step, publish): call
+    /// [`SimBridge::finish`] with it.
+    fn spin_once(&mut self, now: Instant) -> Result<Turn, NodeError> {
+        if self.end_reason.is_some() {
+            return Ok(Turn::Done);
+        }
+        let mut st = std::mem::replace(&mut self.stepping, Stepping::Start);
+        let turn = match &mut st {
+            Stepping::Start => None,
+            Stepping::Lockstep(l) => Some(self.lockstep_turn(l, now)),
+            Stepping::Realtime(r) => Some(self.realtime_turn(r, now)),
+        };
+        let turn = match turn {
+            Some(t) => t,
+            None => self.start().map(|started| {
+                st = started;
+                Turn::Busy
+            }),
+        };
+        self.stepping = st;
+        turn
+    }
+}
+
+impl SimBridge {
+    /// The first turn: WAITING and step 0's outputs.
+    fn start(&mut self) -> Result<Stepping, NodeError> {
+        let n = self.arms.len();
+        let np = self.platforms.len();
+        self.publish_status(
+            TeamStatus::WAITING,
+            "waiting for every arm's first joint reference",
+            0,
+            0,
+        );
+        let hold: Vec<JointReference> = (0..n)
+            .map(|i| self.world.hold_reference(i).clone())
+            .collect();
+        Ok(match self.mode {
+            crate::Mode::Lockstep => {
+                let refs = hold
+                    .iter()
+                    .map(|r| StepRing::new(RING_DEPTH, RefSlot { r: r.clone() }))
+                    .collect();
+                self.publish_step(0)?;
+                let now = Instant::now();
+                Stepping::Lockstep(Box::new(Lockstep {
+                    refs,
+                    cmds: (0..np)
+                        .map(|_| StepRing::new(RING_DEPTH, Vector3::zeros()))
+                        .collect(),
+                    step_refs: hold,
+                    step_cmds: vec![Vector3::zeros(); np],
+                    scratch: JointReference::default(),
+                    k: 0,
+                    ks: None,
+                    fresh_step: 0,
+                    stopped: None,
+                    last_send: now,
+                    step_sent: now,
+                    wall_start: None,
+                    last_turn: now,
+                }))
+            }
+            crate::Mode::Realtime => {
+                self.publish_step(0)?;
+                let t0 = Instant::now();
+                Stepping::Realtime(Box::new(Realtime {
+                    frozen: hold.clone(),
+                    held: hold,
+                    held_step: vec![-1; n],
+                    scratch: JointReference::default(),
+                    held_cmd: vec![Vector3::zeros(); np],
+                    cmd_step: vec![-1; np],
+                    zero_cmd: vec![Vector3::zeros(); np],
+                    stopped: None,
+                    k: 0,
+                    ks: None,
+                    t0,
+                    ts: Duration::from_nanos(self.ts_ns as u64),
+                    last_turn: t0,
+                }))
+            }
+        })
+    }
+
+    /// Ends the run with `reason` (written by [`SimBridge::finish`]).
+    fn end(&mut self, reason: String) -> Result<Turn, NodeError> {
+        self.end_reason = Some(reason);
+        Ok(Turn::Done)
+    }
+
+    /// A `/team/resume` message (both modes). `refusal` names what keeps the team from resuming (None:
+    /// it may). Returns true when the team resumed.
+    fn on_resume(
+        &mut self,
+        m: &StringMsg,
+        k: u64,
+        ks: Option<u64>,
+        stopped: &mut Option<Instant>,
+        refusal: impl FnOnce(&SimBridge) -> Option<String>,
+    ) -> bool {
+        if stopped.is_none() {
+            log_info!(
+                self.node.logger(),
+                "{}: '{}' while not stopped: nothing to resume",
+                safety::TEAM_RESUME,
+                m.data
+            );
+            return false;
+        }
+        match refusal(self) {
+            None => {
+                *stopped = None;
+                self.fault.resumes += 1;
+                self.arm_fault.iter_mut().for_each(|f| *f = false);
+                self.monitor.reset_latest();
+                let why = format!(
+                    "resumed at step {k} by {} ('{}')",
+                    safety::TEAM_RESUME,
+                    m.data
+                );
+                log_info!(self.node.logger(), "RUNNING: {why}");
+                self.publish_status(TeamStatus::RUNNING, &why, k, ks.unwrap_or(k));
+                true
+            }
+            Some(what) => {
+                let why = format!("resume refused at step {k}: {what}");
+                coop_runtime::log_warn!(self.node.logger(), "{why}");
+                self.fault.refused_resumes.push(why.clone());
+                let text = format!("fault: {}; {why}", self.fault.reason);
+                self.publish_status(TeamStatus::STOPPED, &text, k, k);
+                false
+            }
+        }
+    }
+
+    /// Takes every queued input of the lockstep step rings; true if anything was received.
+    fn lockstep_drain(&mut self, st: &mut Lockstep) -> bool {
+        let mut any = false;
+        for i in 0..self.sub_refs.len() {
+            while let Some(m) = self.sub_refs[i].try_recv() {
+                any = true;
+                let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                self.outputs.summary.latency.arrived(i, step);
+                match Self::fill_reference(&self.joint_names[i], &m, &mut st.scratch) {
+                    Ok(()) => {
+                        self.watchdog.heard(SourceKind::Arm(i), step);
+                        let scratch = &st.scratch;
+                        let offer = st.refs[i].offer(step, st.k, |slot| {
+                            slot.r.positions.clone_from(&scratch.positions);
+                            slot.r.velocities.clone_from(&scratch.velocities);
+                            slot.r.accelerations.clone_from(&scratch.accelerations);
+                        });
+                        if offer == Offer::TooFar {
+                            let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                            self.refuse(
+                                &topic,
+                                "future step",
+                                &format!("step {step} while at step {}", st.k),
+                            );
+                        }
+                    }
+                    Err((why, text)) => {
+                        let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                        self.refuse(&topic, why, &text);
+                    }
+                }
+                self.sub_refs[i].recycle(m);
+            }
+        }
+        for j in 0..self.sub_cmds.len() {
+            while let Some(m) = self.sub_cmds[j].try_recv() {
+                any = true;
+                if let Some((step, v)) = self.cmd_of(j, &m) {
+                    // cmd_vel(j) is used at step j + 1: offer it against the step it is waited for.
+                    let _ = st.cmds[j].offer(step, st.k.saturating_sub(1), |slot| *slot = v);
+                }
+                self.sub_cmds[j].recycle(m);
+            }
+        }
+        while let Some(m) = self.sub_twist.try_recv() {
+            any = true;
+            self.on_twist(&m);
+            self.sub_twist.recycle(m);
+        }
+        while let Some(m) = self.sub_resume.try_recv() {
+            any = true;
+            let (k, ks) = (st.k, st.ks);
+            let refs = &st.refs;
+            let resumed = self.on_resume(&m, k, ks, &mut st.stopped, |b| {
+                let missing: Vec<&str> = b
+                    .arms
+                    .iter()
+                    .zip(refs)
+                    .filter(|(_, r)| !r.has(k))
+                    .map(|(a, _)| a.as_str())
+                    .collect();
+                (!missing.is_empty())
+                    .then(|| format!("no joint_reference of this step from {missing:?}"))
+            });
+            if resumed {
+                st.fresh_step = k;
+                self.watchdog.reset(Instant::now());
+                st.step_sent = Instant::now();
+            }
+        }
+        any
+    }
+
+    /// The topics step k still waits for (for the log and the stale-stop reason).
+    fn lockstep_missing(&self, st: &Lockstep) -> Vec<String> {
+        let k = st.k;
+        self.arms
+            .iter()
+            .zip(&st.refs)
+            .filter(|(_, r)| !r.has(k))
+            .map(|(a, _)| coop_graph::topics::joint_reference(a))
+            .chain(
+                self.platforms
+                    .iter()
+                    .zip(&st.cmds)
+                    .filter(|(_, c)| k > st.fresh_step && !c.has(k - 1))
+                    .map(|(p, _)| coop_graph::topics::cmd_vel(p)),
+            )
+            .collect()
+    }
+
+    /// One lockstep turn.
+    fn lockstep_turn(&mut self, st: &mut Lockstep, now: Instant) -> Result<Turn, NodeError> {
+        if self.node.shutdown().is_triggered() {
+            return self.end("shutdown requested".to_string());
+        }
+        self.maybe_diagnostics();
+        let gap = now.saturating_duration_since(st.last_turn);
+        if gap > safety::STALL + self.resend_timeout {
+            // this process was not running: nobody can be blamed for that time
+            self.watchdog.shift(gap, now);
+            st.step_sent = (st.step_sent + gap).min(now);
+            self.fault.stalls += 1;
+        }
+        st.last_turn = now;
+        let mut acted = self.lockstep_drain(st);
+        if st.complete() {
+            return self.lockstep_step(st);
+        }
+        let mut missing = None;
+        if let Some(t) = st.stopped {
+            if now.saturating_duration_since(t) >= self.fault_hold_time {
+                return self.end(format!("fault: {}", self.fault.reason));
+            }
+        } else if st.ks.is_some()
+            && now.saturating_duration_since(st.step_sent) >= self.stale_stop_timeout
+        {
+            let waited = now.saturating_duration_since(st.step_sent);
+            let m = missing.insert(self.lockstep_missing(st));
+            let (reason, arms, wall, sim) = self.lockstep_stale_reason(st.k, waited, m, now);
+            self.safe_stop(st.k, reason, &arms, wall, sim);
+            st.stopped = Some(now);
+            acted = true;
+        }
+        if now >= st.last_send + self.resend_timeout {
+            let k = st.k;
+            let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
+            self.publish_cached(with_tf)?;
+            self.outputs.summary.resends += 1;
+            if st.stopped.is_none() {
+                let missing = missing.get_or_insert_with(|| self.lockstep_missing(st));
+                log_throttle!(
+                    self.node.logger(),
+                    LogLevel::Info,
+                    Duration::from_secs(2),
+                    "step {k}: resent outputs; waiting for {missing:?}"
+                );
+            }
+            st.last_send = now;
+            acted = true;
+        }
+        if acted {
+            return Ok(Turn::Busy);
+        }
+        let mut until = (st.last_send + self.resend_timeout).min(self.next_diagnostics());
+        match st.stopped {
+            Some(t) => until = until.min(t + self.fault_hold_time),
+            None if st.ks.is_some() => until = until.min(st.step_sent + self.stale_stop_timeout),
+            None => {}
+        }
+        Ok(Turn::Idle { until: Some(until) })
+    }
+
+    /// Steps the world with the complete inputs of step k and publishes step k+1.
+    fn lockstep_step(&mut self, st: &mut Lockstep) -> Result<Turn, NodeError> {
+        let k = st.k;
+        for (dst, r) in st.step_refs.iter_mut().zip(&st.refs) {
+            let src = &r.get(k).expect("complete").r;
+            dst.positions.clone_from(&src.positions);
+            dst.velocities.clone_from(&src.velocities);
+            dst.accelerations.clone_from(&src.accelerations);
+        }
+        for (dst, c) in st.step_cmds.iter_mut().zip(&st.cmds) {
+            *dst = if k == st.fresh_step {
+                Vector3::zeros()
+            } else {
+                *c.get(k - 1).expect("complete")
+            };
+        }
+        self.world
+            .step(&st.step_refs, &st.step_cmds)
+            .map_err(|source| NodeError::Step { step: k, source })?;
+        let k = k + 1;
+        st.k = k;
+        self.outputs.summary.record_step(k, &st.step_refs);
+        if k == 1 {
+            st.wall_start = Some(Instant::now());
+            let s = self.start_step();
+            st.ks = Some(s);
+            self.outputs.summary.start_step = s;
+            self.publish_status(TeamStatus::RUNNING, "", k, s);
+            self.watchdog.reset(Instant::now());
+            log_info!(
+                self.node.logger(),
+                "RUNNING: every arm answered step 0; trajectory starts at t_s = {:.3} s",
+                s as f64 * self.ts
+            );
+        }
+        if let Some(w) = st.wall_start {
+            self.outputs.summary.wall_time = w.elapsed().as_secs_f64();
+        }
+        if self.duration_reached(k, st.ks) {
+            return self.end("duration reached".to_string());
+        }
+        // one progress line per simulated second (not per step: logging formats)
+        let per_second = (1.0 / self.ts).round() as u64;
+        if per_second > 0 && k.is_multiple_of(per_second) {
+            let wall = self.outputs.summary.wall_time;
+            let sim = k as f64 * self.ts;
+            log_info!(
+                self.node.logger(),
+                "progress: t = {sim:.0} s simulated, {:.2}x real time",
+                if wall > 0.0 { sim / wall } else { 0.0 }
+            );
+        }
+        if let Some((i, why)) = self.monitor.check(&self.world, k) {
+            // the world stays at step k (frozen: every arm holds its reference, platforms stand)
+            let reason = format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
+            self.safe_stop(k, reason, &[i], 0.0, 0.0);
+            st.stopped = Some(Instant::now());
+        }
+        self.publish_step(k)?;
+        st.last_send = Instant::now();
+        st.step_sent = st.last_send;
+        Ok(Turn::Busy)
+    }
+
+    /// Takes every queued input into the held references / cmd_vel; true if anything was received.
+    fn realtime_drain(&mut self, st: &mut Realtime, now: Instant) -> bool {
+        let mut any = false;
+        for i in 0..self.sub_refs.len() {
+            while let Some(m) = self.sub_refs[i].try_recv() {
+                any = true;
+                let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+                self.outputs.summary.latency.arrived(i, step);
+                if step < st.held_step[i] {
+                    let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                    self.refuse(
+                        &topic,
+                        "out-of-order",
+                        &format!("step {step} after step {}", st.held_step[i]),
+                    );
+                    self.sub_refs[i].recycle(m);
+                    continue;
+                }
+                match Self::fill_reference(&self.joint_names[i], &m, &mut st.scratch) {
+                    Ok(()) => {
+                        std::mem::swap(&mut st.held[i], &mut st.scratch);
+                        st.held_step[i] = step;
+                        self.watchdog.heard(SourceKind::Arm(i), step);
+                    }
+                    Err((why, text)) => {
+                        let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                        self.refuse(&topic, why, &text);
+                    }
+                }
+                self.sub_refs[i].recycle(m);
+            }
+        }
+        for j in 0..self.sub_cmds.len() {
+            while let Some(m) = self.sub_cmds[j].try_recv() {
+                any = true;
+                if let Some((step, v)) = self.cmd_of(j, &m) {
+                    if step >= st.cmd_step[j] {
+                        st.cmd_step[j] = step;
+                        st.held_cmd[j] = v;
+                    } else {
+                        let topic = coop_graph::topics::cmd_vel(&self.platforms[j]);
+                        self.refuse(
+                            &topic,
+                            "out-of-order",
+                            &format!("step {step} after step {}", st.cmd_step[j]),
+                        );
+                    }
+                }
+                self.sub_cmds[j].recycle(m);
+            }
+        }
+        while let Some(m) = self.sub_twist.try_recv() {
+            any = true;
+            self.on_twist(&m);
+            self.sub_twist.recycle(m);
+        }
+        while let Some(m) = self.sub_resume.try_recv() {
+            any = true;
+            let (k, ks) = (st.k, st.ks);
+            self.on_resume(&m, k, ks, &mut st.stopped, |b| {
+                b.watchdog.reason(now).map(|(silent, _)| silent)
+            });
+        }
+        any
+    }
+
+    /// One realtime turn.
+    fn realtime_turn(&mut self, st: &mut Realtime, now: Instant) -> Result<Turn, NodeError> {
+        let received = self.realtime_drain(st, now);
+        if self.node.shutdown().is_triggered() {
+            return self.end("shutdown requested".to_string());
+        }
+        let deadline = st.deadline();
+        if now < deadline {
+            return Ok(if received {
+                Turn::Busy
+            } else {
+                Turn::Idle {
+                    until: Some(deadline),
+                }
+            });
+        }
+        self.maybe_diagnostics();
+        let now = Instant::now();
+        let gap = now.saturating_duration_since(st.last_turn);
+        if gap > safety::STALL {
+            self.watchdog.shift(gap, now);
+            self.fault.stalls += 1;
+        }
+        st.last_turn = now;
+        let k = st.k;
+        if let Some(t) = st.stopped {
+            if now.saturating_duration_since(t) >= self.fault_hold_time {
+                return self.end(format!("fault: {}", self.fault.reason));
+            }
+        } else if st.ks.is_some() {
+            if let Some((reason, kinds)) = self.watchdog.reason(now) {
+                let arms: Vec<usize> = kinds
+                    .iter()
+                    .filter_map(|s| match s {
+                        SourceKind::Arm(i) => Some(*i),
+                        _ => None,
+                    })
+                    .collect();
+                let (wall, sim) = match self.watchdog.silent(now).first() {
+                    Some((i, d)) => (
+                        d.as_secs_f64(),
+                        (k as i64 - self.watchdog.sources[*i].last_step).max(0) as f64 * self.ts,
+                    ),
+                    None => (0.0, 0.0),
+                };
+                for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
+                    dst.clone_from(src);
+                }
+                self.safe_stop(k, reason, &arms, wall, sim);
+                st.stopped = Some(now);
+            }
+        }
+        let rt = &mut self.outputs.summary.realtime;
+        rt.steps += 1;
+        for &s in &st.held_step {
+            if s == k as i64 {
+                rt.on_time_refs += 1;
+            } else {
+                rt.late_refs += 1;
+                if s + 1 == k as i64 {
+                    rt.one_step_late_refs += 1;
+                }
+            }
+            rt.reference_age_sum += (k as i64 - s).max(0) as u64;
+        }
+        if st.held_step.iter().all(|&s| s == k as i64) {
+            rt.on_time_steps += 1;
+        }
+        let lateness = Instant::now().saturating_duration_since(deadline);
+        if lateness > st.ts {
+            rt.overruns += 1;
+        }
+        rt.max_lateness_us = rt.max_lateness_us.max(lateness.as_secs_f64() * 1e6);
+        if st.stopped.is_some() {
+            self.fault.held_steps += 1;
+            self.world
+                .step(&st.frozen, &st.zero_cmd)
+                .map_err(|source| NodeError::Step { step: k, source })?;
+        } else {
+            self.world
+                .step(&st.held, &st.held_cmd)
+                .map_err(|source| NodeError::Step { step: k, source })?;
+        }
+        let k = k + 1;
+        st.k = k;
+        self.outputs.summary.record_step(
+            k,
+            if st.stopped.is_some() {
+                &st.frozen
+            } else {
+                &st.held
+            },
+        );
+        self.outputs.summary.wall_time = st.t0.elapsed().as_secs_f64();
+        if st.ks.is_none() && st.held_step.iter().all(|&s| s >= 0) {
+            let s = k + self.start_delay_steps;
+            st.ks = Some(s);
+            self.outputs.summary.start_step = s;
+            self.publish_status(TeamStatus::RUNNING, "", k, s);
+            self.watchdog.reset(Instant::now());
+            log_info!(
+                self.node.logger(),
+                "RUNNING: every arm sent a reference; trajectory starts at t_s = {:.3} s",
+                s as f64 * self.ts
+            );
+        }
+        if let Some((i, why)) = self.monitor.check(&self.world, k) {
+            if st.stopped.is_none() && st.ks.is_some() {
+                for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
+                    dst.clone_from(src);
+                }
+                let reason = format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
+                self.safe_stop(k, reason, &[i], 0.0, 0.0);
+                st.stopped = Some(Instant::now());
+            }
+        }
+        if self.duration_reached(k, st.ks) && st.stopped.is_none() {
+            return self.end("duration reached".to_string());
+        }
+        self.publish_step(k)?;
+        Ok(Turn::Busy)
+    }
+}
