@@ -1,7 +1,8 @@
 //! Loaned messages (`coop_runtime::loan`): steady-state publish -> receive -> recycle cycles
 //! inside one container allocate nothing (counted on the publishing and receiving thread by
 //! coop_test_support's counting allocator), for 1 and for 3 local subscribers, for a
-//! JointState (7 names, 7 positions) and a JointTrajectory; the runtime recycles evicted and
+//! JointState (7 names, 7 positions) and a JointTrajectory, on one thread and with the
+//! publisher in a Batch and each subscriber on its own thread; the runtime recycles evicted and
 //! skipped messages itself; a subscriber in another container still gets the same messages
 //! over DDS. Fixed ROS domains 41 (in-memory tests: no peer on their topics) and 42 (the DDS
 //! test's two containers).
@@ -248,6 +249,95 @@ fn publish_from_a_kept_message_allocates_nothing() {
     }
     let (n, ()) = allocations(|| (WARM_UP..WARM_UP + CYCLES).for_each(&mut step));
     assert_eq!(n, 0);
+}
+
+/// crossbeam-channel allocates once per thread (its wait context) and once per channel (its
+/// waiter list) on the first receive that really blocks: a warm-up whose messages were always
+/// there already would leave that to the measured steps. So each receiving thread first waits
+/// on its (still empty) channel until a wait allocated, which proves it blocked (a short
+/// timeout can expire inside crossbeam's spinning before it blocks, on a loaded machine).
+fn prime_blocking_receive<T>(rx: &crossbeam_channel::Receiver<T>) {
+    for _ in 0..1000 {
+        let (n, r) = allocations(|| rx.recv_timeout(Duration::from_millis(5)));
+        assert!(r.is_err(), "the channel is empty while it is primed");
+        if n > 0 {
+            return;
+        }
+    }
+    panic!("1000 receives with a 5 ms timeout on an empty channel never blocked");
+}
+
+#[test]
+fn batched_cycles_across_threads_allocate_nothing() {
+    // As in the suite: the publisher (the sim) publishes a step's messages inside a Batch on
+    // its thread, each subscriber node runs on its own thread and recycles. Counted on every
+    // thread; each step waits for the subscribers' acknowledgements (no fixed sleeps).
+    let c = container(DOMAIN_LOCAL);
+    let j = std::sync::Arc::new(Joints::new());
+    let (publ, subs) = graph::<JointState>(&c, "/loan_test/threads", 3);
+    let (ack_tx, ack_rx) = crossbeam_channel::bounded::<usize>(16);
+    prime_blocking_receive(&ack_rx);
+    let steps = WARM_UP + CYCLES;
+    let workers: Vec<_> = subs
+        .into_iter()
+        .map(|s| {
+            let j = std::sync::Arc::clone(&j);
+            let ack = ack_tx.clone();
+            std::thread::spawn(move || {
+                prime_blocking_receive(s.receiver());
+                ack.send(usize::MAX).unwrap(); // ready
+                let run = |range: std::ops::Range<usize>| {
+                    let mut per_step = vec![];
+                    for k in range {
+                        let (n, ()) = allocations(|| {
+                            let m = s
+                                .recv_timeout(Duration::from_secs(60))
+                                .expect("the step's message arrives");
+                            j.check_js(&m, k);
+                            s.recycle(m);
+                            ack.send(k).unwrap();
+                        });
+                        if n > 0 {
+                            per_step.push((k, n));
+                        }
+                    }
+                    per_step
+                };
+                run(0..WARM_UP);
+                run(WARM_UP..steps)
+            })
+        })
+        .collect();
+    for _ in 0..3 {
+        let ready = ack_rx.recv_timeout(Duration::from_secs(60));
+        assert_eq!(ready, Ok(usize::MAX), "every subscriber thread starts");
+    }
+    let mut per_step = vec![];
+    let mut step = |k: usize| {
+        let (n, ()) = allocations(|| {
+            {
+                let _batch = coop_runtime::Batch::begin();
+                let mut m = publ.loan();
+                j.fill_js(&mut m, k);
+                publ.publish(m).unwrap();
+            }
+            for _ in 0..3 {
+                let got = ack_rx
+                    .recv_timeout(Duration::from_secs(60))
+                    .expect("every subscriber acknowledges");
+                assert_eq!(got, k);
+            }
+        });
+        if k >= WARM_UP && n > 0 {
+            per_step.push((k, n));
+        }
+    };
+    (0..steps).for_each(&mut step);
+    let subscriber_allocs: Vec<_> = workers.into_iter().map(|w| w.join().unwrap()).collect();
+    assert_eq!(per_step, [], "publishing thread: (step, allocations)");
+    for s in &subscriber_allocs {
+        assert_eq!(s, &[], "subscriber threads: (step, allocations)");
+    }
 }
 
 #[test]
