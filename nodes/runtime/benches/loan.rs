@@ -54,10 +54,11 @@ fn trajectory() -> JointTrajectory {
 }
 
 fn graph<T: Message>(c: &Container, topic: &str, n: usize) -> (Publisher<T>, Vec<Subscription<T>>) {
-    let p = c.node(&format!("talker_{n}")).build().unwrap();
+    let tag = topic.rsplit('/').next().unwrap_or("t");
+    let p = c.node(&format!("talker_{tag}")).build().unwrap();
     let subs = (0..n)
         .map(|i| {
-            c.node(&format!("listener_{n}_{i}"))
+            c.node(&format!("listener_{tag}_{i}"))
                 .build()
                 .unwrap()
                 .subscription::<T>(topic, qos::sensor_data())
