@@ -33,7 +33,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: &id001 [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
     grasp_estimation: {enabled: true, reference_arm: true, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
       orientation: true, position: false}
 /arm2/arm:
@@ -59,7 +59,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: *id001
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
     grasp_estimation: {enabled: true, reference_arm: true, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
       orientation: true, position: false}
 /arm3/arm:
@@ -85,7 +85,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: *id001
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
     grasp_estimation: {enabled: true, reference_arm: true, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
       orientation: true, position: false}
 /arm4/arm:
@@ -111,7 +111,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: *id001
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
     grasp_estimation: {enabled: true, reference_arm: false, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
       orientation: true, position: false}
 /platform1/base_coordinator:

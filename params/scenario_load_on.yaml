@@ -34,7 +34,7 @@
     load_share: &id001 [0.3, 0.2, 0.2, 0.3]
     team:
       rho: &id002 [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /arm2/arm:
   ros__parameters:
     arm_id: 2
@@ -59,7 +59,7 @@
     load_share: *id001
     team:
       rho: *id002
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /arm3/arm:
   ros__parameters:
     arm_id: 3
@@ -84,7 +84,7 @@
     load_share: *id001
     team:
       rho: *id002
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /arm4/arm:
   ros__parameters:
     arm_id: 4
@@ -109,7 +109,7 @@
     load_share: *id001
     team:
       rho: *id002
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /platform1/base_coordinator:
   ros__parameters:
     platform: platform1

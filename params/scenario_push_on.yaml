@@ -33,7 +33,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: &id001 [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /arm2/arm:
   ros__parameters:
     arm_id: 2
@@ -57,7 +57,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: *id001
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /arm3/arm:
   ros__parameters:
     arm_id: 3
@@ -81,7 +81,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: *id001
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /arm4/arm:
   ros__parameters:
     arm_id: 4
@@ -105,7 +105,7 @@
       com: [0.0, 0.0, 0.0]
     team:
       rho: *id001
-    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.2}
+    internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
 /platform1/base_coordinator:
   ros__parameters:
     platform: platform1

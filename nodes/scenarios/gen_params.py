@@ -15,6 +15,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 P = ROOT / "params"
 ARMS = ["arm1", "arm2", "arm3", "arm4"]
 TRUE_RHO = [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]
+# requested object impedance of the impedance scenario (object frame, at the centre of mass): per arm
+# diag(400 I3, .) N/m, rotational = 4 k_r + 400 s with the grasp spread s = (0.272, 0.6084, 0.8804) m^2
+OBJECT_M = [24.0, 24.0, 24.0, 3.632, 5.6504, 7.2824]
+OBJECT_D = [400.0, 400.0, 400.0, 67.2, 100.84, 128.0]
+OBJECT_K = [1600.0, 1600.0, 1600.0, 148.8, 283.36, 400.0]
 BIAS5 = [0.999, 0.0, 0.0, 0.0436]  # the paper's biased eta4 (w, x, y, z): 5 deg about z
 
 
@@ -35,8 +40,14 @@ def options(doc, feedback, estimation, shares=None, estimating=(3,), what=("orie
         p = arm(doc, a)
         p["team"] = {"rho": TRUE_RHO}
         if feedback:
+            # translational feedback only (max_rotation 0): the rotational part, which regulates each grasp
+            # towards the moment -rho_i x m g / N of the no-squeeze share (25) (3.1 N m about y, 0.31 rad on
+            # the 10 N m/rad arms), leaks into the object's pitch, a rigid mode nothing observes or corrects;
+            # the pitched object then follows its body-frame velocity down. Measured on the transport (15 s,
+            # feedback alone): pitch 7.9 deg and 9.5 cm sink with max_rotation 0.2, 6.6 deg with 0.6, 0.5 deg
+            # and 4 mm with 0 (full 52 s run with 0.2: 12 deg, 0.35 m sink, path error 0.39 m)
             p["internal_force_feedback"] = {"enabled": True, "gain": 2.0, "max_translation": 0.1,
-                                            "max_rotation": 0.2}
+                                            "max_rotation": 0.0}
         if estimation:
             # dead zone above the 2 N grip squeeze of arm 4 and the encoder-offset forces of arms 1-2:
             # a constant internal force is no grasp error (it would drive the estimate to the cone)
@@ -111,6 +122,26 @@ def main():
     sim(d, duration=7.5, world_file="params/world_push.yaml")
     variants("push", d, "Object at rest, pushes of 20 N (+x, 1.2-3.8 s) and 30 N m (about z, 4.2-7.1 s) "
              "(params/world_push.yaml).", lambda x: options(x, True, False))
+
+    # 3b. object impedance as the user's parameter (item 4): the same pushes, every arm's impedance derived
+    # from a requested object impedance (twice the paper's translational stiffness, 400 N m/rad about z, damped
+    # near critically so the push plateaus settle inside the summary windows) vs the paper's arm impedances
+    d = copy.deepcopy(unbiased)
+    trajectory(d, "hold", hold={"duration": 7.5})
+    sim(d, duration=7.5, world_file="params/world_push.yaml")
+
+    def object_impedance(x):
+        for i, a in enumerate(ARMS):
+            p = arm(x, a)
+            p["team"] = {"rho": TRUE_RHO}
+            # object frame in the arm's root (platform) frame: robot 1 faces -x (180 deg about z)
+            p["object_impedance"] = {"enabled": True, "mass": OBJECT_M, "damping": OBJECT_D,
+                                     "stiffness": OBJECT_K,
+                                     "object_orientation": [0.0, 0.0, 0.0, 1.0] if i < 2 else [1.0, 0.0, 0.0, 0.0]}
+
+    variants("impedance", d, "Object at rest, the pushes of params/world_push.yaml; on: every arm's impedance "
+             f"from the requested object impedance M_o {OBJECT_M}, D_o {OBJECT_D}, K_o {OBJECT_K} "
+             "(off: the paper's arm impedances, K_o = (800 I3, 94.4, 161.68, 216.08)).", object_impedance)
 
     # 4. 100 N load, capacity shares (0.3, 0.2, 0.2, 0.3)
     m = 100.0 / 9.81

@@ -423,6 +423,14 @@ pub fn summarize(
     s
 }
 
+/// Pushes of params/world_push.yaml: 20 N along +x, 30 N m about z.
+pub const PUSH_FORCE: f64 = 20.0;
+pub const PUSH_TORQUE: f64 = 30.0;
+/// Requested object stiffness of the impedance scenario (nodes/scenarios/gen_params.py `OBJECT_K`):
+/// translational `K_o,tt` [N/m] and rotational about z [N m/rad].
+pub const IMPEDANCE_SCENARIO_K_T: f64 = 1600.0;
+pub const IMPEDANCE_SCENARIO_K_RZ: f64 = 400.0;
+
 /// One line of the report: a quantity, the target, off, on, verdict.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Line {
@@ -573,6 +581,37 @@ pub fn report_lines(off: Option<&Summary>, on: Option<&Summary>) -> Vec<Line> {
                 "rad",
                 same(&dy),
             ));
+        }
+        "impedance" => {
+            // on: every arm's impedance from the requested object impedance (gen_params.py OBJECT_K): the
+            // plateau deflection is the push over the requested object stiffness; off: the paper's arms
+            // (K_o = 800 N/m, 216.08 N m/rad about z: slower, not settled inside the windows)
+            let dx = |s: &Summary| s.push_deflection_x;
+            let dy = |s: &Summary| s.push_deflection_yaw;
+            for (q, f, want, unit) in [
+                (
+                    "deflection under the 20 N push (x)",
+                    &dx as &dyn Fn(&Summary) -> Option<f64>,
+                    PUSH_FORCE / IMPEDANCE_SCENARIO_K_T,
+                    "m",
+                ),
+                (
+                    "deflection under the 30 N m push (yaw)",
+                    &dy,
+                    PUSH_TORQUE / IMPEDANCE_SCENARIO_K_RZ,
+                    "rad",
+                ),
+            ] {
+                v.push(line(
+                    &sc,
+                    q,
+                    &format!("on = push / requested K_o = {want:.4} {unit} (within 10 %)"),
+                    g(off, f),
+                    g(on, f),
+                    unit,
+                    g(on, f).map(|b| (b - want).abs() <= 0.1 * want),
+                ));
+            }
         }
         "load" => {
             for (i, want) in [30.0, 20.0, 20.0, 30.0].iter().enumerate() {

@@ -30,7 +30,7 @@ fn run(args: &[String]) -> Result<(), ScenarioError> {
             let truth = true_grasps(Path::new(&arg(args, "--world")?))?;
             let out = PathBuf::from(arg(args, "--out")?);
             let r = Run::read(&bag)?;
-            let windows = (scenario == "push").then_some([(0.8, 1.1), (2.0, 3.4), (5.0, 6.7)]);
+            let windows = (scenario == "push" || scenario == "impedance").then_some([(0.8, 1.1), (2.0, 3.4), (5.0, 6.7)]);
             let s = summarize(&r, &scenario, &variant, &truth, windows);
             write(&out, &serde_json::to_string_pretty(&s).expect("serialisable"))?;
             eprintln!("coop-scenario: {scenario}/{variant}: peak |f_int| {:.3} N, path error max {:.4} m -> {}", s.peak_internal_force, s.path_error_max, out.display());
