@@ -1,8 +1,9 @@
 //! Internal and external wrench components, eqs. (24) and (26), and the moving-average filter used on
 //! the recorded wrenches (section IV-B, `T_ma = 300 ms`).
 
+use crate::errors::ControlError;
 use crate::object::GraspMatrix;
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector3, Vector6};
 
 /// External part (26): `f_ext^o = G^dagger G f^o`, the per-arm wrenches that move the object.
 pub fn external_wrench<const N: usize>(
@@ -20,6 +21,48 @@ pub fn internal_wrench<const N: usize>(
 ) -> [SVector<f64, 6>; N] {
     let ext = external_wrench(g, f);
     core::array::from_fn(|i| f[i] - ext[i])
+}
+
+/// Largest team [`extract_internal_wrench`] handles (its const-generic dispatch of `GraspMatrix<N>`).
+pub const MAX_TEAM: usize = 8;
+
+fn extract_n<const N: usize>(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vector6<f64>]) {
+    let g = GraspMatrix::<N>::new(core::array::from_fn(|i| rho[i]));
+    let fa: [Vector6<f64>; N] = core::array::from_fn(|i| f[i]);
+    out[..N].copy_from_slice(&internal_wrench(&g, &fa));
+}
+
+/// The internal force component extracted according to (24), `f_int^o = (I - G^dagger G) f^o` with the
+/// no-squeeze inverse `G^dagger` (25), for a team whose size is known at run time only (1..=[`MAX_TEAM`]
+/// arms; the const-generic [`internal_wrench`] underneath): `rho` the grasp points, `f` the wrenches
+/// `f_i^o` (object axes, at the grasp points), `internal[i]` receives `f_int,i^o` (the first `f.len()`
+/// entries). The external part (26) is `f - internal`. Allocation free; a size mismatch is an error,
+/// never a panic.
+pub fn extract_internal_wrench(
+    rho: &[Vector3<f64>],
+    f: &[Vector6<f64>],
+    internal: &mut [Vector6<f64>],
+) -> Result<(), ControlError> {
+    let n = f.len();
+    if rho.len() != n || internal.len() < n || n == 0 || n > MAX_TEAM {
+        return Err(ControlError::TeamSize {
+            grasps: rho.len(),
+            wrenches: n,
+            outputs: internal.len(),
+            max: MAX_TEAM,
+        });
+    }
+    match n {
+        1 => extract_n::<1>(rho, f, internal),
+        2 => extract_n::<2>(rho, f, internal),
+        3 => extract_n::<3>(rho, f, internal),
+        4 => extract_n::<4>(rho, f, internal),
+        5 => extract_n::<5>(rho, f, internal),
+        6 => extract_n::<6>(rho, f, internal),
+        7 => extract_n::<7>(rho, f, internal),
+        _ => extract_n::<8>(rho, f, internal),
+    }
+    Ok(())
 }
 
 /// Moving-average filter with a fixed window of `D`-vectors: O(1) per sample (running sum with
@@ -132,6 +175,109 @@ mod tests {
         for x in int {
             assert!(x.norm() < 1e-12);
         }
+    }
+
+    /// Closed form, two arms at rho_1 = (a, 0, 0), rho_2 = (-a, 0, 0), no-squeeze inverse (25)
+    /// `G^dagger w = ((f / N; (tau - rho_i x f) / N))_i`: a pure squeeze (f, 0, 0; 0) / (-f, 0, 0; 0) is all
+    /// internal; the equal share of a lift is all external; arm 1 alone pushing (0, 0, F) exerts
+    /// w = (0, 0, F; 0, -aF, 0), whose share is (0, 0, F/2; 0) for arm 1 and (0, 0, F/2; 0, -aF, 0) for
+    /// arm 2, so the internal parts are (0, 0, F/2; 0) and (0, 0, -F/2; 0, aF, 0).
+    #[test]
+    fn extracted_internal_wrench_of_two_arms_in_closed_form() {
+        let a = 0.4;
+        let rho = [Vector3::new(a, 0.0, 0.0), Vector3::new(-a, 0.0, 0.0)];
+        let mut int = [Vector6::zeros(); 2];
+        let squeeze = [
+            Vector6::new(3.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            Vector6::new(-3.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        ];
+        extract_internal_wrench(&rho, &squeeze, &mut int).unwrap();
+        assert!((int[0] - squeeze[0]).norm() < 1e-12 && (int[1] - squeeze[1]).norm() < 1e-12);
+        // the no-squeeze share of a lift (0, 0, 10; 0): (0, 0, 5; -rho_i x (0, 0, 5)) per arm
+        let lift = [
+            Vector6::new(0.0, 0.0, 5.0, 0.0, 5.0 * a, 0.0),
+            Vector6::new(0.0, 0.0, 5.0, 0.0, -5.0 * a, 0.0),
+        ];
+        extract_internal_wrench(&rho, &lift, &mut int).unwrap();
+        assert!(int.iter().all(|w| w.norm() < 1e-12), "{int:?}");
+        let big_f = 10.0;
+        let one = [
+            Vector6::new(0.0, 0.0, big_f, 0.0, 0.0, 0.0),
+            Vector6::zeros(),
+        ];
+        extract_internal_wrench(&rho, &one, &mut int).unwrap();
+        let want1 = Vector6::new(0.0, 0.0, big_f / 2.0, 0.0, 0.0, 0.0);
+        let want2 = Vector6::new(0.0, 0.0, -big_f / 2.0, 0.0, a * big_f, 0.0);
+        assert!((int[0] - want1).norm() < 1e-12, "{}", int[0]);
+        assert!((int[1] - want2).norm() < 1e-12, "{}", int[1]);
+    }
+
+    #[test]
+    fn extracted_internal_wrench_matches_the_fixed_size_one_for_every_team_size() {
+        let all = g4().rho;
+        let rho: Vec<Vector3<f64>> = (0..MAX_TEAM)
+            .map(|i| all[i % 4] + Vector3::new(0.0, 0.0, 0.01 * i as f64))
+            .collect();
+        let f: Vec<Vector6<f64>> = (0..MAX_TEAM)
+            .map(|i| Vector6::from_fn(|r, _| ((i * 6 + r) as f64 * 0.37).sin() * 10.0))
+            .collect();
+        let mut out = [Vector6::zeros(); MAX_TEAM];
+        extract_internal_wrench(&rho[..4], &f[..4], &mut out).unwrap();
+        let want = internal_wrench(&g4_with(&rho), &core::array::from_fn(|i| f[i]));
+        for i in 0..4 {
+            assert!((out[i] - want[i]).norm() < 1e-12);
+        }
+        for n in 1..=MAX_TEAM {
+            extract_internal_wrench(&rho[..n], &f[..n], &mut out).unwrap();
+            // (24) is a projector onto the null space of G: the internal parts exert no net wrench
+            let net: Vector6<f64> = (0..n)
+                .map(|i| {
+                    let fi = Vector3::new(out[i][0], out[i][1], out[i][2]);
+                    let ti = Vector3::new(out[i][3], out[i][4], out[i][5]) + rho[i].cross(&fi);
+                    Vector6::new(fi.x, fi.y, fi.z, ti.x, ti.y, ti.z)
+                })
+                .sum();
+            assert!(net.norm() < 1e-10, "n = {n}: net {net}");
+            // and idempotent: the internal part of an internal part is itself
+            let once = out;
+            extract_internal_wrench(&rho[..n], &once[..n], &mut out).unwrap();
+            for i in 0..n {
+                assert!((out[i] - once[i]).norm() < 1e-10, "n = {n}, arm {i}");
+            }
+        }
+    }
+
+    fn g4_with(rho: &[Vector3<f64>]) -> GraspMatrix<4> {
+        GraspMatrix::new(core::array::from_fn(|i| rho[i]))
+    }
+
+    #[test]
+    fn extract_internal_wrench_refuses_a_wrong_size() {
+        let mut out = [Vector6::zeros(); 9];
+        let e = extract_internal_wrench(&[Vector3::zeros(); 9], &[Vector6::zeros(); 9], &mut out)
+            .unwrap_err();
+        assert!(e.to_string().contains("1..=8"), "{e}");
+        let e = extract_internal_wrench(&[Vector3::zeros(); 3], &[Vector6::zeros(); 2], &mut out)
+            .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ControlError::TeamSize {
+                    grasps: 3,
+                    wrenches: 2,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let mut small = [Vector6::zeros(); 1];
+        assert!(extract_internal_wrench(
+            &[Vector3::zeros(); 2],
+            &[Vector6::zeros(); 2],
+            &mut small
+        )
+        .is_err());
+        assert!(extract_internal_wrench(&[], &[], &mut out).is_err());
     }
 
     proptest! {

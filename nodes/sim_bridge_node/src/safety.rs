@@ -18,8 +18,7 @@
 
 use std::time::{Duration, Instant};
 
-use coop_control::internal::internal_wrench;
-use coop_control::object::GraspMatrix;
+use coop_control::internal::extract_internal_wrench;
 use coop_world::World;
 use nalgebra::{Vector3, Vector6};
 
@@ -31,8 +30,8 @@ pub const STALL: Duration = Duration::from_millis(500);
 pub const TEAM_RESUME: &str = coop_graph::topics::TEAM_RESUME;
 /// Topic of the diagnostics of every node (diagnostic_msgs/msg/DiagnosticArray, 1 Hz).
 pub const DIAGNOSTICS: &str = coop_graph::topics::DIAGNOSTICS;
-/// Largest team the internal-force monitor handles.
-pub const MAX_ARMS: usize = 8;
+/// Largest team the internal-force monitor handles (that of `extract_internal_wrench`).
+pub const MAX_ARMS: usize = coop_control::internal::MAX_TEAM;
 
 /// What the watchdog watches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -197,32 +196,6 @@ pub struct ForceMonitor {
     f: Vec<Vector6<f64>>,
 }
 
-fn split_n<const N: usize>(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vector6<f64>]) {
-    let g = GraspMatrix::<N>::new(core::array::from_fn(|i| rho[i]));
-    let fa: [Vector6<f64>; N] = core::array::from_fn(|i| f[i]);
-    let int = internal_wrench(&g, &fa);
-    out[..N].copy_from_slice(&int);
-}
-
-/// (24) for 1..=MAX_ARMS arms; false for another size.
-pub fn internal_part(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vector6<f64>]) -> bool {
-    if rho.len() != f.len() || out.len() < f.len() {
-        return false;
-    }
-    match rho.len() {
-        1 => split_n::<1>(rho, f, out),
-        2 => split_n::<2>(rho, f, out),
-        3 => split_n::<3>(rho, f, out),
-        4 => split_n::<4>(rho, f, out),
-        5 => split_n::<5>(rho, f, out),
-        6 => split_n::<6>(rho, f, out),
-        7 => split_n::<7>(rho, f, out),
-        8 => split_n::<8>(rho, f, out),
-        _ => return false,
-    }
-    true
-}
-
 impl ForceMonitor {
     /// Limits <= 0 disable the check (the values are still computed for the summary).
     pub fn new(world: &World, force_limit: f64, torque_limit: f64) -> ForceMonitor {
@@ -262,7 +235,7 @@ impl ForceMonitor {
             self.f[i] = Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z);
         }
         let mut out = [Vector6::zeros(); MAX_ARMS];
-        if !internal_part(&self.rho, &self.f, &mut out) {
+        if extract_internal_wrench(&self.rho, &self.f, &mut out).is_err() {
             return None;
         }
         let mut worst: Option<(usize, String)> = None;
@@ -459,38 +432,6 @@ mod tests {
         w.heard_at(SourceKind::Arm(1), 12, now);
         w.heard_at(SourceKind::Platform(0), 12, now);
         assert!(w.reason(now).is_none());
-    }
-
-    #[test]
-    fn internal_part_of_a_squeeze_is_the_squeeze_and_exerts_no_net_wrench() {
-        let rho = [Vector3::new(0.5, 0.0, 0.0), Vector3::new(-0.5, 0.0, 0.0)];
-        // a squeeze: equal and opposite forces along the line of the grasps
-        let f = [
-            Vector6::new(-20.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-            Vector6::new(20.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        ];
-        let mut out = [Vector6::zeros(); 2];
-        assert!(internal_part(&rho, &f, &mut out));
-        assert!((out[0] - f[0]).norm() < 1e-9, "{}", out[0]);
-        assert!((out[1] - f[1]).norm() < 1e-9);
-        // any wrenches: the internal part exerts no net wrench on the object (sum F = 0, sum mu + rho x F = 0)
-        // and is a projection (its internal part is itself)
-        let f = [
-            Vector6::new(1.0, -2.0, -15.7, 0.3, 0.1, -0.2),
-            Vector6::new(-4.0, 0.5, -12.0, -0.1, 0.4, 0.7),
-        ];
-        assert!(internal_part(&rho, &f, &mut out));
-        let (mut sf, mut sm) = (Vector3::zeros(), Vector3::zeros());
-        for i in 0..2 {
-            let fi = Vector3::new(out[i][0], out[i][1], out[i][2]);
-            sf += fi;
-            sm += Vector3::new(out[i][3], out[i][4], out[i][5]) + rho[i].cross(&fi);
-        }
-        assert!(sf.norm() < 1e-9 && sm.norm() < 1e-9, "{sf} {sm}");
-        let once = out;
-        assert!(internal_part(&rho, &once, &mut out));
-        assert!((out[0] - once[0]).norm() < 1e-9 && (out[1] - once[1]).norm() < 1e-9);
-        assert!(!internal_part(&rho, &f[..1], &mut out));
     }
 
     #[test]
