@@ -17,12 +17,12 @@
 //! Sign: `f_i^o` keeps the sensor's convention (load on the gripper); `G f^o` is then minus the net wrench the
 //! grippers apply to the object, and (24) is linear, so the internal part simply flips sign with the convention.
 
-use coop_control::internal::{external_wrench, internal_wrench};
-use coop_control::object::GraspMatrix;
+use coop_control::internal::extract_internal_wrench;
+use coop_control::ControlError;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
 
-/// Largest team the node handles (const-generic dispatch of `GraspMatrix<N>`).
-pub const MAX_ARMS: usize = 8;
+/// Largest team the node handles (that of `extract_internal_wrench`).
+pub const MAX_ARMS: usize = coop_control::internal::MAX_TEAM;
 
 /// Per-arm constants of the analysis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,38 +56,32 @@ pub struct ArmWrenches {
     pub external: Vector6<f64>,
 }
 
-fn split_n<const N: usize>(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [ArmWrenches]) {
-    let g = GraspMatrix::<N>::new(core::array::from_fn(|i| rho[i]));
-    let fa: [Vector6<f64>; N] = core::array::from_fn(|i| f[i]);
-    let int = internal_wrench(&g, &fa);
-    let ext = external_wrench(&g, &fa);
-    for i in 0..N {
-        out[i] = ArmWrenches {
-            measured: f[i],
-            internal: int[i],
-            external: ext[i],
+/// (24)/(26) for a team of `rho.len()` arms (1..=MAX_ARMS); `f` in the object frame at the grasp points:
+/// `coop_control::internal::extract_internal_wrench` (the sim bridge's internal-force monitor uses the
+/// same function), external = measured - internal. Allocation free; a wrong size is an error.
+pub fn split(
+    rho: &[Vector3<f64>],
+    f: &[Vector6<f64>],
+    out: &mut [ArmWrenches],
+) -> Result<(), ControlError> {
+    let mut int = [Vector6::zeros(); MAX_ARMS];
+    if out.len() != f.len() {
+        return Err(ControlError::TeamSize {
+            grasps: rho.len(),
+            wrenches: f.len(),
+            outputs: out.len(),
+            max: MAX_ARMS,
+        });
+    }
+    extract_internal_wrench(rho, f, &mut int)?;
+    for ((o, fi), ii) in out.iter_mut().zip(f).zip(&int) {
+        *o = ArmWrenches {
+            measured: *fi,
+            internal: *ii,
+            external: fi - ii,
         };
     }
-}
-
-/// (24)/(26) for a team of `rho.len()` arms (1..=MAX_ARMS); `f` in the object frame at the grasp points.
-/// Allocation free. Panics never: a wrong size returns false.
-pub fn split(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [ArmWrenches]) -> bool {
-    if rho.len() != f.len() || out.len() != f.len() {
-        return false;
-    }
-    match rho.len() {
-        1 => split_n::<1>(rho, f, out),
-        2 => split_n::<2>(rho, f, out),
-        3 => split_n::<3>(rho, f, out),
-        4 => split_n::<4>(rho, f, out),
-        5 => split_n::<5>(rho, f, out),
-        6 => split_n::<6>(rho, f, out),
-        7 => split_n::<7>(rho, f, out),
-        8 => split_n::<8>(rho, f, out),
-        _ => return false,
-    }
-    true
+    Ok(())
 }
 
 #[cfg(test)]
@@ -135,7 +129,7 @@ mod tests {
                 .map(|i| Vector6::from_fn(|r, _| ((i * 6 + r) as f64 * 0.37).sin() * 10.0))
                 .collect();
             let mut out = vec![ArmWrenches::default(); n];
-            assert!(split(rho, &f, &mut out));
+            split(rho, &f, &mut out).unwrap();
             let want = dense_internal(rho, &f);
             for i in 0..n {
                 assert!(
@@ -146,11 +140,7 @@ mod tests {
             }
         }
         let mut out = vec![ArmWrenches::default(); 9];
-        assert!(!split(
-            &vec![Vector3::zeros(); 9],
-            &[Vector6::zeros(); 9],
-            &mut out
-        ));
+        assert!(split(&vec![Vector3::zeros(); 9], &[Vector6::zeros(); 9], &mut out).is_err());
     }
 
     #[test]
@@ -178,7 +168,7 @@ mod tests {
         f[0] = Vector6::new(d.x, d.y, d.z, 0.0, 0.0, 0.0);
         f[3] = -f[0];
         let mut out = vec![ArmWrenches::default(); 4];
-        split(&rho, &f, &mut out);
+        split(&rho, &f, &mut out).unwrap();
         assert!((out[0].internal - f[0]).norm() < 1e-12);
         assert!(out[1].internal.norm() < 1e-12);
         // The weight shared equally (no-squeeze distribution) has no internal part.
@@ -190,7 +180,7 @@ mod tests {
                 Vector6::new(fz.x, fz.y, fz.z, t.x, t.y, t.z)
             })
             .collect();
-        split(&rho, &share, &mut out);
+        split(&rho, &share, &mut out).unwrap();
         assert!(out.iter().all(|o| o.internal.norm() < 1e-12));
     }
 }

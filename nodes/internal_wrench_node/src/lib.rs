@@ -4,8 +4,12 @@
 //! ESTIMATED grasp (see [`analysis`] for how and why no joint state is needed), splits the stacked wrench into
 //! its internal (24) and external (26) parts with the no-squeeze inverse (25) (`coop_control`), and publishes
 //! one `coop_msgs/msg/InternalWrenchArray` per step on `/object/internal_wrench` (stamp = the step's,
-//! frame_id `object`). A step is computed once the wrenches of that step from every arm are in; a newer
-//! complete step supersedes an incomplete older one (no waiting in realtime).
+//! frame_id `object`). A step is computed exactly once, when the wrenches of that step from every arm are
+//! in ([`collect`]: one slot per step, so no step is skipped when one arm's queue runs ahead); a full resend
+//! of a computed step by the lockstep sim bridge republishes the results of that step and the one before;
+//! a newer complete step supersedes an incomplete older one (no waiting in realtime). The node is a
+//! sequence of non-blocking turns ([`InternalWrenchNode::spin_once`]); [`InternalWrenchNode::run`] turns
+//! on its own thread.
 //!
 //! Parameters: `mode`, `ts`, `arms` (namespaces, arm_id order), `grasp.rho` (3 per arm), `grasp.eta`
 //! (4 per arm, w x y z), `urdfs`, `root_links`, `tip_links`, `sensor_links` (one per arm; the constant
@@ -14,9 +18,10 @@
 //! |f_int| force, raw and smoothed).
 
 pub mod analysis;
+pub mod collect;
 
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use coop_control::internal::MovingAverage;
 use coop_graph::frames;
@@ -30,6 +35,19 @@ use crossbeam_channel::Select;
 use nalgebra::{Isometry3, Quaternion, SVector, UnitQuaternion, Vector3, Vector6};
 
 use analysis::{split, ArmGeometry, ArmWrenches, MAX_ARMS};
+use collect::{Collector, Offer};
+
+/// What a turn did: the `coop_runtime::executor::Turn` of the executor contract (briefs/s3/exec-a.md),
+/// mirrored here until that module is in the runtime.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Turn {
+    /// It handled a message: turn again before sleeping.
+    Busy,
+    /// Nothing to do until a message comes or `until` passes (None: messages only).
+    Idle { until: Option<Instant> },
+    /// Its loop has ended.
+    Done,
+}
 
 /// Default node name.
 pub const DEFAULT_NAME: &str = "internal_wrench";
@@ -183,6 +201,19 @@ struct Stats {
     filter: MovingAverage<3>,
 }
 
+/// Counts of the run (also in the summary file).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Steps computed and published (once each).
+    pub published: u64,
+    /// Republications of already computed steps after a full resend of the sim bridge.
+    pub republished: u64,
+    /// Incomplete steps dropped because a newer one completed first (0 in lockstep without loss).
+    pub superseded: u64,
+    /// Wrenches dropped: older than a published step.
+    pub late: u64,
+}
+
 /// The node.
 pub struct InternalWrenchNode {
     node: NodeHandle,
@@ -193,6 +224,13 @@ pub struct InternalWrenchNode {
     publisher: Publisher<InternalWrenchArray>,
     summary_file: String,
     stats: Vec<Stats>,
+    collector: Collector,
+    rho: Vec<Vector3<f64>>,
+    f_obj: Vec<Vector6<f64>>,
+    out: Vec<ArmWrenches>,
+    msg: InternalWrenchArray,
+    counts: Counts,
+    finished: bool,
 }
 
 impl InternalWrenchNode {
@@ -276,41 +314,12 @@ impl InternalWrenchNode {
             };
             n
         ];
-        Ok(InternalWrenchNode {
-            ts_ns: (ts * 1e9).round() as i64,
-            summary_file: p.get_string("summary_file").unwrap_or_default(),
-            arms,
-            geometry,
-            subs,
-            publisher,
-            stats,
-            node,
-        })
-    }
-
-    /// Loops until shutdown; writes the summary.
-    pub fn run(mut self) -> Result<(), NodeError> {
-        let n = self.arms.len();
-        let stop = self.node.shutdown().clone();
-        let mut sel = Select::new();
-        for s in &self.subs {
-            sel.recv(s.receiver());
-        }
-        let stop_index = sel.recv(stop.receiver());
-        // Latest wrench per arm with its step.
-        let mut step = vec![-1i64; n];
-        let mut raw = vec![Vector6::<f64>::zeros(); n];
-        let mut f_obj = vec![Vector6::<f64>::zeros(); n];
-        let mut out = vec![ArmWrenches::default(); n];
-        let rho: Vec<Vector3<f64>> = self.geometry.iter().map(|g| g.rho).collect();
-        let mut done: i64 = -1;
-        let mut msg = InternalWrenchArray {
+        let msg = InternalWrenchArray {
             header: Header {
                 stamp: Time::default(),
                 frame_id: frames::OBJECT.to_string(),
             },
-            arms: self
-                .arms
+            arms: arms
                 .iter()
                 .enumerate()
                 .map(|(i, a)| InternalWrench {
@@ -324,76 +333,163 @@ impl InternalWrenchNode {
                 })
                 .collect(),
         };
-        let mut published: u64 = 0;
-        loop {
-            let op = match sel.select_timeout(Duration::from_millis(200)) {
-                Ok(op) => op,
-                Err(_) => {
-                    if stop.is_triggered() {
-                        break;
-                    }
-                    continue;
-                }
-            };
-            let i = op.index();
-            if i == stop_index {
-                let _ = op.recv(stop.receiver());
-                break;
-            }
-            let Ok(m) = op.recv(self.subs[i].receiver()) else {
-                continue;
-            };
-            let ns = m.header.stamp.sec as i64 * 1_000_000_000 + m.header.stamp.nanosec as i64;
-            let k = (ns + self.ts_ns / 2).div_euclid(self.ts_ns);
-            if k < step[i] || k <= done {
-                continue;
-            }
-            step[i] = k;
-            let w = &m.wrench;
-            raw[i] = Vector6::new(
-                w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
-            );
-            if step.iter().all(|&s| s == k) {
-                for j in 0..n {
-                    f_obj[j] = self.geometry[j].to_object(&raw[j]);
-                }
-                split(&rho, &f_obj, &mut out);
-                msg.header.stamp = m.header.stamp.clone();
-                for (j, e) in msg.arms.iter_mut().enumerate() {
-                    e.header.stamp = m.header.stamp.clone();
-                    set_wrench(&mut e.internal, &out[j].internal);
-                    set_wrench(&mut e.external, &out[j].external);
-                    set_wrench(&mut e.measured, &out[j].measured);
-                    let st = &mut self.stats[j];
-                    let f = SVector::<f64, 3>::new(
-                        out[j].internal[0],
-                        out[j].internal[1],
-                        out[j].internal[2],
-                    );
-                    let smooth = st.filter.push(f).norm();
-                    st.n += 1;
-                    st.max_raw = st.max_raw.max(f.norm());
-                    st.max_smooth = st.max_smooth.max(smooth);
-                    st.sum += smooth;
-                    st.sum_sq += smooth * smooth;
-                }
-                self.publisher.publish(msg.clone())?;
-                published += 1;
-                done = k;
+        Ok(InternalWrenchNode {
+            collector: Collector::new(n),
+            rho: geometry.iter().map(|g| g.rho).collect(),
+            f_obj: vec![Vector6::zeros(); n],
+            out: vec![ArmWrenches::default(); n],
+            msg,
+            counts: Counts::default(),
+            finished: false,
+            ts_ns: (ts * 1e9).round() as i64,
+            summary_file: p.get_string("summary_file").unwrap_or_default(),
+            arms,
+            geometry,
+            subs,
+            publisher,
+            stats,
+            node,
+        })
+    }
+
+    /// The counts so far.
+    pub fn counts(&self) -> Counts {
+        Counts {
+            superseded: self.collector.superseded(),
+            late: self.collector.late(),
+            ..self.counts
+        }
+    }
+
+    /// One non-blocking turn (`coop_runtime::Spin` contract): drains every arm's wrench queue in arm
+    /// order, publishes each step that completes (once) and republishes on a full resend. Busy if a
+    /// message was handled, else Idle until a message comes (no timer).
+    pub fn spin_once(&mut self, _now: Instant) -> Result<Turn, NodeError> {
+        let mut busy = false;
+        for i in 0..self.subs.len() {
+            while let Some(m) = self.subs[i].try_recv() {
+                busy = true;
+                self.on_wrench(i, &m)?;
             }
         }
+        Ok(if busy {
+            Turn::Busy
+        } else {
+            Turn::Idle { until: None }
+        })
+    }
+
+    fn on_wrench(&mut self, i: usize, m: &WrenchStamped) -> Result<(), NodeError> {
+        let (sec, nanosec) = (m.header.stamp.sec, m.header.stamp.nanosec);
+        let ns = sec as i64 * 1_000_000_000 + nanosec as i64;
+        let k = (ns + self.ts_ns / 2).div_euclid(self.ts_ns);
+        let w = &m.wrench;
+        let h = Vector6::new(
+            w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
+        );
+        match self.collector.offer(i, k, (sec, nanosec), h) {
+            Offer::Complete(k) => self.compute(k),
+            Offer::Resent(k) => {
+                // what a waiting arm needs is k-1 (its team input of step k); k for one a step behind
+                for s in [k - 1, k] {
+                    if self.fill(s) {
+                        self.publisher.publish(self.msg.clone())?;
+                        self.counts.republished += 1;
+                    }
+                }
+                Ok(())
+            }
+            Offer::Pending | Offer::Late | Offer::UnknownArm => Ok(()),
+        }
+    }
+
+    /// Step `k` is complete: (24)-(26), statistics, publish.
+    fn compute(&mut self, k: i64) -> Result<(), NodeError> {
+        let Some(raw) = self.collector.wrenches(k) else {
+            return Ok(());
+        };
+        for (j, h) in raw.iter().enumerate() {
+            self.f_obj[j] = self.geometry[j].to_object(h);
+        }
+        if let Err(e) = split(&self.rho, &self.f_obj, &mut self.out) {
+            // sizes are checked in new(): unreachable, but never a panic
+            return Err(bad("arms", e.to_string()));
+        }
+        self.collector.set_result(k, &self.out);
+        for (j, o) in self.out.iter().enumerate() {
+            let st = &mut self.stats[j];
+            let f = SVector::<f64, 3>::new(o.internal[0], o.internal[1], o.internal[2]);
+            let smooth = st.filter.push(f).norm();
+            st.n += 1;
+            st.max_raw = st.max_raw.max(f.norm());
+            st.max_smooth = st.max_smooth.max(smooth);
+            st.sum += smooth;
+            st.sum_sq += smooth * smooth;
+        }
+        if self.fill(k) {
+            self.publisher.publish(self.msg.clone())?;
+            self.counts.published += 1;
+        }
+        Ok(())
+    }
+
+    /// Writes the stored result of step `k` into the message; false if `k` is not in the ring.
+    fn fill(&mut self, k: i64) -> bool {
+        let Some((res, (sec, nanosec))) = self.collector.result(k) else {
+            return false;
+        };
+        let stamp = Time { sec, nanosec };
+        self.msg.header.stamp = stamp.clone();
+        for (e, r) in self.msg.arms.iter_mut().zip(res) {
+            e.header.stamp = stamp.clone();
+            set_wrench(&mut e.internal, &r.internal);
+            set_wrench(&mut e.external, &r.external);
+            set_wrench(&mut e.measured, &r.measured);
+        }
+        true
+    }
+
+    /// After the last turn: logs the counts, writes the summary, closes the container (once).
+    pub fn finish(&mut self) -> Result<(), NodeError> {
+        if self.finished {
+            return Ok(());
+        }
+        self.finished = true;
+        let c = self.counts();
         log_info!(
             self.node.logger(),
-            "published {published} internal wrench arrays"
+            "published {} internal wrench arrays ({} republished after resends, {} incomplete steps superseded, {} late wrenches)",
+            c.published,
+            c.republished,
+            c.superseded,
+            c.late
         );
         if !self.summary_file.is_empty() {
-            self.write_summary(published)?;
+            self.write_summary(c)?;
         }
         self.node.container().close(Duration::from_millis(200));
         Ok(())
     }
 
-    fn write_summary(&self, published: u64) -> Result<(), NodeError> {
+    /// Turns on this thread until shutdown (sleeping on the subscriptions while idle), then [`Self::finish`].
+    pub fn run(mut self) -> Result<(), NodeError> {
+        let stop = self.node.shutdown().clone();
+        let receivers: Vec<_> = self.subs.iter().map(|s| s.receiver().clone()).collect();
+        let mut sel = Select::new();
+        for r in &receivers {
+            sel.recv(r);
+        }
+        sel.recv(stop.receiver());
+        while !stop.is_triggered() {
+            if let Turn::Idle { .. } = self.spin_once(Instant::now())? {
+                // ready, not recv: the next turn takes the message (200 ms: shutdown polled as well)
+                let _ = sel.ready_timeout(Duration::from_millis(200));
+            }
+        }
+        self.finish()
+    }
+
+    fn write_summary(&self, c: Counts) -> Result<(), NodeError> {
         let arms: Vec<serde_json::Value> = self
             .arms
             .iter()
@@ -412,7 +508,13 @@ impl InternalWrenchNode {
                 })
             })
             .collect();
-        let v = serde_json::json!({ "published": published, "arms": arms });
+        let v = serde_json::json!({
+            "published": c.published,
+            "republished": c.republished,
+            "superseded": c.superseded,
+            "late": c.late,
+            "arms": arms,
+        });
         let file = PathBuf::from(&self.summary_file);
         std::fs::write(
             &file,

@@ -1,10 +1,13 @@
-//! No allocation on the internal wrench node's per-step computation: every arm's sensor wrench to the
-//! object frame (`ArmGeometry::to_object`) and the internal/external split (24)-(26) (`analysis::split`) for
-//! the paper's four arms, 1000 steps after a warm-up, counted by a counting global allocator. Not covered
+//! No allocation on the internal wrench node's per-step computation: the per-step bookkeeping
+//! (`collect::Collector`: offer per arm, with arm 1 a step ahead and a full resend every 10th step), every
+//! arm's sensor wrench to the object frame (`ArmGeometry::to_object`) and the internal/external split
+//! (24)-(26) (`analysis::split`) for the paper's four arms, 1000 steps after a warm-up, counted by a
+//! counting global allocator. Not covered
 //! (private to the node's loop, reported instead): building the InternalWrenchArray message per step
 //! (a Vec of per-arm entries with their String names) and the runtime's publish path.
 
 use coop_internal_wrench_node::analysis::{split, ArmGeometry, ArmWrenches};
+use coop_internal_wrench_node::collect::{Collector, Offer};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 
 #[global_allocator]
@@ -42,13 +45,42 @@ fn a_thousand_internal_wrench_steps_allocate_nothing() {
         .collect();
     let mut f = [Vector6::zeros(); 4];
     let mut out = [ArmWrenches::default(); 4];
-    let step = |k: usize, f: &mut [Vector6<f64>; 4], out: &mut [ArmWrenches; 4]| {
-        for (i, g) in geo.iter().enumerate() {
-            let s = (k as f64 * 1e-3 + i as f64).sin();
-            let h = Vector6::new(0.5 * s, -0.2, -7.8 + s, 0.01, 0.02 * s, 0.0);
-            f[i] = g.to_object(&h);
+    let mut c = Collector::new(4);
+    c.offer(0, 0, (0, 0), Vector6::new(0.0, -0.2, -7.8, 0.01, 0.0, 0.0));
+    let (mut computed, mut resent) = (0u64, 0u64);
+    let h = |i: usize, k: i64| {
+        let s = (k as f64 * 1e-3 + i as f64).sin();
+        Vector6::new(0.5 * s, -0.2, -7.8 + s, 0.01, 0.02 * s, 0.0)
+    };
+    let mut step = |k: i64, f: &mut [Vector6<f64>; 4], out: &mut [ArmWrenches; 4]| {
+        let mut offers = [Offer::Pending; 5];
+        offers[0] = c.offer(0, k + 1, (0, 0), h(0, k + 1)); // arm 1 a step ahead
+        for i in 1..4 {
+            offers[i] = c.offer(i, k, (0, 0), h(i, k));
         }
-        assert!(split(&rho, f, out));
+        if k % 10 == 5 {
+            for i in 0..4 {
+                offers[4] = c.offer(i, k, (0, 0), h(i, k));
+            }
+        }
+        for o in offers {
+            match o {
+                Offer::Complete(s) => {
+                    let raw = c.wrenches(s).expect("complete step");
+                    for (i, g) in geo.iter().enumerate() {
+                        f[i] = g.to_object(&raw[i]);
+                    }
+                    split(&rho, f, out).unwrap();
+                    c.set_result(s, out);
+                    computed += 1;
+                }
+                Offer::Resent(s) => {
+                    assert!(c.result(s).is_some());
+                    resent += 1;
+                }
+                _ => {}
+            }
+        }
     };
     for k in 0..100 {
         step(k, &mut f, &mut out);
@@ -59,6 +91,7 @@ fn a_thousand_internal_wrench_steps_allocate_nothing() {
         }
     });
     assert_eq!(n, 0, "{n} allocations in 1000 internal wrench steps");
+    assert_eq!((computed, resent), (1100, 110), "every step computed once");
     // the split is a decomposition: internal + external = measured, for every arm
     for o in &out {
         assert!((o.internal + o.external - o.measured).norm() < 1e-9);
