@@ -5,40 +5,15 @@ use coop_control::arm_step::{arm_step, ArmInputs, ArmParams, ArmState};
 use coop_control::grasp::GraspGeometry;
 use coop_control::kinematics::{ArmKinematics, ModelKinematics};
 use nalgebra::{Isometry3, SVector, Vector6};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    // only allocations made by the thread under test while armed are counted (the test harness has
-    // its own threads)
-    static ARMED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn count() {
-    if ARMED.try_with(|a| a.get()).unwrap_or(false) {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: coop_test_support::alloc::Counting = coop_test_support::alloc::Counting;
+use coop_test_support::alloc::allocations;
+
+#[test]
+fn the_counting_allocator_counts() {
+    coop_test_support::alloc::assert_counts();
+}
 
 #[test]
 fn arm_step_does_not_allocate() {
@@ -51,12 +26,10 @@ fn arm_step_does_not_allocate() {
     let mut q = q0;
     let mut ma = coop_control::internal::MovingAverage::<6>::with_duration(0.3, 0.001);
     let sensor_in_ee = Isometry3::translation(-0.15, 0.0, 0.0);
-    let before = ALLOCS.load(Ordering::SeqCst);
     let mut acc = 0.0;
+    let mut total = 0;
     let mut first = None;
-    ARMED.with(|a| a.set(true));
     for k in 0..2000 {
-        let n0 = ALLOCS.load(Ordering::SeqCst);
         let t = k as f64 * 0.001;
         let inp = ArmInputs {
             q,
@@ -65,25 +38,20 @@ fn arm_step_does_not_allocate() {
             object_twist: Vector6::new(0.05 * t.cos(), 0.05 * t.sin(), 0.0, 0.0, 0.0, 0.01),
             platform_compensation: Vector6::new(0.01, 0.0, 0.0, 0.0, 0.0, 0.02),
         };
-        let out = arm_step(&params, &mut state, &mut kin, &inp);
+        let (n, out) = allocations(|| {
+            let out = arm_step(&params, &mut state, &mut kin, &inp);
+            acc += ma.push(out.delta_f)[0] + out.q_r_ddot[3];
+            out
+        });
         q = out.q_r;
-        acc += ma.push(out.delta_f)[0] + out.q_r_ddot[3];
-        if first.is_none() && ALLOCS.load(Ordering::SeqCst) != n0 {
+        total += n;
+        if first.is_none() && n != 0 {
             first = Some(k);
         }
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
-    // the counter does see allocations of this thread
-    let probe = std::hint::black_box(vec![1u8; 64]);
-    let after_probe = ALLOCS.load(Ordering::SeqCst);
-    ARMED.with(|a| a.set(false));
-    drop(probe);
-    assert_eq!(after_probe, after + 1, "counting allocator not active");
     assert!(acc.is_finite());
     assert_eq!(
-        after - before,
-        0,
-        "arm_step allocated {} times in 2000 cycles, first in cycle {first:?}",
-        after - before
+        total, 0,
+        "arm_step allocated {total} times in 2000 cycles, first in cycle {first:?}"
     );
 }

@@ -15,38 +15,15 @@ use coop_control::internal_force_feedback::{
 use coop_control::load_distribution::{LoadDistribution, WeightedPseudoInverse};
 use coop_control::object::GraspMatrix;
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static ARMED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn count() {
-    if ARMED.try_with(|a| a.get()).unwrap_or(false) {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: coop_test_support::alloc::Counting = coop_test_support::alloc::Counting;
+use coop_test_support::alloc::allocations;
+
+#[test]
+fn the_counting_allocator_counts() {
+    coop_test_support::alloc::assert_counts();
+}
 
 #[test]
 fn issue9_steps_do_not_allocate() {
@@ -72,41 +49,43 @@ fn issue9_steps_do_not_allocate() {
 
     let (mut saturated, mut projected, mut dead, mut converged) = (false, false, false, false);
     let mut acc = 0.0;
-    ARMED.with(|a| a.set(true));
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for step in 0..5000 {
-        let t = step as f64 * 0.001;
-        // large errors first (clamps, projection), then small ones (dead zone, convergence)
-        let amp = if step < 2000 { 20.0 } else { 0.01 };
-        let wrenches = [
-            Vector6::new(amp * t.sin(), -2.0, -7.8, 0.1, 0.2, 0.0),
-            Vector6::new(-1.5, 2.0, -7.9, -0.1, 0.2, 0.05),
-            Vector6::new(0.5, -1.0, -8.0, 0.1, -0.2, 0.0),
-            Vector6::new(amp, 1.0, -7.7, 0.0, 0.1, -0.05),
-        ];
-        let f_obj = gm.object_wrench(&wrenches);
-        let weight = Vector6::new(0.0, 0.0, -3.2 * 9.81, 0.0, 0.0, 0.0);
-        let f_int = split.internal_of(3, &wrenches[3], &f_obj);
-        let target = load.internal_target_of(3, &split, &weight);
-        let hg = load.gravity_load(3, 3.2, &Vector3::new(0.0, 0.0, -9.81));
-        let all = split.internal(&wrenches);
-        let e = if step < 2000 {
-            f_int - target
-        } else {
-            Vector6::repeat(0.001)
-        };
-        let fo =
-            internal_force_feedback_step(&fbp, &mut fbs, &rotate_wrench(&r, &e), &Vector6::zeros());
-        let twist = Vector6::new(0.08, 0.02 * t.cos(), 0.0, 0.0, 0.0, 0.1);
-        let go = grasp_estimation_step(&estp, &mut ests, &twist, &e);
-        saturated |= fo.saturated;
-        projected |= go.projected;
-        dead |= go.in_dead_zone;
-        converged |= go.converged;
-        acc += fo.twist[0] + go.estimate.rho[0] + hg[2] + all[1][0];
-    }
-    let n = ALLOCS.load(Ordering::SeqCst) - before;
-    ARMED.with(|a| a.set(false));
+    let (n, ()) = allocations(|| {
+        for step in 0..5000 {
+            let t = step as f64 * 0.001;
+            // large errors first (clamps, projection), then small ones (dead zone, convergence)
+            let amp = if step < 2000 { 20.0 } else { 0.01 };
+            let wrenches = [
+                Vector6::new(amp * t.sin(), -2.0, -7.8, 0.1, 0.2, 0.0),
+                Vector6::new(-1.5, 2.0, -7.9, -0.1, 0.2, 0.05),
+                Vector6::new(0.5, -1.0, -8.0, 0.1, -0.2, 0.0),
+                Vector6::new(amp, 1.0, -7.7, 0.0, 0.1, -0.05),
+            ];
+            let f_obj = gm.object_wrench(&wrenches);
+            let weight = Vector6::new(0.0, 0.0, -3.2 * 9.81, 0.0, 0.0, 0.0);
+            let f_int = split.internal_of(3, &wrenches[3], &f_obj);
+            let target = load.internal_target_of(3, &split, &weight);
+            let hg = load.gravity_load(3, 3.2, &Vector3::new(0.0, 0.0, -9.81));
+            let all = split.internal(&wrenches);
+            let e = if step < 2000 {
+                f_int - target
+            } else {
+                Vector6::repeat(0.001)
+            };
+            let fo = internal_force_feedback_step(
+                &fbp,
+                &mut fbs,
+                &rotate_wrench(&r, &e),
+                &Vector6::zeros(),
+            );
+            let twist = Vector6::new(0.08, 0.02 * t.cos(), 0.0, 0.0, 0.0, 0.1);
+            let go = grasp_estimation_step(&estp, &mut ests, &twist, &e);
+            saturated |= fo.saturated;
+            projected |= go.projected;
+            dead |= go.in_dead_zone;
+            converged |= go.converged;
+            acc += fo.twist[0] + go.estimate.rho[0] + hg[2] + all[1][0];
+        }
+    });
     assert!(acc.is_finite());
     assert!(
         saturated && projected && dead && converged,
