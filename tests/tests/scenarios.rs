@@ -163,3 +163,20 @@ fn load_shares_hold_with_and_without_the_feedback() {
         }
     }
 }
+
+#[test]
+fn a_push_deflects_the_object_by_the_requested_object_stiffness() {
+    let _g = lock();
+    // 4 s: the 20 N push (1.2-3.5 s) only; the 30 N m push is in the full run (scenario.sh impedance)
+    let r = scenario("impedance", 4.0, 83);
+    let dx = |v| f(&run(&r, v)["push_deflection_x"]);
+    // on: every arm's impedance from K_o,tt = 1600 N/m (params/scenario_impedance_on.yaml): 20 N / 1600
+    // N/m = 12.5 mm (plus the grasp springs' and computed-torque compliance); off: the paper's arms
+    // (K_o,tt = 800 N/m, slower: 25 mm static, not settled in the window) deflect clearly more
+    let (off, on) = (dx("off"), dx("on"));
+    assert!(
+        (on - 0.0125).abs() < 0.15 * 0.0125,
+        "on: deflection {on} m, requested 20 N / 1600 N/m = 0.0125 m"
+    );
+    assert!(off > 1.25 * on, "off {off} m vs on {on} m");
+}
