@@ -6,7 +6,7 @@
 //! - `loan`: `publish_from(&out)` (a loaned message overwritten by `clone_from`) and the
 //!   subscribers `recycle` (no allocation in the steady state: tests/loan.rs).
 //!
-//! `cargo bench -p coop_runtime --bench loan`. ROS domain 43 (no DDS traffic: no reader
+//! `cargo bench -p coop_runtime --bench loan`. ROS domain 49 (no DDS traffic: no reader
 //! outside the container).
 
 use coop_msgs::sensor_msgs::JointState;
@@ -18,7 +18,7 @@ fn container() -> Container {
     Container::new(
         RosArgs::default(),
         ContainerOptions {
-            domain_id: Some(43),
+            domain_id: Some(49),
             localhost_only: Some(true),
             signal_handlers: false,
         },
