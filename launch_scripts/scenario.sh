@@ -82,8 +82,9 @@ for n in $names; do
       echo "scenario.sh: $n/$v: the team failed (logs in $rdir/logs, $rdir/team.log); summarising what was recorded" >&2
     fi
     kill -INT "$recorder_pid"; wait "$recorder_pid" || true; recorder_pid=""
+    trace=(); [ -f "$rdir/logs/object_trace.csv" ] && trace=(--trace "$rdir/logs/object_trace.csv")
     "$bin/coop-scenario" summarize --bag "$rdir/bag" --scenario "$n" --variant "$v" --world "$world" \
-      --out "$rdir/summary.json"
+      --out "$rdir/summary.json" "${trace[@]}"
     summaries+=("$rdir/summary.json")
   done
 done

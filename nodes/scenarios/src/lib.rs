@@ -73,6 +73,10 @@ pub struct Run {
     pub internal: Vec<ArmSamples>,
     pub object_pose: Vec<(f64, Isometry3<f64>)>,
     pub desired_pose: Vec<(f64, Isometry3<f64>)>,
+    /// The sim bridge's own object trace (`logs/object_trace.csv`, every 10th step, complete), if read:
+    /// the push deflections use it instead of the best-effort recorded `/object/pose`, whose gaps
+    /// (20 % of the samples lost in one loaded CI run) moved a window mean by 15 %.
+    pub object_trace: Vec<(f64, Isometry3<f64>)>,
     /// By arm name.
     pub estimates: BTreeMap<String, Vec<Estimate>>,
 }
@@ -297,6 +301,55 @@ pub fn true_grasps(world_file: &Path) -> Result<TrueGrasps, ScenarioError> {
     Ok(out)
 }
 
+/// Reads the sim bridge's object trace CSV (header with `t,x,y,z,qw,qx,qy,qz` among its columns):
+/// `(t, object pose)`, sim time from step 0. A bad line is an error naming the file and the line.
+pub fn read_object_trace(path: &Path) -> Result<Vec<(f64, Isometry3<f64>)>, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ferr(path, e))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or_else(|| ferr(path, "empty trace"))?
+        .split(',')
+        .collect();
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h.trim() == n)
+            .ok_or_else(|| ferr(path, format!("no column '{n}' in the header")))
+    };
+    let idx = [
+        col("t")?,
+        col("x")?,
+        col("y")?,
+        col("z")?,
+        col("qw")?,
+        col("qx")?,
+        col("qy")?,
+        col("qz")?,
+    ];
+    let mut out = vec![];
+    for (i, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        let mut v = [0.0; 8];
+        for (k, &c) in idx.iter().enumerate() {
+            v[k] = f
+                .get(c)
+                .and_then(|x| x.trim().parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| ferr(path, format!("line {}: column {c} is not a number", i + 2)))?;
+        }
+        let q = UnitQuaternion::from_quaternion(Quaternion::new(v[4], v[5], v[6], v[7]));
+        out.push((
+            v[0],
+            Isometry3::from_parts(Translation3::new(v[1], v[2], v[3]), q),
+        ));
+    }
+    Ok(out)
+}
+
 fn window_mean<T: Copy>(s: &[(f64, T)], a: f64, b: f64, f: impl Fn(T) -> f64) -> Option<f64> {
     let v: Vec<f64> = s
         .iter()
@@ -411,8 +464,12 @@ pub fn summarize(
         );
     }
     if let Some([before, fw, tw]) = push_windows {
-        let p: Vec<(f64, Isometry3<f64>)> =
-            run.object_pose.iter().map(|(t, p)| (t - t0, *p)).collect();
+        let src = if run.object_trace.is_empty() {
+            &run.object_pose
+        } else {
+            &run.object_trace
+        };
+        let p: Vec<(f64, Isometry3<f64>)> = src.iter().map(|(t, p)| (t - t0, *p)).collect();
         let x0 = window_mean(&p, before.0, before.1, |q| q.translation.x);
         let y0 = window_mean(&p, before.0, before.1, |q| q.rotation.euler_angles().2);
         let x1 = window_mean(&p, fw.0, fw.1, |q| q.translation.x);
@@ -726,5 +783,49 @@ mod tests {
         on.arms[3].std = 1.0;
         assert_eq!(report_lines(Some(&off), Some(&on))[0].met, Some(false));
         assert!(markdown(&l).contains("| eight | sigma(f4)"));
+    }
+
+    #[test]
+    fn the_object_trace_is_read_by_its_header_and_bad_lines_are_named() {
+        let dir = std::env::temp_dir().join(format!("coop_scenarios_trace_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("object_trace.csv");
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        std::fs::write(
+            &f,
+            format!("step,t,x,y,z,qw,qx,qy,qz,platform1_x\n0,0e0,1.0,2.0,3.0,1.0,0.0,0.0,0.0,9\n10,1e-2,1.5,2.0,3.0,{h},0.0,0.0,{h},9\n"),
+        )
+        .unwrap();
+        let tr = read_object_trace(&f).unwrap();
+        assert_eq!(tr.len(), 2);
+        assert!((tr[1].0 - 0.01).abs() < 1e-15 && (tr[1].1.translation.x - 1.5).abs() < 1e-15);
+        assert!((tr[1].1.rotation.euler_angles().2 - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // the push windows use the trace when there is one (here: the only pose source)
+        let run = Run {
+            object_trace: (0..100)
+                .map(|k| {
+                    let t = k as f64 * 0.1;
+                    let x = if t >= 2.0 { 0.0125 } else { 0.0 };
+                    (t, Isometry3::translation(x, 0.0, 0.0))
+                })
+                .collect(),
+            ..Default::default()
+        };
+        let truth = TrueGrasps::default();
+        let s = summarize(
+            &run,
+            "push",
+            "on",
+            &truth,
+            Some([(0.8, 1.1), (2.0, 3.4), (5.0, 6.7)]),
+        );
+        assert!((s.push_deflection_x.unwrap() - 0.0125).abs() < 1e-12);
+        std::fs::write(&f, "t,x,y,z,qw,qx,qy,qz\n0,1,2,3,1,0,0,nan\n").unwrap();
+        let e = read_object_trace(&f).unwrap_err().to_string();
+        assert!(
+            e.contains("object_trace.csv") && e.contains("line 2"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -5,7 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use coop_scenarios::{markdown, report_lines, summarize, true_grasps, Run, ScenarioError, Summary};
+use coop_scenarios::{
+    markdown, read_object_trace, report_lines, summarize, true_grasps, Run, ScenarioError, Summary,
+};
 
 fn arg(args: &[String], name: &str) -> Result<String, ScenarioError> {
     args.iter()
@@ -29,7 +31,12 @@ fn run(args: &[String]) -> Result<(), ScenarioError> {
             let variant = arg(args, "--variant")?;
             let truth = true_grasps(Path::new(&arg(args, "--world")?))?;
             let out = PathBuf::from(arg(args, "--out")?);
-            let r = Run::read(&bag)?;
+            let mut r = Run::read(&bag)?;
+            // the sim's own complete trace for the push windows (the best-effort bag can have gaps)
+            if let Some(i) = args.iter().position(|a| a == "--trace") {
+                let p = PathBuf::from(args.get(i + 1).ok_or_else(|| ScenarioError::Usage("missing --trace FILE".into()))?);
+                r.object_trace = read_object_trace(&p)?;
+            }
             let windows = (scenario == "push" || scenario == "impedance").then_some([(0.8, 1.1), (2.0, 3.4), (5.0, 6.7)]);
             let s = summarize(&r, &scenario, &variant, &truth, windows);
             write(&out, &serde_json::to_string_pretty(&s).expect("serialisable"))?;
