@@ -81,7 +81,9 @@ for n in $names; do
     if ! bash launch_scripts/team.sh "${team_args[@]}" >"$rdir/team.log" 2>&1; then
       echo "scenario.sh: $n/$v: the team failed (logs in $rdir/logs, $rdir/team.log); summarising what was recorded" >&2
     fi
-    kill -INT "$recorder_pid"; wait "$recorder_pid" || true; recorder_pid=""
+    # a recorder that died (e.g. a full disk) must not end the script without the report (set -e)
+    kill -INT "$recorder_pid" 2>/dev/null || echo "scenario.sh: $n/$v: the recorder had already exited (see $rdir/recorder.log)" >&2
+    wait "$recorder_pid" || true; recorder_pid=""
     trace=(); [ -f "$rdir/logs/object_trace.csv" ] && trace=(--trace "$rdir/logs/object_trace.csv")
     "$bin/coop-scenario" summarize --bag "$rdir/bag" --scenario "$n" --variant "$v" --world "$world" \
       --out "$rdir/summary.json" "${trace[@]}"
