@@ -12,6 +12,9 @@
 //!   internal forces (the world must settle, not just run);
 //! - per process: CPU (utime + stime of /proc/<pid>/stat over the stepping window) and peak RSS (VmHWM).
 //!
+//! - [`hop`] (`coop-bench hop`): one DDS hop between two containers of this host with the suite's runtime:
+//!   round-trip latency, CPU and thread wake-ups per message.
+//!
 //! Results: JSON (`results.json`, schema [`report::SCHEMA`], checked by [`report::validate`]) and a table
 //! ([`report::table`]). `coop-bench run --quick` is the CI variant (short runs), the full mode runs every
 //! lockstep case for >= 10 simulated s and every realtime case for >= 20 s.
@@ -19,6 +22,7 @@
 pub mod cases;
 pub mod errors;
 pub mod gen_team;
+pub mod hop;
 pub mod procstat;
 pub mod report;
 

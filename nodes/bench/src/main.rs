@@ -8,6 +8,11 @@
 //!       writes the generated N-arm team: DIR/team_Narms.yaml and DIR/world_Narms.yaml (default params/scale).
 //!   coop-bench check FILE      validates a results.json (schema, every figure finite and positive)
 //!   coop-bench table FILE      prints the table of a results.json
+//!   coop-bench hop [--domain N] [--rate HZ] [--seconds S] [--warmup S] [--only joint_state|small]...
+//!                  [--fifo] [--out FILE]
+//!       one DDS hop between two containers (this process and a child `coop-bench hop-echo`): round trip
+//!       ping -> echo -> pong at HZ (default 1000) for S s (default 5) per payload, reliable keep-last 10;
+//!       prints JSON (latency median/p99/p99.9/max, CPU and thread runs per round trip). Default domain 18.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -228,6 +233,56 @@ fn read_results(path: &str) -> Result<Value, BenchError> {
     })
 }
 
+fn cmd_hop(args: &[String]) -> Result<bool, BenchError> {
+    let mut cfg = coop_bench::hop::HopConfig::default();
+    let mut out: Option<PathBuf> = None;
+    let num = |s: &str, opt: &str| -> Result<f64, BenchError> {
+        s.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .ok_or_else(|| BenchError::Usage(format!("{opt} needs a positive number, got '{s}'")))
+    };
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--domain" => {
+                cfg.domain = value(args, &mut i, "--domain")?
+                    .parse()
+                    .ok()
+                    .filter(|&d: &u16| d <= 232)
+                    .ok_or_else(|| BenchError::Usage("--domain needs a number 0..232".into()))?
+            }
+            "--rate" => cfg.rate_hz = num(value(args, &mut i, "--rate")?, "--rate")?,
+            "--seconds" => cfg.seconds = num(value(args, &mut i, "--seconds")?, "--seconds")?,
+            "--warmup" => cfg.warmup_s = num(value(args, &mut i, "--warmup")?, "--warmup")?,
+            "--only" => cfg.only.push(value(args, &mut i, "--only")?.to_string()),
+            "--fifo" => cfg.fifo = true,
+            "--out" => out = Some(value(args, &mut i, "--out")?.into()),
+            o => {
+                return Err(BenchError::Usage(format!(
+                    "hop: unknown option '{o}'\n{}",
+                    usage()
+                )))
+            }
+        }
+        i += 1;
+    }
+    for o in &cfg.only {
+        if !coop_bench::hop::PAYLOADS.iter().any(|p| p.0 == o) {
+            return Err(BenchError::Usage(format!(
+                "hop: --only takes joint_state or small, got '{o}'"
+            )));
+        }
+    }
+    let v = coop_bench::hop::run(&cfg)?;
+    let text = serde_json::to_string_pretty(&v).expect("json") + "\n";
+    if let Some(f) = out {
+        std::fs::write(&f, &text).map_err(|e| BenchError::io(&f, e))?;
+    }
+    print!("{text}");
+    Ok(true)
+}
+
 fn real_main() -> Result<bool, BenchError> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(|s| s.as_str()) {
@@ -264,6 +319,26 @@ fn real_main() -> Result<bool, BenchError> {
                 .get(1)
                 .ok_or_else(|| BenchError::Usage("table needs a results.json".into()))?;
             print!("{}", report::table(&read_results(f)?));
+            Ok(true)
+        }
+        Some("hop") => cmd_hop(&args[1..]),
+        Some("hop-echo") => {
+            let mut domain = 18;
+            let mut fifo = false;
+            let mut i = 1;
+            while i < args.len() {
+                match args[i].as_str() {
+                    "--domain" => {
+                        domain = value(&args, &mut i, "--domain")?
+                            .parse()
+                            .map_err(|_| BenchError::Usage("--domain needs a number".into()))?
+                    }
+                    "--fifo" => fifo = true,
+                    o => return Err(BenchError::Usage(format!("hop-echo: unknown option '{o}'"))),
+                }
+                i += 1;
+            }
+            coop_bench::hop::echo_main(domain, fifo)?;
             Ok(true)
         }
         Some("-h") | Some("--help") => {

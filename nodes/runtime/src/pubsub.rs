@@ -659,12 +659,15 @@ impl<T: Message> PumpItem for DdsSubItem<T> {
 
     fn on_ready(&mut self) -> bool {
         let mut errors = 0;
+        crate::pump::count(&self.topic, 2);
         loop {
             match self.reader.take() {
                 Ok(Some((msg, info))) => {
                     if prefix_of(info.publisher_gid()) == self.own_prefix {
+                        crate::pump::count(&self.topic, 1);
                         continue; // came in memory
                     }
+                    crate::pump::count(&self.topic, 0);
                     let alive = match &self.faults {
                         Some(f) => f.admit(msg),
                         None => self.sink.push(msg),

@@ -2,6 +2,11 @@
 //! (subscriptions and service servers) with mio and handing what arrives to in-memory
 //! queues, so node loops block on channels; what one poll round takes is handed over in one
 //! [`crate::Batch`], so a node woken by it finds all of its messages of that round at once.
+//!
+//! `COOP_DDS_STATS=1`: the pump counts, per topic, the DDS samples it took (from other
+//! participants) and those of this container's own writers it skipped (they came in memory),
+//! and prints the counts to stderr when it stops (`coop_runtime: DDS stats ...`), so the
+//! samples that cross between containers per lockstep step can be read off a run.
 
 use std::collections::HashMap;
 use std::io;
@@ -22,6 +27,60 @@ pub(crate) trait PumpItem: Send {
 }
 
 const WAKE: Token = Token(0);
+
+/// Is `COOP_DDS_STATS=1` set (read once)?
+pub(crate) fn stats_enabled() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var("COOP_DDS_STATS").is_ok_and(|v| v.trim() == "1"))
+}
+
+std::thread_local! {
+    /// Per topic: (samples taken from other participants, own samples skipped, poll rounds
+    /// that found the topic ready). Only the pump thread (and `Pump::add`) counts.
+    static STATS: std::cell::RefCell<std::collections::BTreeMap<String, [u64; 3]>> =
+        const { std::cell::RefCell::new(std::collections::BTreeMap::new()) };
+}
+
+/// Counts one sample of `topic` (slot 0: taken, 1: own skipped, 2: a ready round); a no-op
+/// unless [`stats_enabled`].
+pub(crate) fn count(topic: &str, slot: usize) {
+    if !stats_enabled() {
+        return;
+    }
+    STATS.with(|s| {
+        let mut s = s.borrow_mut();
+        match s.get_mut(topic) {
+            Some(c) => c[slot] += 1,
+            None => {
+                let mut c = [0u64; 3];
+                c[slot] = 1;
+                s.insert(topic.to_string(), c);
+            }
+        }
+    });
+}
+
+fn print_stats(rounds: u64) {
+    if !stats_enabled() {
+        return;
+    }
+    let pid = std::process::id();
+    STATS.with(|s| {
+        let s = s.borrow();
+        let (mut taken, mut own) = (0, 0);
+        for (t, c) in s.iter() {
+            taken += c[0];
+            own += c[1];
+            eprintln!(
+                "coop_runtime: DDS stats pid {pid}: {t}: taken {} own-skipped {} ready {}",
+                c[0], c[1], c[2]
+            );
+        }
+        eprintln!(
+            "coop_runtime: DDS stats pid {pid}: total taken {taken} own-skipped {own} pump rounds {rounds}"
+        );
+    });
+}
 
 struct Shared {
     items: Mutex<HashMap<Token, Box<dyn PumpItem>>>,
@@ -50,6 +109,7 @@ impl Pump {
             .name("coop_dds_pump".into())
             .spawn(move || {
                 let mut events = Events::with_capacity(256);
+                let mut rounds = 0u64;
                 loop {
                     if let Err(e) = poll.poll(&mut events, Some(Duration::from_millis(500))) {
                         if e.kind() != io::ErrorKind::Interrupted {
@@ -58,8 +118,10 @@ impl Pump {
                         continue;
                     }
                     if sh.stop.load(Ordering::Acquire) {
+                        print_stats(rounds);
                         break;
                     }
+                    rounds += 1;
                     let mut items = sh.items.lock().unwrap();
                     // What one poll round takes from DDS reaches each node together (one
                     // wake-up of a node for, say, its joint state and wrench of a step).
