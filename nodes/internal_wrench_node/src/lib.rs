@@ -370,6 +370,7 @@ impl InternalWrenchNode {
             while let Some(m) = self.subs[i].try_recv() {
                 busy = true;
                 self.on_wrench(i, &m)?;
+                self.subs[i].recycle(m); // back to the topic's pool (coop_runtime::loan)
             }
         }
         Ok(if busy {
@@ -393,7 +394,7 @@ impl InternalWrenchNode {
                 // what a waiting arm needs is k-1 (its team input of step k); k for one a step behind
                 for s in [k - 1, k] {
                     if self.fill(s) {
-                        self.publisher.publish(self.msg.clone())?;
+                        self.publisher.publish_from(&self.msg)?;
                         self.counts.republished += 1;
                     }
                 }
@@ -427,7 +428,7 @@ impl InternalWrenchNode {
             st.sum_sq += smooth * smooth;
         }
         if self.fill(k) {
-            self.publisher.publish(self.msg.clone())?;
+            self.publisher.publish_from(&self.msg)?;
             self.counts.published += 1;
         }
         Ok(())

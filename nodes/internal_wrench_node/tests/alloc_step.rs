@@ -55,8 +55,8 @@ fn a_thousand_internal_wrench_steps_allocate_nothing() {
     let mut step = |k: i64, f: &mut [Vector6<f64>; 4], out: &mut [ArmWrenches; 4]| {
         let mut offers = [Offer::Pending; 5];
         offers[0] = c.offer(0, k + 1, (0, 0), h(0, k + 1)); // arm 1 a step ahead
-        for i in 1..4 {
-            offers[i] = c.offer(i, k, (0, 0), h(i, k));
+        for (i, o) in offers.iter_mut().enumerate().take(4).skip(1) {
+            *o = c.offer(i, k, (0, 0), h(i, k));
         }
         if k % 10 == 5 {
             for i in 0..4 {

@@ -223,8 +223,8 @@ fn every_lockstep_step_gets_exactly_one_internal_wrench_with_an_arm_ahead_and_re
     for k in 0..STEPS {
         // arm 1's next step is queued before the other arms' current one
         pubs[0].publish(msg(0, k + 1)).unwrap();
-        for i in 1..4 {
-            pubs[i].publish(msg(i, k)).unwrap();
+        for (i, p) in pubs.iter().enumerate().skip(1) {
+            p.publish(msg(i, k)).unwrap();
         }
         let m = recv(&format!("first publication of step {k}"));
         assert_eq!(step_of(&m), k, "step {k} expected, got {}", step_of(&m));
