@@ -7,6 +7,7 @@
 
 mod common;
 
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -15,6 +16,41 @@ use common::*;
 const PARAMS: &str = "params/team_2arms.yaml";
 const ARMS: [&str; 2] = ["arm1", "arm2"];
 const PLATFORMS: [&str; 1] = ["platform1"];
+
+/// The two-arm team of [`PARAMS`] as separate processes (not started): `mode`, `duration` s, on `domain`,
+/// logs in `logs`, `sim_extra` appended to the sim bridge's arguments.
+fn two_arm_team(mode: &str, duration: f64, domain: u16, logs: &Path, sim_extra: &[&str]) -> Team {
+    Team::new(
+        PARAMS, &ARMS, &PLATFORMS, mode, duration, domain, logs, sim_extra,
+    )
+}
+
+/// Waits (90 s at most) until the sim bridge has simulated 1 s.
+fn wait_one_simulated_second(team: &Team, logs: &Path) {
+    assert!(
+        team.wait_log("sim_bridge", "progress: t = 1 s", Duration::from_secs(90))
+            .is_some(),
+        "{}",
+        logs_text(logs)
+    );
+}
+
+/// Waits (10 s at most) for the sim bridge's safe stop; the wall time from `since` to it, ms.
+fn wait_safe_stop(team: &Team, logs: &Path, since: Instant) -> f64 {
+    team.wait_log("sim_bridge", "STOPPED at step", Duration::from_secs(10))
+        .unwrap_or_else(|| panic!("no safe stop after the kill\n{}", logs_text(logs)));
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// The recorded bag, read by the Python mcap reader (tests/python/faults_bag_check.py).
+fn bag_check(bag: &Path) -> serde_json::Value {
+    let out = Command::new(venv_python())
+        .arg(workspace_root().join("tests/python/faults_bag_check.py"))
+        .arg(bag)
+        .output()
+        .expect("bag check");
+    json_out(&out, "bag check")
+}
 
 fn lock() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
@@ -50,16 +86,7 @@ fn bad_inputs_and_refused_parameter_sets_leave_a_lockstep_run_bit_identical() {
     let duration = 2.5;
     // the clean reference run
     let clean = log_dir("faults_clean");
-    let mut team = Team::new(
-        PARAMS,
-        &ARMS,
-        &PLATFORMS,
-        "lockstep",
-        duration,
-        190,
-        &clean,
-        &[],
-    );
+    let mut team = two_arm_team("lockstep", duration, 190, &clean, &[]);
     team.start_all();
     let s = team.wait("sim_bridge", Duration::from_secs(120));
     assert!(
@@ -97,16 +124,7 @@ fn bad_inputs_and_refused_parameter_sets_leave_a_lockstep_run_bit_identical() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("injector");
-    let mut team = Team::new(
-        PARAMS,
-        &ARMS,
-        &PLATFORMS,
-        "lockstep",
-        duration,
-        domain,
-        &logs,
-        &[],
-    );
+    let mut team = two_arm_team("lockstep", duration, domain, &logs, &[]);
     team.start_all();
     let out = inj.wait_with_output().expect("injector");
     let s = team.wait("sim_bridge", Duration::from_secs(120));
@@ -223,10 +241,7 @@ fn sigkill_of_an_arm_in_lockstep_stops_the_team_and_only_an_explicit_resume_rest
     let _g = lock();
     let logs = log_dir("faults_kill_arm");
     let domain = 192;
-    let mut team = Team::new(
-        PARAMS,
-        &ARMS,
-        &PLATFORMS,
+    let mut team = two_arm_team(
         "lockstep",
         3.0,
         domain,
@@ -239,19 +254,10 @@ fn sigkill_of_an_arm_in_lockstep_stops_the_team_and_only_an_explicit_resume_rest
         ],
     );
     team.start_all();
-    assert!(
-        team.wait_log("sim_bridge", "progress: t = 1 s", Duration::from_secs(90))
-            .is_some(),
-        "{}",
-        logs_text(&logs)
-    );
+    wait_one_simulated_second(&team, &logs);
     let t_kill = Instant::now();
     team.kill("arm2");
-    let stop = team
-        .wait_log("sim_bridge", "STOPPED at step", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("no safe stop after the kill\n{}", logs_text(&logs)));
-    let stop_ms = t_kill.elapsed().as_secs_f64() * 1e3;
-    let _ = stop;
+    let stop_ms = wait_safe_stop(&team, &logs, t_kill);
     let sim_log = team.log("sim_bridge");
     let line = sim_log
         .lines()
@@ -325,10 +331,7 @@ fn sigkill_of_a_base_coordinator_in_realtime_stops_the_team_and_the_bag_ends_at_
         domain,
         &logs.join("recorder.log"),
     );
-    let mut team = Team::new(
-        PARAMS,
-        &ARMS,
-        &PLATFORMS,
+    let mut team = two_arm_team(
         "realtime",
         30.0,
         domain,
@@ -350,9 +353,7 @@ fn sigkill_of_a_base_coordinator_in_realtime_stops_the_team_and_the_bag_ends_at_
     std::thread::sleep(Duration::from_millis(2500));
     let t_kill = Instant::now();
     team.kill("platform1");
-    team.wait_log("sim_bridge", "STOPPED at step", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("no safe stop after the kill\n{}", logs_text(&logs)));
-    let stop_ms = t_kill.elapsed().as_secs_f64() * 1e3;
+    let stop_ms = wait_safe_stop(&team, &logs, t_kill);
     let s = team.wait("sim_bridge", Duration::from_secs(20));
     assert_eq!(code(s), Some(3), "sim bridge {s}\n{}", logs_text(&logs));
     for n in ["arm1", "arm2", "object_trajectory"] {
@@ -382,12 +383,7 @@ fn sigkill_of_a_base_coordinator_in_realtime_stops_the_team_and_the_bag_ends_at_
     let v_end = f["platform_speed_at_end"].as_f64().unwrap();
     assert!(v_end < 1e-3, "platform still at {v_end} m/s after the hold");
     // the bag, with the Python mcap reader
-    let out = Command::new(venv_python())
-        .arg(workspace_root().join("tests/python/faults_bag_check.py"))
-        .arg(&bag)
-        .output()
-        .expect("bag check");
-    let b = json_out(&out, "bag check");
+    let b = bag_check(&bag);
     assert!(b["ok"].as_bool().unwrap(), "{b:#}");
     let st = b["statuses"].as_array().unwrap();
     assert!(
@@ -414,10 +410,7 @@ fn internal_force_above_the_limit_stops_the_team_at_the_limit() {
     let _g = lock();
     let logs = log_dir("faults_force");
     let limit = 3.0;
-    let mut team = Team::new(
-        PARAMS,
-        &ARMS,
-        &PLATFORMS,
+    let mut team = two_arm_team(
         "lockstep",
         4.0,
         194,
@@ -465,10 +458,7 @@ fn internal_force_above_the_limit_stops_the_team_at_the_limit() {
 fn a_ts_differing_from_the_sim_bridges_is_refused_at_run_time() {
     let _g = lock();
     let logs = log_dir("faults_ts");
-    let mut team = Team::new(
-        PARAMS,
-        &ARMS,
-        &PLATFORMS,
+    let mut team = two_arm_team(
         "lockstep",
         2.0,
         195,
@@ -641,10 +631,7 @@ fn sigkill_of_the_object_trajectory_in_lockstep_stops_the_team_naming_it() {
         domain,
         &logs.join("recorder.log"),
     );
-    let mut team = Team::new(
-        PARAMS,
-        &ARMS,
-        &PLATFORMS,
+    let mut team = two_arm_team(
         "lockstep",
         10.0,
         domain,
@@ -657,17 +644,10 @@ fn sigkill_of_the_object_trajectory_in_lockstep_stops_the_team_naming_it() {
         ],
     );
     team.start_all();
-    assert!(
-        team.wait_log("sim_bridge", "progress: t = 1 s", Duration::from_secs(90))
-            .is_some(),
-        "{}",
-        logs_text(&logs)
-    );
+    wait_one_simulated_second(&team, &logs);
     let t_kill = Instant::now();
     team.kill("object_trajectory");
-    team.wait_log("sim_bridge", "STOPPED at step", Duration::from_secs(10))
-        .unwrap_or_else(|| panic!("no safe stop after the kill\n{}", logs_text(&logs)));
-    let stop_ms = t_kill.elapsed().as_secs_f64() * 1e3;
+    let stop_ms = wait_safe_stop(&team, &logs, t_kill);
     let s = team.wait("sim_bridge", Duration::from_secs(20));
     assert_eq!(code(s), Some(3), "sim bridge {s}\n{}", logs_text(&logs));
     team.stop_all();
@@ -683,12 +663,7 @@ fn sigkill_of_the_object_trajectory_in_lockstep_stops_the_team_naming_it() {
         first.contains("object_trajectory (/object/desired_twist) silent"),
         "{reason}"
     );
-    let out = Command::new(venv_python())
-        .arg(workspace_root().join("tests/python/faults_bag_check.py"))
-        .arg(&bag)
-        .output()
-        .expect("bag check");
-    let b = json_out(&out, "bag check");
+    let b = bag_check(&bag);
     let st = b["statuses"].as_array().unwrap();
     let last = st.last().expect("statuses");
     assert_eq!(last[1], 3, "last status {last}");
