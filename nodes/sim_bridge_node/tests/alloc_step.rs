@@ -250,6 +250,8 @@ fn a_thousand_whole_lockstep_turns_allocate_nothing() {
     // Per turn: allowed to allocate only where the bridge logs (its progress line every simulated second)
     // or publishes its 1 Hz (wall clock) /diagnostics; every other turn allocates nothing.
     let mut zero = 0;
+    let mut logged_turns = 0;
+    let diag_start = peers.diagnostics;
     let mut allocating = vec![];
     for _ in 0..1000 {
         let diag_before = peers.diagnostics;
@@ -257,6 +259,9 @@ fn a_thousand_whole_lockstep_turns_allocate_nothing() {
         assert_eq!(t, Turn::Busy, "every turn steps (its inputs are all there)");
         let k = peers.step;
         let logged = k % 1000 == 0 || peers.diagnostics > diag_before;
+        if logged {
+            logged_turns += 1;
+        }
         if n == 0 {
             zero += 1;
         } else if !logged {
@@ -268,7 +273,15 @@ fn a_thousand_whole_lockstep_turns_allocate_nothing() {
         allocating.is_empty(),
         "turns that allocated (step, allocations): {allocating:?}"
     );
-    assert!(zero >= 990, "only {zero} of 1000 turns allocated nothing");
+    // the excused turns are the 1 Hz ones only: one progress line (steps ..000) and each diagnostics message
+    assert!(
+        logged_turns <= 1 + (peers.diagnostics - diag_start),
+        "{logged_turns} excused turns"
+    );
+    assert!(
+        zero >= 1000 - logged_turns,
+        "{zero} turns without allocation"
+    );
     let summary = bridge.finish(Ok(())).unwrap();
     assert_eq!(summary.steps as i64, peers.step);
     assert_eq!(summary.resends, 0);

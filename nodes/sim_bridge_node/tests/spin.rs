@@ -165,10 +165,12 @@ fn lockstep_turns_on_one_thread_wait_step_and_end_as_the_threaded_run() {
     assert_eq!(bridge.spin_once(Instant::now()).unwrap(), Turn::Busy);
     // nobody answered: the bridge waits, until its next deadline (diagnostics within 1 s; the resend is 30 s away)
     let now = Instant::now();
-    match bridge.spin_once(now).unwrap() {
+    let turn = bridge.spin_once(now).unwrap();
+    let after = Instant::now();
+    match turn {
         Turn::Idle { until: Some(u) } => {
             assert!(
-                u > now && u <= now + Duration::from_secs(1),
+                u > now && u <= after + Duration::from_secs(1),
                 "{u:?} vs {now:?}"
             );
         }
