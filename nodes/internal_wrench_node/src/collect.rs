@@ -25,8 +25,8 @@ use nalgebra::Vector6;
 
 use crate::analysis::{ArmWrenches, MAX_ARMS};
 
-/// Steps kept (one slot each, indexed by `k mod RING`).
-pub const RING: usize = 16;
+/// Steps kept (one slot each, indexed by `k mod RING`; also the node's wrench queue depth).
+pub const RING: usize = 64;
 
 /// What an offered wrench led to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

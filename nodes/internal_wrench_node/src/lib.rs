@@ -292,9 +292,13 @@ impl InternalWrenchNode {
         let subs = arms
             .iter()
             .map(|a| {
+                // as deep as the ring: a node a few dozen steps behind the team (not waited for)
+                // still sees every step instead of losing the oldest ones to keep-last 10
                 node.subscription::<WrenchStamped>(
                     &coop_graph::topics::wrench(a),
-                    qos::reliable_state(),
+                    qos::reliable_state().history(qos::History::KeepLast {
+                        depth: collect::RING,
+                    }),
                 )
             })
             .collect::<Result<Vec<_>, _>>()?;
