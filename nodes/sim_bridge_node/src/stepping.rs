@@ -81,9 +81,9 @@ impl Lockstep {
                 mask |= b;
             }
         }
-        if self.k != self.fresh_step {
+        if let Some(s) = self.cmd_step() {
             for (c, b) in self.cmds.iter().zip(cmd_bits) {
-                if !c.has(self.k - 1) {
+                if !c.has(s) {
                     mask |= b;
                 }
             }
@@ -91,10 +91,26 @@ impl Lockstep {
         mask
     }
 
+    /// The step whose cmd_vel step k waits for: k-1; none right after a resume; at step 0 cmd_vel(0)
+    /// (used at step 1, but waited for here: step 0 is resent until every platform's cmd_vel path
+    /// delivered once; a cmd_vel(0) lost while DDS was still matching would otherwise stall step 1
+    /// for good, the coordinator answering only the step its arms are at).
+    fn cmd_step(&self) -> Option<u64> {
+        if self.k == 0 {
+            Some(0)
+        } else if self.k == self.fresh_step {
+            None
+        } else {
+            Some(self.k - 1)
+        }
+    }
+
     fn complete(&self) -> bool {
         self.stopped.is_none()
             && self.refs.iter().all(|r| r.has(self.k))
-            && (self.k == self.fresh_step || self.cmds.iter().all(|c| c.has(self.k - 1)))
+            && self
+                .cmd_step()
+                .is_none_or(|s| self.cmds.iter().all(|c| c.has(s)))
     }
 }
 
@@ -349,7 +365,7 @@ impl SimBridge {
                 self.platforms
                     .iter()
                     .zip(&st.cmds)
-                    .filter(|(_, c)| k > st.fresh_step && !c.has(k - 1))
+                    .filter(|(_, c)| st.cmd_step().is_some_and(|s| !c.has(s)))
                     .map(|(p, _)| coop_graph::topics::cmd_vel(p)),
             )
             .collect()
