@@ -4,7 +4,8 @@
 #
 #   launch_scripts/shape_team.sh [--shape process|robot|team] [--params FILE] [--mode lockstep|realtime]
 #                                [--duration S] [--log-dir DIR] [--timeout S] [--no-internal-wrench]
-#                                [--rt auto|off|always|batch] [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
+#                                [--rt auto|off|always|batch] [--executor single|threads]
+#                                [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
 # Shapes (the nodes, names, parameters and topics are the same in all three; only the processes differ):
 #   process  one process per node (what launch_scripts/team.sh starts): every message crosses DDS.
@@ -16,6 +17,9 @@
 # An arm goes with the platform its /armI/arm section names (`platform:`). Other options as team.sh; --rt is
 # the containers' real-time policy (auto: SCHED_FIFO for sim/arm/coordinator threads in realtime mode; always: in
 # lockstep too, the fastest lockstep here, it needs root or CAP_SYS_NICE; batch: lockstep nodes on SCHED_BATCH).
+# --executor (containers only; default single): single = one thread steps every node of a container that runs in
+# turns (rclcpp's single-threaded component container; nodes with only a blocking loop keep a thread); threads = a
+# thread per node.
 # Exit code: 0 if every process exited 0, else 1 (2 for bad usage).
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,8 +31,9 @@ logdir=""
 timeout=""
 internal=1
 rt=auto
+executor=single
 extra=()
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
@@ -39,6 +44,7 @@ while [ $# -gt 0 ]; do
     --timeout) timeout=${2:?--timeout needs seconds}; shift 2 ;;
     --no-internal-wrench) internal=0; shift ;;
     --rt) rt=${2:?--rt needs auto, off or always}; shift 2 ;;
+    --executor) executor=${2:?--executor needs single or threads}; shift 2 ;;
     --) shift; extra=("$@"); break ;;
     -h|--help) usage; exit 0 ;;
     *) echo "shape_team.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
@@ -47,6 +53,7 @@ done
 case "$mode" in lockstep|realtime) ;; *) echo "shape_team.sh: --mode must be lockstep or realtime, got '$mode'" >&2; exit 2 ;; esac
 case "$shape" in process|robot|team) ;; *) echo "shape_team.sh: --shape must be process, robot or team, got '$shape'" >&2; exit 2 ;; esac
 case "$rt" in auto|off|always|batch) ;; *) echo "shape_team.sh: --rt must be auto, off, always or batch, got '$rt'" >&2; exit 2 ;; esac
+case "$executor" in single|threads) ;; *) echo "shape_team.sh: --executor must be single or threads, got '$executor'" >&2; exit 2 ;; esac
 cd "$root"
 [ -f "$params" ] || { echo "shape_team.sh: parameter file '$params' not found" >&2; exit 2; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
@@ -180,11 +187,11 @@ else
   for g in "${groups[@]}" ; do
     [ "$g" = "$sim_group" ] && continue
     local_var="grp_${g//[^A-Za-z0-9_]/_}"; declare -n ga=$local_var
-    start "$g" "$bindir/coop_container" --rt "$rt" "${ga[@]}"
+    start "$g" "$bindir/coop_container" --rt "$rt" --executor "$executor" "${ga[@]}"
     unset -n ga
   done
   local_var="grp_${sim_group}"; declare -n ga=$local_var
-  start "$sim_group" "$bindir/coop_container" --rt "$rt" "${ga[@]}"
+  start "$sim_group" "$bindir/coop_container" --rt "$rt" --executor "$executor" "${ga[@]}"
   unset -n ga
   sim_pid=${pids[-1]}
 fi

@@ -4,12 +4,15 @@
 #
 #   launch_scripts/team.sh [--params FILE] [--mode lockstep|realtime] [--duration S] [--log-dir DIR]
 #                          [--timeout S] [--no-internal-wrench] [--shape process|robot|team] [--rt auto|off|always|batch]
+#                          [--executor single|threads]
 #                          [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
 # --shape: process (default) = one process per node; robot = one coop_container per robot, team = the whole
 # team and the sim in one coop_container (launch_scripts/shape_team.sh, which runs those two; --rt goes there).
 # --rt (default auto): real-time policy; auto = SCHED_FIFO for the sim/arm/coordinator loops (and the DDS threads
 # of their processes) in realtime mode; in the process shape the node binaries take it as COOP_RT.
+# --executor (robot/team shapes; default single): single = one thread per container steps its nodes, threads = a
+# thread per node (shape_team.sh).
 # The team layout comes from the file's /sim_bridge section (team.arms, team.platforms); every other node
 # finds its own section (/armI/arm, /platformK/base_coordinator, /object_trajectory, /internal_wrench).
 # Role defaults params/<role>.yaml are passed first when they exist, the variant file after them.
@@ -28,7 +31,7 @@ logdir=""
 timeout=""
 internal=1
 extra=()
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 all_args=("$@")
 shape=process
 while [ $# -gt 0 ]; do
@@ -41,6 +44,7 @@ while [ $# -gt 0 ]; do
     --no-internal-wrench) internal=0; shift ;;
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
     --rt) export COOP_RT=${2:?--rt needs auto, off or always}; shift 2 ;; # containers: shape_team.sh; nodes: COOP_RT
+    --executor) case "${2:-}" in single|threads) ;; *) echo "team.sh: --executor must be single or threads" >&2; exit 2 ;; esac; shift 2 ;; # containers only
     --) shift; extra=("$@"); break ;;
     -h|--help) usage; exit 0 ;;
     *) echo "team.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;

@@ -17,7 +17,8 @@ use coop_msgs::std_msgs::Header;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use coop_runtime::params::ParamStore;
 use coop_runtime::{
-    log_info, log_throttle, qos, select, LogLevel, NodeHandle, Publisher, Receiver, Subscription,
+    log_info, log_throttle, qos, select, spin_alone, LogLevel, NodeHandle, Publisher, Receiver,
+    Spin, Subscription, Turn,
 };
 use crossbeam_channel::{bounded, Sender};
 use nalgebra::{Isometry3, SVector, Vector6};
@@ -189,6 +190,10 @@ pub struct ArmNode {
     comp: StepRing<Vector6<f64>, 8>,
     /// Issue 9 options (internal-force feedback, grasp estimation, load share): off by default.
     opts: crate::options::OptionsRuntime,
+    /// The options' /team internal-wrench queue (`never()` without one).
+    team_rx: Receiver<coop_msgs::msg::InternalWrenchArray>,
+    /// Since when no input arrived (the 100 ms waiting report and stale check).
+    quiet_since: std::time::Instant,
     last: Option<Cached>,
     counters: DropCounters,
     reported: DropCounters,
@@ -229,6 +234,7 @@ fn tuner(
                         );
                         let _ = rx_own.try_recv(); // replace a not yet applied set
                         let _ = tx.try_send(t);
+                        node.notify().notify(); // the loop applies them on its next turn
                     }
                     Err(e) => coop_runtime::log_error!(node.logger(), "accepted parameters do not validate: {e}"),
                 }
@@ -349,6 +355,8 @@ impl ArmNode {
             wr: StepRing::default(),
             tw: StepRing::default(),
             comp: StepRing::default(),
+            team_rx: opts.receiver(),
+            quiet_since: std::time::Instant::now(),
             opts,
             last: None,
             counters: DropCounters::default(),
@@ -369,36 +377,10 @@ impl ArmNode {
         self.counters
     }
 
-    /// Loops until shutdown.
+    /// Loops until shutdown ([`spin_alone`] over [`Spin::spin_once`]).
     pub fn run(mut self) -> Result<(), NodeError> {
-        let stop = self.node.shutdown().clone();
-        let (js, wr, tw, comp) = (
-            self.js_sub.receiver().clone(),
-            self.wr_sub.receiver().clone(),
-            self.tw_sub.receiver().clone(),
-            self.comp_sub.receiver().clone(),
-        );
-        let team = self.opts.receiver();
-        loop {
-            select! {
-                recv(stop.receiver()) -> _ => break,
-                recv(js) -> m => if let Ok(m) = m { self.on_joint_state(&m)? },
-                recv(wr) -> m => if let Ok(m) = m { self.on_wrench(&m)? },
-                recv(tw) -> m => if let Ok(m) = m { self.on_twist(&m) },
-                recv(comp) -> m => if let Ok(m) = m { self.on_compensation(&m) },
-                recv(team) -> m => if let Ok(m) = m { self.opts.on_internal_wrench(&m) },
-                default(Duration::from_millis(100)) => { self.report_waiting(); self.check_silence(); },
-            }
-            if let Ok(t) = self.tunables.try_recv() {
-                self.apply(t);
-            }
-            while self.try_compute()? {}
-            self.report_drops();
-            if self.last_diag.elapsed() >= Duration::from_secs(1) {
-                self.publish_diagnostics();
-            }
-        }
-        Ok(())
+        let node = self.node.clone();
+        spin_alone(&mut self, &node)
     }
 
     /// Realtime: no joint state/wrench for longer than `stale_timeout` (wall): the sim bridge holds this
@@ -834,6 +816,73 @@ impl ArmNode {
         if self.drop_log.load(std::sync::atomic::Ordering::Relaxed) != before {
             self.reported = c;
         }
+    }
+}
+
+/// Period of the waiting report and the stale check while no input arrives.
+const QUIET: Duration = Duration::from_millis(100);
+/// Period of the diagnostics.
+const DIAG_PERIOD: Duration = Duration::from_secs(1);
+
+impl Spin for ArmNode {
+    type Error = NodeError;
+
+    /// Takes one message of each input in a fixed order (joint state, wrench, desired twist,
+    /// compensation, /team internal wrenches) and computes every step that became complete,
+    /// until the queues are empty; then new gains, drop reports, the 1 Hz diagnostics, and the
+    /// waiting report / stale check after 100 ms without input.
+    fn spin_once(&mut self, now: std::time::Instant) -> Result<Turn, NodeError> {
+        let mut busy = false;
+        loop {
+            let mut got = false;
+            if let Some(m) = self.js_sub.try_recv() {
+                self.on_joint_state(&m)?;
+                got = true;
+            }
+            if let Some(m) = self.wr_sub.try_recv() {
+                self.on_wrench(&m)?;
+                got = true;
+            }
+            if let Some(m) = self.tw_sub.try_recv() {
+                self.on_twist(&m);
+                got = true;
+            }
+            if let Some(m) = self.comp_sub.try_recv() {
+                self.on_compensation(&m);
+                got = true;
+            }
+            if let Ok(m) = self.team_rx.try_recv() {
+                self.opts.on_internal_wrench(&m);
+                got = true;
+            }
+            if let Ok(t) = self.tunables.try_recv() {
+                self.apply(t);
+                got = true;
+            }
+            if !got {
+                break;
+            }
+            busy = true;
+            while self.try_compute()? {}
+        }
+        if busy {
+            self.quiet_since = now;
+            self.report_drops();
+        } else if now.duration_since(self.quiet_since) >= QUIET {
+            self.report_waiting();
+            self.check_silence();
+            self.quiet_since = now;
+        }
+        if now.duration_since(self.last_diag) >= DIAG_PERIOD {
+            self.publish_diagnostics();
+        }
+        Ok(if busy {
+            Turn::Busy
+        } else {
+            Turn::Idle {
+                until: Some((self.quiet_since + QUIET).min(self.last_diag + DIAG_PERIOD)),
+            }
+        })
     }
 }
 

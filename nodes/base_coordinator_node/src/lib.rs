@@ -19,7 +19,8 @@ use coop_msgs::geometry_msgs::{PoseStamped, Twist, TwistStamped, Vector3 as V3};
 use coop_msgs::std_msgs::Header;
 use coop_runtime::params::{Param, ParamCell, ParamView};
 use coop_runtime::{
-    log_info, log_throttle, qos, select, LogLevel, NodeBuilder, NodeHandle, Publisher, Subscription,
+    log_info, log_throttle, qos, LogLevel, NodeBuilder, NodeHandle, Publisher, Spin, Subscription,
+    Turn,
 };
 use nalgebra::{Vector3, Vector6};
 
@@ -243,6 +244,43 @@ fn twist_msg(stamp: Time, frame: &str, v: &Vector6<f64>) -> TwistStamped {
     }
 }
 
+/// Period of the diagnostics.
+const DIAG_PERIOD: Duration = Duration::from_secs(1);
+
+impl Spin for BaseCoordinatorNode {
+    type Error = NodeError;
+
+    /// Takes one pose of each arm (left, right) and computes every complete step, until both
+    /// queues are empty; the 1 Hz diagnostics.
+    fn spin_once(&mut self, now: std::time::Instant) -> Result<Turn, NodeError> {
+        let mut busy = false;
+        loop {
+            let mut got = false;
+            for side in 0..2 {
+                if let Some(m) = self.subs[side].try_recv() {
+                    self.on_pose(side, &m)?;
+                    got = true;
+                }
+            }
+            if !got {
+                break;
+            }
+            busy = true;
+            while self.try_compute()? {}
+        }
+        if now.duration_since(self.last_diag) >= DIAG_PERIOD {
+            self.publish_diagnostics();
+        }
+        Ok(if busy {
+            Turn::Busy
+        } else {
+            Turn::Idle {
+                until: Some(self.last_diag + DIAG_PERIOD),
+            }
+        })
+    }
+}
+
 impl BaseCoordinatorNode {
     pub fn new(node: NodeHandle) -> Result<Self, NodeError> {
         let st = node.params().clone();
@@ -310,25 +348,10 @@ impl BaseCoordinatorNode {
         })
     }
 
+    /// Loops until shutdown ([`coop_runtime::spin_alone`] over [`Spin::spin_once`]).
     pub fn run(mut self) -> Result<(), NodeError> {
-        let stop = self.node.shutdown().clone();
-        let (l, r) = (
-            self.subs[0].receiver().clone(),
-            self.subs[1].receiver().clone(),
-        );
-        loop {
-            select! {
-                recv(stop.receiver()) -> _ => break,
-                recv(l) -> m => if let Ok(m) = m { self.on_pose(0, &m)? },
-                recv(r) -> m => if let Ok(m) = m { self.on_pose(1, &m)? },
-                default(Duration::from_millis(500)) => {}
-            }
-            while self.try_compute()? {}
-            if self.last_diag.elapsed() >= Duration::from_secs(1) {
-                self.publish_diagnostics();
-            }
-        }
-        Ok(())
+        let node = self.node.clone();
+        coop_runtime::spin_alone(&mut self, &node)
     }
 
     /// Dropped inputs: (topic, reason, count).

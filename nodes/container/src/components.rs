@@ -1,7 +1,10 @@
 //! The component kinds a container can run: each node crate's `declare` + `XNode::new` +
-//! `run`, behind one type so the container treats them alike.
+//! `run` (or its turns, [`coop_runtime::Spin`]), behind one type so the container treats
+//! them alike.
 
-use coop_runtime::{NodeBuilder, NodeHandle};
+use std::time::Instant;
+
+use coop_runtime::{NodeBuilder, NodeHandle, Spin, Turn};
 
 /// Component kinds (the default node names of the node crates).
 pub const KINDS: &[&str] = &[
@@ -29,8 +32,97 @@ impl Failure {
     }
 }
 
-/// A built node, ready to run on its thread.
-pub type Runner = Box<dyn FnOnce() -> Result<(), Failure> + Send>;
+/// A built node that runs in turns: the container's single-thread executor steps it, or it
+/// runs alone on its thread ([`coop_runtime::spin_alone`]).
+pub trait Stepped: Send {
+    /// One non-blocking turn ([`Spin::spin_once`]).
+    fn turn(&mut self, now: Instant) -> Result<Turn, Failure>;
+    /// After its last turn (done, or the shutdown came): what its `run()` does after its loop.
+    fn finish(self: Box<Self>) -> Result<(), Failure>;
+}
+
+impl Spin for Box<dyn Stepped> {
+    type Error = Failure;
+    fn spin_once(&mut self, now: Instant) -> Result<Turn, Failure> {
+        self.turn(now)
+    }
+}
+
+/// A node's [`Spin`] and its finishing step.
+struct Steps<S, F> {
+    node: S,
+    finish: F,
+}
+
+impl<S, E, F> Stepped for Steps<S, F>
+where
+    S: Spin<Error = E> + Send,
+    E: std::fmt::Display + ExitCode,
+    F: FnOnce(S) -> Result<(), Failure> + Send,
+{
+    fn turn(&mut self, now: Instant) -> Result<Turn, Failure> {
+        self.node.spin_once(now).map_err(|e| Failure {
+            message: e.to_string(),
+            exit_code: e.exit_code(),
+        })
+    }
+    fn finish(self: Box<Self>) -> Result<(), Failure> {
+        let s = *self;
+        (s.finish)(s.node)
+    }
+}
+
+/// The exit code a node error maps to (the one its own binary uses).
+pub trait ExitCode {
+    fn exit_code(&self) -> u8;
+}
+
+macro_rules! exit_code_of {
+    ($($t:ty),*) => {$(
+        impl ExitCode for $t {
+            fn exit_code(&self) -> u8 {
+                <$t>::exit_code(self)
+            }
+        }
+    )*};
+}
+exit_code_of!(
+    coop_arm_node::NodeError,
+    coop_base_coordinator_node::NodeError,
+    coop_object_trajectory_node::NodeError,
+    coop_sim_bridge_node::NodeError,
+    coop_internal_wrench_node::NodeError
+);
+
+/// A node in turns with nothing to do after its loop.
+pub fn stepped<S, E>(node: S) -> Box<dyn Stepped>
+where
+    S: Spin<Error = E> + Send + 'static,
+    E: std::fmt::Display + ExitCode + 'static,
+{
+    Box::new(Steps {
+        node,
+        finish: |_| Ok(()),
+    })
+}
+
+/// A node in turns with a finishing step (a summary to write, ...).
+pub fn stepped_with<S, E, F>(node: S, finish: F) -> Box<dyn Stepped>
+where
+    S: Spin<Error = E> + Send + 'static,
+    E: std::fmt::Display + ExitCode + 'static,
+    F: FnOnce(S) -> Result<(), Failure> + Send + 'static,
+{
+    Box::new(Steps { node, finish })
+}
+
+/// A built node, ready to run.
+pub enum Runner {
+    /// Only a blocking loop: it runs on a thread of its own whatever the executor.
+    Blocking(Box<dyn FnOnce() -> Result<(), Failure> + Send>),
+    /// In turns: on the container's executor thread, or alone on its own thread.
+    Stepped(Box<dyn Stepped>),
+}
 
 /// A component kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,6 +179,15 @@ impl Component {
         }
     }
 
+    /// Does it run in turns ([`coop_runtime::Spin`]), so the single-thread executor can step
+    /// it? (The others get a thread of their own.)
+    pub fn is_stepped(self) -> bool {
+        matches!(
+            self,
+            Component::Arm | Component::BaseCoordinator | Component::ObjectTrajectory
+        )
+    }
+
     /// Declares the component's parameters.
     pub fn declare(self, b: NodeBuilder) -> NodeBuilder {
         match self {
@@ -101,28 +202,26 @@ impl Component {
     /// Constructs the node (validates parameters, loads models) and returns its loop.
     pub fn instantiate(self, node: NodeHandle) -> Result<Runner, Failure> {
         Ok(match self {
-            Component::Arm => {
-                let n = coop_arm_node::ArmNode::new(node).map_err(|e| fail!(e))?;
-                Box::new(move || n.run().map_err(|e| fail!(e)))
-            }
-            Component::BaseCoordinator => {
-                let n = coop_base_coordinator_node::BaseCoordinatorNode::new(node)
-                    .map_err(|e| fail!(e))?;
-                Box::new(move || n.run().map_err(|e| fail!(e)))
-            }
-            Component::ObjectTrajectory => {
-                let n = coop_object_trajectory_node::ObjectTrajectoryNode::new(node)
-                    .map_err(|e| fail!(e))?;
-                Box::new(move || n.run().map_err(|e| fail!(e)))
-            }
+            Component::Arm => Runner::Stepped(stepped(
+                coop_arm_node::ArmNode::new(node).map_err(|e| fail!(e))?,
+            )),
+            Component::BaseCoordinator => Runner::Stepped(stepped(
+                coop_base_coordinator_node::BaseCoordinatorNode::new(node).map_err(|e| fail!(e))?,
+            )),
+            Component::ObjectTrajectory => Runner::Stepped(stepped(
+                coop_object_trajectory_node::ObjectTrajectoryNode::new(node)
+                    .map_err(|e| fail!(e))?,
+            )),
             Component::SimBridge => {
                 let n = coop_sim_bridge_node::SimBridge::new(node).map_err(|e| fail!(e))?;
-                Box::new(move || n.run().map(|_summary| ()).map_err(|e| fail!(e)))
+                Runner::Blocking(Box::new(move || {
+                    n.run().map(|_summary| ()).map_err(|e| fail!(e))
+                }))
             }
             Component::InternalWrench => {
                 let n = coop_internal_wrench_node::InternalWrenchNode::new(node)
                     .map_err(|e| fail!(e))?;
-                Box::new(move || n.run().map_err(|e| fail!(e)))
+                Runner::Blocking(Box::new(move || n.run().map_err(|e| fail!(e))))
             }
         })
     }

@@ -21,4 +21,4 @@ pub mod spec;
 
 pub use components::{Component, Failure, KINDS};
 pub use run::{run_container, RunReport};
-pub use spec::{ContainerSpec, NodeSpec, RtPolicy, SpecError};
+pub use spec::{ContainerSpec, ExecutorKind, NodeSpec, RtPolicy, SpecError};

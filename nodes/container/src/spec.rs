@@ -1,7 +1,7 @@
 //! The container's command line.
 //!
 //! ```text
-//! coop_container [--rt auto|off] [--ros-args GLOBAL... --]
+//! coop_container [--rt auto|off] [--executor single|threads] [--ros-args GLOBAL... --]
 //!     --node KIND [--ros-args NODE-ARGS...] [--]
 //!     --node KIND [--ros-args NODE-ARGS...] ...
 //! ```
@@ -30,6 +30,27 @@ pub enum RtPolicy {
     Batch,
 }
 
+/// How the container runs its nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ExecutorKind {
+    /// One thread for the whole container (rclcpp's component container with its default
+    /// SingleThreadedExecutor): every node that can run in turns ([`coop_runtime::Spin`]) on
+    /// it, woken by one shared notify; a node that only has a blocking loop still gets a thread.
+    #[default]
+    Single,
+    /// A thread per node.
+    Threads,
+}
+
+impl ExecutorKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ExecutorKind::Single => "single",
+            ExecutorKind::Threads => "threads",
+        }
+    }
+}
+
 /// One node of a container.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NodeSpec {
@@ -42,6 +63,7 @@ pub struct NodeSpec {
 pub struct ContainerSpec {
     pub global: RosArgs,
     pub rt: RtPolicy,
+    pub executor: ExecutorKind,
     pub nodes: Vec<NodeSpec>,
 }
 
@@ -55,6 +77,8 @@ pub enum SpecError {
     MissingValue(String),
     #[error("coop_container: bad --rt value '{0}' (expected auto, off, always or batch)")]
     BadRt(String),
+    #[error("coop_container: bad --executor value '{0}' (expected single or threads)")]
+    BadExecutor(String),
     #[error("coop_container: unexpected argument '{arg}' {place} (arguments of a node go in its --ros-args section)")]
     Unexpected { arg: String, place: String },
     #[error("coop_container: node {index} ('{kind}'): {reason}")]
@@ -72,6 +96,7 @@ impl ContainerSpec {
     pub fn parse<S: AsRef<str>>(args: &[S]) -> Result<ContainerSpec, SpecError> {
         let args: Vec<&str> = args.iter().map(|s| s.as_ref()).collect();
         let mut rt = RtPolicy::Auto;
+        let mut executor = ExecutorKind::default();
         let mut i = 0;
         // Container options and global ROS arguments, up to the first --node.
         let mut global: Vec<&str> = vec![];
@@ -96,6 +121,16 @@ impl ContainerSpec {
                     "always" => RtPolicy::Always,
                     "batch" => RtPolicy::Batch,
                     other => return Err(SpecError::BadRt(other.into())),
+                };
+            } else if a == "--executor" {
+                i += 1;
+                let v = args
+                    .get(i)
+                    .ok_or(SpecError::MissingValue("--executor".into()))?;
+                executor = match *v {
+                    "single" => ExecutorKind::Single,
+                    "threads" => ExecutorKind::Threads,
+                    other => return Err(SpecError::BadExecutor(other.into())),
                 };
             } else {
                 return Err(SpecError::Unexpected {
@@ -154,7 +189,12 @@ impl ContainerSpec {
         if nodes.is_empty() {
             return Err(SpecError::NoNodes);
         }
-        Ok(ContainerSpec { global, rt, nodes })
+        Ok(ContainerSpec {
+            global,
+            rt,
+            executor,
+            nodes,
+        })
     }
 
     /// The command line that [`ContainerSpec::parse`] reads back (for launchers).
@@ -165,6 +205,9 @@ impl ContainerSpec {
             RtPolicy::Off => out.extend(["--rt".to_string(), "off".into()]),
             RtPolicy::Always => out.extend(["--rt".to_string(), "always".into()]),
             RtPolicy::Batch => out.extend(["--rt".to_string(), "batch".into()]),
+        }
+        if self.executor != ExecutorKind::default() {
+            out.extend(["--executor".to_string(), self.executor.as_str().into()]);
         }
         let g = ros_args_to_vec(&self.global);
         if !g.is_empty() {
@@ -299,6 +342,7 @@ mod tests {
         ])
         .unwrap();
         assert_eq!(s.rt, RtPolicy::Off);
+        assert_eq!(s.executor, ExecutorKind::Single, "the default");
         assert_eq!(s.global.log_level, Some(coop_runtime::LogLevel::Warn));
         assert_eq!(s.nodes.len(), 3);
         assert_eq!(s.nodes[0].args.remaps[0].to, "/arm1");
@@ -309,6 +353,17 @@ mod tests {
         assert!(s.nodes[2].args.remaps.is_empty());
         // Round trip through the launcher's writer.
         assert_eq!(ContainerSpec::parse(&s.to_args()).unwrap(), s);
+        let t = ContainerSpec::parse(&["--executor", "threads", "--node", "arm"]).unwrap();
+        assert_eq!(t.executor, ExecutorKind::Threads);
+        assert_eq!(ContainerSpec::parse(&t.to_args()).unwrap(), t);
+        assert_eq!(
+            ContainerSpec::parse(&["--executor", "many", "--node", "arm"]).unwrap_err(),
+            SpecError::BadExecutor("many".into())
+        );
+        assert_eq!(
+            ContainerSpec::parse(&["--executor"]).unwrap_err(),
+            SpecError::MissingValue("--executor".into())
+        );
     }
 
     #[test]

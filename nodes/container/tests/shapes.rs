@@ -90,12 +90,25 @@ fn log_dir(tag: &str) -> PathBuf {
 }
 
 fn launcher(shape: &str, domain: u16, duration: &str, logs: &Path, timeout_s: u32) -> Command {
+    launcher_with(shape, "single", domain, duration, logs, timeout_s)
+}
+
+/// As [`launcher`] with the containers' executor (`single`: one thread per container, `threads`).
+fn launcher_with(
+    shape: &str,
+    executor: &str,
+    domain: u16,
+    duration: &str,
+    logs: &Path,
+    timeout_s: u32,
+) -> Command {
     let mut cmd = Command::new("bash");
     cmd.current_dir(root())
         .arg("launch_scripts/shape_team.sh")
         .args(["--shape", shape, "--params", "params/paper_unbiased.yaml"])
         .args(["--mode", "lockstep", "--duration", duration, "--rt", "off"])
         .args(["--timeout", &timeout_s.to_string()])
+        .args(["--executor", executor])
         .arg("--log-dir")
         .arg(logs)
         .env("COOP_BIN_DIR", ensure_bins())
@@ -144,8 +157,12 @@ fn summary(dir: &Path) -> serde_json::Value {
 
 /// Runs the paper's team for `duration` s of trajectory time in a shape; returns the sim bridge's summary.
 fn run_shape(shape: &str, domain: u16, duration: &str) -> serde_json::Value {
-    let logs = log_dir(&format!("{shape}_{domain}"));
-    let out = launcher(shape, domain, duration, &logs, 240)
+    run_shape_with(shape, "single", domain, duration)
+}
+
+fn run_shape_with(shape: &str, executor: &str, domain: u16, duration: &str) -> serde_json::Value {
+    let logs = log_dir(&format!("{shape}_{executor}_{domain}"));
+    let out = launcher_with(shape, executor, domain, duration, &logs, 240)
         .output()
         .expect("run shape_team.sh");
     assert!(
@@ -180,10 +197,23 @@ fn speed(s: &serde_json::Value) -> f64 {
 #[test]
 fn lockstep_results_are_bit_identical_in_every_shape() {
     let _serial = serial();
-    let runs: Vec<(&str, serde_json::Value)> = [("process", 230), ("robot", 231), ("team", 232)]
-        .into_iter()
-        .map(|(shape, d)| (shape, run_shape(shape, d, "1.0")))
-        .collect();
+    // The containers with either executor (single: one thread per container, the default;
+    // threads: a thread per node).
+    let runs: Vec<(String, serde_json::Value)> = [
+        ("process", "single", 230),
+        ("robot", "single", 231),
+        ("team", "single", 232),
+        ("robot", "threads", 35),
+        ("team", "threads", 36),
+    ]
+    .into_iter()
+    .map(|(shape, ex, d)| {
+        (
+            format!("{shape} --executor {ex}"),
+            run_shape_with(shape, ex, d, "1.0"),
+        )
+    })
+    .collect();
     let reference = fingerprint(&runs[0].1);
     assert_eq!(reference["stop_reason"], "duration reached");
     assert!(reference["steps"].as_u64().unwrap() > 1000, "{reference}");

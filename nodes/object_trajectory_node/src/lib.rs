@@ -9,8 +9,6 @@
 //! `line`, `waypoints` (`coop_control::trajectory`). Everything published is a function of the step and
 //! `t_s` only (no wall clock).
 
-use std::time::Duration;
-
 use coop_control::trajectory::{
     FigureEight, Hold, RotatingArc, StraightLine, Trajectory, TrajectorySample, WaypointPath,
 };
@@ -24,7 +22,7 @@ use coop_msgs::rosgraph_msgs::Clock;
 use coop_msgs::std_msgs::Header;
 use coop_runtime::params::{Param, ParamStore, ParamValue, ParamView};
 use coop_runtime::{
-    log_info, log_warn, qos, select, NodeBuilder, NodeHandle, Publisher, Subscription,
+    log_info, log_warn, qos, NodeBuilder, NodeHandle, Publisher, Spin, Subscription, Turn,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 
@@ -382,6 +380,34 @@ pub struct ObjectTrajectoryNode {
     finished_logged: bool,
 }
 
+impl Spin for ObjectTrajectoryNode {
+    type Error = NodeError;
+
+    /// Every queued team status, then one /clock tick, until both queues are empty (a status
+    /// queued before a tick applies to it). No timer: it waits for messages only.
+    fn spin_once(&mut self, _now: std::time::Instant) -> Result<Turn, NodeError> {
+        let mut busy = false;
+        loop {
+            while let Some(s) = self.status.try_recv() {
+                self.on_status(&s);
+                busy = true;
+            }
+            match self.clock.try_recv() {
+                Some(m) => {
+                    self.on_clock(&m)?;
+                    busy = true;
+                }
+                None => break,
+            }
+        }
+        Ok(if busy {
+            Turn::Busy
+        } else {
+            Turn::Idle { until: None }
+        })
+    }
+}
+
 impl ObjectTrajectoryNode {
     pub fn new(node: NodeHandle) -> Result<Self, NodeError> {
         let st = node.params().clone();
@@ -422,25 +448,10 @@ impl ObjectTrajectoryNode {
         })
     }
 
+    /// Loops until shutdown ([`coop_runtime::spin_alone`] over [`Spin::spin_once`]).
     pub fn run(mut self) -> Result<(), NodeError> {
-        let stop = self.node.shutdown().clone();
-        let (clk, sts) = (
-            self.clock.receiver().clone(),
-            self.status.receiver().clone(),
-        );
-        loop {
-            select! {
-                recv(stop.receiver()) -> _ => break,
-                recv(sts) -> m => if let Ok(m) = m { self.on_status(&m) },
-                recv(clk) -> m => if let Ok(m) = m {
-                    // a status queued behind this clock tick is applied first
-                    while let Some(s) = self.status.try_recv() { self.on_status(&s); }
-                    self.on_clock(&m)?
-                },
-                default(Duration::from_millis(500)) => {}
-            }
-        }
-        Ok(())
+        let node = self.node.clone();
+        coop_runtime::spin_alone(&mut self, &node)
     }
 
     fn on_status(&mut self, m: &TeamStatus) {

@@ -14,6 +14,8 @@
 //!   pool of messages reused in place, so steady in-container streams allocate nothing.
 //! - [`Clock`] (wall or /clock sim time), [`Logger`] (/rosout + stderr, throttled),
 //!   [`Shutdown`] (SIGINT/SIGTERM).
+//! - [`executor`]: nodes as non-blocking turns ([`Spin`]), [`spin_alone`] (a node on its own
+//!   thread) and [`Executor`] (all nodes of a container on one thread, woken by a [`Notify`]).
 //! - [`link_faults`]: loss, delay, jitter and reordering on chosen topics where they cross
 //!   DDS (`COOP_LINK_FAULTS`), for fault experiments.
 //!
@@ -47,6 +49,7 @@ pub mod builtin_msgs;
 pub mod clock;
 pub mod container;
 pub mod errors;
+pub mod executor;
 pub mod link_faults;
 pub mod loan;
 pub mod logging;
@@ -67,6 +70,7 @@ pub use clock::Clock;
 pub use container::{Container, ContainerOptions};
 pub use crossbeam_channel::{never, select, Receiver};
 pub use errors::{ArgsError, NameError, ParamError, RuntimeError};
+pub use executor::{spin_alone, Executor, Notify, Spin, Turn};
 pub use logging::Logger;
 pub use message::Message;
 pub use node::{NodeBuilder, NodeHandle};

@@ -11,6 +11,7 @@ use crate::builtin_msgs::{clock_nanos, ClockMsg};
 use crate::clock::Clock;
 use crate::container::Container;
 use crate::errors::{NameError, RuntimeError};
+use crate::executor::Notify;
 use crate::logging::Logger;
 use crate::message::{split_type_name, Message};
 use crate::names;
@@ -30,6 +31,7 @@ pub struct NodeBuilder {
     skip_unknown_in_wildcard: bool,
     local_args: Option<RosArgs>,
     use_global_arguments: bool,
+    notify: Option<Arc<Notify>>,
 }
 
 /// The arguments a node resolves with: the container's (global) ones and its own.
@@ -98,6 +100,7 @@ impl NodeBuilder {
             skip_unknown_in_wildcard: false,
             local_args: None,
             use_global_arguments: true,
+            notify: None,
         }
     }
 
@@ -117,6 +120,14 @@ impl NodeBuilder {
     /// rclcpp's `use_global_arguments`).
     pub fn use_global_arguments(mut self, yes: bool) -> Self {
         self.use_global_arguments = yes;
+        self
+    }
+
+    /// The wake-up every message of this node's subscriptions signals (default: one of its
+    /// own). A single-thread executor gives all of its nodes the same one
+    /// ([`crate::executor::Executor`]).
+    pub fn with_notify(mut self, notify: Arc<Notify>) -> Self {
+        self.notify = Some(notify);
         self
     }
 
@@ -226,7 +237,10 @@ impl NodeBuilder {
             args.stdout_logs,
             clock.clone(),
         );
+        let notify = self.notify.unwrap_or_default();
+        ci.shutdown.wake_on_trigger(&notify);
         let inner = Arc::new(NodeInner {
+            notify,
             ros: Mutex::new(rn),
             container: self.c.clone(),
             name,
@@ -295,6 +309,7 @@ pub(crate) struct NodeInner {
     params: Arc<ParamStore>,
     logger: Logger,
     clock: Clock,
+    notify: Arc<Notify>,
 }
 
 /// A ROS node of a container. Cheap to clone; usable from any thread.
@@ -324,6 +339,11 @@ impl NodeHandle {
     }
     pub fn container(&self) -> &Container {
         &self.inner.container
+    }
+    /// The wake-up its subscriptions signal (and the shutdown): what
+    /// [`crate::executor::spin_alone`] sleeps on.
+    pub fn notify(&self) -> &Arc<Notify> {
+        &self.inner.notify
     }
     /// The node's parameters (values, descriptors, local sets, change channel).
     pub fn params(&self) -> &Arc<ParamStore> {
@@ -416,7 +436,8 @@ impl NodeHandle {
         let ci = &self.inner.container.inner;
         let bus = ci.registry.bus::<T>(&resolved)?;
         let owner = Arc::as_ptr(&self.inner) as usize;
-        let (sub, sink) = make_subscription::<T>(&resolved, &qos, tap, owner);
+        let (sub, sink) =
+            make_subscription::<T>(&resolved, &qos, tap, owner, Arc::clone(&self.inner.notify));
         let reader = {
             let mut rn = self.inner.ros.lock().unwrap();
             let t = self.dds_topic::<T>(&mut rn, &resolved, &qos)?;

@@ -56,6 +56,8 @@ struct SinkInner<T> {
     /// The topic's message pool (set when attached to the local bus): evicted and
     /// recycled messages go back there.
     pool: OnceLock<Arc<Pool<T>>>,
+    /// The owning node's wake-up (its executor sleeps on it): signalled by every push.
+    notify: Arc<crate::executor::Notify>,
 }
 
 impl<T: Send + 'static> Sink<T> {
@@ -114,6 +116,7 @@ impl<T: Send> SinkInner<T> {
         if let Some((ws, bit)) = self.wait.get() {
             ws.mark(*bit);
         }
+        self.notify.notify();
         true
     }
 }
@@ -596,12 +599,13 @@ impl<T: Message> Drop for Subscription<T> {
 }
 
 /// Makes a subscription and the sink that feeds it. `owner` identifies the node (a
-/// [`Batch`] hands each node its messages together).
+/// [`Batch`] hands each node its messages together); every push signals `notify`.
 pub(crate) fn make_subscription<T: Message>(
     topic: &str,
     qos: &QosProfile,
     tap: Option<Tap<T>>,
     owner: usize,
+    notify: Arc<crate::executor::Notify>,
 ) -> (Subscription<T>, Sink<T>) {
     let (tx, rx) = crossbeam_channel::bounded(crate::qos::depth(qos));
     let alive = Arc::new(AtomicBool::new(true));
@@ -617,6 +621,7 @@ pub(crate) fn make_subscription<T: Message>(
             wait: OnceLock::new(),
             pending: Mutex::new(None),
             pool: OnceLock::new(),
+            notify,
         }),
     };
     (
@@ -702,7 +707,13 @@ mod tests {
     }
 
     fn sub(owner: usize) -> (Subscription<Text>, Sink<Text>) {
-        make_subscription::<Text>("/t", &crate::qos::reliable_state(), None, owner)
+        make_subscription::<Text>(
+            "/t",
+            &crate::qos::reliable_state(),
+            None,
+            owner,
+            crate::executor::Notify::new(),
+        )
     }
 
     #[test]

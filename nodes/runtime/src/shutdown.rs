@@ -1,5 +1,6 @@
 //! Clean exit on SIGINT/SIGTERM: a flag and a channel that disconnects when shutdown is
-//! requested, so `select!` loops wake at once.
+//! requested, so `select!` loops wake at once, and the [`Notify`]s of the executors and
+//! `spin_alone` loops it is to wake.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -7,10 +8,14 @@ use std::time::Duration;
 
 use crossbeam_channel::{Receiver, Sender};
 
+use crate::executor::Notify;
+
 struct Inner {
     flag: AtomicBool,
     tx: Mutex<Option<Sender<()>>>,
     rx: Receiver<()>,
+    /// Woken by [`Shutdown::trigger`] (each once, deduplicated by pointer).
+    notifies: Mutex<Vec<Arc<Notify>>>,
 }
 
 /// Shared shutdown request.
@@ -33,6 +38,7 @@ impl Shutdown {
                 flag: AtomicBool::new(false),
                 tx: Mutex::new(Some(tx)),
                 rx,
+                notifies: Mutex::new(vec![]),
             }),
         }
     }
@@ -56,6 +62,33 @@ impl Shutdown {
     pub fn trigger(&self) {
         self.inner.flag.store(true, Ordering::Release);
         self.inner.tx.lock().unwrap().take();
+        // (no allocation: a node may trigger it from its 1 kHz turn)
+        for n in self
+            .inner
+            .notifies
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .iter()
+        {
+            n.notify();
+        }
+    }
+
+    /// Makes [`Shutdown::trigger`] wake `n` too (at once if already triggered).
+    pub fn wake_on_trigger(&self, n: &Arc<Notify>) {
+        {
+            let mut l = self
+                .inner
+                .notifies
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            if !l.iter().any(|x| Arc::ptr_eq(x, n)) {
+                l.push(Arc::clone(n));
+            }
+        }
+        if self.is_triggered() {
+            n.notify();
+        }
     }
 
     pub fn is_triggered(&self) -> bool {
@@ -98,5 +131,22 @@ mod tests {
         let (woke, dt) = t.join().unwrap();
         assert!(woke && dt < Duration::from_secs(4));
         assert!(s.is_triggered() && s.wait_timeout(Duration::from_secs(5)));
+    }
+
+    #[test]
+    fn trigger_wakes_a_notify_sleeper() {
+        let s = Shutdown::new();
+        let n = Notify::new();
+        s.wake_on_trigger(&n);
+        s.wake_on_trigger(&n); // once only
+        assert_eq!(s.inner.notifies.lock().unwrap().len(), 1);
+        let n2 = Arc::clone(&n);
+        let t = std::thread::spawn(move || n2.wait_until(None));
+        s.trigger();
+        assert!(t.join().unwrap(), "woken by the trigger");
+        // registered after the trigger: notified at once
+        let late = Notify::new();
+        s.wake_on_trigger(&late);
+        assert!(late.is_set());
     }
 }
