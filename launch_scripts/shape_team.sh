@@ -54,6 +54,8 @@ case "$mode" in lockstep|realtime) ;; *) echo "shape_team.sh: --mode must be loc
 case "$shape" in process|robot|team) ;; *) echo "shape_team.sh: --shape must be process, robot or team, got '$shape'" >&2; exit 2 ;; esac
 case "$rt" in auto|off|always|batch) ;; *) echo "shape_team.sh: --rt must be auto, off, always or batch, got '$rt'" >&2; exit 2 ;; esac
 case "$executor" in single|threads) ;; *) echo "shape_team.sh: --executor must be single or threads, got '$executor'" >&2; exit 2 ;; esac
+# (passed only when not the default, so a coop_container built before the option still runs the default)
+exarg=(); [ "$executor" = single ] || exarg=(--executor "$executor")
 cd "$root"
 [ -f "$params" ] || { echo "shape_team.sh: parameter file '$params' not found" >&2; exit 2; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
@@ -187,11 +189,11 @@ else
   for g in "${groups[@]}" ; do
     [ "$g" = "$sim_group" ] && continue
     local_var="grp_${g//[^A-Za-z0-9_]/_}"; declare -n ga=$local_var
-    start "$g" "$bindir/coop_container" --rt "$rt" --executor "$executor" "${ga[@]}"
+    start "$g" "$bindir/coop_container" --rt "$rt" "${exarg[@]}" "${ga[@]}"
     unset -n ga
   done
   local_var="grp_${sim_group}"; declare -n ga=$local_var
-  start "$sim_group" "$bindir/coop_container" --rt "$rt" --executor "$executor" "${ga[@]}"
+  start "$sim_group" "$bindir/coop_container" --rt "$rt" "${exarg[@]}" "${ga[@]}"
   unset -n ga
   sim_pid=${pids[-1]}
 fi
