@@ -37,7 +37,8 @@ impl Failure {
 pub trait Stepped: Send {
     /// One non-blocking turn ([`Spin::spin_once`]).
     fn turn(&mut self, now: Instant) -> Result<Turn, Failure>;
-    /// After its last turn (done, or the shutdown came): what its `run()` does after its loop.
+    /// After its last turn (done, failed, or the shutdown came): what its `run()` does after
+    /// its loop; the result is the node's (a failed turn's failure unless finishing fails worse).
     fn finish(self: Box<Self>) -> Result<(), Failure>;
 }
 
@@ -48,27 +49,33 @@ impl Spin for Box<dyn Stepped> {
     }
 }
 
-/// A node's [`Spin`] and its finishing step.
-struct Steps<S, F> {
+/// A node's [`Spin`], its finishing step and the error its last turn ended with (the finishing
+/// step gets it: the sim bridge publishes STOPPED with the reason and writes its summary).
+struct Steps<S, E, F> {
     node: S,
+    error: Option<E>,
     finish: F,
 }
 
-impl<S, E, F> Stepped for Steps<S, F>
+impl<S, E, F> Stepped for Steps<S, E, F>
 where
     S: Spin<Error = E> + Send,
-    E: std::fmt::Display + ExitCode,
-    F: FnOnce(S) -> Result<(), Failure> + Send,
+    E: std::fmt::Display + ExitCode + Send,
+    F: FnOnce(S, Option<E>) -> Result<(), Failure> + Send,
 {
     fn turn(&mut self, now: Instant) -> Result<Turn, Failure> {
-        self.node.spin_once(now).map_err(|e| Failure {
-            message: e.to_string(),
-            exit_code: e.exit_code(),
+        self.node.spin_once(now).map_err(|e| {
+            let f = Failure {
+                message: e.to_string(),
+                exit_code: e.exit_code(),
+            };
+            self.error = Some(e);
+            f
         })
     }
     fn finish(self: Box<Self>) -> Result<(), Failure> {
         let s = *self;
-        (s.finish)(s.node)
+        (s.finish)(s.node, s.error)
     }
 }
 
@@ -98,22 +105,34 @@ exit_code_of!(
 pub fn stepped<S, E>(node: S) -> Box<dyn Stepped>
 where
     S: Spin<Error = E> + Send + 'static,
-    E: std::fmt::Display + ExitCode + 'static,
+    E: std::fmt::Display + ExitCode + Send + 'static,
 {
     Box::new(Steps {
         node,
-        finish: |_| Ok(()),
+        error: None,
+        finish: |_, error: Option<E>| match error {
+            Some(e) => Err(Failure {
+                message: e.to_string(),
+                exit_code: e.exit_code(),
+            }),
+            None => Ok(()),
+        },
     })
 }
 
-/// A node in turns with a finishing step (a summary to write, ...).
+/// A node in turns with a finishing step (a summary to write, ...), given the error of its last
+/// turn if that failed.
 pub fn stepped_with<S, E, F>(node: S, finish: F) -> Box<dyn Stepped>
 where
     S: Spin<Error = E> + Send + 'static,
-    E: std::fmt::Display + ExitCode + 'static,
-    F: FnOnce(S) -> Result<(), Failure> + Send + 'static,
+    E: std::fmt::Display + ExitCode + Send + 'static,
+    F: FnOnce(S, Option<E>) -> Result<(), Failure> + Send + 'static,
 {
-    Box::new(Steps { node, finish })
+    Box::new(Steps {
+        node,
+        error: None,
+        finish,
+    })
 }
 
 /// A built node, ready to run.
@@ -184,7 +203,11 @@ impl Component {
     pub fn is_stepped(self) -> bool {
         matches!(
             self,
-            Component::Arm | Component::BaseCoordinator | Component::ObjectTrajectory
+            Component::Arm
+                | Component::BaseCoordinator
+                | Component::ObjectTrajectory
+                | Component::SimBridge
+                | Component::InternalWrench
         )
     }
 
@@ -212,17 +235,23 @@ impl Component {
                 coop_object_trajectory_node::ObjectTrajectoryNode::new(node)
                     .map_err(|e| fail!(e))?,
             )),
-            Component::SimBridge => {
-                let n = coop_sim_bridge_node::SimBridge::new(node).map_err(|e| fail!(e))?;
-                Runner::Blocking(Box::new(move || {
-                    n.run().map(|_summary| ()).map_err(|e| fail!(e))
-                }))
-            }
-            Component::InternalWrench => {
-                let n = coop_internal_wrench_node::InternalWrenchNode::new(node)
-                    .map_err(|e| fail!(e))?;
-                Runner::Blocking(Box::new(move || n.run().map_err(|e| fail!(e))))
-            }
+            Component::SimBridge => Runner::Stepped(stepped_with(
+                coop_sim_bridge_node::SimBridge::new(node).map_err(|e| fail!(e))?,
+                |n, error| {
+                    let ended = error.map_or(Ok(()), Err);
+                    n.finish(ended).map(|_summary| ()).map_err(|e| fail!(e))
+                },
+            )),
+            Component::InternalWrench => Runner::Stepped(stepped_with(
+                coop_internal_wrench_node::InternalWrenchNode::new(node).map_err(|e| fail!(e))?,
+                |mut n, error| match error {
+                    Some(e) => {
+                        let _ = n.finish(); // the summary, whatever failed
+                        Err(fail!(e))
+                    }
+                    None => n.finish().map_err(|e| fail!(e)),
+                },
+            )),
         })
     }
 }

@@ -180,10 +180,11 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
                 set_policy(&b.node, b.rt, b.batch, &rtc);
                 let r = match b.run {
                     Runner::Blocking(f) => f(),
-                    Runner::Stepped(mut s) => match spin_alone_on(&mut s, b.node.notify(), &stop) {
-                        Ok(()) => s.finish(),
-                        Err(f) => Err(f),
-                    },
+                    // a failed turn is finished too (the node reports it: STOPPED, summary)
+                    Runner::Stepped(mut s) => {
+                        let _ = spin_alone_on(&mut s, b.node.notify(), &stop);
+                        s.finish()
+                    }
                 };
                 report_end(&b.node, &r, &stop);
                 stop.trigger();
@@ -282,26 +283,18 @@ fn run_together(
             meta.push((idx, b.node));
         }
     }
-    let mut ends: Vec<Option<Result<Ended, Failure>>> = vec![None; meta.len()];
     ex.spin(|i, r| {
         let as_unit = r.clone().map(|_| ());
         if !matches!(r, Ok(Ended::Shutdown)) {
             report_end(&meta[i].1, &as_unit, stop);
             stop.trigger();
         }
-        ends[i] = Some(r);
     });
     *stats.lock().unwrap() = Some(ex.stats());
+    // a failed turn is finished too (the node reports it: STOPPED, summary; its result is the failure)
     ex.into_nodes()
         .into_iter()
-        .zip(ends)
         .zip(meta)
-        .map(|((s, end), (idx, _))| {
-            let r = match end {
-                Some(Err(f)) => Err(f),
-                _ => s.finish(),
-            };
-            (idx, r)
-        })
+        .map(|(s, (idx, _))| (idx, s.finish()))
         .collect()
 }

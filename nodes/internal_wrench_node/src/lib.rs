@@ -31,23 +31,12 @@ use coop_msgs::msg::{InternalWrench, InternalWrenchArray};
 use coop_msgs::std_msgs::Header;
 use coop_runtime::params::{Param, ParamValue};
 use coop_runtime::{log_info, qos, NodeBuilder, NodeHandle, Publisher, Subscription};
-use crossbeam_channel::Select;
 use nalgebra::{Isometry3, Quaternion, SVector, UnitQuaternion, Vector3, Vector6};
 
 use analysis::{split, ArmGeometry, ArmWrenches, MAX_ARMS};
 use collect::{Collector, Offer};
 
-/// What a turn did: the `coop_runtime::executor::Turn` of the executor contract (briefs/s3/exec-a.md),
-/// mirrored here until that module is in the runtime.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Turn {
-    /// It handled a message: turn again before sleeping.
-    Busy,
-    /// Nothing to do until a message comes or `until` passes (None: messages only).
-    Idle { until: Option<Instant> },
-    /// Its loop has ended.
-    Done,
-}
+pub use coop_runtime::executor::{Spin, Turn};
 
 /// Default node name.
 pub const DEFAULT_NAME: &str = "internal_wrench";
@@ -233,6 +222,13 @@ pub struct InternalWrenchNode {
     finished: bool,
 }
 
+impl Spin for InternalWrenchNode {
+    type Error = NodeError;
+    fn spin_once(&mut self, now: Instant) -> Result<Turn, NodeError> {
+        InternalWrenchNode::spin_once(self, now)
+    }
+}
+
 impl InternalWrenchNode {
     pub fn new(node: NodeHandle) -> Result<InternalWrenchNode, NodeError> {
         let p = node.params();
@@ -365,7 +361,7 @@ impl InternalWrenchNode {
         }
     }
 
-    /// One non-blocking turn (`coop_runtime::Spin` contract): drains every arm's wrench queue in arm
+    /// One non-blocking turn ([`Spin::spin_once`]): drains every arm's wrench queue in arm
     /// order, publishes each step that completes (once) and republishes on a full resend. Busy if a
     /// message was handled, else Idle until a message comes (no timer).
     pub fn spin_once(&mut self, _now: Instant) -> Result<Turn, NodeError> {
@@ -476,21 +472,11 @@ impl InternalWrenchNode {
         Ok(())
     }
 
-    /// Turns on this thread until shutdown (sleeping on the subscriptions while idle), then [`Self::finish`].
+    /// Turns on this thread until shutdown ([`coop_runtime::spin_alone`]: sleeps on the node's
+    /// wake-up while idle), then [`Self::finish`].
     pub fn run(mut self) -> Result<(), NodeError> {
-        let stop = self.node.shutdown().clone();
-        let receivers: Vec<_> = self.subs.iter().map(|s| s.receiver().clone()).collect();
-        let mut sel = Select::new();
-        for r in &receivers {
-            sel.recv(r);
-        }
-        sel.recv(stop.receiver());
-        while !stop.is_triggered() {
-            if let Turn::Idle { .. } = self.spin_once(Instant::now())? {
-                // ready, not recv: the next turn takes the message (200 ms: shutdown polled as well)
-                let _ = sel.ready_timeout(Duration::from_millis(200));
-            }
-        }
+        let h = self.node.clone();
+        coop_runtime::spin_alone(&mut self, &h)?;
         self.finish()
     }
 
