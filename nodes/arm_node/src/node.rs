@@ -513,8 +513,8 @@ impl ArmNode {
     fn old_step(&mut self, k: i64) -> Result<bool, NodeError> {
         match &self.last {
             Some(c) if c.step == k => {
-                self.ref_pub.publish(c.reference.clone())?;
-                self.pose_pub.publish(c.ee_pose.clone())?;
+                self.ref_pub.publish_from(&c.reference)?;
+                self.pose_pub.publish_from(&c.ee_pose)?;
                 Ok(true)
             }
             Some(c) if k < c.step => {
@@ -525,15 +525,13 @@ impl ArmNode {
         }
     }
 
-    fn ee_pose_msg(&mut self, k: i64, q: &[f64; ARM_DOF]) -> PoseStamped {
+    /// Fills `msg` (a loaned or cached message: every field is set, the frame id's capacity is
+    /// reused) with the end-effector pose of `q` at step `k`.
+    fn fill_ee_pose(&mut self, msg: &mut PoseStamped, k: i64, q: &[f64; ARM_DOF]) {
         let x = self.params.base_in_platform * self.kin.pose(&SVector::from(*q));
-        PoseStamped {
-            header: Header {
-                stamp: stamp_of(k, self.ts_ns),
-                frame_id: self.platform.clone(),
-            },
-            pose: pose_msg(&x),
-        }
+        msg.header.stamp = stamp_of(k, self.ts_ns);
+        msg.header.frame_id.clone_from(&self.platform);
+        msg.pose = pose_msg(&x);
     }
 
     fn on_joint_state(&mut self, m: &JointState) -> Result<(), NodeError> {
@@ -557,7 +555,8 @@ impl ArmNode {
         }
         self.js.insert(k, q);
         // x_i is FK of the measured q: published at once, so the coordinator need not wait for the step
-        let pose = self.ee_pose_msg(k, &q);
+        let mut pose = self.pose_pub.loan();
+        self.fill_ee_pose(&mut pose, k, &q);
         self.pose_pub.publish(pose)?;
         Ok(())
     }
@@ -740,28 +739,37 @@ impl ArmNode {
                 }
             }
         };
-        let header = Header {
-            stamp: stamp_of(k, self.ts_ns),
-            frame_id: String::new(),
-        };
-        let reference = JointTrajectory {
-            header,
-            joint_names: self.joint_names.clone(),
-            points: vec![JointTrajectoryPoint {
-                positions: pos.as_slice().to_vec(),
-                velocities: vel.as_slice().to_vec(),
-                accelerations: acc.as_slice().to_vec(),
-                effort: vec![],
-                time_from_start: RosDuration { sec: 0, nanosec: 0 },
-            }],
-        };
-        let ee_pose = self.ee_pose_msg(k, &q);
-        self.ref_pub.publish(reference.clone())?;
-        self.last = Some(Cached {
+        // the cached outputs are rebuilt in place (capacities kept: no allocation after the first
+        // step) and published as loaned copies
+        let mut cached = self.last.take().unwrap_or_else(|| Cached {
             step: k,
-            reference,
-            ee_pose,
+            reference: JointTrajectory::default(),
+            ee_pose: PoseStamped::default(),
         });
+        cached.step = k;
+        let reference = &mut cached.reference;
+        reference.header.stamp = stamp_of(k, self.ts_ns);
+        reference.header.frame_id.clear();
+        reference.joint_names.clone_from(&self.joint_names);
+        reference.points.truncate(1);
+        if reference.points.is_empty() {
+            reference.points.push(JointTrajectoryPoint::default());
+        }
+        let point = &mut reference.points[0];
+        point.positions.clear();
+        point.positions.extend_from_slice(pos.as_slice());
+        point.velocities.clear();
+        point.velocities.extend_from_slice(vel.as_slice());
+        point.accelerations.clear();
+        point.accelerations.extend_from_slice(acc.as_slice());
+        point.effort.clear();
+        point.time_from_start = RosDuration { sec: 0, nanosec: 0 };
+        let mut ee_pose = std::mem::take(&mut cached.ee_pose);
+        self.fill_ee_pose(&mut ee_pose, k, &q);
+        cached.ee_pose = ee_pose;
+        let published = self.ref_pub.publish_from(&cached.reference);
+        self.last = Some(cached);
+        published?;
         Ok(true)
     }
 
@@ -835,20 +843,27 @@ impl Spin for ArmNode {
         let mut busy = false;
         loop {
             let mut got = false;
+            // every received message goes back to its topic's pool after its handler
             if let Some(m) = self.js_sub.try_recv() {
-                self.on_joint_state(&m)?;
+                let r = self.on_joint_state(&m);
+                self.js_sub.recycle(m);
+                r?;
                 got = true;
             }
             if let Some(m) = self.wr_sub.try_recv() {
-                self.on_wrench(&m)?;
+                let r = self.on_wrench(&m);
+                self.wr_sub.recycle(m);
+                r?;
                 got = true;
             }
             if let Some(m) = self.tw_sub.try_recv() {
                 self.on_twist(&m);
+                self.tw_sub.recycle(m);
                 got = true;
             }
             if let Some(m) = self.comp_sub.try_recv() {
                 self.on_compensation(&m);
+                self.comp_sub.recycle(m);
                 got = true;
             }
             if let Ok(m) = self.team_rx.try_recv() {
@@ -865,9 +880,11 @@ impl Spin for ArmNode {
             busy = true;
             while self.try_compute()? {}
         }
+        // also on idle turns: drops counted after a throttled report are reported once the
+        // throttle allows (the node wakes at least every QUIET)
+        self.report_drops();
         if busy {
             self.quiet_since = now;
-            self.report_drops();
         } else if now.duration_since(self.quiet_since) >= QUIET {
             self.report_waiting();
             self.check_silence();

@@ -3,10 +3,11 @@
 //! cycle (`coop_control::arm_step` on the node's `kinematics::ModelKinematics` adapter over
 //! urdf/robot2.urdf, as `ArmNode::try_compute` runs it) and the end-effector pose FK of `ee_pose_msg`,
 //! 1000 steps after a warm-up, counted by a counting global allocator.
-//! Not covered (private to `ArmNode::try_compute`, reported instead): building the JointTrajectory
-//! (`joint_names.clone()`: 1 + 7 Strings, `points: vec![..]`, three `to_vec()`s), cloning it for publish
-//! (the same again), and `ee_pose_msg`'s `frame_id: self.platform.clone()`: about 27 allocations per step in
-//! the node, plus the runtime's publish path.
+//! The second test counts WHOLE turns of `ArmNode` in a container (in-memory delivery): a scripted sim
+//! bridge and coordinator publish a step's inputs (loaned messages), the node's turn receives them
+//! (recycled), computes the step and publishes the reference and ee_pose (built in place / loaned), and the
+//! peer takes the outputs (recycled). Only turns in which the node published its 1 Hz /diagnostics are
+//! excused.
 
 use coop_arm_node::kinematics::{ModelKinematics, ARM_DOF};
 use coop_arm_node::node::parse_joint_state;
@@ -88,4 +89,199 @@ fn a_thousand_arm_steps_allocate_nothing() {
         .rev()
         .zip(q0)
         .any(|(a, b)| (a - b).abs() > 1e-4));
+}
+
+/// The arm node's peers in its container: they publish each step's inputs in loaned messages and
+/// take (recycle) its outputs.
+struct Peers {
+    _node: coop_runtime::NodeHandle,
+    js: coop_runtime::Publisher<JointState>,
+    wr: coop_runtime::Publisher<coop_msgs::geometry_msgs::WrenchStamped>,
+    tw: coop_runtime::Publisher<coop_msgs::geometry_msgs::TwistStamped>,
+    comp: coop_runtime::Publisher<coop_msgs::geometry_msgs::TwistStamped>,
+    refs: coop_runtime::Subscription<coop_msgs::trajectory_msgs::JointTrajectory>,
+    poses: coop_runtime::Subscription<coop_msgs::geometry_msgs::PoseStamped>,
+    diag: coop_runtime::Subscription<coop_msgs::diagnostic_msgs::DiagnosticArray>,
+    names: Vec<String>,
+    q: [f64; ARM_DOF],
+    /// Step of the last reference received.
+    last_ref: i64,
+    poses_seen: u64,
+    diagnostics: u64,
+}
+
+impl Peers {
+    /// Publishes step k's joint state (q = the last reference: perfect tracking), wrench, desired twist
+    /// and compensation(k - 1).
+    fn send(&mut self, k: i64) {
+        use coop_msgs::builtin_interfaces::Time;
+        let stamp = Time::from_nanos(k * 1_000_000);
+        let mut js = self.js.loan();
+        js.header.stamp = stamp.clone();
+        js.header.frame_id.clear();
+        js.name.clone_from(&self.names);
+        js.position.clear();
+        js.position.extend_from_slice(&self.q);
+        js.velocity.clear();
+        js.effort.clear();
+        self.js.publish(js).unwrap();
+        let mut w = self.wr.loan();
+        w.header.stamp = stamp.clone();
+        w.header.frame_id.clear();
+        w.wrench.force.x = 0.0;
+        w.wrench.force.y = 0.0;
+        w.wrench.force.z = 0.5;
+        w.wrench.torque.x = 0.0;
+        w.wrench.torque.y = 0.0;
+        w.wrench.torque.z = 0.0;
+        self.wr.publish(w).unwrap();
+        let t = k as f64 * 1e-3;
+        let mut tw = self.tw.loan();
+        tw.header.stamp = stamp.clone();
+        tw.header.frame_id.clear();
+        tw.twist.linear.x = 0.02 * t.cos();
+        tw.twist.linear.y = 0.02 * t.sin();
+        tw.twist.linear.z = 0.0;
+        tw.twist.angular.x = 0.0;
+        tw.twist.angular.y = 0.0;
+        tw.twist.angular.z = 0.0;
+        self.tw.publish(tw).unwrap();
+        if k > 0 {
+            let mut c = self.comp.loan();
+            c.header.stamp = Time::from_nanos((k - 1) * 1_000_000);
+            c.header.frame_id.clear();
+            c.twist = Default::default();
+            self.comp.publish(c).unwrap();
+        }
+    }
+
+    /// Takes every output of the node (recycled).
+    fn take(&mut self) {
+        while let Some(r) = self.refs.try_recv() {
+            let st = &r.header.stamp;
+            self.last_ref = (st.sec as i64 * 1_000_000_000 + st.nanosec as i64) / 1_000_000;
+            self.q.copy_from_slice(&r.points[0].positions);
+            self.refs.recycle(r);
+        }
+        while let Some(p) = self.poses.try_recv() {
+            self.poses_seen += 1;
+            self.poses.recycle(p);
+        }
+        while let Some(d) = self.diag.try_recv() {
+            self.diagnostics += 1;
+            self.diag.recycle(d);
+        }
+    }
+}
+
+#[test]
+fn a_thousand_whole_arm_turns_allocate_nothing() {
+    use coop_arm_node::{declare, ArmNode, DEFAULT_NAME};
+    use coop_runtime::executor::{Spin, Turn};
+    use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
+    use std::time::Instant;
+
+    // params/arm.yaml for this node only (its '/**' section would also reach the peers' node), on
+    // robot2's left arm
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let yaml = std::fs::read_to_string(format!("{root}/params/arm.yaml"))
+        .unwrap()
+        .replace("/**:", "/arm1/arm:")
+        .replace("urdf/robot1.urdf", &format!("{root}/urdf/robot2.urdf"))
+        .replace("left_iiwa_", "left_lwr_");
+    let dir = std::env::temp_dir().join(format!("arm_alloc_turn_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let params = dir.join("arm.yaml");
+    std::fs::write(&params, yaml).unwrap();
+    let args = [
+        "--ros-args".to_string(),
+        "-r".into(),
+        "__ns:=/arm1".into(),
+        "--params-file".into(),
+        params.to_str().unwrap().to_string(),
+    ];
+    let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    // Fixed ROS domain 25 (one container, in-memory delivery; no peers expected).
+    let c = Container::new(
+        RosArgs::parse(&argv).unwrap(),
+        ContainerOptions {
+            domain_id: Some(25),
+            localhost_only: Some(true),
+            signal_handlers: false,
+        },
+    )
+    .unwrap();
+    let node = c.node("peers").build().unwrap();
+    let rel = qos::reliable_state();
+    let q0 = [0.2, 0.7, -0.1, -1.3, 0.2, 0.9, 0.1];
+    let mut peers = Peers {
+        js: node.publisher("/arm1/joint_states", rel.clone()).unwrap(),
+        wr: node.publisher("/arm1/wrench", rel.clone()).unwrap(),
+        tw: node
+            .publisher(coop_graph::topics::OBJECT_DESIRED_TWIST, rel.clone())
+            .unwrap(),
+        comp: node
+            .publisher(
+                &coop_graph::topics::ee_compensation("platform1"),
+                rel.clone(),
+            )
+            .unwrap(),
+        refs: node
+            .subscription("/arm1/joint_reference", rel.clone())
+            .unwrap(),
+        poses: node.subscription("/arm1/ee_pose", rel.clone()).unwrap(),
+        diag: node
+            .subscription(coop_graph::topics::DIAGNOSTICS, rel)
+            .unwrap(),
+        names: (1..=7).map(|i| format!("left_lwr_joint_{i}")).collect(),
+        q: q0,
+        last_ref: -1,
+        poses_seen: 0,
+        diagnostics: 0,
+        _node: node,
+    };
+    let mut arm = ArmNode::new(declare(c.node(DEFAULT_NAME)).build().unwrap()).unwrap();
+    let mut k = 0;
+    // one step: the peers' inputs, the arm's turn, the peers take the outputs
+    let mut step = |arm: &mut ArmNode, peers: &mut Peers| {
+        peers.send(k);
+        let t = arm.spin_once(Instant::now()).unwrap();
+        peers.take();
+        k += 1;
+        t
+    };
+    for _ in 0..200 {
+        assert_eq!(step(&mut arm, &mut peers), Turn::Busy);
+    }
+    assert_eq!(peers.last_ref, 199, "the warm-up computed every step");
+    let mut allocating = vec![];
+    let mut excused = 0;
+    let mut total = 0;
+    let diag_start = peers.diagnostics;
+    for _ in 0..1000 {
+        let before = peers.diagnostics;
+        let (n, t) = allocations(|| step(&mut arm, &mut peers));
+        assert_eq!(t, Turn::Busy, "every turn computes a step");
+        total += n;
+        if peers.diagnostics > before {
+            excused += 1;
+        } else if n > 0 {
+            allocating.push((peers.last_ref, n));
+        }
+    }
+    println!(
+        "arm: {total} allocations in 1000 whole turns ({excused} excused diagnostics turns); allocating turns: {}",
+        allocating.len()
+    );
+    assert_eq!(peers.last_ref, 1199, "1000 turns computed 1000 steps");
+    assert_eq!(peers.poses_seen, 1200, "one ee_pose per step");
+    assert!(
+        allocating.is_empty(),
+        "turns that allocated (step, allocations): {:?}",
+        &allocating[..allocating.len().min(20)]
+    );
+    assert!(excused <= peers.diagnostics - diag_start);
+    // the arm followed the desired twist
+    assert!(peers.q.iter().zip(q0).any(|(a, b)| (a - b).abs() > 1e-4));
+    c.close(std::time::Duration::from_millis(10));
 }
