@@ -223,25 +223,23 @@ pub struct BaseCoordinatorNode {
 /// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
 pub const DIAGNOSTICS: &str = coop_graph::topics::DIAGNOSTICS;
 
-fn twist_msg(stamp: Time, frame: &str, v: &Vector6<f64>) -> TwistStamped {
-    TwistStamped {
-        header: Header {
-            stamp,
-            frame_id: frame.to_string(),
+/// Fills `msg` (a cached message: the frame id's capacity is reused) with `v` at `stamp`.
+fn fill_twist(msg: &mut TwistStamped, stamp: Time, frame: &str, v: &Vector6<f64>) {
+    msg.header.stamp = stamp;
+    msg.header.frame_id.clear();
+    msg.header.frame_id.push_str(frame);
+    msg.twist = Twist {
+        linear: V3 {
+            x: v[0],
+            y: v[1],
+            z: v[2],
         },
-        twist: Twist {
-            linear: V3 {
-                x: v[0],
-                y: v[1],
-                z: v[2],
-            },
-            angular: V3 {
-                x: v[3],
-                y: v[4],
-                z: v[5],
-            },
+        angular: V3 {
+            x: v[3],
+            y: v[4],
+            z: v[5],
         },
-    }
+    };
 }
 
 /// Period of the diagnostics.
@@ -258,7 +256,9 @@ impl Spin for BaseCoordinatorNode {
             let mut got = false;
             for side in 0..2 {
                 if let Some(m) = self.subs[side].try_recv() {
-                    self.on_pose(side, &m)?;
+                    let r = self.on_pose(side, &m);
+                    self.subs[side].recycle(m); // back to the topic's pool
+                    r?;
                     got = true;
                 }
             }
@@ -443,8 +443,8 @@ impl BaseCoordinatorNode {
         }
         match &self.last {
             Some((s, cmd, comp)) if *s == k => {
-                self.cmd_pub.publish(cmd.clone())?;
-                self.comp_pub.publish(comp.clone())?;
+                self.cmd_pub.publish_from(cmd)?;
+                self.comp_pub.publish_from(comp)?;
                 return Ok(());
             }
             Some((s, _, _)) if k < *s => {
@@ -473,15 +473,21 @@ impl BaseCoordinatorNode {
         );
         let u = platform_velocity(&self.cells.potential(), &pl, &pr);
         let stamp = Time::from_nanos(k * self.ts_ns);
-        let cmd = twist_msg(
+        // the cached outputs are rebuilt in place and published as loaned copies
+        let (_, mut cmd, mut comp) = self.last.take().unwrap_or_default();
+        fill_twist(
+            &mut cmd,
             stamp.clone(),
             &self.platform,
             &Vector6::new(u.x, u.y, 0.0, 0.0, 0.0, u.z),
         );
-        let comp = twist_msg(stamp, &self.platform, &ee_compensation(&u));
-        self.cmd_pub.publish(cmd.clone())?;
-        self.comp_pub.publish(comp.clone())?;
+        fill_twist(&mut comp, stamp, &self.platform, &ee_compensation(&u));
+        let published = self
+            .cmd_pub
+            .publish_from(&cmd)
+            .and_then(|()| self.comp_pub.publish_from(&comp));
         self.last = Some((k, cmd, comp));
+        published?;
         Ok(true)
     }
 }
