@@ -19,7 +19,6 @@ use coop_msgs::geometry_msgs::{
 };
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::rosgraph_msgs::Clock;
-use coop_msgs::std_msgs::Header;
 use coop_runtime::params::{Param, ParamStore, ParamValue, ParamView};
 use coop_runtime::{
     log_info, log_warn, qos, NodeBuilder, NodeHandle, Publisher, Spin, Subscription, Turn,
@@ -388,13 +387,17 @@ impl Spin for ObjectTrajectoryNode {
     fn spin_once(&mut self, _now: std::time::Instant) -> Result<Turn, NodeError> {
         let mut busy = false;
         loop {
+            // every received message goes back to its topic's pool after its handler
             while let Some(s) = self.status.try_recv() {
                 self.on_status(&s);
+                self.status.recycle(s);
                 busy = true;
             }
             match self.clock.try_recv() {
                 Some(m) => {
-                    self.on_clock(&m)?;
+                    let r = self.on_clock(&m);
+                    self.clock.recycle(m);
+                    r?;
                     busy = true;
                 }
                 None => break,
@@ -516,44 +519,44 @@ impl ObjectTrajectoryNode {
             let stamp = Time::from_nanos(j * self.schedule.ts_ns);
             let p = &d.pose.translation.vector;
             let q = d.pose.rotation.quaternion();
-            self.pose_pub.publish(PoseStamped {
-                header: Header {
-                    stamp: stamp.clone(),
-                    frame_id: frames::WORLD.to_string(),
+            // loaned messages (an earlier message's contents: every field is set, the frame
+            // ids' capacity is reused)
+            let mut pose = self.pose_pub.loan();
+            pose.header.stamp = stamp.clone();
+            pose.header.frame_id.clear();
+            pose.header.frame_id.push_str(frames::WORLD);
+            pose.pose = Pose {
+                position: Point {
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
                 },
-                pose: Pose {
-                    position: Point {
-                        x: p.x,
-                        y: p.y,
-                        z: p.z,
-                    },
-                    orientation: QuatMsg {
-                        x: q.i,
-                        y: q.j,
-                        z: q.k,
-                        w: q.w,
-                    },
+                orientation: QuatMsg {
+                    x: q.i,
+                    y: q.j,
+                    z: q.k,
+                    w: q.w,
                 },
-            })?;
+            };
+            self.pose_pub.publish(pose)?;
             let t = &d.twist;
-            self.twist_pub.publish(TwistStamped {
-                header: Header {
-                    stamp,
-                    frame_id: frames::OBJECT.to_string(),
+            let mut twist = self.twist_pub.loan();
+            twist.header.stamp = stamp;
+            twist.header.frame_id.clear();
+            twist.header.frame_id.push_str(frames::OBJECT);
+            twist.twist = Twist {
+                linear: V3 {
+                    x: t[0],
+                    y: t[1],
+                    z: t[2],
                 },
-                twist: Twist {
-                    linear: V3 {
-                        x: t[0],
-                        y: t[1],
-                        z: t[2],
-                    },
-                    angular: V3 {
-                        x: t[3],
-                        y: t[4],
-                        z: t[5],
-                    },
+                angular: V3 {
+                    x: t[3],
+                    y: t[4],
+                    z: t[5],
                 },
-            })?;
+            };
+            self.twist_pub.publish(twist)?;
             self.last_sent = Some(self.last_sent.map_or(j, |l| l.max(j)));
             if let Some(ts) = self.schedule.start_ns {
                 let t = (j as f64 * self.schedule.ts_ns as f64 - ts as f64) * 1e-9;
