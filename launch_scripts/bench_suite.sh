@@ -7,7 +7,7 @@
 #   launch_scripts/bench_suite.sh [--quick] [--out DIR] [--no-build] [--bin-dir DIR] [--domain-base N]
 #                                 [--only NAME_PART]...
 #
-# --quick     short runs (CI): lockstep 0.5 s, realtime 2 s, scaling 0.3 s of trajectory time per case;
+# --quick     short runs (CI): lockstep 2 s, realtime 1 s, scaling 2 s of trajectory time per case;
 #             default (full): lockstep and scaling 10 s, realtime 20 s.
 # --out       results directory (default /tmp/coop_bench): DIR/bench/results.json, table.md, logs/<case>/.
 # --no-build  do not run `cargo build --release --bins` (binaries from --bin-dir or the target directory).

@@ -70,11 +70,13 @@ pub struct Durations {
 }
 
 impl Durations {
+    /// Short runs for CI. Lockstep runs last long enough for the CPU figure: /proc counts CPU in
+    /// 10 ms ticks, and the team shape steps 0.5 s of trajectory in under 20 ms of wall time.
     pub fn quick() -> Durations {
         Durations {
-            lockstep: 0.5,
+            lockstep: 2.0,
             realtime: 1.0,
-            scaling: 0.3,
+            scaling: 2.0,
             scaling_process_shape: false,
         }
     }
