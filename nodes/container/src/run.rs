@@ -291,10 +291,14 @@ fn run_together(
         }
     });
     *stats.lock().unwrap() = Some(ex.stats());
-    // a failed turn is finished too (the node reports it: STOPPED, summary; its result is the failure)
-    ex.into_nodes()
-        .into_iter()
-        .zip(meta)
-        .map(|(s, (idx, _))| (idx, s.finish()))
-        .collect()
+    // A failed turn is finished too (the node reports it: STOPPED, summary; its result is the failure).
+    // Last started, first finished (as a launch shuts down): the sim bridge, started last, publishes
+    // STOPPED and writes its summary before a node started earlier closes the container in its own
+    // finishing step (the internal wrench node's close used to delay the sim's summary by its linger).
+    let mut finishing: Vec<_> = ex.into_nodes().into_iter().zip(meta).collect();
+    let mut ends = Vec::with_capacity(finishing.len());
+    while let Some((s, (idx, _))) = finishing.pop() {
+        ends.push((idx, s.finish()));
+    }
+    ends
 }
