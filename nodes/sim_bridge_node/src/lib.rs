@@ -802,24 +802,11 @@ impl SimBridge {
             Some((t, kinds)) => (t, kinds),
             None => (String::new(), vec![]),
         };
-        let silent_arms: Vec<usize> = kinds
-            .iter()
-            .filter_map(|s| match s {
-                SourceKind::Arm(i) => Some(*i),
-                _ => None,
-            })
-            .collect();
-        let first = self.watchdog.silent(now).first().copied();
-        let (wall, sim) = match first {
-            Some((i, d)) => {
-                let s = &self.watchdog.sources[i];
-                (
-                    d.as_secs_f64(),
-                    (k as i64 - s.last_step).max(0) as f64 * self.ts,
-                )
-            }
-            None => (waited.as_secs_f64(), 0.0),
-        };
+        let silent_arms = safety::arms_of(&kinds);
+        let (wall, sim) = self
+            .watchdog
+            .longest_silence(k, self.ts, now)
+            .unwrap_or((waited.as_secs_f64(), 0.0));
         let reason = format!(
             "step {k} incomplete for {:.3} s (wall): waiting for {} {}",
             waited.as_secs_f64(),

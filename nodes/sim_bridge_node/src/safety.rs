@@ -147,6 +147,15 @@ impl Watchdog {
             .any(|s| now.saturating_duration_since(s.last) > self.bound)
     }
 
+    /// The longest silence at step `k` (steps of `ts` s): wall seconds since the longest silent source
+    /// was heard and the simulated seconds since its last step; None if no source is silent.
+    pub fn longest_silence(&self, k: u64, ts: f64, now: Instant) -> Option<(f64, f64)> {
+        self.silent(now).first().map(|&(i, d)| {
+            let steps = (k as i64 - self.sources[i].last_step).max(0);
+            (d.as_secs_f64(), steps as f64 * ts)
+        })
+    }
+
     /// The reason text for silent sources (None if none is silent).
     pub fn reason(&self, now: Instant) -> Option<(String, Vec<SourceKind>)> {
         if !self.any_silent(now) {
@@ -177,6 +186,17 @@ impl Watchdog {
             silent.iter().map(|(i, _)| self.sources[*i].kind).collect(),
         ))
     }
+}
+
+/// The arms among the sources `kinds` (those a stale stop flags as faulty).
+pub fn arms_of(kinds: &[SourceKind]) -> Vec<usize> {
+    kinds
+        .iter()
+        .filter_map(|s| match s {
+            SourceKind::Arm(i) => Some(*i),
+            _ => None,
+        })
+        .collect()
 }
 
 /// Internal wrench (24) of every arm from the true coupling wrenches at the true grasps (object axes).

@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::std_msgs::String as StringMsg;
+use coop_msgs::trajectory_msgs::JointTrajectory;
 use coop_runtime::{log_info, log_throttle, LogLevel};
 use coop_world::JointReference;
 use nalgebra::Vector3;
@@ -280,35 +281,95 @@ impl SimBridge {
         }
     }
 
+    /// One received joint reference of arm `i`, the part both modes share: its arrival is noted for the
+    /// latency summary; it is refused (counted, logged) if it is older than `held` (the step of the
+    /// reference realtime holds) or malformed; else it is filled into `scratch`, the watchdog hears arm
+    /// `i`, and its step is returned.
+    fn accept_reference(
+        &mut self,
+        i: usize,
+        m: &JointTrajectory,
+        held: Option<i64>,
+        scratch: &mut JointReference,
+    ) -> Option<i64> {
+        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+        self.outputs.summary.latency.arrived(i, step);
+        let filled = match held {
+            Some(h) if step < h => Err(("out-of-order", format!("step {step} after step {h}"))),
+            _ => Self::fill_reference(&self.joint_names[i], m, scratch),
+        };
+        match filled {
+            Ok(()) => {
+                self.watchdog.heard(SourceKind::Arm(i), step);
+                Some(step)
+            }
+            Err((why, text)) => {
+                let topic = coop_graph::topics::joint_reference(&self.arms[i]);
+                self.refuse(&topic, why, &text);
+                None
+            }
+        }
+    }
+
+    /// Steps the world from step `k` to k+1 with the references and platform velocities of either mode's
+    /// turns, and records the references in the summary.
+    fn step_world(
+        &mut self,
+        k: u64,
+        refs: &[JointReference],
+        cmds: &[Vector3<f64>],
+    ) -> Result<(), NodeError> {
+        self.world
+            .step(refs, cmds)
+            .map_err(|source| NodeError::Step { step: k, source })?;
+        self.outputs.summary.record_step(k + 1, refs);
+        Ok(())
+    }
+
+    /// At step `k` the team runs, its trajectory starting at step `s`: RUNNING is published, the
+    /// watchdog's clocks restart and the log says why (`why`, e.g. "every arm sent a reference").
+    fn start_running(&mut self, k: u64, s: u64, why: &str) {
+        self.outputs.summary.start_step = s;
+        self.publish_status(TeamStatus::RUNNING, "", k, s);
+        self.watchdog.reset(Instant::now());
+        log_info!(
+            self.node.logger(),
+            "RUNNING: {why}; trajectory starts at t_s = {:.3} s",
+            s as f64 * self.ts
+        );
+    }
+
+    /// Takes every queued desired object twist (both modes: only the watchdog hears it); true if any.
+    fn drain_twist(&mut self) -> bool {
+        let mut any = false;
+        while let Some(m) = self.sub_twist.try_recv() {
+            any = true;
+            self.on_twist(&m);
+            self.sub_twist.recycle(m);
+        }
+        any
+    }
+
     /// Takes every queued input of the lockstep step rings; true if anything was received.
     fn lockstep_drain(&mut self, st: &mut Lockstep) -> bool {
         let mut any = false;
         for i in 0..self.sub_refs.len() {
             while let Some(m) = self.sub_refs[i].try_recv() {
                 any = true;
-                let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
-                self.outputs.summary.latency.arrived(i, step);
-                match Self::fill_reference(&self.joint_names[i], &m, &mut st.scratch) {
-                    Ok(()) => {
-                        self.watchdog.heard(SourceKind::Arm(i), step);
-                        let scratch = &st.scratch;
-                        let offer = st.refs[i].offer(step, st.k, |slot| {
-                            slot.r.positions.clone_from(&scratch.positions);
-                            slot.r.velocities.clone_from(&scratch.velocities);
-                            slot.r.accelerations.clone_from(&scratch.accelerations);
-                        });
-                        if offer == Offer::TooFar {
-                            let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                            self.refuse(
-                                &topic,
-                                "future step",
-                                &format!("step {step} while at step {}", st.k),
-                            );
-                        }
-                    }
-                    Err((why, text)) => {
+                if let Some(step) = self.accept_reference(i, &m, None, &mut st.scratch) {
+                    let scratch = &st.scratch;
+                    let offer = st.refs[i].offer(step, st.k, |slot| {
+                        slot.r.positions.clone_from(&scratch.positions);
+                        slot.r.velocities.clone_from(&scratch.velocities);
+                        slot.r.accelerations.clone_from(&scratch.accelerations);
+                    });
+                    if offer == Offer::TooFar {
                         let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                        self.refuse(&topic, why, &text);
+                        self.refuse(
+                            &topic,
+                            "future step",
+                            &format!("step {step} while at step {}", st.k),
+                        );
                     }
                 }
                 self.sub_refs[i].recycle(m);
@@ -324,11 +385,7 @@ impl SimBridge {
                 self.sub_cmds[j].recycle(m);
             }
         }
-        while let Some(m) = self.sub_twist.try_recv() {
-            any = true;
-            self.on_twist(&m);
-            self.sub_twist.recycle(m);
-        }
+        any |= self.drain_twist();
         while let Some(m) = self.sub_resume.try_recv() {
             any = true;
             let (k, ks) = (st.k, st.ks);
@@ -449,24 +506,14 @@ impl SimBridge {
                 *c.get(k - 1).expect("complete")
             };
         }
-        self.world
-            .step(&st.step_refs, &st.step_cmds)
-            .map_err(|source| NodeError::Step { step: k, source })?;
+        self.step_world(k, &st.step_refs, &st.step_cmds)?;
         let k = k + 1;
         st.k = k;
-        self.outputs.summary.record_step(k, &st.step_refs);
         if k == 1 {
             st.wall_start = Some(Instant::now());
             let s = self.start_step();
             st.ks = Some(s);
-            self.outputs.summary.start_step = s;
-            self.publish_status(TeamStatus::RUNNING, "", k, s);
-            self.watchdog.reset(Instant::now());
-            log_info!(
-                self.node.logger(),
-                "RUNNING: every arm answered step 0; trajectory starts at t_s = {:.3} s",
-                s as f64 * self.ts
-            );
+            self.start_running(k, s, "every arm answered step 0");
         }
         if let Some(w) = st.wall_start {
             self.outputs.summary.wall_time = w.elapsed().as_secs_f64();
@@ -503,28 +550,10 @@ impl SimBridge {
         for i in 0..self.sub_refs.len() {
             while let Some(m) = self.sub_refs[i].try_recv() {
                 any = true;
-                let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
-                self.outputs.summary.latency.arrived(i, step);
-                if step < st.held_step[i] {
-                    let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                    self.refuse(
-                        &topic,
-                        "out-of-order",
-                        &format!("step {step} after step {}", st.held_step[i]),
-                    );
-                    self.sub_refs[i].recycle(m);
-                    continue;
-                }
-                match Self::fill_reference(&self.joint_names[i], &m, &mut st.scratch) {
-                    Ok(()) => {
-                        std::mem::swap(&mut st.held[i], &mut st.scratch);
-                        st.held_step[i] = step;
-                        self.watchdog.heard(SourceKind::Arm(i), step);
-                    }
-                    Err((why, text)) => {
-                        let topic = coop_graph::topics::joint_reference(&self.arms[i]);
-                        self.refuse(&topic, why, &text);
-                    }
+                let held = Some(st.held_step[i]);
+                if let Some(step) = self.accept_reference(i, &m, held, &mut st.scratch) {
+                    std::mem::swap(&mut st.held[i], &mut st.scratch);
+                    st.held_step[i] = step;
                 }
                 self.sub_refs[i].recycle(m);
             }
@@ -548,11 +577,7 @@ impl SimBridge {
                 self.sub_cmds[j].recycle(m);
             }
         }
-        while let Some(m) = self.sub_twist.try_recv() {
-            any = true;
-            self.on_twist(&m);
-            self.sub_twist.recycle(m);
-        }
+        any |= self.drain_twist();
         while let Some(m) = self.sub_resume.try_recv() {
             any = true;
             let (k, ks) = (st.k, st.ks);
@@ -594,20 +619,11 @@ impl SimBridge {
             }
         } else if st.ks.is_some() {
             if let Some((reason, kinds)) = self.watchdog.reason(now) {
-                let arms: Vec<usize> = kinds
-                    .iter()
-                    .filter_map(|s| match s {
-                        SourceKind::Arm(i) => Some(*i),
-                        _ => None,
-                    })
-                    .collect();
-                let (wall, sim) = match self.watchdog.silent(now).first() {
-                    Some((i, d)) => (
-                        d.as_secs_f64(),
-                        (k as i64 - self.watchdog.sources[*i].last_step).max(0) as f64 * self.ts,
-                    ),
-                    None => (0.0, 0.0),
-                };
+                let arms = safety::arms_of(&kinds);
+                let (wall, sim) = self
+                    .watchdog
+                    .longest_silence(k, self.ts, now)
+                    .unwrap_or((0.0, 0.0));
                 for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
                     dst.clone_from(src);
                 }
@@ -638,36 +654,17 @@ impl SimBridge {
         rt.max_lateness_us = rt.max_lateness_us.max(lateness.as_secs_f64() * 1e6);
         if st.stopped.is_some() {
             self.fault.held_steps += 1;
-            self.world
-                .step(&st.frozen, &st.zero_cmd)
-                .map_err(|source| NodeError::Step { step: k, source })?;
+            self.step_world(k, &st.frozen, &st.zero_cmd)?;
         } else {
-            self.world
-                .step(&st.held, &st.held_cmd)
-                .map_err(|source| NodeError::Step { step: k, source })?;
+            self.step_world(k, &st.held, &st.held_cmd)?;
         }
         let k = k + 1;
         st.k = k;
-        self.outputs.summary.record_step(
-            k,
-            if st.stopped.is_some() {
-                &st.frozen
-            } else {
-                &st.held
-            },
-        );
         self.outputs.summary.wall_time = st.t0.elapsed().as_secs_f64();
         if st.ks.is_none() && st.held_step.iter().all(|&s| s >= 0) {
             let s = k + self.start_delay_steps;
             st.ks = Some(s);
-            self.outputs.summary.start_step = s;
-            self.publish_status(TeamStatus::RUNNING, "", k, s);
-            self.watchdog.reset(Instant::now());
-            log_info!(
-                self.node.logger(),
-                "RUNNING: every arm sent a reference; trajectory starts at t_s = {:.3} s",
-                s as f64 * self.ts
-            );
+            self.start_running(k, s, "every arm sent a reference");
         }
         if let Some((i, why)) = self.monitor.check(&self.world, k) {
             if st.stopped.is_none() && st.ks.is_some() {

@@ -618,6 +618,42 @@ mod tests {
     }
 
     #[test]
+    fn internal_wrenches_match_coop_controls_extract_internal_wrench_for_every_team_it_takes() {
+        // (24) of coop_control (const-generic GraspMatrix<N>, teams of 1..=MAX_TEAM arms) is the reference;
+        // this any-size form is kept for larger teams (the 16-arm scaling case of coop-bench)
+        use coop_control::internal::{extract_internal_wrench, MAX_TEAM};
+        let mut seed = 11u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for n in 1..=MAX_TEAM {
+            for _ in 0..50 {
+                let rho: Vec<Vector3<f64>> = (0..n)
+                    .map(|_| Vector3::new(rnd(), rnd(), 0.3 * rnd()))
+                    .collect();
+                let f: Vec<Vector6<f64>> = (0..n)
+                    .map(|_| Vector6::from_fn(|_, _| 40.0 * rnd()))
+                    .collect();
+                let mut want = [Vector6::zeros(); MAX_TEAM];
+                extract_internal_wrench(&rho, &f, &mut want).expect("team size");
+                let mut got = vec![Vector6::zeros(); n];
+                internal_wrenches(&rho, &f, &mut got);
+                for i in 0..n {
+                    assert!(
+                        (got[i] - want[i]).norm() < 1e-12,
+                        "{n} arms, arm {i}: {} vs {}",
+                        got[i],
+                        want[i]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn latency_recorder_times_first_arrivals_of_remembered_steps() {
         let mut r = LatencyRecorder::new(2);
         r.published_at(0, 1_000);
