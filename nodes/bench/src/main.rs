@@ -19,6 +19,7 @@ use std::process::ExitCode;
 
 use coop_bench::cases::{plan, run_case, Durations, RunConfig};
 use coop_bench::errors::BenchError;
+use coop_bench::hop::loadavg;
 use coop_bench::{gen_team, report};
 use serde_json::{json, Value};
 
@@ -30,20 +31,6 @@ fn usage() -> String {
         .map(|l| l.trim_start_matches("//!").strip_prefix(' ').unwrap_or(""))
         .collect::<Vec<_>>()
         .join("\n")
-}
-
-fn loadavg() -> Value {
-    std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .map(|s| {
-            let v: Vec<f64> = s
-                .split_whitespace()
-                .take(3)
-                .filter_map(|x| x.parse().ok())
-                .collect();
-            json!(v)
-        })
-        .unwrap_or(Value::Null)
 }
 
 fn value<'a>(args: &'a [String], i: &mut usize, opt: &str) -> Result<&'a str, BenchError> {
@@ -162,7 +149,21 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
         if v["ok"].as_bool() != Some(true) && !quick {
             // one retry (start-up under load: DDS discovery, a lost first sample): both attempts are kept
             eprintln!("coop-bench:   FAILED ({}), retrying once", v["error"]);
-            let first = v.clone();
+            let mut first = v.clone();
+            // the retry starts from an empty log directory: the failed attempt's logs move aside first
+            let logs = cfg.log_dir.join(&case.name);
+            let kept = cfg.log_dir.join(format!("{}.failed_attempt", case.name));
+            let _ = std::fs::remove_dir_all(&kept);
+            match std::fs::rename(&logs, &kept) {
+                Ok(()) => {
+                    eprintln!(
+                        "coop-bench:   the failed attempt's logs: {}",
+                        kept.display()
+                    );
+                    first["logs"] = json!(kept.display().to_string());
+                }
+                Err(e) => eprintln!("coop-bench:   could not keep the failed attempt's logs: {e}"),
+            }
             v = run_case(&cfg, case, domain)?;
             v["failed_attempts"] = json!([first]);
         }
