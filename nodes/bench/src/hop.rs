@@ -151,7 +151,9 @@ pub const PAYLOADS: [(&str, &str, &str); 2] = [
 /// Joints of the JointState payload (the suite's arms).
 pub const JOINTS: usize = 7;
 
-fn loadavg() -> Value {
+/// The machine load (`/proc/loadavg`: 1, 5 and 15 min) as a JSON array, null if unreadable: beside every
+/// measured figure (`coop-bench run` and `hop`).
+pub fn loadavg() -> Value {
     std::fs::read_to_string("/proc/loadavg")
         .ok()
         .map(|s| {
