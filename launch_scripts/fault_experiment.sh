@@ -53,7 +53,8 @@ case "$mode" in realtime|lockstep) ;; *) echo "fault_experiment.sh: --mode must 
 [ -n "$faults" ] || faults="/object/desired_*:loss=$loss,delay=$delay;/team/status:loss=$loss,delay=$delay,retransmit=100ms"
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
-phase() { printf '[fault_experiment %s] %s\n' "$(date +%H:%M:%S)" "$*"; }
+tag=fault_experiment
+. "$root/launch_scripts/lib/experiment.sh"
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-12}"
@@ -65,27 +66,14 @@ if [ -z "${COOP_BIN_DIR:-}" ]; then
 fi
 export COOP_BIN_DIR="$bin"
 
-recorder_pid=""
-cleanup() {
-  if [ -n "$recorder_pid" ] && kill -0 "$recorder_pid" 2>/dev/null; then
-    kill -INT "$recorder_pid" 2>/dev/null || true
-    wait "$recorder_pid" 2>/dev/null || true
-  fi
-}
-trap cleanup EXIT INT TERM
-
 IFS=',' read -r -a run_list <<<"$runs"
 for run in "${run_list[@]}"; do
   rdir="$out/$run"
   rm -rf "$rdir"
   mkdir -p "$rdir/logs"
-  phase "run '$run': recording to $rdir/bag"
   # best effort: a reliable recorder reader stalls the realtime robot shape (its writers' histories fill
   # up to rustdds's 8192 samples and block); the recorder counts what it missed (DDS sequence gaps).
-  "$bin/recorder_node" --ros-args -p output:="$rdir/bag" -p all:=true -p reliability:=best_effort \
-    >"$rdir/recorder.log" 2>&1 &
-  recorder_pid=$!
-  sleep 1
+  record_run "$run" "$rdir" -p reliability:=best_effort
   # --no-internal-wrench: the live internal-wrench node beside the sim bridge in one container stops a
   # realtime run at step 8192 (rustdds: a writer's history fills when a same-participant reader does not
   # acknowledge; DEFAULT_WRITER_MAX_SAMPLES). coop-analyze computes f_int (24) from the recorded wrenches.
@@ -100,32 +88,13 @@ for run in "${run_list[@]}"; do
     *) fault_env=(COOP_LINK_FAULTS="$faults" COOP_LINK_FAULTS_SEED="$seed" COOP_LINK_FAULTS_REPORT="$rdir/logs")
        phase "run '$run': link faults COOP_LINK_FAULTS='$faults' (seed $seed)" ;;
   esac
-  phase "run '$run': starting the team (launch_scripts/team.sh ${team_args[*]})"
-  env "${fault_env[@]}" bash launch_scripts/team.sh "${team_args[@]}" &
-  team_pid=$!
-  seen=0
-  while kill -0 "$team_pid" 2>/dev/null; do
-    sleep 0.5
-    if [ -f "$rdir/logs/sim.log" ]; then
-      n=$(grep -c "progress:" "$rdir/logs/sim.log" || true)
-      if [ "$n" -gt "$seen" ]; then
-        grep "progress:" "$rdir/logs/sim.log" | sed -n "$((seen + 1)),${n}p" |
-          sed "s/^.*progress: /[fault_experiment $(date +%H:%M:%S)] run '$run': /"
-        seen=$n
-      fi
-    fi
-  done
-  if ! wait "$team_pid"; then
+  if ! run_team "$run" "$rdir/logs/sim.log" fault_env -- "${team_args[@]}"; then
     echo "fault_experiment.sh: run '$run' failed; logs in $rdir/logs" >&2
     exit 1
   fi
-  phase "run '$run': stopping the recorder"
-  kill -INT "$recorder_pid"
-  wait "$recorder_pid"
-  recorder_pid=""
+  stop_recorder "$run"
   grep -h "link faults:" "$rdir"/logs/*.log 2>/dev/null | sed "s/^/[fault_experiment] run '$run': /" || true
-  phase "run '$run': analysing"
-  "$bin/coop-analyze" --bag "$rdir/bag" --params "$params" --run-name "$run" --out "$rdir"
+  analyse_run "$run" "$rdir" "$params"
 done
 
 if [ -d "$out/nominal" ] && [ -d "$out/faulty" ]; then

@@ -22,7 +22,8 @@ while [ $# -gt 0 ]; do
 done
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
-phase() { printf '[paper_experiment %s] %s\n' "$(date +%H:%M:%S)" "$*"; }
+tag=paper_experiment
+. "$root/launch_scripts/lib/experiment.sh"
 
 # DDS stays on this machine, on a domain of its own unless the caller chose one.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
@@ -32,55 +33,23 @@ phase "building (cargo build --release --bins)"
 cargo build --release --bins -q
 bin="${CARGO_TARGET_DIR:-$root/target}/release"
 
-recorder_pid=""
-cleanup() {
-  if [ -n "$recorder_pid" ] && kill -0 "$recorder_pid" 2>/dev/null; then
-    kill -INT "$recorder_pid" 2>/dev/null || true
-    wait "$recorder_pid" 2>/dev/null || true
-  fi
-}
-trap cleanup EXIT INT TERM
-
 run_dirs=()
+no_env=()
 IFS=',' read -r -a run_list <<<"$runs"
 for run in "${run_list[@]}"; do
   params="params/paper_${run}.yaml"
   [ -f "$params" ] || { echo "paper_experiment.sh: no parameter file $params" >&2; exit 2; }
   rdir="$out/$run"
   mkdir -p "$rdir"
-  phase "run '$run': recording to $rdir/bag"
-  "$bin/recorder_node" --ros-args -p output:="$rdir/bag" -p all:=true \
-    >"$rdir/recorder.log" 2>&1 &
-  recorder_pid=$!
-  sleep 1
+  record_run "$run" "$rdir"
   team_args=(--params "$params" --mode lockstep --log-dir "$rdir/logs" --timeout 1800)
   [ -n "$duration" ] && team_args+=(--duration "$duration")
-  phase "run '$run': starting the team (launch_scripts/team.sh ${team_args[*]})"
-  bash launch_scripts/team.sh "${team_args[@]}" &
-  team_pid=$!
-  # a progress line per simulated second, from the sim bridge's log
-  seen=0
-  while kill -0 "$team_pid" 2>/dev/null; do
-    sleep 0.5
-    if [ -f "$rdir/logs/sim_bridge.log" ]; then
-      n=$(grep -c "progress:" "$rdir/logs/sim_bridge.log" || true)
-      if [ "$n" -gt "$seen" ]; then
-        grep "progress:" "$rdir/logs/sim_bridge.log" | sed -n "$((seen + 1)),${n}p" |
-          sed "s/^.*progress: /[paper_experiment $(date +%H:%M:%S)] run '$run': /"
-        seen=$n
-      fi
-    fi
-  done
-  if ! wait "$team_pid"; then
+  if ! run_team "$run" "$rdir/logs/sim_bridge.log" no_env -- "${team_args[@]}"; then
     echo "paper_experiment.sh: run '$run' failed; node logs in $rdir/logs" >&2
     exit 1
   fi
-  phase "run '$run': stopping the recorder"
-  kill -INT "$recorder_pid"
-  wait "$recorder_pid"
-  recorder_pid=""
-  phase "run '$run': analysing"
-  "$bin/coop-analyze" --bag "$rdir/bag" --params "$params" --run-name "$run" --out "$rdir"
+  stop_recorder "$run"
+  analyse_run "$run" "$rdir" "$params"
   run_dirs+=("$rdir")
 done
 

@@ -1,0 +1,164 @@
+# Shared parts of launch_scripts/team.sh and launch_scripts/shape_team.sh (sourced, not a command): the
+# options both take, the team layout from the parameter file, the node binaries, the processes (started with
+# their logs, stopped on exit, Ctrl-C or failure), the run until the sim bridge ends, and the exit code.
+#
+# The sourcing script sets `me` (its name, for messages) and `root` (the workspace root), and defines
+# `usage`; it then calls, in this order: team_defaults, team_option for each option it does not take
+# itself, team_check_mode, team_prepare, team_layout, team_binaries, team_traps, team_node_args, start
+# (per process), and last team_run with `sim_pid` set.
+
+# Defaults of the options both scripts take.
+team_defaults() {
+  params=params/paper_unbiased.yaml
+  mode=lockstep
+  duration=""
+  logdir=""
+  timeout=""
+  internal=1
+  extra=()
+}
+
+# One of the common options at "$@": sets `shifted` (how many words it took; `--` takes the rest as the
+# sim bridge's extra ROS arguments). Returns 1 for an option it does not know.
+team_option() {
+  case "$1" in
+    --params) params=${2:?--params needs a file}; shifted=2 ;;
+    --mode) mode=${2:?--mode needs lockstep or realtime}; shifted=2 ;;
+    --duration) duration=${2:?--duration needs seconds}; shifted=2 ;;
+    --log-dir) logdir=${2:?--log-dir needs a directory}; shifted=2 ;;
+    --timeout) timeout=${2:?--timeout needs seconds}; shifted=2 ;;
+    --no-internal-wrench) internal=0; shifted=1 ;;
+    --) extra=("${@:2}"); shifted=$# ;;
+    -h|--help) usage; exit 0 ;;
+    *) return 1 ;;
+  esac
+}
+
+team_check_mode() {
+  case "$mode" in lockstep|realtime) ;; *) echo "$me: --mode must be lockstep or realtime, got '$mode'" >&2; exit 2 ;; esac
+}
+
+# Goes to the workspace root, checks the parameter file; loopback discovery unless the environment chose;
+# makes the log directory (a new one under /tmp without --log-dir), absolute.
+team_prepare() {
+  cd "$root" || exit 2
+  [ -f "$params" ] || { echo "$me: parameter file '$params' not found" >&2; exit 2; }
+  export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+  if [ -z "$logdir" ]; then logdir=$(mktemp -d /tmp/coop_team.XXXXXX); fi
+  mkdir -p "$logdir" || exit 2
+  logdir=$(cd "$logdir" && pwd)
+}
+
+# --- the team layout: the /sim_bridge section's team.arms / team.platforms (block or dotted keys, flow lists)
+team_list() { # $1 file, $2 key (arms|platforms)
+  awk -v key="$2" '
+    function flow(s) { sub(/^[^[]*\[/, "", s); sub(/\].*$/, "", s); gsub(/[ "\x27]/, "", s); gsub(/,/, " ", s); return s }
+    /^[^ #]/ { insec = ($0 ~ /^"?\/(sim_bridge|\*\*)"?:/); inteam = 0; next }
+    !insec { next }
+    /^[ ]*#/ { next }
+    {
+      match($0, /^ */); ind = RLENGTH
+      if (inteam && ind <= teamind) inteam = 0
+      if ($0 ~ /^[ ]*team:[ ]*$/) { inteam = 1; teamind = ind; next }
+      if ($0 ~ ("^[ ]*team\\." key ":")) { print flow($0); exit }
+      if (inteam && $0 ~ ("^[ ]*" key ":")) { print flow($0); exit }
+    }' "$1"
+}
+
+# Sets `arms`, `platforms` (space separated) and `arms_list` (comma separated) from $params, falling back to
+# params/sim_bridge.yaml.
+team_layout() {
+  arms=$(team_list "$params" arms)
+  platforms=$(team_list "$params" platforms)
+  [ -n "$arms" ] || arms=$(team_list params/sim_bridge.yaml arms)
+  [ -n "$platforms" ] || platforms=$(team_list params/sim_bridge.yaml platforms)
+  [ -n "$arms" ] || { echo "$me: no team.arms in the /sim_bridge section of $params" >&2; exit 2; }
+  arms_list=$(echo $arms | sed 's/ /, /g')
+}
+
+# Sets `bindir`: $COOP_BIN_DIR, else ${CARGO_TARGET_DIR:-<root>/target}/release; builds every binary
+# (`cargo build --release --bins`) only when one of "$@" is missing there.
+team_binaries() {
+  bindir=${COOP_BIN_DIR:-${CARGO_TARGET_DIR:-$root/target}/release}
+  local b missing=0
+  for b in "$@"; do [ -x "$bindir/$b" ] || missing=1; done
+  if [ $missing = 1 ]; then
+    echo "$me: building the node binaries (cargo build --release --bins)" >&2
+    (cd "$root" && CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$root/target} cargo build --release --bins) || exit 1
+    bindir=${CARGO_TARGET_DIR:-$root/target}/release
+  fi
+}
+
+# The role defaults params/<role>.yaml as ROS arguments, when the file exists.
+role() { [ -f "params/$1.yaml" ] && printf -- '--params-file\nparams/%s.yaml\n' "$1"; }
+
+# --- processes
+pids=()
+names=()
+stopping=0
+start() { # name, command...
+  local name=$1; shift
+  "$@" >"$logdir/$name.log" 2>&1 &
+  pids+=($!)
+  names+=("$name")
+}
+stop_all() {
+  stopping=1
+  local p
+  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
+  for _ in $(seq 1 50); do
+    local alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ $alive = 0 ] && return
+    sleep 0.1
+  done
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+}
+on_signal() { echo "$me: interrupted, stopping the team" >&2; stop_all; exit 130; }
+# Every process started is stopped on Ctrl-C, TERM and exit.
+team_traps() {
+  trap on_signal INT TERM
+  trap 'if [ $stopping = 0 ]; then stop_all; fi' EXIT
+}
+
+# Sets `common` (every node's ROS arguments after its parameter files) and `simargs` (the sim bridge's ROS
+# arguments: its parameters, the summary and trace files in the log directory, --duration, the extra ones).
+team_node_args() {
+  common=(-p "mode:=$mode")
+  simargs=($(role sim_bridge) --params-file "$params" "${common[@]}"
+           -p "summary_file:=$logdir/sim_summary.json" -p "trace_file:=$logdir/object_trace.csv")
+  if [ -n "$duration" ]; then
+    case "$duration" in *.*|*e*) ;; *) duration="$duration.0" ;; esac   # a ROS double parameter
+    simargs+=(-p "duration:=$duration")
+  fi
+  simargs+=("${extra[@]}")
+}
+
+# --- run: until the sim bridge ($sim_pid) ends (duration, Ctrl-C), a process fails, or the timeout; then
+# every process is stopped and the script exits 0 if every one exited 0, else 1. $1: what a process is
+# called in the last message (node, process).
+team_run() {
+  local what=$1 t_end="" failed="" i c rc=0
+  [ -n "$timeout" ] && t_end=$(( $(date +%s) + ${timeout%.*} ))
+  while :; do
+    if ! kill -0 "$sim_pid" 2>/dev/null; then break; fi
+    for i in "${!pids[@]}"; do
+      if ! kill -0 "${pids[$i]}" 2>/dev/null; then failed="${names[$i]}"; break 2; fi
+    done
+    if [ -n "$t_end" ] && [ "$(date +%s)" -ge "$t_end" ]; then failed="timeout (${timeout} s)"; break; fi
+    sleep 0.1
+  done
+  [ -n "$failed" ] && echo "$me: $failed ended early, stopping the team" >&2
+  stop_all
+  for i in "${!pids[@]}"; do
+    wait "${pids[$i]}"; c=$?
+    if [ $c != 0 ]; then
+      echo "$me: ${names[$i]} exited with $c (log: $logdir/${names[$i]}.log)" >&2
+      tail -n 5 "$logdir/${names[$i]}.log" | sed 's/^/    /' >&2
+      rc=1
+    fi
+  done
+  [ -n "$failed" ] && rc=1
+  [ $rc = 0 ] && echo "$me: every $what exited cleanly; summaries in $logdir" >&2
+  exit $rc
+}
