@@ -67,12 +67,37 @@
 //! - Projection: after each update the relative rotation `eta_nom^-1 eta_hat` is limited to
 //!   `max_angle` (a cone about the nominal grasp, along the geodesic) and `|rho_hat - rho_nom|` to
 //!   `max_distance` (a ball).
-//! - Convergence: `converged` once the **mean** update rates (the applied change of the estimate per
-//!   second, low-passed over `converged_time / 4`, so that a dithering estimate at the dead-zone edge or
-//!   in noise counts as settled while a drifting one does not) stay below `converged_rate_orientation`
-//!   and `converged_rate_position`, without the projection acting (an estimate held on the cone or ball
-//!   is not converged), for `converged_time` seconds of **excited** motion (commanded speed or
-//!   rate above the `min_excitation_*` thresholds); unexcited samples neither count nor reset.
+//! - Convergence: a still estimate is not a known one (the dead zone holds it still at any error the
+//!   motion has not yet made visible). The estimator keeps a persistency-of-excitation measure, the mean
+//!   squared regressor over `converged_time` (first order): `|v_i|^2` for the orientation (force part
+//!   of `Y_eta`), `|omega|^2` for the grasp point. An error `delta` drifts the grasp by `|Y delta|` per
+//!   second and builds the internal force `K |Y delta| T` over the estimator's memory `T` (the washout's
+//!   time constant, else `converged_time`); it shows only above the dead zone, so the motion resolves
+//!   `delta_min = dz_f / (K T |Y|_rms)` (`resolution_*` of the output, `stiffness` = `K`).
+//!   `converged` once, for `converged_time` seconds of **excited** motion (commanded speed or rate
+//!   above the `min_excitation_*` thresholds): every estimated parameter is resolved to its
+//!   `converged_tolerance_*`, the residual force (after filter and washout) is under twice the dead
+//!   zone, the **mean** update rates (low-passed over `converged_time / 4`: a dithering estimate counts
+//!   as settled, a drifting one does not) stay below `converged_rate_*`, and the projection is not
+//!   acting. Unexcited samples neither count nor reset. A parameter the motion cannot see (the grasp
+//!   point on a straight line) is never resolved: estimate only what the motion excites.
+//!   [`EstimatorPhase`] says which of these holds (reference, unexcited, adapting, settling, converged,
+//!   projected, input rejected).
+//!
+//! # Constant internal forces: the washout
+//! A real team holds internal forces that are no grasp error: a grip squeeze, the vertical preload of
+//! the gravity compensation's sag, sensor offsets (about 1.4 N on arm 4 of the node suite at rest).
+//! A grasp error produces a **growing** internal force (the drift accumulates), a preload a constant
+//! one. Hiding the preload in a wide dead zone (2.5 N) also hides the estimate error up to
+//! `dz / (K |Y| T)`, and at the dead-zone edge the law (an oscillator in (estimate error, drift)) keeps
+//! `|K d| = dz` and only trades the error between directions (measured: 5 m transport, the error
+//! traded between pitch and yaw for 50 s at 1.1-1.4 deg; arc, stalled at 1.48 cm). The washout
+//! (`washout_time_constant` `tau_w`, a first-order high-pass on the filtered error) removes the constant
+//! part instead, and the slow part follows the error exactly while the motion is unexcited (a force at
+//! rest is a preload); a drift ramp `r` passes as `r tau_w`, so near convergence the update becomes
+//! first order, `delta_dot ~ -gamma K tau_w |Y|^2 delta`, without the oscillation, and the dead zone
+//! only needs to cover the sensor noise. Node suite, same runs, dead zone 0.3 N, `tau_w` = 10 s: 0.38 deg
+//! (within 0.5 deg after 7.7 s) and 0.36 cm.
 //! - Common mode: rotating (or shifting) all grasps together is a rigid re-labelling of the object
 //!   frame: it produces no internal wrench and cannot be estimated; left free, the estimates of all arms
 //!   share the correction of one arm's bias. Set `reference_arm` on one arm to freeze it at its nominal
@@ -101,6 +126,9 @@ pub struct GraspEstimationParams {
     pub gain_position: f64,
     /// Time constant (s) of the first-order low-pass on the internal wrench error (0: none).
     pub filter_time_constant: f64,
+    /// Time constant `tau_w` (s) of the washout (first-order high-pass) on the internal wrench error
+    /// (0: none, the error itself drives the update). See "Constant internal forces".
+    pub washout_time_constant: f64,
     /// Dead zone on the (filtered) internal force error (N) and torque error (N m).
     pub dead_zone_force: f64,
     pub dead_zone_torque: f64,
@@ -117,6 +145,13 @@ pub struct GraspEstimationParams {
     /// object rotation rate (rad/s).
     pub min_excitation_speed: f64,
     pub min_excitation_rate: f64,
+    /// Translational stiffness (N/m) that turns a grasp-point drift into internal force (the arm's
+    /// impedance stiffness `K_i`): with the dead zone it gives the estimate's resolution.
+    pub stiffness: f64,
+    /// Resolution the motion must give before the estimate may be called converged: orientation (rad)
+    /// and grasp point (m). See "Convergence".
+    pub converged_tolerance_orientation: f64,
+    pub converged_tolerance_position: f64,
 }
 
 impl GraspEstimationParams {
@@ -133,6 +168,7 @@ impl GraspEstimationParams {
             gain_orientation: 3.0,
             gain_position: 3.0,
             filter_time_constant: 0.05,
+            washout_time_constant: 0.0,
             dead_zone_force: 0.1,
             dead_zone_torque: 0.01,
             max_angle: 10f64.to_radians(),
@@ -143,6 +179,9 @@ impl GraspEstimationParams {
             converged_time: 2.0,
             min_excitation_speed: 0.01,
             min_excitation_rate: 0.02,
+            stiffness: 200.0,
+            converged_tolerance_orientation: 0.5f64.to_radians(),
+            converged_tolerance_position: 0.01,
         }
     }
 
@@ -190,6 +229,18 @@ impl GraspEstimationParams {
                 "grasp_estimation.min_excitation_rate",
                 self.min_excitation_rate,
             ),
+            (
+                "grasp_estimation.washout_time_constant",
+                self.washout_time_constant,
+            ),
+            (
+                "grasp_estimation.converged_tolerance_orientation",
+                self.converged_tolerance_orientation,
+            ),
+            (
+                "grasp_estimation.converged_tolerance_position",
+                self.converged_tolerance_position,
+            ),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ControlError::param(
@@ -198,6 +249,12 @@ impl GraspEstimationParams {
                 ));
             }
         }
+        if !(self.stiffness.is_finite() && self.stiffness > 0.0) {
+            return Err(ControlError::param(
+                "grasp_estimation.stiffness",
+                format!("must be a positive stiffness, got {}", self.stiffness),
+            ));
+        }
         if self.max_angle >= std::f64::consts::PI {
             return Err(ControlError::param(
                 "grasp_estimation.max_angle",
@@ -205,6 +262,42 @@ impl GraspEstimationParams {
             ));
         }
         Ok(())
+    }
+}
+
+/// What the estimator is doing (published with each estimate, see "Convergence").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EstimatorPhase {
+    /// Frozen at the nominal grasp (`reference_arm`).
+    Reference,
+    /// The motion does not resolve the estimated parameters to the tolerance (too slow, or not long
+    /// enough): the estimate is held, not known.
+    #[default]
+    Unexcited,
+    /// The error is outside the dead zone: the estimate moves.
+    Adapting,
+    /// Excited, resolved, inside the dead zone and still: counting towards `converged_time`.
+    Settling,
+    /// Settled for `converged_time` of excited, resolved motion.
+    Converged,
+    /// Held on the cone / ball by the projection.
+    Projected,
+    /// A non-finite input was ignored.
+    InputRejected,
+}
+
+impl EstimatorPhase {
+    /// Lower-case name (diagnostics, records).
+    pub fn name(self) -> &'static str {
+        match self {
+            EstimatorPhase::Reference => "reference",
+            EstimatorPhase::Unexcited => "unexcited",
+            EstimatorPhase::Adapting => "adapting",
+            EstimatorPhase::Settling => "settling",
+            EstimatorPhase::Converged => "converged",
+            EstimatorPhase::Projected => "projected",
+            EstimatorPhase::InputRejected => "input_rejected",
+        }
     }
 }
 
@@ -222,6 +315,13 @@ pub struct GraspEstimationState {
     /// grasp point (m/s, object axes).
     pub mean_rate_orientation: Vector3<f64>,
     pub mean_rate_position: Vector3<f64>,
+    /// Slow part of the filtered error (the washout's low-pass; object axes).
+    pub washout: Vector6<f64>,
+    /// Persistency of excitation: mean squared regressor over `converged_time` (first-order), for the
+    /// orientation (`|v_i|^2`, (m/s)^2) and the grasp point (`|omega|^2`, (rad/s)^2).
+    pub excitation_orientation: f64,
+    pub excitation_position: f64,
+    pub phase: EstimatorPhase,
 }
 
 impl GraspEstimationState {
@@ -234,6 +334,14 @@ impl GraspEstimationState {
             filtered_error: Vector6::zeros(),
             mean_rate_orientation: Vector3::zeros(),
             mean_rate_position: Vector3::zeros(),
+            washout: Vector6::zeros(),
+            excitation_orientation: 0.0,
+            excitation_position: 0.0,
+            phase: if p.reference_arm {
+                EstimatorPhase::Reference
+            } else {
+                EstimatorPhase::Unexcited
+            },
         }
     }
     /// Angle (rad) between the estimate and the nominal orientation.
@@ -269,6 +377,13 @@ pub struct GraspEstimationOutput {
     pub projected: bool,
     /// A non-finite input was ignored (no update).
     pub input_rejected: bool,
+    /// Smallest orientation error (rad) / grasp-point error (m) the recent motion makes visible through
+    /// the dead zone (infinite without motion); convergence needs it below the tolerance.
+    pub resolution_orientation: f64,
+    pub resolution_position: f64,
+    /// Norm of the force error the update sees (after filter and washout, before the dead zone; N).
+    pub residual_force: f64,
+    pub phase: EstimatorPhase,
 }
 
 #[inline]
@@ -313,13 +428,36 @@ pub fn grasp_estimation_step(
         in_dead_zone: false,
         projected: false,
         input_rejected: rejected,
+        resolution_orientation: f64::INFINITY,
+        resolution_position: f64::INFINITY,
+        residual_force: 0.0,
+        phase: s.phase,
     };
-    if p.reference_arm || rejected {
+    if p.reference_arm {
+        out.phase = EstimatorPhase::Reference;
+        s.phase = out.phase;
+        return out;
+    }
+    if rejected {
+        out.phase = EstimatorPhase::InputRejected;
         return out;
     }
     let a = p.ts / (p.filter_time_constant + p.ts);
     s.filtered_error += (internal_error - s.filtered_error) * a;
-    let fe = s.filtered_error;
+    let fe = if p.washout_time_constant > 0.0 {
+        // without motion nothing is observable: the slow part follows the error (an internal force at
+        // rest is a preload, not a grasp error), so motion starts from a removed offset
+        if excited {
+            let b = p.ts / (p.washout_time_constant + p.ts);
+            s.washout += (s.filtered_error - s.washout) * b;
+        } else {
+            s.washout = s.filtered_error;
+        }
+        s.filtered_error - s.washout
+    } else {
+        s.filtered_error
+    };
+    out.residual_force = Vector3::new(fe[0], fe[1], fe[2]).norm();
     let e_f_o = dead_zone(Vector3::new(fe[0], fe[1], fe[2]), p.dead_zone_force);
     let e_t_o = dead_zone(Vector3::new(fe[3], fe[4], fe[5]), p.dead_zone_torque);
     out.in_dead_zone = e_f_o == Vector3::zeros() && e_t_o == Vector3::zeros();
@@ -359,6 +497,31 @@ pub fn grasp_estimation_step(
     let applied_v = (rho - s.estimate.rho) / p.ts;
     s.estimate = GraspGeometry::new(rho, eta);
 
+    // persistency of excitation over the window and the resolution it gives through the dead zone:
+    // an error delta drifts the grasp by |Y delta| per second; the internal force K |Y delta| T it
+    // builds over the memory T (the washout's time constant, else the window) must exceed the dead zone
+    let c = p.ts / (p.converged_time + p.ts);
+    s.excitation_orientation += (v_i.norm_squared() - s.excitation_orientation) * c;
+    s.excitation_position += (omega_o.norm_squared() - s.excitation_position) * c;
+    let memory = if p.washout_time_constant > 0.0 {
+        p.washout_time_constant
+    } else {
+        p.converged_time
+    };
+    let resolution = |x: f64| {
+        let seen = p.stiffness * memory * x.max(0.0).sqrt();
+        if seen > 0.0 {
+            p.dead_zone_force.max(1e-9) / seen
+        } else {
+            f64::INFINITY
+        }
+    };
+    out.resolution_orientation = resolution(s.excitation_orientation);
+    out.resolution_position = resolution(s.excitation_position);
+    let resolved = (!p.estimate_orientation
+        || out.resolution_orientation <= p.converged_tolerance_orientation)
+        && (!p.estimate_position || out.resolution_position <= p.converged_tolerance_position);
+
     if excited {
         let b = p.ts / (0.25 * p.converged_time + p.ts);
         s.mean_rate_orientation += (applied_w - s.mean_rate_orientation) * b;
@@ -366,6 +529,8 @@ pub fn grasp_estimation_step(
         out.mean_rate_orientation = s.mean_rate_orientation.norm();
         out.mean_rate_position = s.mean_rate_position.norm();
         if !out.projected
+            && resolved
+            && out.residual_force <= 2.0 * p.dead_zone_force
             && out.mean_rate_orientation <= p.converged_rate_orientation
             && out.mean_rate_position <= p.converged_rate_position
         {
@@ -375,6 +540,18 @@ pub fn grasp_estimation_step(
         }
         s.converged = s.settled_time + 1e-9 >= p.converged_time;
     }
+    out.phase = if out.projected {
+        EstimatorPhase::Projected
+    } else if s.converged {
+        EstimatorPhase::Converged
+    } else if !out.in_dead_zone && (out.rate_orientation > 0.0 || out.rate_position > 0.0) {
+        EstimatorPhase::Adapting
+    } else if !excited || !resolved {
+        EstimatorPhase::Unexcited
+    } else {
+        EstimatorPhase::Settling
+    };
+    s.phase = out.phase;
     out.estimate = s.estimate;
     out.converged = s.converged;
     out
@@ -433,14 +610,33 @@ mod tests {
         p.converged_time = 0.5;
         let mut s = GraspEstimationState::new(&p);
         let twist = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.3);
-        // inside the dead zone: no update, counts towards convergence
+        // inside the dead zone: no update; counts towards convergence once the motion resolves the
+        // tolerances (the persistency measure builds up over converged_time), then for converged_time
         let small = Vector6::new(0.06, -0.05, 0.0, 0.0, 0.008, 0.0);
-        for _ in 0..499 {
+        let mut n = 0;
+        let mut phases = vec![];
+        loop {
             let o = grasp_estimation_step(&p, &mut s, &twist, &small);
-            assert!(o.in_dead_zone && !o.converged);
+            assert!(o.in_dead_zone);
+            if phases.last() != Some(&o.phase) {
+                phases.push(o.phase);
+            }
+            n += 1;
+            if o.converged {
+                break;
+            }
+            assert!(n < 5000, "{o:?}");
         }
-        let o = grasp_estimation_step(&p, &mut s, &twist, &small);
-        assert!(o.converged && s.estimate == p.nominal);
+        assert!(n > 500, "converged after {n} steps: needs resolution first");
+        assert_eq!(
+            phases,
+            [
+                EstimatorPhase::Unexcited,
+                EstimatorPhase::Settling,
+                EstimatorPhase::Converged
+            ]
+        );
+        assert_eq!(s.estimate, p.nominal);
         // a large persistent error drives the estimate to the cone and ball boundaries, resets convergence
         let big = Vector6::new(0.0, 50.0, 0.0, 0.0, 0.0, 5.0);
         let mut proj = false;
@@ -466,6 +662,94 @@ mod tests {
         nan[1] = f64::NAN;
         let o = grasp_estimation_step(&p, &mut q, &twist, &nan);
         assert!(o.input_rejected && q.estimate == p.nominal);
+    }
+
+    #[test]
+    fn a_dead_zone_hold_on_a_slow_motion_is_not_convergence() {
+        // the arc's case: grasp point 11 cm off, 0.05 rad/s, dead zone 2.5 N: for the first seconds the
+        // drift has not yet built a force above the dead zone; the estimate is still, but 2.5 N /
+        // (200 N/m * 2 s * 0.05 rad/s) = 12.5 cm is the best the motion resolves: not converged
+        let mut p = GraspEstimationParams::new(0.001, nominal());
+        p.dead_zone_force = 2.5;
+        p.estimate_orientation = false;
+        let mut s = GraspEstimationState::new(&p);
+        let twist = Vector6::new(0.05, 0.0, 0.0, 0.0, 0.0, 0.05);
+        for _ in 0..20_000 {
+            let o = grasp_estimation_step(
+                &p,
+                &mut s,
+                &twist,
+                &Vector6::new(0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+            );
+            assert!(o.in_dead_zone && !o.converged);
+            assert_eq!(o.phase, EstimatorPhase::Unexcited);
+        }
+        let o = grasp_estimation_step(&p, &mut s, &twist, &Vector6::zeros());
+        assert!(
+            (o.resolution_position - 2.5 / (200.0 * 2.0 * 0.05)).abs() < 1e-3,
+            "{o:?}"
+        );
+        // the same hold with a washout of 10 s (memory 10 s) and a 0.3 N dead zone resolves 6 mm
+        p.dead_zone_force = 0.3;
+        p.washout_time_constant = 10.0;
+        let mut s = GraspEstimationState::new(&p);
+        let mut converged_at = None;
+        for k in 0..20_000 {
+            let o = grasp_estimation_step(&p, &mut s, &twist, &Vector6::zeros());
+            if o.converged && converged_at.is_none() {
+                converged_at = Some(k);
+            }
+        }
+        let o = grasp_estimation_step(&p, &mut s, &twist, &Vector6::zeros());
+        assert!(
+            (o.resolution_position - 0.3 / (200.0 * 10.0 * 0.05)).abs() < 1e-4,
+            "{o:?}"
+        );
+        assert!(converged_at.unwrap() > 2000 && o.phase == EstimatorPhase::Converged);
+    }
+
+    #[test]
+    fn the_washout_removes_a_constant_error_and_passes_a_growing_one() {
+        // a constant 2 N internal force (grip squeeze) with a 0.3 N dead zone: without the washout it drives
+        // the estimate; with it the estimate stays (after the washout's transient)
+        let mut p = GraspEstimationParams::new(0.001, nominal());
+        p.dead_zone_force = 0.3;
+        p.estimate_position = false;
+        p.washout_time_constant = 1.0;
+        let twist = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let squeeze = Vector6::new(0.0, 2.0, 0.0, 0.0, 0.0, 0.0);
+        let mut s = GraspEstimationState::new(&p);
+        for _ in 0..10_000 {
+            grasp_estimation_step(&p, &mut s, &twist, &squeeze);
+        }
+        let a0 = s.angle_from_nominal(&p);
+        for _ in 0..10_000 {
+            let o = grasp_estimation_step(&p, &mut s, &twist, &squeeze);
+            assert!(o.in_dead_zone);
+        }
+        assert_eq!(s.angle_from_nominal(&p), a0);
+        // a ramp (a drift) of 1 N/s passes as 1 N/s * tau_w = 1 N: outside the dead zone, the estimate moves
+        let mut s2 = GraspEstimationState::new(&p);
+        let mut moved = false;
+        for k in 0..5_000 {
+            let e = Vector6::new(0.0, 1e-3 * k as f64, 0.0, 0.0, 0.0, 0.0);
+            let o = grasp_estimation_step(&p, &mut s2, &twist, &e);
+            moved |= !o.in_dead_zone;
+            if k == 4_999 {
+                assert!((o.residual_force - 1.0).abs() < 0.1, "{o:?}");
+            }
+        }
+        assert!(moved && s2.angle_from_nominal(&p) > 0.0);
+        let mut q = p;
+        q.washout_time_constant = 0.0;
+        let mut s3 = GraspEstimationState::new(&q);
+        for _ in 0..1_000 {
+            grasp_estimation_step(&q, &mut s3, &twist, &squeeze);
+        }
+        assert!(
+            s3.angle_from_nominal(&q) > 1e-3,
+            "without the washout the squeeze turns the estimate"
+        );
     }
 
     #[test]

@@ -32,6 +32,20 @@ fn estimators<const N: usize>(
     })
 }
 
+/// On straight motions (no rotation) the grasp point is not observable: estimate the orientation only
+/// (the grasp-point update is zero there anyway; with it on, the converged flag, which needs the motion
+/// to resolve every estimated parameter, would rightly never fire).
+fn straight_estimators<const N: usize>(
+    nominal: &[GraspGeometry; N],
+    reference: usize,
+) -> [GraspEstimationParams; N] {
+    let mut p = estimators(nominal, reference);
+    for q in p.iter_mut() {
+        q.estimate_position = false;
+    }
+    p
+}
+
 struct Run {
     peak_internal: f64,
     internal_at_10s: f64,
@@ -106,7 +120,7 @@ fn straight_transport_with_5deg_bias_estimation_and_feedback() {
         n[3] = yaw_biased(n[3], 5.0);
         n
     };
-    o.estimation = Some(estimators(&nominal, 0));
+    o.estimation = Some(straight_estimators(&nominal, 0));
     o.feedback = Some(feedback(0.5));
     let with = straight_bias(o, 5.0);
     eprintln!(
@@ -134,7 +148,7 @@ fn straight_transport_with_5deg_bias_estimation_and_feedback() {
 
     // with the JR3-like sensor noise of coop_world (0.1 N, 0.005 N m per axis, white at 1 kHz)
     let mut o = Options::none();
-    o.estimation = Some(estimators(&nominal, 0));
+    o.estimation = Some(straight_estimators(&nominal, 0));
     o.feedback = Some(feedback(0.5));
     let noisy = straight_bias_noisy(o, 5.0, (0.1, 0.005));
     eprintln!(
@@ -151,7 +165,7 @@ fn straight_transport_with_5deg_bias_estimation_and_feedback() {
 
     // the team data path one step late (the net object wrench of step k-1, as the arm node takes it)
     let mut o = Options::none();
-    o.estimation = Some(estimators(&nominal, 0));
+    o.estimation = Some(straight_estimators(&nominal, 0));
     o.feedback = Some(feedback(0.5));
     o.object_wrench_one_step_late = true;
     let late = straight_bias(o, 5.0);
@@ -173,7 +187,7 @@ fn straight_transport_with_5deg_bias_estimation_and_feedback() {
             EstimatorInput::Relieved,
         ] {
             let mut o = Options::none();
-            o.estimation = Some(estimators(&nominal, 0));
+            o.estimation = Some(straight_estimators(&nominal, 0));
             o.feedback = Some(feedback(gain));
             o.estimator_input = input;
             let r = straight_bias(o, 5.0);
@@ -193,7 +207,7 @@ fn straight_transport_with_5deg_bias_estimation_and_feedback() {
 
     // estimation alone (the impedance damping dissipates) and feedback alone
     let mut o = Options::none();
-    o.estimation = Some(estimators(&nominal, 0));
+    o.estimation = Some(straight_estimators(&nominal, 0));
     let est_only = straight_bias(o, 5.0);
     let mut o = Options::none();
     o.feedback = Some(feedback(0.5));
@@ -232,7 +246,7 @@ fn two_arms_bias_converges_and_common_mode_needs_a_reference() {
     let nominal = [truth[0], yaw_biased(truth[1], 5.0)];
     let run = |reference: Option<usize>| {
         let mut o = Options::<2>::none();
-        let mut p = estimators(&nominal, usize::MAX);
+        let mut p = straight_estimators(&nominal, usize::MAX);
         if let Some(r) = reference {
             p[r].reference_arm = true;
         }
@@ -594,4 +608,120 @@ fn short_two_arm_closed_loop() {
     );
     assert!((err_none - 5.0).abs() < 1e-9);
     assert!(err < 1.0 && peak < 0.5 * peak_none);
+}
+
+/// The node suite's case: arm 4 feels a constant internal force that is no grasp error (the ~2 N grip
+/// squeeze / preload the sim shows at rest), the feedback is translational only (k_I = 2 1/s), and the
+/// motions are the scenarios' (arc 1 m, 0.05 rad/s, 90 deg; 5 m straight at 0.1 m/s). A dead zone wide
+/// enough to hide the squeeze (2.5 N) stalls the estimate (what the node suite showed: arc 1.48 cm,
+/// transport 1.16 deg); the washout removes the squeeze instead, so the dead zone can stay at the noise
+/// level (0.3 N). Returns (error at 20 s, error at the end, time after which it stays within the target,
+/// error when the converged flag first fired).
+fn node_like_run(arc: bool, dead_zone: f64, washout: f64) -> (f64, f64, Option<f64>, Option<f64>) {
+    let truth = paper_grasps();
+    let mut nominal = truth;
+    if arc {
+        nominal[3].rho += Vector3::new(0.10, 0.05, 0.0);
+    } else {
+        nominal[3] = yaw_biased(truth[3], 5.0);
+    }
+    let mut o = Options::<4>::none();
+    o.estimation = Some(core::array::from_fn(|i| {
+        let mut p = GraspEstimationParams::new(TS, nominal[i]);
+        p.reference_arm = i != 3;
+        p.estimate_orientation = !arc;
+        p.estimate_position = arc;
+        p.dead_zone_force = dead_zone;
+        p.dead_zone_torque = 0.1;
+        p.washout_time_constant = washout;
+        p
+    }));
+    o.feedback = Some(
+        InternalForceFeedbackParams::new(TS, 2.0, ImpedanceGains::paper().k, 0.1, 0.0).unwrap(),
+    );
+    let mut team = Team::new(truth, nominal, 3.2, o);
+    team.offset[3] = Vector6::new(0.0, 2.0, 0.0, 0.0, 0.0, 0.0);
+    let (dur, dist, vmax) = if arc {
+        (34.0, std::f64::consts::FRAC_PI_2, 0.05)
+    } else {
+        (52.0, 5.0, 0.1)
+    };
+    let target = if arc { 0.01 } else { 0.5f64.to_radians() };
+    let err = |t: &Team<4>| {
+        if arc {
+            t.position_error(3).norm()
+        } else {
+            t.orientation_error(3)
+        }
+    };
+    let (mut at20, mut last_bad, mut flag) = (0.0, 0.0, None);
+    for k in 0..((dur / TS) as usize) {
+        let w = trapezoid(k as f64 * TS, dist, vmax, vmax);
+        let tw = if arc {
+            Vector6::new(w, 0.0, 0.0, 0.0, 0.0, w)
+        } else {
+            Vector6::new(w, 0.0, 0.0, 0.0, 0.0, 0.0)
+        };
+        team.step(&tw);
+        let e = err(&team);
+        if k == 20_000 {
+            at20 = e;
+        }
+        if e > target {
+            last_bad = team.t;
+        }
+        if flag.is_none() && team.arms[3].est.converged {
+            flag = Some(e);
+        }
+    }
+    let end = err(&team);
+    (at20, end, (end <= target).then_some(last_bad), flag)
+}
+
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "long closed-loop run: cargo test --release"
+)]
+fn a_constant_internal_force_is_washed_out_not_hidden_in_the_dead_zone() {
+    for arc in [true, false] {
+        let unit = |x: f64| if arc { x * 100.0 } else { x.to_degrees() };
+        let wide = node_like_run(arc, 2.5, 0.0);
+        let washed = node_like_run(arc, 0.3, 10.0);
+        let narrow = node_like_run(arc, 0.3, 0.0);
+        eprintln!(
+            "{}: 2 N squeeze on arm 4; dead zone 2.5 N: {:.3} at 20 s, {:.3} at the end (within from \
+             {:?} s, flag at {:?}); 0.3 N + 10 s washout: {:.3} / {:.3} (within from {:?} s, flag at \
+             error {:?}); 0.3 N without washout: {:.3} / {:.3} ({})",
+            if arc { "arc, grasp point (cm)" } else { "transport, bias (deg)" },
+            unit(wide.0),
+            unit(wide.1),
+            wide.2,
+            wide.3.map(unit),
+            unit(washed.0),
+            unit(washed.1),
+            washed.2,
+            washed.3.map(unit),
+            unit(narrow.0),
+            unit(narrow.1),
+            if arc { "cm" } else { "deg" }
+        );
+        let target = if arc { 0.01 } else { 0.5f64.to_radians() };
+        // the wide dead zone holds the estimate off the truth well into the run
+        if arc {
+            assert!(wide.0 > 2.0 * target, "arc stall at 20 s: {}", wide.0);
+        }
+        // the washout: within the target in < 10 s (transport) / by 20 s (arc), and stays
+        assert!(washed.0 < target && washed.1 < target, "{washed:?}");
+        if !arc {
+            assert!(washed.2.unwrap() < 10.0, "{washed:?}");
+        }
+        // the converged flag only fires once the estimate is within the tolerance it certifies
+        for r in [wide, washed] {
+            if let Some(e) = r.3 {
+                assert!(e < target, "flag fired at error {e}");
+            }
+        }
+        assert!(washed.3.is_some(), "the washed-out estimate converges");
+    }
 }

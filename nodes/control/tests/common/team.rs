@@ -99,6 +99,9 @@ pub struct Team<const N: usize> {
     pub load: LoadDistribution<N>,
     /// White sensor noise added to what the arms measure (N, N m per axis; 0: none), seeded.
     pub noise: (f64, f64),
+    /// Constant offset added to what each arm measures (world axes; a grip squeeze or sensor offset
+    /// the node suite shows: a constant internal force that is no grasp error).
+    pub offset: [Vector6<f64>; N],
     rng: rand::rngs::StdRng,
     last_object_wrench: Vector6<f64>,
 }
@@ -160,6 +163,7 @@ impl<const N: usize> Team<N> {
             split,
             load,
             noise: (0.0, 0.0),
+            offset: [Vector6::zeros(); N],
             rng: rand::SeedableRng::seed_from_u64(7),
             last_object_wrench: Vector6::zeros(),
         };
@@ -228,7 +232,7 @@ impl<const N: usize> Team<N> {
         }
         self.settle_object();
         let measured: [Vector6<f64>; N] = core::array::from_fn(|i| {
-            let mut h = self.arms[i].load;
+            let mut h = self.arms[i].load + self.offset[i];
             if self.noise.0 > 0.0 || self.noise.1 > 0.0 {
                 for k in 0..6 {
                     let sigma = if k < 3 { self.noise.0 } else { self.noise.1 };
