@@ -17,7 +17,9 @@ use crate::message::{split_type_name, Message};
 use crate::names;
 use crate::params::yaml::{load_file, FileSection};
 use crate::params::{CellValue, Param, ParamCell, ParamStore, ParamView, ParamWatcher};
-use crate::pubsub::{attach_local, make_subscription, DdsSubItem, Publisher, Subscription};
+use crate::pubsub::{
+    attach_local, make_subscription, FanoutItem, NewMember, Publisher, Subscription,
+};
 use crate::qos::QosProfile;
 use crate::shutdown::Shutdown;
 
@@ -436,7 +438,7 @@ impl NodeHandle {
         let ci = &self.inner.container.inner;
         let bus = ci.registry.bus::<T>(&resolved)?;
         let owner = Arc::as_ptr(&self.inner) as usize;
-        let (sub, sink) =
+        let (mut sub, sink) =
             make_subscription::<T>(&resolved, &qos, tap, owner, Arc::clone(&self.inner.notify));
         let reader = {
             let mut rn = self.inner.ros.lock().unwrap();
@@ -449,13 +451,25 @@ impl NodeHandle {
             .link_faults
             .as_ref()
             .and_then(|lf| lf.line_for(&resolved, &self.inner.fqn, &sink));
-        ci.pump.add(Box::new(DdsSubItem {
-            reader,
-            sink,
-            own_prefix: ci.own_prefix,
-            topic: resolved,
-            faults,
-        }))?;
+        // One DDS reader per (container, topic) is read; transient-local subscriptions keep
+        // their own (a late joiner's history comes with its reader).
+        let shared = qos.durability != ros2_client::qos::Durability::TransientLocal;
+        let (fanout, id, new) = ci.registry.join_fanout(
+            &resolved,
+            shared,
+            ci.own_prefix,
+            bus.pool(),
+            NewMember {
+                reader,
+                qos,
+                sink,
+                faults,
+            },
+        );
+        sub.set_dds(Arc::clone(&fanout), id);
+        if new {
+            ci.pump.add(Box::new(FanoutItem { fanout }))?;
+        }
         Ok(sub)
     }
 

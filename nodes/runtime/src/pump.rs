@@ -19,8 +19,14 @@ use ros2_client::dds::rustdds::mio1::{self, event::Source, Events, Interest, Pol
 
 /// Something the pump polls.
 pub(crate) trait PumpItem: Send {
-    /// The mio source to register.
+    /// The mio source to register (called by the default [`PumpItem::register`] only).
     fn source(&mut self) -> &mut dyn Source;
+    /// Registers the item's mio source under `token` (readable). An item that swaps its
+    /// source later (a shared DDS reader handing over to another) overrides this and keeps a
+    /// clone of `registry`.
+    fn register(&mut self, registry: &mio1::Registry, token: Token) -> io::Result<()> {
+        registry.register(self.source(), token, Interest::READABLE)
+    }
     /// Drains everything available (edge-triggered). Returns false when the item is dead
     /// and should be dropped.
     fn on_ready(&mut self) -> bool;
@@ -156,8 +162,10 @@ impl Pump {
         let mut items = self.shared.items.lock().unwrap();
         items.insert(tok, item);
         let it = items.get_mut(&tok).expect("just inserted");
-        self.registry
-            .register(it.source(), tok, Interest::READABLE)?;
+        if let Err(e) = it.register(&self.registry, tok) {
+            items.remove(&tok);
+            return Err(e);
+        }
         if !it.on_ready() {
             items.remove(&tok);
         }
