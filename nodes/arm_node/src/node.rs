@@ -425,6 +425,17 @@ impl ArmNode {
             key: "last step".into(),
             value: self.last_step().unwrap_or(-1).to_string(),
         });
+        // the grasp estimator's state (options.rs): what the converged flag of /{arm}/grasp_estimate means
+        if let Some((phase, res_deg, res_m)) = self.opts.estimator_status() {
+            values.push(KeyValue {
+                key: "grasp_estimation phase".into(),
+                value: phase.name().into(),
+            });
+            values.push(KeyValue {
+                key: "grasp_estimation resolution".into(),
+                value: format!("{res_deg:.3} deg, {:.2} cm", res_m * 100.0),
+            });
+        }
         let (level, message) = match &self.holding {
             Some(why) => (DiagnosticStatus::WARN, format!("HOLDING: {why}")),
             None if c.bad_inputs() > 0 => (
@@ -868,6 +879,7 @@ impl Spin for ArmNode {
             }
             if let Ok(m) = self.team_rx.try_recv() {
                 self.opts.on_internal_wrench(&m);
+                self.opts.recycle(m);
                 got = true;
             }
             if let Ok(t) = self.tunables.try_recv() {

@@ -31,12 +31,32 @@
 //!    axes): the change of its offset `xi` moves the suspension point `x_i,d(k+1)` (the reference (34)
 //!    follows through the CLIK).
 //!
+//! The estimator's state ([`coop_control::grasp_estimation::EstimatorPhase`] and the resolution the
+//! recent motion gives) is in the arm's 1 Hz `/diagnostics` (`grasp_estimation phase`,
+//! `grasp_estimation resolution`); the `converged` flag of `/{arm}/grasp_estimate` needs excitation
+//! (the motion must resolve every estimated parameter to `converged_tolerance_*`), not only a still
+//! estimate.
+//!
+//! # Common mode: the team's reference arm
+//! All grasps rotated or shifted together produce no internal wrench. With every arm estimating, the
+//! estimates drift together and diverge (measured on the 5 m transport with a 5 deg bias on arm 4, every
+//! arm estimating: estimates to the 10 deg cone, object path error 68 cm with the washout configuration,
+//! 29 cm with the former 2.5 N dead zone). `grasp_estimation.reference_arm_id` names the team's frozen arm
+//! on every arm: an estimating arm without it logs a warning with this reason at start; the named arm
+//! must have `reference_arm: true` (else exit 2).
+//!
+//! # Allocation
+//! The `/object/internal_wrench` messages go back to their pool after [`OptionsRuntime::on_internal_wrench`]
+//! ([`OptionsRuntime::recycle`]) and the estimate is published from a kept message: the options' turn
+//! allocates nothing (tests/alloc_step.rs, domain 37).
+//!
 //! The load share alone needs no data path: the gravity compensation of `arm_step` removes
 //! `(1/N) G_i^-1 (m g; 0)`, which is linear in `m`, so a share `c_i` is the mass `c_i N m_o` there.
 
 use coop_control::grasp::GraspGeometry;
 use coop_control::grasp_estimation::{
-    grasp_estimation_step, GraspEstimationOutput, GraspEstimationParams, GraspEstimationState,
+    grasp_estimation_step, EstimatorPhase, GraspEstimationOutput, GraspEstimationParams,
+    GraspEstimationState,
 };
 use coop_control::internal_force_feedback::{
     internal_force_feedback_step, rotate_wrench, InternalForceFeedbackParams,
@@ -73,9 +93,13 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
         .declare(Param::f64("grasp_estimation.gain_position", 3.0).range(0.0, 1e4, 0.0).read_only().description("gamma_rho [m/(N rad)]"))
         .declare(Param::f64("grasp_estimation.dead_zone_force", 0.3).range(0.0, 100.0, 0.0).read_only().description("Dead zone on the internal force error [N]"))
         .declare(Param::f64("grasp_estimation.dead_zone_torque", 0.03).range(0.0, 100.0, 0.0).read_only().description("Dead zone on the internal torque error [N m]"))
+        .declare(Param::f64("grasp_estimation.washout_time_constant", 0.0).range(0.0, 1e3, 0.0).read_only().description("Washout (high-pass) time constant on the internal wrench error [s]: removes constant internal forces (grip squeeze, sag); 0: off"))
+        .declare(Param::f64("grasp_estimation.converged_tolerance_orientation", 0.5).range(0.0, 180.0, 0.0).read_only().description("Orientation resolution the motion must give before the estimate counts as converged [deg]"))
+        .declare(Param::f64("grasp_estimation.converged_tolerance_position", 0.01).range(0.0, 10.0, 0.0).read_only().description("Grasp-point resolution the motion must give before the estimate counts as converged [m]"))
         .declare(Param::f64("grasp_estimation.max_angle", 10.0).range(0.0, 179.0, 0.0).read_only().description("Cone half-angle about the nominal eta [deg]"))
         .declare(Param::f64("grasp_estimation.max_distance", 0.15).range(0.0, 10.0, 0.0).read_only().description("Ball radius about the nominal rho [m]"))
         .declare(Param::bool("grasp_estimation.reference_arm", false).read_only().description("Freeze this arm at its nominal grasp (the common mode is not observable)"))
+        .declare(Param::i64("grasp_estimation.reference_arm_id", 0).int_range(0, MAX_TEAM as i64, 0).read_only().description("arm_id of the team's reference arm (the one with reference_arm), the same on every arm; 0: not named (a warning: with every arm estimating the estimates diverge)"))
         .declare(Param::f64("grasp_estimation.converged_time", 2.0).range(0.0, 1e3, 0.0).read_only().description("Excited time the update must stay small to count as converged [s]"))
         .declare(Param::i64("grasp_estimation.publish_every", 10).int_range(1, 100000, 0).read_only().description("Publish /{arm}/grasp_estimate every n steps"))
         .declare(Param::f64_array("team.rho", &[]).read_only().description("Grasp points of every arm of the team, 3 per arm in arm_id order (object frame) [m]; needed by the options").constraints("3 x n_arms finite values"))
@@ -95,6 +119,8 @@ pub struct Options {
     pub feedback: Option<InternalForceFeedbackParams>,
     pub estimation: Option<GraspEstimationParams>,
     pub publish_every: u64,
+    /// Why this configuration may let the estimates drift together (logged at start).
+    pub common_mode_warning: Option<String>,
     /// Team grasp points (object frame), `n_arms` used.
     pub team_rho: [Vector3<f64>; MAX_TEAM],
     /// `B^K_i` of the stiffness-metric pseudo-inverse (object axes).
@@ -232,13 +258,49 @@ impl Options {
             p.max_distance = f("grasp_estimation.max_distance");
             p.reference_arm = b("grasp_estimation.reference_arm");
             p.converged_time = f("grasp_estimation.converged_time");
+            p.washout_time_constant = f("grasp_estimation.washout_time_constant");
+            p.converged_tolerance_orientation =
+                f("grasp_estimation.converged_tolerance_orientation").to_radians();
+            p.converged_tolerance_position = f("grasp_estimation.converged_tolerance_position");
+            // the stiffness that turns a grasp drift into internal force: this arm's translational one
+            p.stiffness = t.impedance.gains.k[(0, 0)];
             p.validate()
                 .map_err(|e| bad("grasp_estimation", e.to_string()))?;
+            let rid = s.i64("grasp_estimation.reference_arm_id").unwrap_or(0);
+            if rid < 0 || rid as usize > n {
+                return Err(bad(
+                    "grasp_estimation.reference_arm_id",
+                    format!("must be an arm_id of the team (1..={n}) or 0, got {rid}"),
+                ));
+            }
+            if rid == arm_id && !p.reference_arm {
+                return Err(bad(
+                    "grasp_estimation.reference_arm",
+                    format!(
+                        "is false but grasp_estimation.reference_arm_id names this arm ({arm_id}) as \
+                         the team's reference: the named arm must be frozen \
+                         (grasp_estimation.reference_arm: true)"
+                    ),
+                ));
+            }
             Some(p)
         } else {
             None
         };
+        let common_mode_warning = match &estimation {
+            Some(p) if !p.reference_arm && s.i64("grasp_estimation.reference_arm_id").unwrap_or(0) == 0 => Some(
+                "grasp_estimation: no team reference arm named (grasp_estimation.reference_arm_id = 0). \
+                 All grasps rotated or shifted together produce no internal wrench: if every arm estimates, \
+                 the estimates drift together and diverge (measured on the 5 m transport with a 5 deg bias: \
+                 estimates to the 10 deg cone, object path error 68 cm). Freeze one arm \
+                 (grasp_estimation.reference_arm: true) and name it on every arm \
+                 (grasp_estimation.reference_arm_id)."
+                    .to_string(),
+            ),
+            _ => None,
+        };
         Ok(Options {
+            common_mode_warning,
             index,
             n_arms: n,
             share,
@@ -361,7 +423,6 @@ pub enum TeamInput {
 pub struct OptionsRuntime {
     pub options: Options,
     pub state: OptionsState,
-    arm_name: String,
     ts_ns: i64,
     sub: Option<Subscription<InternalWrenchArray>>,
     publisher: Option<Publisher<GraspEstimate>>,
@@ -375,6 +436,8 @@ pub struct OptionsRuntime {
     /// The real object mass `m_o` (the target of the distribution).
     pub object_mass: f64,
     steps: u64,
+    /// The kept `/{arm}/grasp_estimate` message (arm id, name and frame set once).
+    estimate_msg: GraspEstimate,
 }
 
 impl OptionsRuntime {
@@ -388,6 +451,9 @@ impl OptionsRuntime {
         let arm_id = s.i64("arm_id").unwrap_or(1);
         let options = Options::from_params(s, t, arm_id, ts)
             .map_err(|(param, reason)| NodeError::Config { param, reason })?;
+        if let Some(w) = &options.common_mode_warning {
+            coop_runtime::log_warn!(node.logger(), "{w}");
+        }
         let rel = qos::reliable_state();
         let sub =
             if options.needs_team() {
@@ -404,11 +470,11 @@ impl OptionsRuntime {
             None
         };
         let arm_name = node.namespace().trim_start_matches('/').to_string();
+        let arm_id = options.index as u32 + 1;
         Ok(OptionsRuntime {
             state: options.state(),
             measured: vec![Vector6::zeros(); options.n_arms],
             options,
-            arm_name,
             ts_ns: crate::steps::ts_nanos(ts),
             sub,
             publisher,
@@ -418,6 +484,15 @@ impl OptionsRuntime {
             bad_team_inputs: 0,
             object_mass: t.object_mass,
             steps: 0,
+            estimate_msg: GraspEstimate {
+                header: Header {
+                    stamp: Default::default(),
+                    frame_id: frames::OBJECT.to_string(),
+                },
+                arm_id,
+                arm_name,
+                ..Default::default()
+            },
         })
     }
 
@@ -517,31 +592,48 @@ impl OptionsRuntime {
         self.steps += 1;
         if let (Some(p), Some(out)) = (&self.publisher, self.state.last_estimate) {
             if self.steps.is_multiple_of(self.options.publish_every) {
+                // the kept message is refilled (its strings were set once) and published as a
+                // loaned copy: no allocation per publication
                 let (r, q) = (&out.estimate.rho, out.estimate.eta.quaternion());
-                p.publish(GraspEstimate {
-                    header: Header {
-                        stamp: crate::steps::stamp_of(k, self.ts_ns),
-                        frame_id: frames::OBJECT.to_string(),
-                    },
-                    arm_id: self.options.index as u32 + 1,
-                    arm_name: self.arm_name.clone(),
-                    rho: Point {
-                        x: r.x,
-                        y: r.y,
-                        z: r.z,
-                    },
-                    eta: QuatMsg {
-                        x: q.i,
-                        y: q.j,
-                        z: q.k,
-                        w: q.w,
-                    },
-                    converged: out.converged,
-                    residual: out.position_step,
-                })?;
+                let m = &mut self.estimate_msg;
+                m.header.stamp = crate::steps::stamp_of(k, self.ts_ns);
+                m.rho = Point {
+                    x: r.x,
+                    y: r.y,
+                    z: r.z,
+                };
+                m.eta = QuatMsg {
+                    x: q.i,
+                    y: q.j,
+                    z: q.k,
+                    w: q.w,
+                };
+                m.converged = out.converged;
+                m.residual = out.position_step;
+                p.publish_from(m)?;
             }
         }
         Ok(())
+    }
+
+    /// Gives a received `/object/internal_wrench` message back to its topic's pool (after
+    /// [`Self::on_internal_wrench`]): the options' turn allocates nothing.
+    pub fn recycle(&self, m: InternalWrenchArray) {
+        if let Some(s) = &self.sub {
+            s.recycle(m);
+        }
+    }
+
+    /// The estimator's state for the diagnostics: (phase, resolution of the orientation (deg) and
+    /// of the grasp point (m) the recent motion gives); `None` without estimation.
+    pub fn estimator_status(&self) -> Option<(EstimatorPhase, f64, f64)> {
+        self.state.last_estimate.map(|o| {
+            (
+                o.phase,
+                o.resolution_orientation.to_degrees(),
+                o.resolution_position,
+            )
+        })
     }
 }
 
@@ -580,6 +672,7 @@ mod tests {
                 .then(|| InternalForceFeedbackParams::new(0.001, 2.0, k, 0.05, 0.1).unwrap()),
             estimation: None,
             publish_every: 10,
+            common_mode_warning: None,
             team_rho,
             split_block: *split.block(index),
             damping: ImpedanceGains::paper().d,
@@ -673,5 +766,117 @@ mod tests {
         assert!(st.last_error.norm() > 1.0, "{}", st.last_error);
         // arm 1 carries more than an equal share (load on the gripper: -z); the reference yields down
         assert!(st.last_error[2] < 0.0 && x_d.translation.z < 0.0);
+    }
+
+    /// A parameter map for `Options::from_params` (the arm.yaml defaults that matter).
+    struct Map(
+        std::collections::HashMap<&'static str, Vec<f64>>,
+        std::collections::HashMap<&'static str, bool>,
+    );
+
+    impl ParamSource for Map {
+        fn f64(&self, n: &str) -> Option<f64> {
+            self.0.get(n).map(|v| v[0])
+        }
+        fn f64s(&self, n: &str) -> Option<Vec<f64>> {
+            self.0.get(n).cloned()
+        }
+        fn i64(&self, n: &str) -> Option<i64> {
+            self.0.get(n).map(|v| v[0] as i64)
+        }
+        fn bool(&self, n: &str) -> Option<bool> {
+            self.1.get(n).copied()
+        }
+        fn string(&self, n: &str) -> Option<String> {
+            (n == "mode").then(|| "lockstep".to_string())
+        }
+    }
+
+    fn map(arm_id: f64, reference_arm: bool, reference_arm_id: f64) -> Map {
+        let mut f = std::collections::HashMap::new();
+        f.insert("ts", vec![0.001]);
+        f.insert("arm_id", vec![arm_id]);
+        f.insert("grasp.rho", vec![0.39, -0.24, 0.0]);
+        f.insert("grasp.eta", vec![1.0, 0.0, 0.0, 0.0]);
+        f.insert("n_arms", vec![4.0]);
+        f.insert("object.mass", vec![3.2]);
+        f.insert("impedance.mass", vec![6.0, 6.0, 6.0, 0.5, 0.5, 0.5]);
+        f.insert(
+            "impedance.damping",
+            vec![200.0, 200.0, 200.0, 10.0, 10.0, 10.0],
+        );
+        f.insert(
+            "impedance.stiffness",
+            vec![200.0, 200.0, 200.0, 10.0, 10.0, 10.0],
+        );
+        f.insert(
+            "team.rho",
+            paper_rho().iter().flat_map(|r| [r.x, r.y, r.z]).collect(),
+        );
+        f.insert("grasp_estimation.reference_arm_id", vec![reference_arm_id]);
+        for (k, v) in [
+            ("ik.gain", 50.0),
+            ("ik.damping_max", 0.05),
+            ("ik.sigma_threshold", 0.05),
+            ("ik.nullspace_gain", 0.5),
+            ("stale_timeout", 0.1),
+            ("tool.mass", 0.0),
+        ] {
+            f.insert(k, vec![v]);
+        }
+        f.insert("tool.com", vec![0.0, 0.0, 0.0]);
+        for (k, v) in [
+            ("grasp_estimation.gain_orientation", 3.0),
+            ("grasp_estimation.gain_position", 3.0),
+            ("grasp_estimation.dead_zone_force", 0.3),
+            ("grasp_estimation.dead_zone_torque", 0.03),
+            ("grasp_estimation.max_angle", 10.0),
+            ("grasp_estimation.max_distance", 0.15),
+            ("grasp_estimation.converged_time", 2.0),
+            ("grasp_estimation.washout_time_constant", 10.0),
+            ("grasp_estimation.converged_tolerance_orientation", 0.5),
+            ("grasp_estimation.converged_tolerance_position", 0.01),
+        ] {
+            f.insert(k, vec![v]);
+        }
+        let mut b = std::collections::HashMap::new();
+        b.insert("gravity_compensation", true);
+        b.insert("grasp_estimation.enabled", true);
+        b.insert("grasp_estimation.orientation", true);
+        b.insert("grasp_estimation.position", false);
+        b.insert("grasp_estimation.reference_arm", reference_arm);
+        Map(f, b)
+    }
+
+    #[test]
+    fn the_team_reference_arm_is_checked_and_its_absence_warned() {
+        let opts = |arm_id, reference, id| {
+            let m = map(arm_id, reference, id);
+            let t = crate::params::validate(&m).unwrap();
+            Options::from_params(&m, &t, arm_id as i64, 0.001)
+        };
+        // arm 4 estimating, arm 1 named as the reference: no warning; the washout and tolerances read
+        let o = opts(4.0, false, 1.0).unwrap();
+        let p = o.estimation.unwrap();
+        assert!(o.common_mode_warning.is_none());
+        assert_eq!(p.washout_time_constant, 10.0);
+        assert!((p.converged_tolerance_orientation - 0.5f64.to_radians()).abs() < 1e-15);
+        assert_eq!(p.stiffness, 200.0);
+        // arm 1, the named reference, frozen: fine
+        assert!(opts(1.0, true, 1.0).unwrap().common_mode_warning.is_none());
+        // no reference named and this arm estimating: the reason is given
+        let w = opts(4.0, false, 0.0).unwrap().common_mode_warning.unwrap();
+        assert!(
+            w.contains("diverge") && w.contains("reference_arm_id"),
+            "{w}"
+        );
+        // other arms may be frozen too (the scenarios estimate arm 4 only)
+        assert!(opts(3.0, true, 1.0).unwrap().common_mode_warning.is_none());
+        // inconsistent: arm 1 named but not frozen; an id outside the team
+        let (param, why) = opts(1.0, false, 1.0).unwrap_err();
+        assert_eq!(param, "grasp_estimation.reference_arm");
+        assert!(why.contains("names this arm (1)"), "{why}");
+        let (param, _) = opts(4.0, false, 5.0).unwrap_err();
+        assert_eq!(param, "grasp_estimation.reference_arm_id");
     }
 }

@@ -102,6 +102,11 @@ struct Peers {
     refs: coop_runtime::Subscription<coop_msgs::trajectory_msgs::JointTrajectory>,
     poses: coop_runtime::Subscription<coop_msgs::geometry_msgs::PoseStamped>,
     diag: coop_runtime::Subscription<coop_msgs::diagnostic_msgs::DiagnosticArray>,
+    /// With the options: the internal-wrench node's output (step k-1 with step k's inputs) and the
+    /// arm's grasp estimates.
+    team: Option<coop_runtime::Publisher<coop_msgs::msg::InternalWrenchArray>>,
+    estimates: Option<coop_runtime::Subscription<coop_msgs::msg::GraspEstimate>>,
+    estimates_seen: u64,
     names: Vec<String>,
     q: [f64; ARM_DOF],
     /// Step of the last reference received.
@@ -146,6 +151,22 @@ impl Peers {
         tw.twist.angular.y = 0.0;
         tw.twist.angular.z = 0.0;
         self.tw.publish(tw).unwrap();
+        if let (Some(team), true) = (&self.team, k > 0) {
+            // the net object wrench of step k-1: the object's weight shared by the four arms
+            let mut m = team.loan();
+            m.header.stamp = Time::from_nanos((k - 1) * 1_000_000);
+            m.header.frame_id.clear();
+            m.arms.resize_with(4, Default::default);
+            for (j, a) in m.arms.iter_mut().enumerate() {
+                a.header.stamp = Time::from_nanos((k - 1) * 1_000_000);
+                a.arm_id = j as u32 + 1;
+                a.measured.force.x = 0.0;
+                a.measured.force.y = 0.1 * (t * (j + 1) as f64).sin();
+                a.measured.force.z = -7.85;
+                a.measured.torque = Default::default();
+            }
+            team.publish(m).unwrap();
+        }
         if k > 0 {
             let mut c = self.comp.loan();
             c.header.stamp = Time::from_nanos((k - 1) * 1_000_000);
@@ -171,11 +192,16 @@ impl Peers {
             self.diagnostics += 1;
             self.diag.recycle(d);
         }
+        if let Some(e) = &self.estimates {
+            while let Some(m) = e.try_recv() {
+                self.estimates_seen += 1;
+                e.recycle(m);
+            }
+        }
     }
 }
 
-#[test]
-fn a_thousand_whole_arm_turns_allocate_nothing() {
+fn whole_turns(options: bool, domain: u16) {
     use coop_arm_node::{declare, ArmNode, DEFAULT_NAME};
     use coop_runtime::executor::{Spin, Turn};
     use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
@@ -189,7 +215,17 @@ fn a_thousand_whole_arm_turns_allocate_nothing() {
         .replace("/**:", "/arm1/arm:")
         .replace("urdf/robot1.urdf", &format!("{root}/urdf/robot2.urdf"))
         .replace("left_iiwa_", "left_lwr_");
-    let dir = std::env::temp_dir().join(format!("arm_alloc_turn_{}", std::process::id()));
+    // the issue-9 options on: internal-force feedback and grasp estimation (this arm estimating, arm 2
+    // the named reference), fed by /object/internal_wrench
+    let yaml = if options {
+        yaml + "    team:\n      rho: [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]\n    \
+                internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}\n    \
+                grasp_estimation: {enabled: true, reference_arm: false, reference_arm_id: 2, \
+                dead_zone_force: 0.3, washout_time_constant: 10.0, publish_every: 10}\n"
+    } else {
+        yaml
+    };
+    let dir = std::env::temp_dir().join(format!("arm_alloc_turn_{}_{options}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let params = dir.join("arm.yaml");
     std::fs::write(&params, yaml).unwrap();
@@ -201,11 +237,11 @@ fn a_thousand_whole_arm_turns_allocate_nothing() {
         params.to_str().unwrap().to_string(),
     ];
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    // Fixed ROS domain 25 (one container, in-memory delivery; no peers expected).
+    // Fixed ROS domain (one container, in-memory delivery; no peers expected).
     let c = Container::new(
         RosArgs::parse(&argv).unwrap(),
         ContainerOptions {
-            domain_id: Some(25),
+            domain_id: Some(domain),
             localhost_only: Some(true),
             signal_handlers: false,
         },
@@ -233,6 +269,18 @@ fn a_thousand_whole_arm_turns_allocate_nothing() {
         diag: node
             .subscription(coop_graph::topics::DIAGNOSTICS, rel)
             .unwrap(),
+        team: options.then(|| {
+            node.publisher(
+                coop_graph::topics::OBJECT_INTERNAL_WRENCH,
+                qos::reliable_state(),
+            )
+            .unwrap()
+        }),
+        estimates: options.then(|| {
+            node.subscription("/arm1/grasp_estimate", qos::reliable_state())
+                .unwrap()
+        }),
+        estimates_seen: 0,
         names: (1..=7).map(|i| format!("left_lwr_joint_{i}")).collect(),
         q: q0,
         last_ref: -1,
@@ -270,11 +318,19 @@ fn a_thousand_whole_arm_turns_allocate_nothing() {
         }
     }
     println!(
-        "arm: {total} allocations in 1000 whole turns ({excused} excused diagnostics turns); allocating turns: {}",
+        "arm (options {options}): {total} allocations in 1000 whole turns ({excused} excused diagnostics turns); allocating turns: {}",
         allocating.len()
     );
     assert_eq!(peers.last_ref, 1199, "1000 turns computed 1000 steps");
     assert_eq!(peers.poses_seen, 1200, "one ee_pose per step");
+    if options {
+        // every step had its team input (no patience ran out) and the estimate was published
+        assert_eq!(
+            peers.estimates_seen,
+            120 - 1,
+            "a grasp estimate every 10 steps"
+        );
+    }
     assert!(
         allocating.is_empty(),
         "turns that allocated (step, allocations): {:?}",
@@ -284,4 +340,17 @@ fn a_thousand_whole_arm_turns_allocate_nothing() {
     // the arm followed the desired twist
     assert!(peers.q.iter().zip(q0).any(|(a, b)| (a - b).abs() > 1e-4));
     c.close(std::time::Duration::from_millis(10));
+}
+
+#[test]
+fn a_thousand_whole_arm_turns_allocate_nothing() {
+    // fixed ROS domain 25
+    whole_turns(false, 25);
+}
+
+#[test]
+fn a_thousand_whole_arm_turns_with_the_options_allocate_nothing() {
+    // the issue-9 options' turn (the /object/internal_wrench input recycled, the grasp estimate
+    // published from a kept message); fixed ROS domain 37
+    whole_turns(true, 37);
 }
