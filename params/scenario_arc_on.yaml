@@ -34,8 +34,8 @@
     team:
       rho: &id001 [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]
     internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
-    grasp_estimation: {enabled: true, reference_arm: true, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
-      orientation: false, position: true}
+    grasp_estimation: {enabled: true, reference_arm: true, reference_arm_id: 1, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 0.3,
+      washout_time_constant: 10.0, dead_zone_torque: 0.1, orientation: false, position: true}
 /arm2/arm:
   ros__parameters:
     arm_id: 2
@@ -60,8 +60,8 @@
     team:
       rho: *id001
     internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
-    grasp_estimation: {enabled: true, reference_arm: true, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
-      orientation: false, position: true}
+    grasp_estimation: {enabled: true, reference_arm: true, reference_arm_id: 1, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 0.3,
+      washout_time_constant: 10.0, dead_zone_torque: 0.1, orientation: false, position: true}
 /arm3/arm:
   ros__parameters:
     arm_id: 3
@@ -86,8 +86,8 @@
     team:
       rho: *id001
     internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
-    grasp_estimation: {enabled: true, reference_arm: true, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
-      orientation: false, position: true}
+    grasp_estimation: {enabled: true, reference_arm: true, reference_arm_id: 1, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 0.3,
+      washout_time_constant: 10.0, dead_zone_torque: 0.1, orientation: false, position: true}
 /arm4/arm:
   ros__parameters:
     arm_id: 4
@@ -112,8 +112,8 @@
     team:
       rho: *id001
     internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}
-    grasp_estimation: {enabled: true, reference_arm: false, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 2.5, dead_zone_torque: 0.1,
-      orientation: false, position: true}
+    grasp_estimation: {enabled: true, reference_arm: false, reference_arm_id: 1, max_angle: 10.0, max_distance: 0.15, dead_zone_force: 0.3,
+      washout_time_constant: 10.0, dead_zone_torque: 0.1, orientation: false, position: true}
 /platform1/base_coordinator:
   ros__parameters:
     platform: platform1

@@ -49,10 +49,19 @@ def options(doc, feedback, estimation, shares=None, estimating=(3,), what=("orie
             p["internal_force_feedback"] = {"enabled": True, "gain": 2.0, "max_translation": 0.1,
                                             "max_rotation": 0.0}
         if estimation:
-            # dead zone above the 2 N grip squeeze of arm 4 and the encoder-offset forces of arms 1-2:
-            # a constant internal force is no grasp error (it would drive the estimate to the cone)
-            p["grasp_estimation"] = {"enabled": True, "reference_arm": i not in estimating, "max_angle": 10.0,
-                                     "max_distance": 0.15, "dead_zone_force": 2.5,
+            # constant internal forces (the ~1.4 N grip squeeze and vertical preload of arm 4 at rest, the
+            # encoder-offset forces of arms 1-2) are no grasp error: the 10 s washout removes them (and
+            # their slow changes along the path), so the dead zone only covers the sensor noise (0.3 N).
+            # Measured (full runs, issue 9 note of session 4): with the former 2.5 N dead zone and no
+            # washout the estimate stalls on the dead zone: transport 1.16 deg (the error traded between
+            # pitch and yaw on the 12.5 mm circle where K |drift| = 2.5 N), arc 1.48 cm; with 0.3 N and the
+            # 10 s washout 0.38 deg (within 0.5 deg after 7.7 s) and 0.36 cm.
+            # Arm 1 is the team's reference (reference_arm_id): with every arm estimating the common
+            # mode is free and the estimates diverge (transport: 8.3 deg, path error 68 cm).
+            p["grasp_estimation"] = {"enabled": True, "reference_arm": i not in estimating,
+                                     "reference_arm_id": 1, "max_angle": 10.0,
+                                     "max_distance": 0.15, "dead_zone_force": 0.3,
+                                     "washout_time_constant": 10.0,
                                      "dead_zone_torque": 0.1, "orientation": "orientation" in what,
                                      "position": "position" in what}
         if shares:

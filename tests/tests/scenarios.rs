@@ -92,11 +92,27 @@ fn transport_with_bias_estimation_and_feedback_keep_the_internal_force_low() {
     );
     let e = &on["estimates"]["arm4"];
     let (a0, a1) = (f(&e["angle_error_start_deg"]), f(&e["angle_error_end_deg"]));
+    // 6 s of the 52 s run: the full run ends at 0.38 deg (within 0.5 deg after 7.7 s); at 6 s it is
+    // about 0.7 deg (session 4); the former 2.5 N dead zone left 1.37 deg there
     assert!(
-        a0 > 4.5 && a1 < 0.5 * a0,
+        a0 > 4.5 && a1 < 0.25 * a0,
         "arm 4 estimate error {a0} -> {a1} deg"
     );
+    assert_flag_after_settling(e, "angle_settle_time");
     assert!(f(&on["path_error_max"]) < 0.03, "{}", on["path_error_max"]);
+}
+
+/// The converged flag needs excitation and a resolved estimate: it may not fire before the estimate has
+/// entered the target band (`settle`: the time after which it stays within 0.5 deg / 1 cm); in a short
+/// run it may not fire at all.
+fn assert_flag_after_settling(e: &serde_json::Value, settle: &str) {
+    if let Some(c) = e["converged_time"].as_f64() {
+        let s = e[settle].as_f64();
+        assert!(
+            s.is_some_and(|s| s <= c),
+            "converged flag at {c} s before the estimate settled ({settle} {s:?})"
+        );
+    }
 }
 
 #[test]
@@ -119,10 +135,13 @@ fn grasp_point_error_on_the_rotating_arc_shrinks_and_the_internal_force_is_lower
     let (off, on) = (run(&r, "off"), run(&r, "on"));
     let e = &on["estimates"]["arm4"];
     let (r0, r1) = (f(&e["rho_error_start"]), f(&e["rho_error_end"]));
+    // 6 s of the 34 s arc: the full run ends at 0.36 cm (under 1 cm after 6.2 s); the former 2.5 N
+    // dead zone stalled at 1.48 cm and fired the converged flag at 2.44 s with 11.2 cm left
     assert!(
-        r0 > 0.1 && r1 < 0.8 * r0,
+        r0 > 0.1 && r1 < 0.3 * r0,
         "grasp point error {r0} -> {r1} m"
     );
+    assert_flag_after_settling(e, "rho_settle_time");
     assert!(
         f(&on["peak_internal_force"]) < f(&off["peak_internal_force"]),
         "on {} vs off {}",

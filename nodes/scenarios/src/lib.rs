@@ -673,15 +673,20 @@ pub fn report_lines(off: Option<&Summary>, on: Option<&Summary>) -> Vec<Line> {
         "load" => {
             for (i, want) in [30.0, 20.0, 20.0, 30.0].iter().enumerate() {
                 let f = move |s: &Summary| s.arms.get(i).map(|a| -a.measured_end[2]);
-                let ok = |x: f64| (x - want).abs() <= 1.5;
+                // on (shares + feedback to the distribution's internal part): within 1 N; off (the
+                // shares in the gravity compensation only, the paper's kinematic errors uncorrected):
+                // within 2.5 N, as tests/tests/scenarios.rs
+                let ok = |x: f64, tol: f64| (x - want).abs() <= tol;
                 v.push(line(
                     &sc,
                     &format!("arm {} vertical load (last 1 s)", i + 1),
-                    &format!("{want} N (off and on)"),
+                    &format!("{want} N (on: within 1 N; off: within 2.5 N)"),
                     g(off, &f),
                     g(on, &f),
                     "N",
-                    g(off, &f).zip(g(on, &f)).map(|(a, b)| ok(a) && ok(b)),
+                    g(off, &f)
+                        .zip(g(on, &f))
+                        .map(|(a, b)| ok(a, 2.5) && ok(b, 1.0)),
                 ));
             }
         }
