@@ -40,7 +40,7 @@
 //! # Common mode: the team's reference arm
 //! All grasps rotated or shifted together produce no internal wrench. With every arm estimating, the
 //! estimates drift together and diverge (measured on the 5 m transport with a 5 deg bias on arm 4, every
-//! arm estimating: estimates to the 10 deg cone, object path error 68 cm with the washout configuration,
+//! arm estimating: every estimate drifts to 8.2-8.3 deg, object path error 68 cm with the washout configuration,
 //! 29 cm with the former 2.5 N dead zone). `grasp_estimation.reference_arm_id` names the team's frozen arm
 //! on every arm: an estimating arm without it logs a warning with this reason at start; the named arm
 //! must have `reference_arm: true` (else exit 2).
@@ -292,7 +292,7 @@ impl Options {
                 "grasp_estimation: no team reference arm named (grasp_estimation.reference_arm_id = 0). \
                  All grasps rotated or shifted together produce no internal wrench: if every arm estimates, \
                  the estimates drift together and diverge (measured on the 5 m transport with a 5 deg bias: \
-                 estimates to the 10 deg cone, object path error 68 cm). Freeze one arm \
+                 every estimate drifts to 8.2-8.3 deg, object path error 68 cm). Freeze one arm \
                  (grasp_estimation.reference_arm: true) and name it on every arm \
                  (grasp_estimation.reference_arm_id)."
                     .to_string(),
