@@ -5,7 +5,7 @@
 # DIR/bench/table.md, and prints the table.
 #
 #   launch_scripts/bench_suite.sh [--quick] [--out DIR] [--no-build] [--bin-dir DIR] [--domain-base N]
-#                                 [--only NAME_PART]...
+#                                 [--only NAME_PART]... [--repeat N]
 #
 # --quick     short runs (CI): lockstep 2 s, realtime 1 s, scaling 2 s of trajectory time per case;
 #             default (full): lockstep and scaling 10 s, realtime 20 s.
@@ -13,6 +13,8 @@
 # --no-build  do not run `cargo build --release --bins` (binaries from --bin-dir or the target directory).
 # --domain-base  first ROS_DOMAIN_ID (default 60; case i uses base + i mod 17).
 # --only      run only the cases whose name contains the text (repeatable; no schema check then).
+# --repeat    run every case N times (rounds over all cases; this 2-core VM's figures vary by 10-30 % run to
+#             run): each case's median run, with the min-max range in the table.
 # Binaries: ${CARGO_TARGET_DIR:-<root>/target}/release unless --bin-dir. Exit code: 0 if every run
 # succeeded and results.json passed its check, 1 otherwise, 2 for bad usage.
 set -u
@@ -20,7 +22,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=1
 bindir=""
 args=()
-usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) args+=(--quick); shift ;;
@@ -29,6 +31,7 @@ while [ $# -gt 0 ]; do
     --bin-dir) bindir=${2:?--bin-dir needs a directory}; shift 2 ;;
     --domain-base) args+=(--domain-base "${2:?--domain-base needs a number}"); shift 2 ;;
     --only) args+=(--only "${2:?--only needs a name part}"); shift 2 ;;
+    --repeat) args+=(--repeat "${2:?--repeat needs a number}"); shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "bench_suite.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac

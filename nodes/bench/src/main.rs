@@ -1,9 +1,11 @@
 //! coop-bench: the suite benchmark.
 //!
 //!   coop-bench run [--quick] [--out DIR] [--root DIR] [--bin-dir DIR] [--domain-base N] [--domain-count N]
-//!                  [--only SUBSTRING]...
+//!                  [--only SUBSTRING]... [--repeat N]
 //!       runs every case (see coop_bench::cases::plan), writes DIR/bench/results.json and DIR/bench/table.md,
 //!       prints the table; exit 0 if every run succeeded and the results pass the schema check, else 1.
+//!       --repeat N: every case N times (in rounds over all cases); a case's figures are its median run's
+//!       (by speed, realtime by on-time share), with every run's key figures and their range beside them.
 //!   coop-bench gen-team N [--out DIR] [--dir-in-root PATH]
 //!       writes the generated N-arm team: DIR/team_Narms.yaml and DIR/world_Narms.yaml (default params/scale).
 //!   coop-bench check FILE      validates a results.json (schema, every figure finite and positive)
@@ -48,6 +50,7 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
     let mut domain_base: u16 = 60;
     let mut domain_count: u16 = 17;
     let mut only: Vec<String> = vec![];
+    let mut repeat: usize = 1;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -68,6 +71,13 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
                     .ok_or_else(|| BenchError::Usage("--domain-count needs a number > 0".into()))?
             }
             "--only" => only.push(value(args, &mut i, "--only")?.to_string()),
+            "--repeat" => {
+                repeat = value(args, &mut i, "--repeat")?
+                    .parse()
+                    .ok()
+                    .filter(|&n: &usize| (1..=100).contains(&n))
+                    .ok_or_else(|| BenchError::Usage("--repeat needs a number 1..100".into()))?
+            }
             o => {
                 return Err(BenchError::Usage(format!(
                     "run: unknown option '{o}'\n{}",
@@ -133,55 +143,45 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
         .filter(|(_, c)| only.is_empty() || only.iter().any(|o| c.name.contains(o.as_str())))
         .collect();
     let t0 = std::time::Instant::now();
-    for (k, (idx, case)) in selected.iter().enumerate() {
-        let domain = cfg.domain_base + (*idx as u16 % cfg.domain_count);
-        eprintln!(
-            "coop-bench: [{}/{}] {} ({} shape, {}, {} arms, {} s) on ROS_DOMAIN_ID={domain}",
-            k + 1,
-            selected.len(),
-            case.name,
-            case.shape,
-            case.mode,
-            case.arms,
-            case.duration
-        );
-        let mut v = run_case(&cfg, case, domain)?;
-        if v["ok"].as_bool() != Some(true) && !quick {
-            // one retry (start-up under load: DDS discovery, a lost first sample): both attempts are kept
-            eprintln!("coop-bench:   FAILED ({}), retrying once", v["error"]);
-            let mut first = v.clone();
-            // the retry starts from an empty log directory: the failed attempt's logs move aside first
-            let logs = cfg.log_dir.join(&case.name);
-            let kept = cfg.log_dir.join(format!("{}.failed_attempt", case.name));
-            let _ = std::fs::remove_dir_all(&kept);
-            match std::fs::rename(&logs, &kept) {
-                Ok(()) => {
-                    eprintln!(
-                        "coop-bench:   the failed attempt's logs: {}",
-                        kept.display()
-                    );
-                    first["logs"] = json!(kept.display().to_string());
-                }
-                Err(e) => eprintln!("coop-bench:   could not keep the failed attempt's logs: {e}"),
-            }
-            v = run_case(&cfg, case, domain)?;
-            v["failed_attempts"] = json!([first]);
-        }
-        eprintln!(
-            "coop-bench:   {} speed {:.2}x, CPU {:.3} s per sim s{}",
-            if v["ok"].as_bool() == Some(true) {
-                "ok"
+    let mut runs: Vec<Vec<Value>> = vec![vec![]; selected.len()];
+    for round in 0..repeat {
+        for (k, (idx, case)) in selected.iter().enumerate() {
+            let domain = cfg.domain_base + (*idx as u16 % cfg.domain_count);
+            let of_rounds = if repeat > 1 {
+                format!(", run {}/{repeat}", round + 1)
             } else {
-                "FAILED"
-            },
-            v["speed"].as_f64().unwrap_or(f64::NAN),
-            v["cpu_s_per_sim_s"].as_f64().unwrap_or(f64::NAN),
-            v.get("error").map(|e| format!(": {e}")).unwrap_or_default()
-        );
+                String::new()
+            };
+            eprintln!(
+                "coop-bench: [{}/{}] {} ({} shape, {}, {} arms, {} s{of_rounds}) on ROS_DOMAIN_ID={domain}",
+                k + 1,
+                selected.len(),
+                case.name,
+                case.shape,
+                case.mode,
+                case.arms,
+                case.duration
+            );
+            let v = run_with_retry(&cfg, case, domain, quick)?;
+            eprintln!(
+                "coop-bench:   {} speed {:.2}x, CPU {:.3} s per sim s{}",
+                if v["ok"].as_bool() == Some(true) {
+                    "ok"
+                } else {
+                    "FAILED"
+                },
+                v["speed"].as_f64().unwrap_or(f64::NAN),
+                v["cpu_s_per_sim_s"].as_f64().unwrap_or(f64::NAN),
+                v.get("error").map(|e| format!(": {e}")).unwrap_or_default()
+            );
+            runs[k].push(v);
+        }
+    }
+    for ((_, case), v) in selected.iter().zip(runs) {
         groups[case.group.key()]
             .as_array_mut()
             .expect("array")
-            .push(v);
+            .push(report::median_run(v));
     }
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     let mut r = json!({
@@ -191,6 +191,7 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
         "machine": { "cores": cores, "load_before": load_before, "load_after": loadavg() },
         "bench_wall_time_s": t0.elapsed().as_secs_f64(),
         "command": std::env::args().collect::<Vec<_>>().join(" "),
+        "repeat": repeat,
     });
     for (k, v) in groups {
         r[k] = v;
@@ -223,6 +224,38 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
         .flat_map(|g| r[*g].as_array().cloned().unwrap_or_default())
         .all(|c| c["ok"].as_bool() == Some(true));
     Ok(valid && all_ok)
+}
+
+/// One run of a case; a failed full-mode run is retried once (start-up under load: DDS discovery,
+/// a lost first sample), both attempts kept.
+fn run_with_retry(
+    cfg: &RunConfig,
+    case: &coop_bench::cases::Case,
+    domain: u16,
+    quick: bool,
+) -> Result<Value, BenchError> {
+    let mut v = run_case(cfg, case, domain)?;
+    if v["ok"].as_bool() != Some(true) && !quick {
+        eprintln!("coop-bench:   FAILED ({}), retrying once", v["error"]);
+        let mut first = v.clone();
+        // the retry starts from an empty log directory: the failed attempt's logs move aside first
+        let logs = cfg.log_dir.join(&case.name);
+        let kept = cfg.log_dir.join(format!("{}.failed_attempt", case.name));
+        let _ = std::fs::remove_dir_all(&kept);
+        match std::fs::rename(&logs, &kept) {
+            Ok(()) => {
+                eprintln!(
+                    "coop-bench:   the failed attempt's logs: {}",
+                    kept.display()
+                );
+                first["logs"] = json!(kept.display().to_string());
+            }
+            Err(e) => eprintln!("coop-bench:   could not keep the failed attempt's logs: {e}"),
+        }
+        v = run_case(cfg, case, domain)?;
+        v["failed_attempts"] = json!([first]);
+    }
+    Ok(v)
 }
 
 fn read_results(path: &str) -> Result<Value, BenchError> {

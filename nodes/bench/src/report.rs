@@ -28,6 +28,73 @@ fn find<'a>(r: &'a Value, group: &str, shape: &str, arms: Option<u64>) -> Option
     })
 }
 
+/// The figure a case's runs are ordered by: the on-time share of a realtime run, else the speed.
+fn rank_key(v: &Value) -> f64 {
+    v["realtime"]["on_time_share"]
+        .as_f64()
+        .unwrap_or_else(|| num(v, "speed"))
+}
+
+/// One case's figures from its runs (`--repeat`): the median run (by [`rank_key`], the lower middle
+/// of an even count; among the successful runs if any), with `repeats` (each run's speed, CPU,
+/// on-time share and worst-arm p99, in run order) and `range` (min and max of speed and on-time
+/// share over the successful runs). One run: that run, unchanged.
+pub fn median_run(mut runs: Vec<Value>) -> Value {
+    if runs.len() <= 1 {
+        return runs.pop().unwrap_or(Value::Null);
+    }
+    let brief: Vec<Value> = runs
+        .iter()
+        .map(|v| {
+            json!({
+                "ok": v["ok"],
+                "speed": v["speed"],
+                "cpu_s_per_sim_s": v["cpu_s_per_sim_s"],
+                "on_time_share": v["realtime"]["on_time_share"],
+                "p99_us": v["latency_worst_arm_us"]["p99"],
+            })
+        })
+        .collect();
+    let ok: Vec<usize> = (0..runs.len())
+        .filter(|&i| runs[i]["ok"].as_bool() == Some(true))
+        .collect();
+    let mut pool = if ok.is_empty() {
+        (0..runs.len()).collect()
+    } else {
+        ok
+    };
+    let range = |k: &str| -> Value {
+        let xs: Vec<f64> = pool.iter().filter_map(|&i| brief[i][k].as_f64()).collect();
+        if xs.is_empty() {
+            return Value::Null;
+        }
+        let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        json!([lo, hi])
+    };
+    let ranges = json!({ "speed": range("speed"), "on_time_share": range("on_time_share") });
+    pool.sort_by(|&a, &b| rank_key(&runs[a]).total_cmp(&rank_key(&runs[b])));
+    let mid = pool[(pool.len() - 1) / 2];
+    let n = runs.len();
+    let mut v = runs.swap_remove(mid);
+    v["repeats"] = json!(brief);
+    v["range"] = ranges;
+    v["median_of"] = json!(n);
+    v
+}
+
+/// "a (lo-hi)" when the case was repeated, else "a".
+fn with_range(c: &Value, key: &str, shown: String, scale: f64, d: usize) -> String {
+    match c["range"][key].as_array() {
+        Some(r) if r.len() == 2 => format!(
+            "{shown} ({}-{})",
+            fx(r[0].as_f64().unwrap_or(f64::NAN) * scale, d),
+            fx(r[1].as_f64().unwrap_or(f64::NAN) * scale, d)
+        ),
+        _ => shown,
+    }
+}
+
 /// The goals of issues 7 and 10 with the measured figure and whether it is met.
 pub fn goals(r: &Value) -> Value {
     let mut g = vec![];
@@ -278,18 +345,23 @@ pub fn table(r: &Value) -> String {
     let mut s = String::new();
     let m = &r["machine"];
     s.push_str(&format!(
-        "coop-bench ({} mode), {} cores, load {} before / {} after\n\n",
+        "coop-bench ({} mode), {} cores, load {} before / {} after{}\n\n",
         r["mode"].as_str().unwrap_or("?"),
         m["cores"],
         m["load_before"],
-        m["load_after"]
+        m["load_after"],
+        match r["repeat"].as_u64() {
+            Some(n) if n > 1 =>
+                format!("; every case run {n} times: its median run, (min-max) of the runs"),
+            _ => String::new(),
+        }
     ));
     s.push_str("Lockstep, paper team (4 arms): simulated s per wall s\n\n| shape | speed | CPU s / sim s | CPU per arm | peak RSS max (MiB) | processes |\n|---|---|---|---|---|---|\n");
     for c in cases(r, "lockstep") {
         s.push_str(&format!(
-            "| {} | {}x | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} |\n",
             shape_cell(c),
-            fx(num(c, "speed"), 2),
+            with_range(c, "speed", format!("{}x", fx(num(c, "speed"), 2)), 1.0, 2),
             fx(num(c, "cpu_s_per_sim_s"), 3),
             fx(num(c, "cpu_per_arm"), 3),
             fx(num(c, "peak_rss_mib_max"), 1),
@@ -301,9 +373,18 @@ pub fn table(r: &Value) -> String {
         let l = &c["latency_worst_arm_us"];
         let rt = &c["realtime"];
         s.push_str(&format!(
-            "| {} | {} % | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             shape_cell(c),
-            fx(rt["on_time_share"].as_f64().unwrap_or(f64::NAN) * 100.0, 2),
+            with_range(
+                c,
+                "on_time_share",
+                format!(
+                    "{} %",
+                    fx(rt["on_time_share"].as_f64().unwrap_or(f64::NAN) * 100.0, 2)
+                ),
+                100.0,
+                2
+            ),
             rt["late_cycles"],
             rt["missed_cycles"],
             fx(num(l, "median"), 0),
@@ -319,10 +400,10 @@ pub fn table(r: &Value) -> String {
         let base =
             find(r, "scaling", shape, Some(4)).map_or(f64::NAN, |b| num(b, "arm_throughput"));
         s.push_str(&format!(
-            "| {} | {} | {}x | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             c["arms"],
             shape_cell(c),
-            fx(num(c, "speed"), 2),
+            with_range(c, "speed", format!("{}x", fx(num(c, "speed"), 2)), 1.0, 2),
             fx(num(c, "arm_throughput"), 2),
             fx(num(c, "arm_throughput") / base, 2),
             fx(num(c, "cpu_per_arm"), 3),
@@ -355,4 +436,53 @@ pub fn table(r: &Value) -> String {
         s.push_str(&format!("\nFAILED runs: {}\n", failed.join(", ")));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lockstep(speed: f64, ok: bool) -> Value {
+        json!({ "ok": ok, "speed": speed, "cpu_s_per_sim_s": 1.0 / speed })
+    }
+
+    #[test]
+    fn the_median_run_of_a_repeated_case_carries_every_run_and_the_range() {
+        // odd count: the middle speed; the failed run counts neither for the median nor the range
+        let v = median_run(vec![
+            lockstep(1.2, true),
+            lockstep(9.0, false),
+            lockstep(1.6, true),
+            lockstep(1.4, true),
+        ]);
+        assert_eq!(v["speed"], 1.4);
+        assert_eq!(v["median_of"], 4);
+        assert_eq!(v["range"]["speed"], json!([1.2, 1.6]));
+        let speeds: Vec<f64> = v["repeats"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["speed"].as_f64().unwrap())
+            .collect();
+        assert_eq!(speeds, [1.2, 9.0, 1.6, 1.4], "every run, in run order");
+        // even count: the lower middle
+        assert_eq!(
+            median_run(vec![lockstep(2.0, true), lockstep(1.0, true)])["speed"],
+            1.0
+        );
+        // realtime runs are ranked by the on-time share, not the speed
+        let rt = |share: f64, speed: f64| {
+            json!({ "ok": true, "speed": speed, "realtime": { "on_time_share": share },
+                    "latency_worst_arm_us": { "p99": 900.0 } })
+        };
+        let v = median_run(vec![rt(0.97, 1.0), rt(0.99, 0.9), rt(0.95, 1.1)]);
+        assert_eq!(v["realtime"]["on_time_share"], 0.97);
+        assert_eq!(v["range"]["on_time_share"], json!([0.95, 0.99]));
+        let cell = with_range(&v, "on_time_share", "97.00 %".into(), 100.0, 2);
+        assert_eq!(cell, "97.00 % (95.00-99.00)");
+        // one run: unchanged, no range
+        let one = median_run(vec![lockstep(3.0, true)]);
+        assert_eq!(one, lockstep(3.0, true));
+        assert_eq!(with_range(&one, "speed", "3.00x".into(), 1.0, 2), "3.00x");
+    }
 }
