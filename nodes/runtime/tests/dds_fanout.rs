@@ -6,30 +6,19 @@
 //! Two containers of this process over loopback, ROS_DOMAIN_ID 23 (fixed, this file only; the two tests
 //! use topics of their own).
 
+mod common;
+
 use std::time::{Duration, Instant};
 
+use common::stamp;
 use coop_msgs::std_msgs::Header;
 use coop_runtime::qos::{self, History};
-use coop_runtime::{Container, ContainerOptions, Publisher, RosArgs, Subscription};
+use coop_runtime::{Container, Publisher, Subscription};
 
 const DOMAIN: u16 = 23;
 
 fn container() -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(DOMAIN),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .expect("container")
-}
-
-fn stamp(sec: i32) -> Header {
-    let mut h = Header::default();
-    h.stamp.sec = sec;
-    h
+    common::loopback_container(DOMAIN)
 }
 
 fn deep() -> qos::QosProfile {

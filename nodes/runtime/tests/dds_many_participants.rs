@@ -5,25 +5,19 @@
 //! Fourteen containers in one domain; a publisher in the last and a subscription in the one before it.
 //! ROS_DOMAIN_ID 57 (fixed, this test only).
 
+mod common;
+
 use std::time::{Duration, Instant};
 
 use coop_msgs::std_msgs::String as Text;
 use coop_runtime::qos;
-use coop_runtime::{Container, ContainerOptions, RosArgs};
+use coop_runtime::Container;
 
 const DOMAIN: u16 = 57;
 const PARTICIPANTS: usize = 14;
 
 fn container() -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(DOMAIN),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .expect("container")
+    common::loopback_container(DOMAIN)
 }
 
 #[test]

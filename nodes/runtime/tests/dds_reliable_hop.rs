@@ -5,31 +5,20 @@
 //! about 1 kHz; the queue is deep enough that keep-last never drops, so any loss would be DDS's.
 //! ROS_DOMAIN_ID 46 (fixed, this test only).
 
+mod common;
+
 use std::time::{Duration, Instant};
 
+use common::stamp;
 use coop_msgs::std_msgs::Header;
 use coop_runtime::qos::{self, History};
-use coop_runtime::{Container, ContainerOptions, RosArgs};
+use coop_runtime::Container;
 
 const DOMAIN: u16 = 46;
 const N: i32 = 1000;
 
 fn container() -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(DOMAIN),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .expect("container")
-}
-
-fn stamp(sec: i32) -> Header {
-    let mut h = Header::default();
-    h.stamp.sec = sec;
-    h
+    common::loopback_container(DOMAIN)
 }
 
 #[test]

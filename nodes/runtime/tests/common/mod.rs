@@ -166,3 +166,23 @@ pub fn peer(domain: u16, args: &[&str], timeout: Duration) -> serde_json::Value 
         });
     serde_json::from_str(line).unwrap_or_else(|e| panic!("bad JSON {e}: {line}"))
 }
+
+/// A container on `domain`, DDS on loopback only, no signal handlers (the tests' fixed domains).
+pub fn loopback_container(domain: u16) -> coop_runtime::Container {
+    coop_runtime::Container::new(
+        coop_runtime::RosArgs::default(),
+        coop_runtime::ContainerOptions {
+            domain_id: Some(domain),
+            localhost_only: Some(true),
+            signal_handlers: false,
+        },
+    )
+    .expect("container")
+}
+
+/// A Header whose stamp's seconds number the sample.
+pub fn stamp(sec: i32) -> coop_msgs::std_msgs::Header {
+    let mut h = coop_msgs::std_msgs::Header::default();
+    h.stamp.sec = sec;
+    h
+}
