@@ -43,6 +43,10 @@ fn issue9_steps_do_not_allocate() {
     estp.max_angle = 0.01;
     estp.max_distance = 0.005;
     estp.converged_time = 0.5;
+    // this motion (0.08 m/s, 0.1 rad/s over a 0.5 s window) resolves the estimate to about 2 deg / 3 cm
+    // through the 0.3 N dead zone: tolerances above that let the convergence branch run too
+    estp.converged_tolerance_orientation = 0.1;
+    estp.converged_tolerance_position = 0.05;
     estp.validate().unwrap();
     let mut ests = GraspEstimationState::new(&estp);
     let r = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.1);
