@@ -93,10 +93,12 @@ fn transport_with_bias_estimation_and_feedback_keep_the_internal_force_low() {
     let e = &on["estimates"]["arm4"];
     let (a0, a1) = (f(&e["angle_error_start_deg"]), f(&e["angle_error_end_deg"]));
     // 6 s of the 52 s run: the full run ends at 0.38 deg (within 0.5 deg after 7.7 s); at 6 s it is
-    // about 0.7 deg (session 4); the former 2.5 N dead zone left 1.37 deg there
+    // 0.7-1.0 deg; the former 2.5 N dead zone left 1.37 deg there. The bias is 5 deg by construction;
+    // the first recorded estimate may come a few hundred ms late on a loaded machine (the
+    // best-effort recorder's discovery: 4.42 deg seen in CI), so the end is held against the 5 deg
     assert!(
-        a0 > 4.5 && a1 < 0.25 * a0,
-        "arm 4 estimate error {a0} -> {a1} deg"
+        a0 > 3.0 && a1 < 0.25 * 5.0,
+        "arm 4 estimate error {a0} -> {a1} deg (bias 5 deg)"
     );
     assert_flag_after_settling(e, "angle_settle_time");
     assert!(f(&on["path_error_max"]) < 0.03, "{}", on["path_error_max"]);
@@ -136,10 +138,11 @@ fn grasp_point_error_on_the_rotating_arc_shrinks_and_the_internal_force_is_lower
     let e = &on["estimates"]["arm4"];
     let (r0, r1) = (f(&e["rho_error_start"]), f(&e["rho_error_end"]));
     // 6 s of the 34 s arc: the full run ends at 0.36 cm (under 1 cm after 6.2 s); the former 2.5 N
-    // dead zone stalled at 1.48 cm and fired the converged flag at 2.44 s with 11.2 cm left
+    // dead zone stalled at 1.48 cm and fired the converged flag at 2.44 s with 11.2 cm left. The
+    // offset is (10, 5) cm = 11.2 cm by construction (the first recorded estimate may come late)
     assert!(
-        r0 > 0.1 && r1 < 0.3 * r0,
-        "grasp point error {r0} -> {r1} m"
+        r0 > 0.07 && r1 < 0.3 * 0.1118,
+        "grasp point error {r0} -> {r1} m (offset 0.1118 m)"
     );
     assert_flag_after_settling(e, "rho_settle_time");
     assert!(
