@@ -15,6 +15,8 @@ use coop_msgs::msg::{GraspEstimate, InternalWrenchArray};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
+pub mod figures;
+
 /// Errors name the file and the reason.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
@@ -217,6 +219,9 @@ pub struct ArmForces {
     pub measured_end: [f64; 3],
     /// Smoothed `|f_int|` at the end (N).
     pub end: f64,
+    /// Smoothed `|f_int|` (t, N), decimated to ~1 per 0.1 s (for the figures).
+    #[serde(default)]
+    pub series: Vec<(f64, f64)>,
 }
 
 /// The numbers of one scenario run.
@@ -400,12 +405,21 @@ pub fn summarize(
         let m = last.iter().sum::<Vector3<f64>>() / last.len().max(1) as f64;
         s.duration = s.duration.max(tend);
         s.peak_internal_force = s.peak_internal_force.max(peak);
+        let mut series = vec![];
+        let mut next = f64::NEG_INFINITY;
+        for (ti, v) in t.iter().zip(&sm) {
+            if *ti >= next {
+                series.push((*ti, v.norm()));
+                next = ti + 0.1;
+            }
+        }
         s.arms.push(ArmForces {
             peak,
             peak_time: peak_t,
             std: vector_std(&sm),
             measured_end: [m.x, m.y, m.z],
             end: sm.last().map_or(0.0, |v| v.norm()),
+            series,
         });
     }
     // path error at the stamps both poses have
@@ -778,6 +792,7 @@ mod tests {
             std,
             measured_end: [0.0; 3],
             end: 0.0,
+            series: vec![],
         };
         off.arms = vec![arm(1.0), arm(1.0), arm(1.0), arm(4.0)];
         let mut on = off.clone();

@@ -61,7 +61,14 @@ fn run(args: &[String]) -> Result<(), ScenarioError> {
                 lines.extend(report_lines(off, on));
             }
             std::fs::create_dir_all(&out).map_err(|e| ScenarioError::File { path: out.clone(), reason: e.to_string() })?;
-            let md = format!("# Issue 9 scenarios\n\nEach scenario through the real node suite, without (off) and with (on) the options; internal forces smoothed by 300 ms.\n\n{}", markdown(&lines));
+            let mut figs = String::from("\n## Figures\n\n");
+            for n in &names {
+                let off = all.iter().find(|s| &s.scenario == n && s.variant == "off");
+                let on = all.iter().find(|s| &s.scenario == n && s.variant == "on");
+                coop_scenarios::figures::scenario_figure(&out.join(n), n, off, on)?;
+                figs.push_str(&format!("- {n}: [{n}/figures.png]({n}/figures.png) ([SVG]({n}/figures.svg))\n"));
+            }
+            let md = format!("# Issue 9 scenarios\n\nEach scenario through the real node suite, without (off) and with (on) the options; internal forces smoothed by 300 ms.\n\n{}{figs}", markdown(&lines));
             write(&out.join("report.md"), &md)?;
             let j = serde_json::json!({ "lines": lines, "runs": all });
             write(&out.join("report.json"), &serde_json::to_string_pretty(&j).expect("serialisable"))?;
