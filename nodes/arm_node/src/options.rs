@@ -246,6 +246,8 @@ impl Options {
         } else {
             None
         };
+        // the team's reference arm (0: not named), read once for the check and the warning
+        let rid = s.i64("grasp_estimation.reference_arm_id").unwrap_or(0);
         let estimation = if est_on {
             let mut p = GraspEstimationParams::new(ts, t.grasp);
             p.estimate_orientation = b("grasp_estimation.orientation");
@@ -266,7 +268,6 @@ impl Options {
             p.stiffness = t.impedance.gains.k[(0, 0)];
             p.validate()
                 .map_err(|e| bad("grasp_estimation", e.to_string()))?;
-            let rid = s.i64("grasp_estimation.reference_arm_id").unwrap_or(0);
             if rid < 0 || rid as usize > n {
                 return Err(bad(
                     "grasp_estimation.reference_arm_id",
@@ -288,7 +289,7 @@ impl Options {
             None
         };
         let common_mode_warning = match &estimation {
-            Some(p) if !p.reference_arm && s.i64("grasp_estimation.reference_arm_id").unwrap_or(0) == 0 => Some(
+            Some(p) if !p.reference_arm && rid == 0 => Some(
                 "grasp_estimation: no team reference arm named (grasp_estimation.reference_arm_id = 0). \
                  All grasps rotated or shifted together produce no internal wrench: if every arm estimates, \
                  the estimates drift together and diverge (measured on the 5 m transport with a 5 deg bias: \
