@@ -55,16 +55,12 @@ fn run(args: &[String]) -> Result<(), ScenarioError> {
             let mut names: Vec<String> = all.iter().map(|s| s.scenario.clone()).collect();
             names.dedup();
             let mut lines = vec![];
-            for n in &names {
-                let off = all.iter().find(|s| &s.scenario == n && s.variant == "off");
-                let on = all.iter().find(|s| &s.scenario == n && s.variant == "on");
-                lines.extend(report_lines(off, on));
-            }
             std::fs::create_dir_all(&out).map_err(|e| ScenarioError::File { path: out.clone(), reason: e.to_string() })?;
             let mut figs = String::from("\n## Figures\n\n");
             for n in &names {
                 let off = all.iter().find(|s| &s.scenario == n && s.variant == "off");
                 let on = all.iter().find(|s| &s.scenario == n && s.variant == "on");
+                lines.extend(report_lines(off, on));
                 coop_scenarios::figures::scenario_figure(&out.join(n), n, off, on)?;
                 figs.push_str(&format!("- {n}: [{n}/figures.png]({n}/figures.png) ([SVG]({n}/figures.svg))\n"));
             }
