@@ -143,6 +143,8 @@ team_run() {
   while :; do
     if ! kill -0 "$sim_pid" 2>/dev/null; then break; fi
     for i in "${!pids[@]}"; do
+      # (the sim bridge may end between the check above and this one: that is its normal end, no failure)
+      [ "${pids[$i]}" = "$sim_pid" ] && continue
       if ! kill -0 "${pids[$i]}" 2>/dev/null; then failed="${names[$i]}"; break 2; fi
     done
     if [ -n "$t_end" ] && [ "$(date +%s)" -ge "$t_end" ]; then failed="timeout (${timeout} s)"; break; fi
