@@ -8,7 +8,8 @@
 use std::time::{Duration, Instant};
 
 use ros2_client::dds::rustdds::{
-    policy, DomainParticipant, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, TopicKind,
+    policy, DomainParticipant, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, Topic,
+    TopicKind,
 };
 use serde::{Deserialize, Serialize};
 
@@ -40,26 +41,21 @@ fn rustdds_duration(s: f64) -> ros2_client::dds::rustdds::Duration {
     ros2_client::dds::rustdds::Duration::from_std(Duration::from_secs_f64(s))
 }
 
+fn topic(dp: &DomainParticipant, qos: &QosPolicies) -> Topic {
+    dp.create_topic(
+        "coop_test_local_ack".into(),
+        "coop::Sample".into(),
+        qos,
+        TopicKind::NoKey,
+    )
+    .unwrap()
+}
+
 #[test]
 fn a_writer_read_by_its_own_participant_completes_its_acknowledgements() {
     let (a, b) = (participant(), participant());
     let qos = reliable();
-    let topic_a = a
-        .create_topic(
-            "coop_test_local_ack".into(),
-            "coop::Sample".into(),
-            &qos,
-            TopicKind::NoKey,
-        )
-        .unwrap();
-    let topic_b = b
-        .create_topic(
-            "coop_test_local_ack".into(),
-            "coop::Sample".into(),
-            &qos,
-            TopicKind::NoKey,
-        )
-        .unwrap();
+    let (topic_a, topic_b) = (topic(&a, &qos), topic(&b, &qos));
     let writer = a
         .create_publisher(&qos)
         .unwrap()
