@@ -9,7 +9,8 @@
 #
 # --quick     short runs (CI): lockstep 2 s, realtime 1 s, scaling 2 s of trajectory time per case;
 #             default (full): lockstep and scaling 10 s, realtime 20 s.
-# --out       results directory (default /tmp/coop_bench): DIR/bench/results.json, table.md, logs/<case>/.
+# --out       results directory (default /tmp/coop_bench): DIR/bench/results.json, table.md, logs/<case>/
+#             (logs/<case>/runK/ for run K with --repeat; results.json names the median run's).
 # --no-build  do not run `cargo build --release --bins` (binaries from --bin-dir or the target directory).
 # --domain-base  first ROS_DOMAIN_ID (default 60; case i uses base + i mod 17).
 # --only      run only the cases whose name contains the text (repeatable; no schema check then).

@@ -193,10 +193,25 @@ fn f(v: &Value, k: &str) -> f64 {
     v.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN)
 }
 
-/// Runs one case; the result object of results.json. A failed run (team.sh exit code, timeout, a stop other
+/// Where a case's run keeps its logs: `<log_dir>/<case>/`, or `<log_dir>/<case>/run<K>/` for run K (1-based) of
+/// a repeated case, so that every run's logs stay and results.json's `log_dir` names the median run's.
+pub fn case_log_dir(cfg: &RunConfig, case: &Case, run: Option<usize>) -> PathBuf {
+    let dir = cfg.log_dir.join(&case.name);
+    match run {
+        Some(k) => dir.join(format!("run{k}")),
+        None => dir,
+    }
+}
+
+/// Runs one case (`run`: its number when the case is repeated); the result object of results.json. A failed run (team.sh exit code, timeout, a stop other
 /// than "duration reached", no summary) is reported in the object (`ok: false`, `error`), not as Err.
-pub fn run_case(cfg: &RunConfig, case: &Case, domain: u16) -> Result<Value, BenchError> {
-    let logs = cfg.log_dir.join(&case.name);
+pub fn run_case(
+    cfg: &RunConfig,
+    case: &Case,
+    domain: u16,
+    run: Option<usize>,
+) -> Result<Value, BenchError> {
+    let logs = case_log_dir(cfg, case, run);
     let _ = std::fs::remove_dir_all(&logs);
     std::fs::create_dir_all(&logs).map_err(|e| BenchError::io(&logs, e))?;
     // a generous bound: the slowest shape (process, 8 arms) runs at ~0.1x

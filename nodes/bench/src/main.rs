@@ -162,7 +162,7 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
                 case.arms,
                 case.duration
             );
-            let v = run_with_retry(&cfg, case, domain, quick)?;
+            let v = run_with_retry(&cfg, case, domain, quick, (repeat > 1).then_some(round + 1))?;
             eprintln!(
                 "coop-bench:   {} speed {:.2}x, CPU {:.3} s per sim s{}",
                 if v["ok"].as_bool() == Some(true) {
@@ -233,14 +233,15 @@ fn run_with_retry(
     case: &coop_bench::cases::Case,
     domain: u16,
     quick: bool,
+    run: Option<usize>,
 ) -> Result<Value, BenchError> {
-    let mut v = run_case(cfg, case, domain)?;
+    let mut v = run_case(cfg, case, domain, run)?;
     if v["ok"].as_bool() != Some(true) && !quick {
         eprintln!("coop-bench:   FAILED ({}), retrying once", v["error"]);
         let mut first = v.clone();
         // the retry starts from an empty log directory: the failed attempt's logs move aside first
-        let logs = cfg.log_dir.join(&case.name);
-        let kept = cfg.log_dir.join(format!("{}.failed_attempt", case.name));
+        let logs = coop_bench::cases::case_log_dir(cfg, case, run);
+        let kept = logs.with_extension("failed_attempt");
         let _ = std::fs::remove_dir_all(&kept);
         match std::fs::rename(&logs, &kept) {
             Ok(()) => {
@@ -252,7 +253,7 @@ fn run_with_retry(
             }
             Err(e) => eprintln!("coop-bench:   could not keep the failed attempt's logs: {e}"),
         }
-        v = run_case(cfg, case, domain)?;
+        v = run_case(cfg, case, domain, run)?;
         v["failed_attempts"] = json!([first]);
     }
     Ok(v)

@@ -37,7 +37,7 @@ fn rank_key(v: &Value) -> f64 {
 
 /// One case's figures from its runs (`--repeat`): the median run (by [`rank_key`], the lower middle
 /// of an even count; among the successful runs if any), with `repeats` (each run's speed, CPU,
-/// on-time share and worst-arm p99, in run order) and `range` (min and max of speed and on-time
+/// on-time share, worst-arm p99 and log directory, in run order) and `range` (min and max of speed and on-time
 /// share over the successful runs). One run: that run, unchanged.
 pub fn median_run(mut runs: Vec<Value>) -> Value {
     if runs.len() <= 1 {
@@ -52,6 +52,7 @@ pub fn median_run(mut runs: Vec<Value>) -> Value {
                 "cpu_s_per_sim_s": v["cpu_s_per_sim_s"],
                 "on_time_share": v["realtime"]["on_time_share"],
                 "p99_us": v["latency_worst_arm_us"]["p99"],
+                "log_dir": v["log_dir"],
             })
         })
         .collect();
@@ -480,6 +481,21 @@ mod tests {
         assert_eq!(v["range"]["on_time_share"], json!([0.95, 0.99]));
         let cell = with_range(&v, "on_time_share", "97.00 %".into(), 100.0, 2);
         assert_eq!(cell, "97.00 % (95.00-99.00)");
+        // the median run's log directory, and every run's beside its figures
+        let logged = |speed: f64, k: usize| {
+            let mut v = lockstep(speed, true);
+            v["log_dir"] = json!(format!("logs/case/run{k}"));
+            v
+        };
+        let v = median_run(vec![logged(1.0, 1), logged(3.0, 2), logged(2.0, 3)]);
+        assert_eq!(v["log_dir"], "logs/case/run3");
+        let dirs: Vec<&str> = v["repeats"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["log_dir"].as_str().unwrap())
+            .collect();
+        assert_eq!(dirs, ["logs/case/run1", "logs/case/run2", "logs/case/run3"]);
         // one run: unchanged, no range
         let one = median_run(vec![lockstep(3.0, true)]);
         assert_eq!(one, lockstep(3.0, true));
