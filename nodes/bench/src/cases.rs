@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use serde_json::{json, Value};
 
 use crate::errors::BenchError;
-use crate::procstat::Tracker;
+use crate::procstat::{self, Tracker};
 
 /// Which part of the benchmark a case belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -253,6 +253,8 @@ pub fn run_case(
     let mut last_discover = -1.0;
     let mut errors: Vec<String> = vec![];
     let mut stall_reported = false;
+    // this host's UDP datagram counter over the run (DDS traffic between the suite's processes)
+    let mut udp: Vec<(f64, u64)> = Vec::with_capacity(4096);
     let status = loop {
         let t = tr.now();
         if t - last_discover >= 0.5 || t < 5.0 {
@@ -260,6 +262,9 @@ pub fn run_case(
             last_discover = t;
         }
         tr.sample();
+        if let Some(n) = procstat::udp_in_datagrams() {
+            udp.push((tr.now(), n));
+        }
         if t_summary.is_none() && summary_path.exists() {
             t_summary = Some(tr.now());
         }
@@ -383,6 +388,13 @@ pub fn run_case(
         "speed": speed,
         "arm_throughput": speed * case.arms as f64,
         "resends": sum.get("resends").cloned().unwrap_or(Value::Null),
+        // UDP datagrams the host delivered in the stepping window, per step (the whole host's count: DDS
+        // between the suite's processes, none for what stays in a container)
+        "udp_datagrams_per_step": if steps > 0 && !udp.is_empty() {
+            (procstat::interpolate(&udp, wb) - procstat::interpolate(&udp, wa)) / steps as f64
+        } else {
+            f64::NAN
+        },
         "total_cpu_s": total_cpu,
         "total_cpu_life_s": total_cpu_life,
         "cpu_s_per_sim_s": cpu_per_sim,

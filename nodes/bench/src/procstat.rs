@@ -101,22 +101,43 @@ impl ProcTrack {
     }
 
     fn ticks_at(&self, t: f64) -> f64 {
-        let s = &self.samples;
-        if s.is_empty() {
-            return 0.0;
-        }
-        if t <= s[0].0 {
-            return s[0].1 as f64;
-        }
-        for w in s.windows(2) {
-            let ((t0, c0), (t1, c1)) = (w[0], w[1]);
-            if t <= t1 {
-                let f = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
-                return c0 as f64 + f * (c1 as f64 - c0 as f64);
-            }
-        }
-        s[s.len() - 1].1 as f64
+        interpolate(&self.samples, t)
     }
+}
+
+/// A cumulative counter sampled as (time, value), at time t: linear interpolation between the samples,
+/// clamped to the sampled range (0 without samples).
+pub fn interpolate(s: &[(f64, u64)], t: f64) -> f64 {
+    if s.is_empty() {
+        return 0.0;
+    }
+    if t <= s[0].0 {
+        return s[0].1 as f64;
+    }
+    for w in s.windows(2) {
+        let ((t0, c0), (t1, c1)) = (w[0], w[1]);
+        if t <= t1 {
+            let f = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
+            return c0 as f64 + f * (c1 as f64 - c0 as f64);
+        }
+    }
+    s[s.len() - 1].1 as f64
+}
+
+/// `Udp: InDatagrams` of a /proc/net/snmp text: the UDP datagrams this host delivered to a socket (every
+/// DDS datagram between two processes of the host counts once).
+pub fn parse_udp_in_datagrams(snmp: &str) -> Option<u64> {
+    let mut lines = snmp.lines().filter(|l| l.starts_with("Udp:"));
+    let (names, values) = (lines.next()?, lines.next()?);
+    let i = names.split_whitespace().position(|n| n == "InDatagrams")?;
+    values.split_whitespace().nth(i)?.parse().ok()
+}
+
+/// This host's UDP datagrams delivered so far (None where /proc/net/snmp is unreadable).
+pub fn udp_in_datagrams() -> Option<u64> {
+    read("/proc/net/snmp")
+        .as_deref()
+        .and_then(parse_udp_in_datagrams)
 }
 
 fn read(path: &str) -> Option<String> {
@@ -254,6 +275,20 @@ impl Tracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn udp_in_datagrams_of_a_snmp_text_and_a_counter_between_samples() {
+        let snmp = "Ip: Forwarding DefaultTTL\nIp: 1 64\n\
+                    Udp: InDatagrams NoPorts InErrors OutDatagrams\nUdp: 123456 7 0 123000\n\
+                    UdpLite: InDatagrams NoPorts\nUdpLite: 0 0\n";
+        assert_eq!(parse_udp_in_datagrams(snmp), Some(123456));
+        assert_eq!(parse_udp_in_datagrams("Ip: 1\n"), None);
+        let s = [(0.0, 100), (1.0, 200), (2.0, 400)];
+        assert_eq!(interpolate(&s, 1.5) - interpolate(&s, 0.5), 150.0);
+        assert_eq!(interpolate(&s, -1.0), 100.0);
+        assert_eq!(interpolate(&s, 9.0), 400.0);
+        assert_eq!(interpolate(&[], 1.0), 0.0);
+    }
 
     #[test]
     fn stat_fields_after_a_name_with_spaces_and_parens() {

@@ -357,13 +357,14 @@ pub fn table(r: &Value) -> String {
             _ => String::new(),
         }
     ));
-    s.push_str("Lockstep, paper team (4 arms): simulated s per wall s\n\n| shape | speed | CPU s / sim s | CPU per arm | peak RSS max (MiB) | processes |\n|---|---|---|---|---|---|\n");
+    s.push_str("Lockstep, paper team (4 arms): simulated s per wall s\n\n| shape | speed | CPU s / sim s | UDP datagrams per step | CPU per arm | peak RSS max (MiB) | processes |\n|---|---|---|---|---|---|---|\n");
     for c in cases(r, "lockstep") {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             shape_cell(c),
             with_range(c, "speed", format!("{}x", fx(num(c, "speed"), 2)), 1.0, 2),
             fx(num(c, "cpu_s_per_sim_s"), 3),
+            fx(num(c, "udp_datagrams_per_step"), 1),
             fx(num(c, "cpu_per_arm"), 3),
             fx(num(c, "peak_rss_mib_max"), 1),
             c["processes"].as_array().map_or(0, |a| a.len())
