@@ -1,9 +1,16 @@
 #!/usr/bin/env bash
 # The paper's experiment (section IV), end to end: builds the suite, runs both runs (unbiased,
-# 5 degree bias on grasp 4) through the real node suite over DDS in lockstep, records each run
-# as a rosbag2/MCAP bag, analyses each, and writes report.md + report.json beside bags and plots.
+# 5 degree bias on grasp 4) through the real node suite in lockstep, each on its own ROS domain and
+# side by side, records each run as a rosbag2/MCAP bag (every message, counted), analyses each, and
+# writes report.md + report.json beside bags and plots.
 #
 #   launch_scripts/paper_experiment.sh [--out DIR] [--duration S] [--runs unbiased,biased]
+#                                      [--shape team|robot|process] [--sequential]
+#
+# --shape (default team: the whole team and the sim in one container, the recorder a component of it,
+# in memory): robot = one container per robot, process = one process per node (the recorder then a
+# process over DDS). Lockstep results are bit-identical in every shape. --sequential: one run after the
+# other (default: side by side, ROS_DOMAIN_ID, ROS_DOMAIN_ID+1, ...).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -11,47 +18,72 @@ cd "$root"
 out="out/paper_$(date +%Y%m%d_%H%M%S)"
 duration=""
 runs="unbiased,biased"
+shape=team
+parallel=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
     --duration) duration="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
-    -h|--help) sed -n 2,7p "$0"; exit 0 ;;
+    --shape) shape="$2"; shift 2 ;;
+    --sequential) parallel=0; shift ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) echo "paper_experiment.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
+case "$shape" in team|robot|process) ;; *) echo "paper_experiment.sh: --shape must be team, robot or process, got '$shape'" >&2; exit 2 ;; esac
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
 tag=paper_experiment
 . "$root/launch_scripts/lib/experiment.sh"
 
-# DDS stays on this machine, on a domain of its own unless the caller chose one.
+# DDS stays on this machine, on domains of its own unless the caller chose one.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-77}"
+domain0="${ROS_DOMAIN_ID:-77}"
 
 phase "building (cargo build --release --bins)"
 cargo build --release --bins -q
 bin="${CARGO_TARGET_DIR:-$root/target}/release"
 
-run_dirs=()
-no_env=()
 IFS=',' read -r -a run_list <<<"$runs"
+run_dirs=()
 for run in "${run_list[@]}"; do
-  params="params/paper_${run}.yaml"
-  [ -f "$params" ] || { echo "paper_experiment.sh: no parameter file $params" >&2; exit 2; }
-  rdir="$out/$run"
-  mkdir -p "$rdir"
-  record_run "$run" "$rdir"
-  team_args=(--params "$params" --mode lockstep --log-dir "$rdir/logs" --timeout 1800)
-  [ -n "$duration" ] && team_args+=(--duration "$duration")
-  if ! run_team "$run" "$rdir/logs/sim_bridge.log" no_env -- "${team_args[@]}"; then
-    echo "paper_experiment.sh: run '$run' failed; node logs in $rdir/logs" >&2
-    exit 1
-  fi
-  stop_recorder "$run"
-  analyse_run "$run" "$rdir" "$params"
-  run_dirs+=("$rdir")
+  [ -f "params/paper_${run}.yaml" ] || { echo "paper_experiment.sh: no parameter file params/paper_${run}.yaml" >&2; exit 2; }
+  run_dirs+=("$out/$run")
 done
+
+# One run: the team with its recorder, then the analysis of its bag against its per-topic counts.
+one_run() { # index, run
+  local i=$1 run=$2 rdir="$out/$2" params="params/paper_$2.yaml"
+  mkdir -p "$rdir"
+  local team_args=(--shape "$shape" --params "$params" --mode lockstep --log-dir "$rdir/logs" --timeout 1800
+                   --record "$rdir/bag")
+  [ -n "$duration" ] && team_args+=(--duration "$duration")
+  local domain_env=(ROS_DOMAIN_ID=$((domain0 + i)))
+  if ! run_team "$run" "$(sim_log "$rdir/logs" "$shape")" domain_env -- "${team_args[@]}"; then
+    echo "paper_experiment.sh: run '$run' failed; node logs in $rdir/logs" >&2
+    return 1
+  fi
+  analyse_run "$run" "$rdir" "$params" --shape "$shape" --record-summary "$rdir/logs/record_summary.json"
+}
+
+# Ctrl-C / TERM: the runs side by side are background jobs (which ignore SIGINT): stop each run's
+# process tree (team.sh stops its nodes on TERM).
+pids=()
+kill_tree() { local c; for c in $(pgrep -P "$1" 2>/dev/null); do kill_tree "$c"; done; kill -TERM "$1" 2>/dev/null || true; }
+on_stop() { trap - INT TERM; echo "paper_experiment.sh: interrupted, stopping the runs" >&2; for p in "${pids[@]}"; do kill_tree "$p"; done; wait; exit 130; }
+trap on_stop INT TERM
+for i in "${!run_list[@]}"; do
+  if [ $parallel = 1 ]; then
+    one_run "$i" "${run_list[$i]}" &
+    pids+=($!)
+  else
+    one_run "$i" "${run_list[$i]}"
+  fi
+done
+failed=0
+for p in "${pids[@]}"; do wait "$p" || failed=1; done
+[ $failed = 0 ] || exit 1
 
 phase "writing the report"
 "$bin/coop-analyze" report --runs "$(IFS=,; echo "${run_dirs[*]}")" --out "$out"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Issue 9 scenarios through the real node suite: for each variant (off = the paper's controller, on = with
-# the options) records the run (recorder_node), runs the team (launch_scripts/team.sh, lockstep) and
+# the options) runs the team (launch_scripts/team.sh, lockstep) with its recorder (--record: in the team shape a component of the
+# team's container, every message) and
 # summarises the bag (coop-scenario); then writes report.md / report.json with the issue's targets.
 #
 #   launch_scripts/scenario.sh NAME|all [--out DIR] [--variants off,on] [--duration S] [--shape team|robot|process]
@@ -15,8 +16,8 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 name="${1:-}"
-[ -n "$name" ] || { sed -n 2,13p "$0"; exit 2; }
-[ "$name" = "-h" ] || [ "$name" = "--help" ] && { sed -n 2,13p "$0"; exit 0; }
+[ -n "$name" ] || { sed -n 2,14p "$0"; exit 2; }
+[ "$name" = "-h" ] || [ "$name" = "--help" ] && { sed -n 2,14p "$0"; exit 0; }
 shift
 out="out/scenario_${name}_$(date +%Y%m%d_%H%M%S)"
 variants="off,on"
@@ -51,15 +52,6 @@ else
 fi
 export COOP_BIN_DIR="$bin"
 
-recorder_pid=""
-cleanup() {
-  if [ -n "$recorder_pid" ] && kill -0 "$recorder_pid" 2>/dev/null; then
-    kill -INT "$recorder_pid" 2>/dev/null || true
-    wait "$recorder_pid" 2>/dev/null || true
-  fi
-}
-trap cleanup EXIT INT TERM
-
 summaries=()
 IFS=',' read -r -a vlist <<<"$variants"
 for n in $names; do
@@ -70,20 +62,13 @@ for n in $names; do
     [ -n "$world" ] || world=params/world_paper.yaml
     rdir="$out/$n/$v"
     rm -rf "$rdir"; mkdir -p "$rdir"
-    phase "$n/$v: recording to $rdir/bag"
-    "$bin/recorder_node" --ros-args -p output:="$rdir/bag" \
-      -p "regex:=/object/.*|/arm[0-9]+/grasp_estimate|/team/status" -p reliability:=best_effort >"$rdir/recorder.log" 2>&1 &
-    recorder_pid=$!
-    sleep 1
-    team_args=(--params "$params" --mode lockstep --log-dir "$rdir/logs" --timeout 1800 --shape "$shape")
+    team_args=(--params "$params" --mode lockstep --log-dir "$rdir/logs" --timeout 1800 --shape "$shape"
+               --record "$rdir/bag" --record-topics "/object/.*|/arm[0-9]+/grasp_estimate|/team/status")
     [ -n "$duration" ] && team_args+=(--duration "$duration")
     phase "$n/$v: launch_scripts/team.sh ${team_args[*]}"
     if ! bash launch_scripts/team.sh "${team_args[@]}" >"$rdir/team.log" 2>&1; then
       echo "scenario.sh: $n/$v: the team failed (logs in $rdir/logs, $rdir/team.log); summarising what was recorded" >&2
     fi
-    # a recorder that died (e.g. a full disk) must not end the script without the report (set -e)
-    kill -INT "$recorder_pid" 2>/dev/null || echo "scenario.sh: $n/$v: the recorder had already exited (see $rdir/recorder.log)" >&2
-    wait "$recorder_pid" || true; recorder_pid=""
     trace=(); [ -f "$rdir/logs/object_trace.csv" ] && trace=(--trace "$rdir/logs/object_trace.csv")
     "$bin/coop-scenario" summarize --bag "$rdir/bag" --scenario "$n" --variant "$v" --world "$world" \
       --out "$rdir/summary.json" "${trace[@]}"

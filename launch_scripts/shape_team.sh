@@ -3,7 +3,7 @@
 # and stops every process it started on exit, Ctrl-C or failure.
 #
 #   launch_scripts/shape_team.sh [--shape process|robot|team] [--params FILE] [--mode lockstep|realtime]
-#                                [--duration S] [--log-dir DIR] [--timeout S] [--no-internal-wrench]
+#                                [--duration S] [--log-dir DIR] [--timeout S] [--no-internal-wrench] [--record DIR [--record-topics REGEX]]
 #                                [--rt auto|off|always|batch] [--executor single|threads]
 #                                [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
@@ -14,6 +14,9 @@
 #            arm <-> coordinator in memory, DDS between robots and to the sim.
 #   team     the whole team and the sim in one coop_container: no DDS hop on the critical path
 #            (every topic still on DDS for outside subscribers: recorder, rclpy, Foxglove).
+# --record DIR: a rosbag2/MCAP bag of every topic in DIR, per-topic counts (published, in the bag, missing) in
+# the log directory's record_summary.json. team shape: the recorder is a component of the team's container (in
+# memory, every message); the other shapes: a recorder_node process over DDS (losses counted from sequence numbers).
 # An arm goes with the platform its /armI/arm section names (`platform:`). Other options as team.sh; --rt is
 # the containers' real-time policy (auto: SCHED_FIFO for sim/arm/coordinator threads in realtime mode; always: in
 # lockstep too, the fastest lockstep here, it needs root or CAP_SYS_NICE; batch: lockstep nodes on SCHED_BATCH).
@@ -29,7 +32,7 @@ team_defaults
 shape=process
 rt=auto
 executor=single
-usage() { sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
@@ -54,7 +57,7 @@ section_platform() { # $1 file, $2 section (e.g. /arm1/arm)
   ' "$1"
 }
 team_layout
-team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node coop_container
+team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node coop_container recorder_node
 team_traps
 
 # --- nodes -> processes. node GROUP NAME KIND ROS_ARGS... : in the process shape it starts KIND's binary,
@@ -82,6 +85,14 @@ group_of_arm() { # arm -> its robot's group (robot shape), the team (team shape)
 plat_group() { if [ "$shape" = team ]; then echo team; else echo "$1"; fi; }
 
 team_node_args
+team_record_args
+if [ -n "$record" ]; then
+  if [ "$shape" = team ]; then
+    node team recorder recorder "${recargs[@]}"
+  else
+    start recorder "$bindir/recorder_node" --ros-args "${recargs[@]}"
+  fi
+fi
 
 for a in $arms; do
   node "$(group_of_arm "$a")" "$a" arm -r "__ns:=/$a" $(role arm) --params-file "$params" "${common[@]}"

@@ -3,7 +3,7 @@
 # started on exit, Ctrl-C or failure.
 #
 #   launch_scripts/team.sh [--params FILE] [--mode lockstep|realtime] [--duration S] [--log-dir DIR]
-#                          [--timeout S] [--no-internal-wrench] [--shape process|robot|team] [--rt auto|off|always|batch]
+#                          [--timeout S] [--no-internal-wrench] [--record DIR [--record-topics REGEX]] [--shape process|robot|team] [--rt auto|off|always|batch]
 #                          [--executor single|threads]
 #                          [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
@@ -13,6 +13,8 @@
 # of their processes) in realtime mode; in the process shape the node binaries take it as COOP_RT.
 # --executor (robot/team shapes; default single): single = one thread per container steps its nodes, threads = a
 # thread per node (shape_team.sh).
+# --record DIR: a rosbag2/MCAP bag of every topic (shape_team.sh explains where the recorder runs); per-topic
+# counts in the log directory's record_summary.json.
 # The team layout comes from the file's /sim_bridge section (team.arms, team.platforms); every other node
 # finds its own section (/armI/arm, /platformK/base_coordinator, /object_trajectory, /internal_wrench).
 # Role defaults params/<role>.yaml are passed first when they exist, the variant file after them.
@@ -27,7 +29,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 me=team.sh
 . "$root/launch_scripts/lib/team.sh"
 team_defaults
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
 all_args=("$@")
 shape=process
 while [ $# -gt 0 ]; do
@@ -46,9 +48,11 @@ case "$shape" in
 esac
 team_prepare
 team_layout
-team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node
+team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node recorder_node
 team_traps
 team_node_args
+team_record_args
+[ -n "$record" ] && start recorder "$bindir/recorder_node" --ros-args "${recargs[@]}"
 
 for a in $arms; do
   start "$a" "$bindir/arm_node" --ros-args -r "__ns:=/$a" $(role arm) --params-file "$params" "${common[@]}"

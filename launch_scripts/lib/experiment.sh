@@ -58,8 +58,15 @@ stop_recorder() { # run
   recorder_pid=""
 }
 
-# Analyses run $1 (bag $2/bag, parameter file $3) into $2 with coop-analyze.
-analyse_run() { # run, run dir, params
-  phase "run '$1': analysing"
-  "$bin/coop-analyze" --bag "$2/bag" --params "$3" --run-name "$1" --out "$2"
+# Analyses run $1 (bag $2/bag, parameter file $3) into $2 with coop-analyze; "$@" after those: more
+# coop-analyze options (--shape, --record-summary).
+analyse_run() { # run, run dir, params, options...
+  local run=$1 rdir=$2 params=$3; shift 3
+  phase "run '$run': analysing"
+  "$bin/coop-analyze" --bag "$rdir/bag" --params "$params" --run-name "$run" --out "$rdir" "$@"
+}
+
+# The log holding the sim bridge's lines in a team.sh log directory $1 for shape $2 (its process's log).
+sim_log() { # log dir, shape
+  case "$2" in team) echo "$1/team.log" ;; robot) echo "$1/sim.log" ;; *) echo "$1/sim_bridge.log" ;; esac
 }

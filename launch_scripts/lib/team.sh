@@ -15,6 +15,8 @@ team_defaults() {
   logdir=""
   timeout=""
   internal=1
+  record=""
+  record_topics=""
   extra=()
 }
 
@@ -28,6 +30,8 @@ team_option() {
     --log-dir) logdir=${2:?--log-dir needs a directory}; shifted=2 ;;
     --timeout) timeout=${2:?--timeout needs seconds}; shifted=2 ;;
     --no-internal-wrench) internal=0; shifted=1 ;;
+    --record) record=${2:?--record needs a bag folder}; shifted=2 ;;
+    --record-topics) record_topics=${2:?--record-topics needs a regex}; shifted=2 ;;
     --) extra=("${@:2}"); shifted=$# ;;
     -h|--help) usage; exit 0 ;;
     *) return 1 ;;
@@ -132,6 +136,19 @@ team_node_args() {
     simargs+=(-p "duration:=$duration")
   fi
   simargs+=("${extra[@]}")
+}
+
+# Sets `recargs`: the recorder's ROS arguments for `--record DIR` (every topic, or those --record-topics REGEX
+# matches, into the bag folder DIR; its per-topic counts into $logdir/record_summary.json; lockstep: a full
+# queue waits, realtime: it drops and counts). Nothing without --record.
+team_record_args() {
+  recargs=()
+  [ -n "$record" ] || return 0
+  mkdir -p "$(dirname "$record")" || exit 2
+  record=$(cd "$(dirname "$record")" && pwd)/$(basename "$record")
+  local full=wait; [ "$mode" = realtime ] && full=drop
+  local which=(-p all:=true); [ -n "$record_topics" ] && which=(-p "regex:=$record_topics")
+  recargs=(-p "output:=$record" "${which[@]}" -p "summary_file:=$logdir/record_summary.json" -p "queue_full:=$full")
 }
 
 # --- run: until the sim bridge ($sim_pid) ends (duration, Ctrl-C), a process fails, or the timeout; then

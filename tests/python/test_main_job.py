@@ -1,5 +1,6 @@
-"""The README's main job on a shortened trajectory: build, both runs over DDS in lockstep,
-recording, analysis and report, checked with independent readers (mcap-ros2-support)."""
+"""The README's main job on a shortened trajectory: build, both runs in lockstep (team shape, side by
+side on two ROS domains), recording, analysis and report, checked with independent readers
+(mcap-ros2-support): every message published is in the bag, topic by topic."""
 import json
 import os
 import pathlib
@@ -52,4 +53,18 @@ def test_paper_experiment_short(tmp_path=None):
         for topic in ("/arm1/wrench", "/arm4/wrench", "/arm1/joint_reference", "/object/pose"):
             assert counts.get(topic, 0) > 1000, (topic, counts)
         assert (out / run / "bag" / "metadata.yaml").exists()
+        # lossless, checked: the publishers' own counts (the recorder component's summary) against
+        # what the independent reader finds in the bag, topic by topic
+        summary = json.loads((out / run / "logs" / "record_summary.json").read_text())
+        assert summary["source"] == "container", summary["source"]
+        assert summary["missing"] == 0, summary
+        assert len(summary["topics"]) >= 30, [t["topic"] for t in summary["topics"]]
+        for t in summary["topics"]:
+            assert t["missing"] == 0 and t["published"] == t["in_bag"], t
+            assert counts.get(t["topic"], 0) == t["published"], (t, counts.get(t["topic"]))
+        assert set(counts) == {t["topic"] for t in summary["topics"]}, set(counts) ^ {t["topic"] for t in summary["topics"]}
+        assert run_json["deployment"] == "team"
+        assert run_json["completeness"]["missing"] == 0
+        assert run_json["completeness"]["published"] == sum(counts.values())
+        assert "0 missing" in (out / run / f"{run}.md").read_text()
     assert report is not None

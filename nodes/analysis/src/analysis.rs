@@ -30,6 +30,10 @@ pub struct AnalysisConfig {
     /// Grasp geometry used in (24)-(25) and for the sensor -> object rotation: the controllers'
     /// estimates (the paper's choice) or, where known, the true grasps.
     pub use_true_grasp: bool,
+    /// The deployment shape the run used (reported as given).
+    pub deployment: Option<String>,
+    /// The recorder's per-topic counts (its `summary_file`): the bag is checked against them.
+    pub record_summary: Option<std::path::PathBuf>,
 }
 
 impl Default for AnalysisConfig {
@@ -42,6 +46,8 @@ impl Default for AnalysisConfig {
             loop_deadband_m: 0.02,
             window: None,
             use_true_grasp: false,
+            deployment: None,
+            record_summary: None,
         }
     }
 }
@@ -918,6 +924,8 @@ pub fn analyze(
         platforms,
         figures: Vec::new(),
         warnings,
+        deployment: cfg.deployment.clone(),
+        completeness: None,
     };
     let series = RunSeries {
         run_name: cfg.run_name.clone(),

@@ -10,7 +10,7 @@
 //! | [`internal`] | internal / external wrench for a run-time team size, sensor -> object frame | (23)-(26) |
 //! | [`stats`] | mean, std, peaks, moving average | IV-B |
 //! | [`analysis`] | the whole run: forces, tracking, end-effector drift, platforms | (9), (24), IV-B |
-//! | [`schema`] | the JSON written (`coop_analysis/run/v1`, `coop_analysis/report/v1`) | - |
+//! | [`schema`] | the JSON written (`coop_analysis/run/v2`, `coop_analysis/report/v1`) | - |
 //! | [`plots`] | Fig. 6, Fig. 7/8 and more as PNG + SVG | Fig. 6-8 |
 //! | [`report`] | markdown per run and the comparison with the paper | IV-B |
 //! | [`compare`] | a faulty run beside its nominal run: the internal-force cost of the fault | (24) |
@@ -19,6 +19,7 @@
 
 pub mod analysis;
 pub mod compare;
+pub mod completeness;
 pub mod errors;
 pub mod internal;
 pub mod params;
@@ -29,6 +30,7 @@ pub mod schema;
 pub mod stats;
 
 pub use analysis::{analyze, AnalysisConfig, RunSeries};
+pub use completeness::Completeness;
 pub use errors::AnalysisError;
 pub use params::TeamParams;
 pub use recording::Recording;
@@ -55,6 +57,11 @@ pub fn analyze_to_dir(
 ) -> Result<RunOutput, AnalysisError> {
     let rec = Recording::read(bag)?;
     let (mut report, series) = analyze(&rec, params, cfg)?;
+    if let Some(f) = &cfg.record_summary {
+        let (c, warnings) = Completeness::check(f, &rec.topics)?;
+        report.completeness = Some(c);
+        report.warnings.extend(warnings);
+    }
     std::fs::create_dir_all(out).map_err(|e| AnalysisError::io(out, "create folder", e))?;
     if plots {
         report.figures = plots::run_figures(&series, out)?;

@@ -31,6 +31,9 @@ OPTIONS (run):
   --true-grasp             use the true grasps (sim bridge world file) in (24)-(25) and for the
                            sensor -> object rotation instead of the controllers' estimates (the paper's)
   --no-plots               JSON and markdown only
+  --shape NAME             the deployment shape the run used (process, robot, team), for the report
+  --record-summary FILE    the recorder's per-topic counts (its summary_file): the report says, per
+                           topic, how many messages were published and how many are in the bag
 
 COMPARE: the analysed run folders (each with the run JSON this tool wrote, optionally the runtime's
   link_faults_<pid>.json and the sim bridge's sim_summary.json, also in a subfolder such as logs/);
@@ -139,6 +142,10 @@ fn run(args: Vec<String>) -> Result<(), (u8, AnalysisError)> {
             }
             "--no-plots" => plots = false,
             "--true-grasp" => cfg.use_true_grasp = true,
+            "--shape" => cfg.deployment = Some(val("process, robot or team")?),
+            "--record-summary" => {
+                cfg.record_summary = Some(PathBuf::from(val("the recorder's summary_file")?))
+            }
             other => {
                 return Err(bad(AnalysisError::Args {
                     arg: other.into(),

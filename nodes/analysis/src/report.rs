@@ -203,6 +203,9 @@ pub fn run_markdown(r: &RunReport) -> String {
             );
         }
     }
+    if let Some(c) = &r.completeness {
+        s.push_str(&completeness_markdown(c, r.deployment.as_deref()));
+    }
     if !r.figures.is_empty() {
         let _ = writeln!(s, "\nFigures:\n");
         for fig in r.figures.iter().filter(|x| x.ends_with(".png")) {
@@ -214,6 +217,34 @@ pub fn run_markdown(r: &RunReport) -> String {
         for w in &r.warnings {
             let _ = writeln!(s, "- {w}");
         }
+    }
+    s
+}
+
+/// The recording's completeness: one line, and per topic published / in the bag / missing.
+pub fn completeness_markdown(c: &crate::Completeness, shape: Option<&str>) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\nRecording ({}{}): {} of {} published messages in the bag, {} missing.\n",
+        match c.recorder.as_str() {
+            "container" => "the recorder as a component of the team's container, in memory",
+            "dds" => "a recorder process over DDS, publishers counted by sequence number",
+            other => other,
+        },
+        shape.map(|sh| format!("; {sh} shape")).unwrap_or_default(),
+        c.in_bag,
+        c.published,
+        c.missing
+    );
+    let _ = writeln!(s, "| topic | type | published | in the bag | missing |");
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- |");
+    for t in &c.topics {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            t.topic, t.type_name, t.published, t.in_bag, t.missing
+        );
     }
     s
 }
@@ -467,7 +498,7 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
     out
 }
 
-/// Reads every run JSON (schema run/v1) in a folder, or a JSON file given directly.
+/// Reads every run JSON (schema run/v2) in a folder, or a JSON file given directly.
 pub fn read_runs(path: &Path) -> Result<Vec<(PathBuf, RunReport)>, AnalysisError> {
     let mut files = Vec::new();
     if path.is_file() {

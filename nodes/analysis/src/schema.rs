@@ -1,4 +1,4 @@
-//! The JSON written per run (`<run>.json`, schema `coop_analysis/run/v1`) and by `report`
+//! The JSON written per run (`<run>.json`, schema `coop_analysis/run/v2`) and by `report`
 //! (`report.json`, schema `coop_analysis/report/v1`). Optional values are `null`, never left out,
 //! so the key set is stable (checked by a test against `tests/run_schema_keys.txt`).
 //! Units: SI (N, N m, m, s, rad unless a name ends in `_deg`); times in seconds from the
@@ -7,10 +7,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::completeness::Completeness;
 use crate::recording::TopicSummary;
 use crate::stats::Peak;
 
-pub const RUN_SCHEMA: &str = "coop_analysis/run/v1";
+pub const RUN_SCHEMA: &str = "coop_analysis/run/v2";
 pub const REPORT_SCHEMA: &str = "coop_analysis/report/v1";
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -30,6 +31,12 @@ pub struct RunReport {
     /// Figures written (file names in the output folder).
     pub figures: Vec<String>,
     pub warnings: Vec<String>,
+    /// How the team ran (`team`, `robot`, `process` shape), when the caller said.
+    #[serde(default)]
+    pub deployment: Option<String>,
+    /// The bag against what was published, when the recorder's counts were given.
+    #[serde(default)]
+    pub completeness: Option<Completeness>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

@@ -597,7 +597,7 @@ fn synthetic_run_end_to_end() {
             "JSON key set changed: bump the schema version and re-bless (COOP_ANALYSIS_BLESS=1)"
         );
     }
-    assert_eq!(json["schema"], "coop_analysis/run/v1");
+    assert_eq!(json["schema"], "coop_analysis/run/v2");
     assert!(std::fs::read_to_string(&o.markdown)
         .unwrap()
         .contains("| 4 (arm4) |"));

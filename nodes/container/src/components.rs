@@ -2,6 +2,7 @@
 //! `run` (or its turns, [`coop_runtime::Spin`]), behind one type so the container treats
 //! them alike.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use coop_runtime::{NodeBuilder, NodeHandle, Spin, Turn};
@@ -13,6 +14,7 @@ pub const KINDS: &[&str] = &[
     coop_object_trajectory_node::DEFAULT_NAME,
     coop_sim_bridge_node::DEFAULT_NAME,
     coop_internal_wrench_node::DEFAULT_NAME,
+    coop_recorder::DEFAULT_NAME,
 ];
 
 /// A node's failure: the message (naming file/parameter/reason) and the exit code its own
@@ -141,6 +143,9 @@ pub enum Runner {
     Blocking(Box<dyn FnOnce() -> Result<(), Failure> + Send>),
     /// In turns: on the container's executor thread, or alone on its own thread.
     Stepped(Box<dyn Stepped>),
+    /// Works on threads of its own from the start (the recorder's writer) and is finished
+    /// after every other node of the container ended (so it sees all they published).
+    Passive(Box<dyn FnOnce() -> Result<(), Failure> + Send>),
 }
 
 /// A component kind.
@@ -151,6 +156,9 @@ pub enum Component {
     ObjectTrajectory,
     SimBridge,
     InternalWrench,
+    /// The recorder as a component ([`coop_recorder::ContainerRecorder`]): built before the
+    /// other nodes, finished after them.
+    Recorder,
 }
 
 macro_rules! fail {
@@ -170,6 +178,7 @@ impl Component {
             coop_object_trajectory_node::DEFAULT_NAME => Component::ObjectTrajectory,
             coop_sim_bridge_node::DEFAULT_NAME => Component::SimBridge,
             coop_internal_wrench_node::DEFAULT_NAME => Component::InternalWrench,
+            coop_recorder::DEFAULT_NAME => Component::Recorder,
             _ => return None,
         })
     }
@@ -181,6 +190,7 @@ impl Component {
             Component::ObjectTrajectory => coop_object_trajectory_node::DEFAULT_NAME,
             Component::SimBridge => coop_sim_bridge_node::DEFAULT_NAME,
             Component::InternalWrench => coop_internal_wrench_node::DEFAULT_NAME,
+            Component::Recorder => coop_recorder::DEFAULT_NAME,
         }
     }
 
@@ -194,7 +204,7 @@ impl Component {
             Component::BaseCoordinator | Component::ObjectTrajectory => {
                 Some(priority::COORDINATION)
             }
-            Component::InternalWrench => None,
+            Component::InternalWrench | Component::Recorder => None,
         }
     }
 
@@ -219,6 +229,9 @@ impl Component {
             Component::ObjectTrajectory => coop_object_trajectory_node::declare(b),
             Component::SimBridge => coop_sim_bridge_node::declare(b),
             Component::InternalWrench => coop_internal_wrench_node::declare(b),
+            Component::Recorder => coop_recorder::declarations()
+                .into_iter()
+                .fold(b, |b, p| b.declare(p)),
         }
     }
 
@@ -252,6 +265,35 @@ impl Component {
                     None => n.finish().map_err(|e| fail!(e)),
                 },
             )),
+            Component::Recorder => {
+                let recorder_failure = |e: coop_recorder::RecorderError| Failure {
+                    message: e.to_string(),
+                    exit_code: e.exit_code() as u8,
+                };
+                let config = coop_recorder::RecorderConfig::from_params(node.params())
+                    .map_err(recorder_failure)?;
+                let logger = node.logger().clone();
+                let log: coop_recorder::recorder::LogFn =
+                    Arc::new(move |level: &str, msg: &str| {
+                        let level = match level {
+                            "WARN" => coop_runtime::LogLevel::Warn,
+                            "ERROR" => coop_runtime::LogLevel::Error,
+                            _ => coop_runtime::LogLevel::Info,
+                        };
+                        logger.log(level, file!(), line!(), msg);
+                    });
+                let rec = coop_recorder::ContainerRecorder::start(node.container(), config, log)
+                    .map_err(recorder_failure)?;
+                Runner::Passive(Box::new(move || {
+                    rec.finish().map(|_summary| ()).map_err(recorder_failure)
+                }))
+            }
         })
+    }
+
+    /// Is it built before the container's other nodes (whatever its place on the command
+    /// line)? The recorder: every publisher created after it gets its recording tap.
+    pub fn builds_first(self) -> bool {
+        matches!(self, Component::Recorder)
     }
 }

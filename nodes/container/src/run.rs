@@ -84,10 +84,16 @@ pub fn run_container(spec: &ContainerSpec, opts: ContainerOptions) -> Result<Run
 pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure> {
     let shared = (spec.executor == ExecutorKind::Single).then(Notify::new);
     let mut built = vec![];
+    let mut comps = vec![];
     for (i, n) in spec.nodes.iter().enumerate() {
         let comp = Component::from_kind(&n.kind).ok_or_else(|| {
             Failure::config(format!("node {}: unknown component '{}'", i + 1, n.kind))
         })?;
+        comps.push((i, n, comp));
+    }
+    // The recorder first: the publishers of the nodes built after it get their recording taps.
+    comps.sort_by_key(|(_, _, comp)| !comp.builds_first());
+    for (i, n, comp) in comps {
         let mut b = comp.declare(c.node(comp.default_name()).with_args(n.args.clone()));
         if let (Some(shared), true) = (&shared, comp.is_stepped()) {
             b = b.with_notify(Arc::clone(shared));
@@ -132,8 +138,11 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
     // Jobs: one per thread, each a list of (start index, node).
     let mut alone: Vec<(usize, Built)> = vec![];
     let mut together: Vec<(usize, Built)> = vec![];
+    let mut passive: Vec<(usize, Built)> = vec![];
     for (idx, b) in built.into_iter().enumerate() {
-        if shared.is_some() && matches!(b.run, Runner::Stepped(_)) {
+        if matches!(b.run, Runner::Passive(_)) {
+            passive.push((idx, b));
+        } else if shared.is_some() && matches!(b.run, Runner::Stepped(_)) {
             together.push((idx, b));
         } else {
             alone.push((idx, b));
@@ -179,7 +188,7 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
             .spawn(move || {
                 set_policy(&b.node, b.rt, b.batch, &rtc);
                 let r = match b.run {
-                    Runner::Blocking(f) => f(),
+                    Runner::Blocking(f) | Runner::Passive(f) => f(),
                     // a failed turn is finished too (the node reports it: STOPPED, summary)
                     Runner::Stepped(mut s) => {
                         let _ = spin_alone_on(&mut s, b.node.notify(), &stop);
@@ -198,6 +207,10 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
     let node_threads = threads.len();
     // Wait until every thread reported (one ending triggers the shutdown of the others).
     while rx.recv().is_ok() {}
+    if node_threads == 0 {
+        // only passive nodes (a container that just records): until SIGINT/SIGTERM
+        while !stop.wait_timeout(Duration::from_millis(100)) {}
+    }
     let mut results: Vec<Option<Result<(), Failure>>> = vec![None; n_nodes];
     for h in threads {
         // a panicked thread's nodes are reported as such below
@@ -205,6 +218,14 @@ pub fn run_on(c: &Container, spec: &ContainerSpec) -> Result<RunReport, Failure>
             for (idx, r) in list {
                 results[idx] = Some(r);
             }
+        }
+    }
+    // Every other node has ended: the passive ones (the recorder) take what they published.
+    while let Some((idx, b)) = passive.pop() {
+        if let Runner::Passive(f) = b.run {
+            let r = f();
+            report_end(&b.node, &r, &stop);
+            results[idx] = Some(r);
         }
     }
     let names = c.node_names();

@@ -7,6 +7,7 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use coop_msgs::bag::{BagOptions, Compression};
 use coop_runtime::args::ParamRule;
 use coop_runtime::params::{Param, ParamStore, ParamValue};
+use coop_runtime::record_tap::WhenFull;
 use regex::Regex;
 
 use crate::errors::RecorderError;
@@ -28,6 +29,8 @@ pub mod names {
     pub const DISCOVERY_PERIOD: &str = "discovery_period";
     pub const MSG_PATHS: &str = "msg_paths";
     pub const RELIABILITY: &str = "reliability";
+    pub const SUMMARY_FILE: &str = "summary_file";
+    pub const QUEUE_FULL: &str = "queue_full";
 }
 
 /// Every parameter of the recorder node, with defaults and descriptions.
@@ -63,7 +66,7 @@ pub fn declarations() -> Vec<Param> {
         Param::i64(QUEUE_DEPTH, 1000)
             .read_only()
             .int_range(1, 100_000, 1)
-            .description("History depth of each DDS reader (samples held between takes)"),
+            .description("History depth of each DDS reader (samples held between takes); in a container, each topic's queue between its publishers and the recorder"),
         Param::f64(DISCOVERY_PERIOD, 0.1)
             .read_only()
             .range(0.01, 10.0, 0.0)
@@ -71,6 +74,12 @@ pub fn declarations() -> Vec<Param> {
         Param::string(RELIABILITY, "auto")
             .read_only()
             .description("auto: reliable when every publisher offers reliable (loses nothing, as rosbag2; a reliable reader acknowledges, so a recorder starved of CPU can slow reliable publishers); best_effort: never back-pressures publishers, may miss samples (counted from sequence gaps)"),
+        Param::string(SUMMARY_FILE, "")
+            .read_only()
+            .description("Write the recording's per-topic counts (published, in the bag, missing) as JSON to this file at the end (empty: none)"),
+        Param::string(QUEUE_FULL, "wait")
+            .read_only()
+            .description("In a container (the recorder as a component): what a publish does when its topic's queue is full: wait (lockstep: the bag loses nothing, the step waits for the recorder) or drop (realtime: the control path never waits; the drops are counted)"),
         Param::string_array(MSG_PATHS, &[])
             .read_only()
             .description("Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know (searched before AMENT_PREFIX_PATH/share)"),
@@ -108,6 +117,10 @@ pub struct RecorderConfig {
     pub msg_paths: Vec<PathBuf>,
     /// Subscribe best effort even to reliable publishers.
     pub best_effort: bool,
+    /// Where the per-topic counts go at the end ([`crate::RecordSummary::to_json`]).
+    pub summary_file: Option<PathBuf>,
+    /// In a container: what a publish does when its topic's queue is full.
+    pub queue_full: WhenFull,
 }
 
 fn whole(param: &str, re: &str) -> Result<Option<Regex>, RecorderError> {
@@ -215,6 +228,15 @@ impl RecorderConfig {
                 ))
             }
         };
+        let queue_full = WhenFull::parse(&s(QUEUE_FULL)).ok_or_else(|| {
+            RecorderError::config(
+                QUEUE_FULL,
+                format!("'{}' is not one of wait, drop", s(QUEUE_FULL)),
+            )
+        })?;
+        let summary_file = Some(s(SUMMARY_FILE))
+            .filter(|f| !f.is_empty())
+            .map(PathBuf::from);
         let output = match s(OUTPUT) {
             o if o.is_empty() => PathBuf::from(default_bag_name(SystemTime::now())),
             o => PathBuf::from(o),
@@ -236,6 +258,8 @@ impl RecorderConfig {
             discovery_period: Duration::from_secs_f64(p.get_f64(DISCOVERY_PERIOD).unwrap_or(0.1)),
             msg_paths: strings(MSG_PATHS).into_iter().map(PathBuf::from).collect(),
             best_effort,
+            summary_file,
+            queue_full,
         })
     }
 }

@@ -3,7 +3,7 @@
 
 use coop_msgs::bag::{QosProfile as BagQos, QosTime};
 use ros2_client::dds::rustdds::discovery::DiscoveredWriterData;
-use ros2_client::dds::rustdds::policy::{Durability, Liveliness, Reliability};
+use ros2_client::dds::rustdds::policy::{Durability, History, Liveliness, Reliability};
 use ros2_client::dds::rustdds::{self, QosPolicies, QosPolicyBuilder};
 
 /// `rt/arm1/wrench` -> `/arm1/wrench`; None for non-topic DDS names (services `rq/`/`rr/`,
@@ -35,26 +35,31 @@ pub fn ros_type_name(dds_type: &str) -> Option<String> {
 /// The QoS one discovered writer offers, in rosbag2's spelling. Discovery carries no
 /// history, so (like rosbag2 for discovered publishers) history is `unknown`, depth 0.
 pub fn offered_profile(w: &DiscoveredWriterData) -> BagQos {
-    let p = &w.publication_topic_data;
+    profile_of_qos(&w.publication_topic_data.qos())
+}
+
+/// A writer's QoS policies in rosbag2's spelling (history `keep_last`/`keep_all` with its depth
+/// when the policies have one, else `unknown`, depth 0).
+pub fn profile_of_qos(q: &QosPolicies) -> BagQos {
     let time = |d: Option<rustdds::Duration>| -> QosTime {
         match d {
             None => QosTime::INFINITE,
             Some(d) => duration_to_qos(d),
         }
     };
-    let reliability = match p.reliability {
+    let reliability = match q.reliability() {
         Some(Reliability::Reliable { .. }) => "reliable",
         // DDS default for a writer without the parameter is reliable
         None => "reliable",
         Some(Reliability::BestEffort) => "best_effort",
     };
-    let durability = match p.durability {
+    let durability = match q.durability() {
         Some(Durability::TransientLocal) => "transient_local",
         Some(Durability::Volatile) | None => "volatile",
         // transient/persistent offer at least transient-local
         Some(_) => "transient_local",
     };
-    let (liveliness, lease) = match p.liveliness {
+    let (liveliness, lease) = match q.liveliness() {
         None => ("automatic", QosTime::INFINITE),
         Some(Liveliness::Automatic { lease_duration }) => {
             ("automatic", duration_to_qos(lease_duration))
@@ -66,13 +71,18 @@ pub fn offered_profile(w: &DiscoveredWriterData) -> BagQos {
             ("unknown", duration_to_qos(lease_duration))
         }
     };
+    let (history, depth) = match q.history() {
+        Some(History::KeepLast { depth }) => ("keep_last", depth.max(0) as u32),
+        Some(History::KeepAll) => ("keep_all", 0),
+        None => ("unknown", 0),
+    };
     BagQos {
-        history: "unknown".into(),
-        depth: 0,
+        history: history.into(),
+        depth,
         reliability: reliability.into(),
         durability: durability.into(),
-        deadline: time(p.deadline.map(|d| d.0)),
-        lifespan: time(p.lifespan.map(|l| l.duration)),
+        deadline: time(q.deadline().map(|d| d.0)),
+        lifespan: time(q.lifespan().map(|l| l.duration)),
         liveliness: liveliness.into(),
         liveliness_lease_duration: lease,
         avoid_ros_namespace_conventions: false,

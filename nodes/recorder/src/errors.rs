@@ -26,6 +26,9 @@ pub enum RecorderError {
     /// A `.msg` search directory could not be read.
     #[error("{path}: cannot read message definitions: {reason}")]
     MsgPath { path: PathBuf, reason: String },
+    /// The summary file could not be written.
+    #[error("{path}: cannot write the recording summary: {reason}")]
+    SummaryFile { path: PathBuf, reason: String },
 }
 
 impl RecorderError {
@@ -45,7 +48,9 @@ impl RecorderError {
         match self {
             RecorderError::Config { .. } | RecorderError::Runtime(_) => 2,
             RecorderError::MsgPath { .. } => 2,
-            RecorderError::Bag { .. } | RecorderError::Dds(_) => 1,
+            RecorderError::Bag { .. }
+            | RecorderError::Dds(_)
+            | RecorderError::SummaryFile { .. } => 1,
         }
     }
 }

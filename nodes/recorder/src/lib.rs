@@ -10,11 +10,14 @@
 //! - [`raw`]: a rustdds deserializer adapter that keeps the serialized bytes: messages are
 //!   stored exactly as received, never re-serialised.
 //! - [`definitions`]: schema texts from coop_msgs, or from `.msg` files under `msg_paths`.
+//! - [`component`]: the recorder inside a container: every topic its publishers publish, in
+//!   memory from the container's recording tap, counted, lossless in lockstep.
 //! - [`recorder`]: the poll/discovery loop and the writer thread (the DDS side never waits on
 //!   the disk).
 //!
 //! Topics of types neither coop_msgs nor `msg_paths` define are reported and skipped.
 
+pub mod component;
 pub mod config;
 pub mod definitions;
 pub mod discovery;
@@ -23,6 +26,7 @@ pub mod node;
 pub mod raw;
 pub mod recorder;
 
+pub use component::ContainerRecorder;
 pub use config::{declarations, RecorderConfig, Selection, DEFAULT_NAME};
 pub use errors::RecorderError;
 pub use recorder::{RecordSummary, Recorder};

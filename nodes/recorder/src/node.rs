@@ -79,8 +79,10 @@ pub fn run_node(args: RosArgs) -> Result<RecordSummary, RecorderError> {
         )
         .map_err(RecorderError::dds)?;
     let dir = config.output.clone();
+    let summary_file = config.summary_file.clone();
     let recorder = Recorder::new(config, dp, shutdown.clone(), Arc::clone(&log))?;
     let summary = recorder.run(&shutdown)?;
     log("INFO", summary.report(&dir).trim_end());
+    summary.write_json(summary_file.as_deref(), &dir, "dds")?;
     Ok(summary)
 }

@@ -49,6 +49,8 @@ enum Cmd {
         publish_ns: u64,
         data: Vec<u8>,
     },
+    /// A `custom_data` entry of `metadata.yaml`.
+    Custom { key: String, value: String },
 }
 
 struct ReaderSlot {
@@ -64,6 +66,9 @@ struct ReaderSlot {
     /// last DDS sequence number taken per writer, and samples missing between them
     last_sn: HashMap<GUID, i64>,
     missed: u64,
+    /// samples each writer wrote before the first one the recorder took (sequence numbers
+    /// start at 1)
+    missed_before_first: u64,
 }
 
 /// What discovery shows of one topic: DDS type names, (writer, offered QoS) pairs.
@@ -82,12 +87,26 @@ pub struct TopicSummary {
     pub bytes: u64,
     /// Samples that could not be taken (unsupported representation).
     pub errors: u64,
-    /// Samples the publishers sent that never reached the recorder after its first sample
-    /// of each publisher (gaps in the DDS sequence numbers: best effort losses, or a
-    /// keep-last publisher that overwrote them before they were delivered).
+    /// Samples the publishers sent that never reached the recorder: from DDS, the gaps in each
+    /// writer's sequence numbers, those before the first sample taken included (best effort
+    /// losses, a keep-last publisher that overwrote them before they were delivered, samples
+    /// written before the recorder's reader matched); in a container, the messages dropped at a
+    /// full queue.
     pub missed: u64,
     /// Reader QoS used.
     pub reader_qos: String,
+    /// Messages the publishers published: counted by the publishers themselves in a container
+    /// ([`crate::component`]); from DDS, the sum over the writers of the newest sequence number
+    /// seen (each writer numbers its samples from 1), a lower bound when the last samples were
+    /// lost too.
+    pub published: u64,
+}
+
+impl TopicSummary {
+    /// Published messages that are not in the bag.
+    pub fn missing(&self) -> u64 {
+        self.published.saturating_sub(self.written)
+    }
 }
 
 /// A selected topic that was not recorded, and why.
@@ -124,10 +143,12 @@ impl RecordSummary {
         );
         for t in &self.topics {
             s.push_str(&format!(
-                "  {} [{}]: {} messages ({} received, {} bytes, {} errors, {} missed; reader {})\n",
+                "  {} [{}]: {} messages of {} published, {} missing ({} received, {} bytes, {} errors, {} missed; reader {})\n",
                 t.topic,
                 t.type_name,
                 t.written,
+                t.published,
+                t.missing(),
                 t.received,
                 t.bytes,
                 t.errors,
@@ -146,6 +167,75 @@ impl RecordSummary {
         }
         s
     }
+}
+
+impl RecordSummary {
+    /// Messages missing from the bag over every topic.
+    pub fn missing(&self) -> u64 {
+        self.topics.iter().map(|t| t.missing()).sum()
+    }
+
+    /// The per-topic counts as JSON (the `summary_file`): what a run's analysis checks the bag
+    /// against.
+    pub fn to_json(&self, dir: &std::path::Path, source: &str) -> serde_json::Value {
+        let topics: Vec<serde_json::Value> = self
+            .topics
+            .iter()
+            .map(|t| {
+                serde_json::json!({
+                    "topic": t.topic,
+                    "type": t.type_name,
+                    "published": t.published,
+                    "in_bag": t.written,
+                    "missing": t.missing(),
+                    "received": t.received,
+                    "dropped": t.missed,
+                    "errors": t.errors,
+                    "reader": t.reader_qos,
+                })
+            })
+            .collect();
+        let skipped: Vec<serde_json::Value> = self
+            .skipped
+            .iter()
+            .map(|t| serde_json::json!({"topic": t.topic, "type": t.type_name, "reason": t.reason}))
+            .collect();
+        serde_json::json!({
+            "bag": dir.display().to_string(),
+            "source": source,
+            "messages": self.metadata.message_count,
+            "missing": self.missing(),
+            "elapsed_s": self.elapsed.as_secs_f64(),
+            "max_backlog": self.max_backlog,
+            "topics": topics,
+            "skipped": skipped,
+            "never_seen": self.never_seen,
+        })
+    }
+
+    /// Writes [`Self::to_json`] to `file` (when given).
+    pub fn write_json(
+        &self,
+        file: Option<&std::path::Path>,
+        dir: &std::path::Path,
+        source: &str,
+    ) -> Result<(), RecorderError> {
+        let Some(file) = file else { return Ok(()) };
+        let text = serde_json::to_string_pretty(&self.to_json(dir, source)).unwrap_or_default();
+        std::fs::write(file, text + "\n").map_err(|e| RecorderError::SummaryFile {
+            path: file.to_path_buf(),
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// The `custom_data` entries of `metadata.yaml` that say what a topic's bag lacks:
+/// `published:TOPIC` and `missing:TOPIC` (rosbag2's metadata has message counts only).
+pub fn loss_entries(topic: &str, published: u64, missing: u64) -> [(String, String); 2] {
+    [
+        (format!("published:{topic}"), published.to_string()),
+        (format!("missing:{topic}"), missing.to_string()),
+    ]
 }
 
 /// Nanoseconds since the Unix epoch of an RTPS timestamp.
@@ -204,6 +294,7 @@ fn writer_loop(
                 publish_ns,
                 data,
             }) => bag.write_id(ids[idx], log_ns, publish_ns, &data)?,
+            Ok(Cmd::Custom { key, value }) => bag.set_custom_data(&key, &value),
             Err(RecvTimeoutError::Timeout) => {
                 bag.flush_if_due()?;
             }
@@ -324,6 +415,16 @@ impl Recorder {
     }
 
     fn finish(mut self, t0: Instant) -> Result<RecordSummary, RecorderError> {
+        if let Some(tx) = &self.tx {
+            for r in &self.readers {
+                let published: u64 = r.last_sn.values().map(|&sn| sn.max(0) as u64).sum();
+                for (key, value) in
+                    loss_entries(&r.topic, published, r.missed + r.missed_before_first)
+                {
+                    let _ = tx.send(Cmd::Custom { key, value });
+                }
+            }
+        }
         drop(self.tx.take());
         let result = self
             .writer
@@ -350,8 +451,9 @@ impl Recorder {
                 written: counts.get(r.topic.as_str()).copied().unwrap_or(0),
                 bytes: r.bytes,
                 errors: r.errors,
-                missed: r.missed,
+                missed: r.missed + r.missed_before_first,
                 reader_qos: r.qos.describe(),
+                published: r.last_sn.values().map(|&sn| sn.max(0) as u64).sum(),
             })
             .collect();
         let seen: HashSet<&str> = self
@@ -396,10 +498,10 @@ impl Recorder {
                         .map(timestamp_nanos)
                         .unwrap_or(log_ns);
                     let sn = i64::from(dcc.sequence_number);
-                    if let Some(last) = r.last_sn.insert(dcc.writer_guid, sn) {
-                        if sn > last + 1 {
-                            r.missed += (sn - last - 1) as u64;
-                        }
+                    match r.last_sn.insert(dcc.writer_guid, sn) {
+                        Some(last) if sn > last + 1 => r.missed += (sn - last - 1) as u64,
+                        Some(_) => {}
+                        None => r.missed_before_first += (sn - 1).max(0) as u64,
                     }
                     let data = dcc.into_value().0;
                     r.received += 1;
@@ -535,6 +637,7 @@ impl Recorder {
                 writers: writers.iter().map(|(g, _)| *g).collect(),
                 last_sn: HashMap::new(),
                 missed: 0,
+                missed_before_first: 0,
             });
             self.drain(idx);
         }

@@ -119,12 +119,16 @@ fn round_trip_with_coop_runtime_publishers() {
 
     let bag = bag_path("coop_round_trip");
     let out = format!("output:={}", bag.display());
+    let summary_file = bag.with_extension("summary.json");
+    let summary_arg = format!("summary_file:={}", summary_file.display());
     let mut rec = Proc::recorder(
         domain,
         &[
             "--ros-args",
             "-p",
             &out,
+            "-p",
+            &summary_arg,
             "-p",
             "topics:=[/team/status, /arm1/wrench, arm1/joint_reference, /tf, /clock, /never/published]",
         ],
@@ -169,9 +173,37 @@ fn round_trip_with_coop_runtime_publishers() {
     assert_eq!(code.and_then(|s| s.code()), Some(0), "exit: {log}");
     assert!(
         log.contains(&format!(
-            "/arm1/wrench [geometry_msgs/msg/WrenchStamped]: {n} messages ({n} received"
+            "/arm1/wrench [geometry_msgs/msg/WrenchStamped]: {n} messages of {n} published, 0 missing ({n} received"
         )) && log.contains("0 errors, 0 missed; reader reliable, volatile"),
         "per-topic counts at the end: {log}"
+    );
+    // the same counts in the summary file (publishers counted by their DDS sequence numbers) and
+    // in metadata.yaml's custom_data
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary_file).unwrap()).unwrap();
+    assert_eq!(summary["source"], "dds");
+    let topic = |name: &str| {
+        summary["topics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["topic"] == name)
+            .cloned()
+            .unwrap_or_else(|| panic!("{name} not in {summary}"))
+    };
+    for name in ["/arm1/wrench", "/arm1/joint_reference", "/tf"] {
+        let t = topic(name);
+        assert_eq!(
+            (&t["published"], &t["in_bag"], &t["missing"]),
+            (&json!(n), &json!(n), &json!(0)),
+            "{t}"
+        );
+    }
+    assert_eq!(topic("/team/status")["published"], json!(1));
+    let meta = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    assert!(
+        meta.contains("published:/arm1/wrench") && meta.contains("missing:/arm1/wrench"),
+        "{meta}"
     );
     assert!(
         log.contains("/never/published: no publisher appeared"),

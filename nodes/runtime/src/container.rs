@@ -219,6 +219,21 @@ impl Container {
         })
     }
 
+    /// Installs the container's recording tap ([`crate::record_tap`]): every publisher created
+    /// from now on whose topic `opts` selects queues a copy of each message for the recorder.
+    /// An error if a tap is installed already (one recorder per container).
+    pub fn record_tap(
+        &self,
+        opts: crate::record_tap::TapOptions,
+    ) -> Result<Arc<crate::record_tap::RecordHub>, RuntimeError> {
+        let hub = crate::record_tap::RecordHub::new(opts);
+        if self.inner.registry.install_recorder(Arc::clone(&hub)) {
+            Ok(hub)
+        } else {
+            Err(RuntimeError::SecondRecorder)
+        }
+    }
+
     /// Starts declaring a node (default name; `-r __node:=`/`__ns:=` apply).
     pub fn node(&self, default_name: &str) -> NodeBuilder {
         NodeBuilder::new(self.clone(), default_name)

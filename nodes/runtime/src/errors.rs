@@ -86,6 +86,8 @@ pub enum RuntimeError {
         value: String,
         reason: String,
     },
+    #[error("this container already has a recorder (one recording tap per container)")]
+    SecondRecorder,
 }
 
 impl RuntimeError {

@@ -18,6 +18,8 @@
 //!   thread) and [`Executor`] (all nodes of a container on one thread, woken by a [`Notify`]).
 //! - [`link_faults`]: loss, delay, jitter and reordering on chosen topics where they cross
 //!   DDS (`COOP_LINK_FAULTS`), for fault experiments.
+//! - [`record_tap`]: what a recorder running inside the container takes from its publishers
+//!   (in memory, counted, lossless in lockstep).
 //!
 //! ```no_run
 //! use coop_msgs::geometry_msgs::WrenchStamped as Wrench;
@@ -60,6 +62,7 @@ pub mod params;
 pub mod pubsub;
 pub mod qos;
 pub mod realtime;
+pub mod record_tap;
 pub mod shutdown;
 
 mod param_services;

@@ -396,7 +396,9 @@ impl NodeHandle {
         qos: QosProfile,
     ) -> Result<Publisher<T>, RuntimeError> {
         let resolved = self.resolve_topic(topic)?;
-        let bus = self.inner.container.inner.registry.bus::<T>(&resolved)?;
+        let registry = &self.inner.container.inner.registry;
+        let bus = registry.bus::<T>(&resolved)?;
+        registry.tap_publisher(&resolved, &qos, &bus);
         let mut rn = self.inner.ros.lock().unwrap();
         let t = self.dds_topic::<T>(&mut rn, &resolved, &qos)?;
         let transient_local = qos.durability == ros2_client::qos::Durability::TransientLocal;

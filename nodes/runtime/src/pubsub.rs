@@ -31,6 +31,7 @@ use crate::loan::{pool_size, Pool};
 use crate::message::Message;
 use crate::pump::PumpItem;
 use crate::qos::QosProfile;
+use crate::record_tap::{RecordHub, TopicTap};
 
 /// A callback that consumes messages instead of the queue (the runtime's /clock).
 pub(crate) type Tap<T> = Arc<dyn Fn(&T) + Send + Sync>;
@@ -323,6 +324,9 @@ pub(crate) struct LocalBus<T> {
     latched: Mutex<Option<T>>,
     /// Free list of messages ([`crate::loan`]).
     pool: Arc<Pool<T>>,
+    /// The container's recording tap of this topic ([`crate::record_tap`]), once a publisher
+    /// of a selected topic exists.
+    pub(crate) record: OnceLock<Arc<TopicTap<T>>>,
 }
 
 impl<T: Clone + Send + 'static> LocalBus<T> {
@@ -331,6 +335,7 @@ impl<T: Clone + Send + 'static> LocalBus<T> {
             sinks: RwLock::new(vec![]),
             latched: Mutex::new(None),
             pool: Arc::new(Pool::new()),
+            record: OnceLock::new(),
         }
     }
 
@@ -413,6 +418,8 @@ pub(crate) struct LocalRegistry {
     buses: Mutex<HashMap<String, BusEntry>>,
     /// Topic -> its shared DDS reader ([`DdsFanout`]); the type is the topic's bus's.
     fanouts: Mutex<HashMap<String, Arc<dyn Any + Send + Sync>>>,
+    /// The recording tap ([`crate::record_tap`]), when a recorder runs in the container.
+    recorder: OnceLock<Arc<RecordHub>>,
 }
 
 impl LocalRegistry {
@@ -448,6 +455,28 @@ impl LocalRegistry {
             );
         }
         (f, 0, true)
+    }
+
+    /// Installs the container's recording tap; false if one is installed already.
+    pub(crate) fn install_recorder(&self, hub: Arc<RecordHub>) -> bool {
+        self.recorder.set(hub).is_ok()
+    }
+
+    /// Gives a new publisher's bus its recording tap when the recorder selects the topic.
+    pub(crate) fn tap_publisher<T: Message>(
+        &self,
+        topic: &str,
+        qos: &QosProfile,
+        bus: &LocalBus<T>,
+    ) {
+        let Some(hub) = self.recorder.get() else {
+            return;
+        };
+        if !hub.selects(topic) {
+            return;
+        }
+        let tap = hub.tap_for(topic, qos, bus.pool(), bus.record.get());
+        let _ = bus.record.set(tap);
     }
 
     pub(crate) fn bus<T: Message>(&self, topic: &str) -> Result<Arc<LocalBus<T>>, RuntimeError> {
@@ -490,6 +519,9 @@ impl<T: Message> Publisher<T> {
     /// the original when a reader outside the container exists (always for transient-local
     /// publishers, whose history late joiners need).
     pub fn publish(&self, msg: T) -> Result<(), RuntimeError> {
+        if let Some(tap) = self.bus.record.get() {
+            tap.push(&msg);
+        }
         if self.transient_local {
             let mut latched = self.bus.latched.lock().unwrap();
             match &mut *latched {
