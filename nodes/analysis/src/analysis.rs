@@ -9,11 +9,11 @@ use coop_control::grasp::{GraspDrift, GraspGeometry};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 
 use crate::errors::AnalysisError;
-use crate::internal::{internal_wrench, sensor_to_object_map};
 use crate::params::{OffsetSource, TeamParams};
 use crate::recording::{lookup, Nanos, Recording};
 use crate::schema::*;
 use crate::stats::{mean_std, moving_average6, peaks, rms};
+use coop_control::team::{internal_wrench, sensor_to_object};
 
 /// Settings of one analysis.
 #[derive(Debug, Clone)]
@@ -357,10 +357,10 @@ pub fn analyze(
         warnings
             .push("true grasps asked for but not known for every arm: estimates used there".into());
     }
-    let maps: Vec<_> = used
+    let maps: Vec<(UnitQuaternion<f64>, Isometry3<f64>)> = used
         .iter()
         .zip(&offsets)
-        .map(|((_, eta), (o, _))| sensor_to_object_map(eta, o))
+        .map(|((_, eta), (o, _))| (*eta, *o))
         .collect();
     let rho: Vec<Vector3<f64>> = used.iter().map(|u| u.0).collect();
 
@@ -372,7 +372,7 @@ pub fn analyze(
     'steps: for (t, _) in first {
         for (i, a) in params.arms.iter().enumerate() {
             match lookup(&rec.arms[&a.name].wrench, *t, 0) {
-                Some(w) => row[i] = maps[i] * w,
+                Some(w) => row[i] = sensor_to_object(&maps[i].0, &maps[i].1, w),
                 None => continue 'steps,
             }
         }
@@ -396,7 +396,7 @@ pub fn analyze(
         for (dst, src) in fk.iter_mut().zip(&f_o) {
             *dst = src[k];
         }
-        internal_wrench(&rho, &fk, &mut out);
+        internal_wrench(&rho, &fk, &mut out).map_err(|e| AnalysisError::Data(e.to_string()))?;
         let s: Vector3<f64> = out.iter().map(lin).sum();
         sum_max = sum_max.max(s.norm());
         for i in 0..n {

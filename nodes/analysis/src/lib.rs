@@ -7,7 +7,6 @@
 //! | --- | --- | --- |
 //! | [`recording`] | bag folder / bare `.mcap` reader, topic decoding | - |
 //! | [`params`] | grasp estimates and truths, sensor offsets, from ROS 2 parameter files | IV-A |
-//! | [`internal`] | internal / external wrench for a run-time team size, sensor -> object frame | (23)-(26) |
 //! | [`stats`] | mean, std, peaks, moving average | IV-B |
 //! | [`analysis`] | the whole run: forces, tracking, end-effector drift, platforms | (9), (24), IV-B |
 //! | [`schema`] | the JSON written (`coop_analysis/run/v1`, `coop_analysis/report/v1`) | - |
@@ -20,7 +19,6 @@
 pub mod analysis;
 pub mod compare;
 pub mod errors;
-pub mod internal;
 pub mod params;
 pub mod plots;
 pub mod recording;

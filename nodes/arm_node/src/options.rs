@@ -62,8 +62,8 @@ use coop_control::internal_force_feedback::{
     internal_force_feedback_step, rotate_wrench, InternalForceFeedbackParams,
     InternalForceFeedbackState,
 };
-use coop_control::load_distribution::{gravity_load_share, WeightedPseudoInverse};
-use coop_control::object::GraspMatrix;
+use coop_control::load_distribution::gravity_load_share;
+use coop_control::team::{normalised_shares, object_wrench, TeamModel};
 use coop_graph::{frames, topics};
 use coop_msgs::geometry_msgs::{Point, Quaternion as QuatMsg};
 use coop_msgs::msg::{GraspEstimate, InternalWrenchArray};
@@ -76,9 +76,6 @@ use crate::node::own_topic;
 use crate::params::{ParamSource, Tunables};
 use crate::steps::StepRing;
 use crate::NodeError;
-
-/// Largest team the options support (the pseudo-inverse is built for a fixed size).
-pub const MAX_TEAM: usize = 8;
 
 /// Declares the option parameters (read-only: chosen at start).
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
@@ -99,7 +96,7 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
         .declare(Param::f64("grasp_estimation.max_angle", 10.0).range(0.0, 179.0, 0.0).read_only().description("Cone half-angle about the nominal eta [deg]"))
         .declare(Param::f64("grasp_estimation.max_distance", 0.15).range(0.0, 10.0, 0.0).read_only().description("Ball radius about the nominal rho [m]"))
         .declare(Param::bool("grasp_estimation.reference_arm", false).read_only().description("Freeze this arm at its nominal grasp (the common mode is not observable)"))
-        .declare(Param::i64("grasp_estimation.reference_arm_id", 0).int_range(0, MAX_TEAM as i64, 0).read_only().description("arm_id of the team's reference arm (the one with reference_arm), the same on every arm; 0: not named (a warning: with every arm estimating the estimates diverge)"))
+        .declare(Param::i64("grasp_estimation.reference_arm_id", 0).int_range(0, 64, 0).read_only().description("arm_id of the team's reference arm (the one with reference_arm), the same on every arm; 0: not named (a warning: with every arm estimating the estimates diverge)"))
         .declare(Param::f64("grasp_estimation.converged_time", 2.0).range(0.0, 1e3, 0.0).read_only().description("Excited time the update must stay small to count as converged [s]"))
         .declare(Param::i64("grasp_estimation.publish_every", 10).int_range(1, 100000, 0).read_only().description("Publish /{arm}/grasp_estimate every n steps"))
         .declare(Param::f64_array("team.rho", &[]).read_only().description("Grasp points of every arm of the team, 3 per arm in arm_id order (object frame) [m]; needed by the options").constraints("3 x n_arms finite values"))
@@ -121,8 +118,8 @@ pub struct Options {
     pub publish_every: u64,
     /// Why this configuration may let the estimates drift together (logged at start).
     pub common_mode_warning: Option<String>,
-    /// Team grasp points (object frame), `n_arms` used.
-    pub team_rho: [Vector3<f64>; MAX_TEAM],
+    /// Team grasp points (object frame), one per arm (empty when no option needs them).
+    pub team_rho: Vec<Vector3<f64>>,
     /// `B^K_i` of the stiffness-metric pseudo-inverse (object axes).
     pub split_block: Matrix6<f64>,
     /// Impedance damping `D_i` (base axes): the feedback's relieved wrench `K xi + D xi_dot`.
@@ -138,20 +135,6 @@ pub struct OptionsState {
     pub last_estimate: Option<GraspEstimationOutput>,
     /// Internal wrench error `f_int,i^o - f_int,d,i^o` of the last step (object axes).
     pub last_error: Vector6<f64>,
-}
-
-macro_rules! split_block_for {
-    ($n:expr, $rho:expr, $k:expr, $i:expr, $($size:literal),*) => {
-        match $n {
-            $($size => {
-                let rho: [Vector3<f64>; $size] = core::array::from_fn(|j| $rho[j]);
-                let k: [Matrix6<f64>; $size] = [$k; $size];
-                WeightedPseudoInverse::<$size>::from_stiffness(GraspMatrix::new(rho), &k)
-                    .map(|w| *w.block($i))
-            })*
-            _ => unreachable!("team size checked"),
-        }
-    };
 }
 
 impl Options {
@@ -190,38 +173,24 @@ impl Options {
                     ),
                 ));
             }
-            if let Some(j) = shares.iter().position(|c| !(c.is_finite() && *c >= 0.0)) {
-                return Err(bad(
-                    "load_share",
-                    format!("share {j} must be finite and >= 0, got {}", shares[j]),
-                ));
-            }
-            let sum: f64 = shares.iter().sum();
-            if sum <= 0.0 {
-                return Err(bad("load_share", "at least one share must be > 0".into()));
-            }
-            shares[index] / sum
+            let mut c = vec![0.0; n];
+            normalised_shares(&shares, &mut c).map_err(|e| bad("load_share", e.to_string()))?;
+            c[index]
         } else {
             1.0 / n as f64
         };
         let fb_on = b("internal_force_feedback.enabled");
         let est_on = b("grasp_estimation.enabled");
-        let mut team_rho = [Vector3::zeros(); MAX_TEAM];
+        let mut team_rho = Vec::new();
         let mut split_block = Matrix6::zeros();
         if fb_on || est_on {
-            if n > MAX_TEAM {
-                return Err(bad(
-                    "n_arms",
-                    format!("the issue-9 options support teams of up to {MAX_TEAM} arms, got {n}"),
-                ));
-            }
             let rho = s.f64s("team.rho").unwrap_or_default();
             if rho.len() != 3 * n || rho.iter().any(|x| !x.is_finite()) {
                 return Err(bad("team.rho", format!("internal_force_feedback / grasp_estimation need the team's grasp points: 3 x n_arms = {} finite values, got {}", 3 * n, rho.len())));
             }
-            for j in 0..n {
-                team_rho[j] = Vector3::new(rho[3 * j], rho[3 * j + 1], rho[3 * j + 2]);
-            }
+            team_rho = (0..n)
+                .map(|j| Vector3::new(rho[3 * j], rho[3 * j + 1], rho[3 * j + 2]))
+                .collect();
             let k = t.impedance.gains.k;
             let d = k.diagonal();
             let iso =
@@ -229,7 +198,9 @@ impl Options {
             if !(iso(0) && iso(3)) || (k - Matrix6::from_diagonal(&d)).amax() > 0.0 {
                 return Err(bad("impedance.stiffness", format!("internal_force_feedback / grasp_estimation use the stiffness metric with K_i^o = K_i, which needs equal translational and equal rotational stiffnesses; got {:?}", d.as_slice())));
             }
-            split_block = split_block_for!(n, team_rho, k, index, 1, 2, 3, 4, 5, 6, 7, 8)
+            // B^K_i of the stiffness-metric pseudo-inverse, equal stiffnesses K_i^o = K_i
+            split_block = TeamModel::from_stiffness(&team_rho, &vec![k; n])
+                .map(|m| m.block(index))
                 .map_err(|e| bad("team.rho", e.to_string()))?;
         }
         let feedback = if fb_on {
@@ -336,13 +307,7 @@ impl Options {
     /// Net object wrench `f_obj = sum_j G_j h_j^o` (23) from the per-arm object-frame wrenches at their
     /// grasp points (the `measured` entries of `/object/internal_wrench`, arm_id order).
     pub fn object_wrench(&self, measured: &[Vector6<f64>]) -> Vector6<f64> {
-        let mut w = Vector6::zeros();
-        for (j, h) in measured.iter().enumerate().take(self.n_arms) {
-            let f = Vector3::new(h[0], h[1], h[2]);
-            let t = Vector3::new(h[3], h[4], h[5]) + self.team_rho[j].cross(&f);
-            w += Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z);
-        }
-        w
+        object_wrench(&self.team_rho, measured)
     }
 
     /// One step of the options after `arm_step(k)` (module doc): updates the grasp estimate in
@@ -642,7 +607,8 @@ impl OptionsRuntime {
 mod tests {
     use super::*;
     use coop_control::impedance::ImpedanceGains;
-    use coop_control::load_distribution::LoadDistribution;
+    use coop_control::load_distribution::{LoadDistribution, WeightedPseudoInverse};
+    use coop_control::object::GraspMatrix;
 
     fn paper_rho() -> [Vector3<f64>; 4] {
         [
@@ -656,10 +622,8 @@ mod tests {
     fn options(index: usize, shares: Option<[f64; 4]>, fb: bool) -> Options {
         let k = ImpedanceGains::paper().k;
         let rho = paper_rho();
-        let mut team_rho = [Vector3::zeros(); MAX_TEAM];
-        team_rho[..4].copy_from_slice(&rho);
-        let split =
-            WeightedPseudoInverse::<4>::from_stiffness(GraspMatrix::new(rho), &[k; 4]).unwrap();
+        let team_rho = rho.to_vec();
+        let split = TeamModel::from_stiffness(&rho, &[k; 4]).unwrap();
         let (share, given) = match shares {
             Some(c) => (c[index] / c.iter().sum::<f64>(), true),
             None => (0.25, false),
@@ -675,7 +639,7 @@ mod tests {
             publish_every: 10,
             common_mode_warning: None,
             team_rho,
-            split_block: *split.block(index),
+            split_block: split.block(index),
             damping: ImpedanceGains::paper().d,
         }
     }

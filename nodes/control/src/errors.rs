@@ -23,16 +23,15 @@ pub enum ControlError {
     /// A weighted pseudo-inverse of the grasp matrix (25) does not exist for the given metric.
     #[error("weighted pseudo-inverse of G: {reason}")]
     SingularGrasp { reason: String },
-    /// A team's wrenches do not fit the team (internal wrench (24) of a team sized at run time).
+    /// A team's wrenches do not fit the team (the team maths of [`crate::team`], sized at run time).
     #[error(
         "team wrench split: {grasps} grasp points, {wrenches} wrenches and room for {outputs} results; \
-         expected the same number of each, 1..={max}"
+         expected the same number of each, at least one"
     )]
     TeamSize {
         grasps: usize,
         wrenches: usize,
         outputs: usize,
-        max: usize,
     },
     /// A requested object rotational impedance (27) is lower than the translational arm impedances
     /// already give through the grasp spread (see [`crate::object_impedance`]).

@@ -19,6 +19,9 @@
 //!   root of the arm model), twists referenced at the end-effector origin (Pinocchio
 //!   `LOCAL_WORLD_ALIGNED`).
 //! - Orientation errors and deflections are rotation vectors (`log` of a rotation), never Euler angles.
+//! - The team maths (23)-(26) (grasp matrix, no-squeeze inverse, internal / external split, weighted
+//!   inverses, sensor -> object map) for any number of arms lives in [`team`] (slices, a
+//!   Model/Data pair); [`object::GraspMatrix`] and [`load_distribution`] are fixed-size views of it.
 
 //!
 //! ## Beyond the paper (issue 9; each off unless the arm node enables it)
@@ -48,6 +51,7 @@ pub mod load_distribution;
 pub mod object;
 pub mod object_impedance;
 pub mod so3;
+pub mod team;
 pub mod trajectory;
 pub mod tuning;
 

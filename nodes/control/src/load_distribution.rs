@@ -35,36 +35,13 @@
 //! 6x6 products and allocate nothing.
 
 use crate::errors::ControlError;
-use crate::grasp::twist_transformation_inverse;
 use crate::object::GraspMatrix;
 use nalgebra::{Matrix6, Vector3, Vector6};
 
-fn check_weight(i: usize, w: &Matrix6<f64>) -> Result<(), ControlError> {
-    if w.iter().any(|x| !x.is_finite()) {
-        return Err(ControlError::param(
-            &format!("weight[{i}]"),
-            "has a non-finite entry",
-        ));
-    }
-    let asym = (w - w.transpose()).amax();
-    if asym > 1e-9 * (1.0 + w.amax()) {
-        return Err(ControlError::param(
-            &format!("weight[{i}]"),
-            format!("is not symmetric (max |W - W^T| = {asym:.3e})"),
-        ));
-    }
-    let e = w.symmetric_eigenvalues().min();
-    if e < -1e-9 * (1.0 + w.amax()) {
-        return Err(ControlError::param(
-            &format!("weight[{i}]"),
-            format!("is not positive semi-definite (smallest eigenvalue {e:.4e})"),
-        ));
-    }
-    Ok(())
-}
-
 /// Weighted pseudo-inverse `G^+_W = W G^T (G W G^T)^-1` of the grasp matrix (23), stored as its `N`
-/// blocks `B_i` (6x6); see the module doc for the metrics.
+/// blocks `B_i` (6x6); see the module doc for the metrics. The fixed-size view of
+/// [`crate::team::weighted_inverse_blocks`] (and of [`crate::team::TeamModel::weighted`] for a team
+/// sized at run time).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WeightedPseudoInverse<const N: usize> {
     pub grasp: GraspMatrix<N>,
@@ -76,35 +53,8 @@ impl<const N: usize> WeightedPseudoInverse<N> {
     /// a larger weight takes a larger part). Refuses a non-symmetric/indefinite weight, or weights for
     /// which `G W G^T` is singular (the arms together cannot hold the object in some direction).
     pub fn new(grasp: GraspMatrix<N>, weights: &[Matrix6<f64>; N]) -> Result<Self, ControlError> {
-        if N == 0 {
-            return Err(ControlError::SingularGrasp {
-                reason: "no arms".into(),
-            });
-        }
-        if grasp.rho.iter().any(|r| r.iter().any(|x| !x.is_finite())) {
-            return Err(ControlError::param("rho", "non-finite grasp point"));
-        }
-        for (i, w) in weights.iter().enumerate() {
-            check_weight(i, w)?;
-        }
-        let mut a = Matrix6::zeros();
-        for i in 0..N {
-            let g = grasp.block(i);
-            a += g * weights[i] * g.transpose();
-        }
-        let a = 0.5 * (a + a.transpose());
-        let emin = a.symmetric_eigenvalues().min();
-        let chol = a.cholesky().filter(|_| emin > 1e-12 * (1.0 + a.amax()));
-        let Some(chol) = chol else {
-            return Err(ControlError::SingularGrasp {
-                reason: format!(
-                    "G W G^T is singular (smallest eigenvalue {emin:.3e}): the weighted arms cannot \
-                     hold the object in every direction"
-                ),
-            });
-        };
-        let a_inv = chol.inverse();
-        let blocks = core::array::from_fn(|i| weights[i] * grasp.block(i).transpose() * a_inv);
+        let mut blocks = [Matrix6::zeros(); N];
+        crate::team::weighted_inverse_blocks(&grasp.rho, weights, &mut blocks)?;
         Ok(WeightedPseudoInverse { grasp, blocks })
     }
 
@@ -112,10 +62,8 @@ impl<const N: usize> WeightedPseudoInverse<N> {
     /// are normalised to sum 1; each must be finite and `>= 0`, at least one `> 0`.
     pub fn from_shares(grasp: GraspMatrix<N>, shares: &[f64; N]) -> Result<Self, ControlError> {
         let c = normalised_shares(shares)?;
-        let w: [Matrix6<f64>; N] = core::array::from_fn(|i| {
-            let gi = twist_transformation_inverse(&grasp.rho[i]);
-            gi * gi.transpose() * c[i]
-        });
+        let w: [Matrix6<f64>; N] =
+            core::array::from_fn(|i| crate::team::share_weight(c[i], &grasp.rho[i]));
         Self::new(grasp, &w)
     }
 
@@ -168,22 +116,9 @@ impl<const N: usize> WeightedPseudoInverse<N> {
 
 /// Validate capacity shares and normalise them to sum 1.
 pub fn normalised_shares<const N: usize>(shares: &[f64; N]) -> Result<[f64; N], ControlError> {
-    for (i, c) in shares.iter().enumerate() {
-        if !(c.is_finite() && *c >= 0.0) {
-            return Err(ControlError::param(
-                &format!("load_share[{i}]"),
-                format!("must be finite and >= 0, got {c}"),
-            ));
-        }
-    }
-    let s: f64 = shares.iter().sum();
-    if s <= 0.0 {
-        return Err(ControlError::param(
-            "load_share",
-            "at least one share must be > 0",
-        ));
-    }
-    Ok(shares.map(|c| c / s))
+    let mut c = [0.0; N];
+    crate::team::normalised_shares(shares, &mut c)?;
+    Ok(c)
 }
 
 /// Per-arm capacity shares of the object load (module doc): the desired wrench of each arm and the
@@ -373,7 +308,7 @@ mod tests {
             assert!(x.norm() < 1e-10, "{x}");
         }
         // ... but not in the paper's metric (a torque about z taken by grasp-point forces)
-        let paper = crate::internal::internal_wrench(&g, &f);
+        let paper = g.internal_wrench(&f);
         assert!(paper.iter().map(|x| x.norm()).fold(0.0, f64::max) > 0.1);
     }
 

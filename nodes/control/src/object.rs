@@ -1,8 +1,8 @@
 //! Object model, eqs. (2)-(3) and (23)-(25): object dynamics, the grasp matrix `G`, its no-squeeze
 //! pseudo-inverse `G^dagger`, and the gravity-compensation wrench `f_i,g` of section III-A.
 //!
-//! The grasp matrix of `N` arms is stored as its `N` blocks `G_i` (6x6) in a fixed-size array so it
-//! stays allocation-free for any const `N`; stacked wrenches are `[Vector6; N]`.
+//! [`GraspMatrix`] is the fixed-size (const `N`) view of a team's grasp matrix, stacked wrenches
+//! `[Vector6; N]`; its maths is that of [`crate::team`] (slices, any number of arms), which it calls.
 //!
 //! # Wrench sign (derived)
 //! The statics of the object (2)-(3) at rest read `G f = -m_o g` with `g = (0, 0, -9.81)`: the wrenches
@@ -37,27 +37,27 @@ impl<const N: usize> GraspMatrix<N> {
     pub fn block(&self, i: usize) -> Matrix6<f64> {
         twist_transformation(&self.rho[i])
     }
-    /// Net object wrench (23): `f_obj^o = G f^o = sum_i G_i f_i^o`.
+    /// Net object wrench (23): `f_obj^o = G f^o = sum_i G_i f_i^o` ([`crate::team::object_wrench`]).
     pub fn object_wrench(&self, f: &[Vector6<f64>; N]) -> Vector6<f64> {
-        let mut out = Vector6::zeros();
-        for i in 0..N {
-            let fi = f[i].fixed_rows::<3>(0).into_owned();
-            let ti = f[i].fixed_rows::<3>(3).into_owned();
-            let t = ti + self.rho[i].cross(&fi);
-            out += Vector6::new(fi.x, fi.y, fi.z, t.x, t.y, t.z);
-        }
-        out
+        crate::team::object_wrench(&self.rho, f)
     }
     /// No-squeeze pseudo-inverse (25) applied to an object wrench: `G^dagger f_obj`, i.e. arm `i`
-    /// gets `(1/N) G_i^{-1} f_obj = (1/N) (f; tau - rho_i x f)`.
+    /// gets `(1/N) G_i^{-1} f_obj = (1/N) (f; tau - rho_i x f)` ([`crate::team::no_squeeze_share`]).
     pub fn distribute(&self, f_obj: &Vector6<f64>) -> [Vector6<f64>; N] {
-        let f = f_obj.fixed_rows::<3>(0).into_owned();
-        let t = f_obj.fixed_rows::<3>(3).into_owned();
-        let n = N as f64;
-        core::array::from_fn(|i| {
-            let ti = t - self.rho[i].cross(&f);
-            Vector6::new(f.x / n, f.y / n, f.z / n, ti.x / n, ti.y / n, ti.z / n)
-        })
+        core::array::from_fn(|i| crate::team::no_squeeze_share(N, &self.rho[i], f_obj))
+    }
+    /// Internal part (24) `(I - G^dagger G) f` of the stacked wrenches ([`crate::team::internal_wrench`]).
+    pub fn internal_wrench(&self, f: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
+        let mut out = [Vector6::zeros(); N];
+        // the sizes match by construction; an empty team has nothing to split
+        let _ = crate::team::internal_wrench(&self.rho, f, &mut out);
+        out
+    }
+    /// External part (26) `G^dagger G f` of the stacked wrenches ([`crate::team::external_wrench`]).
+    pub fn external_wrench(&self, f: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
+        let mut out = [Vector6::zeros(); N];
+        let _ = crate::team::external_wrench(&self.rho, f, &mut out);
+        out
     }
     /// Block `i` (6x6) of the no-squeeze pseudo-inverse (25): `(1/N) [I 0; S(rho_i) I]^T^T = (1/N) G_i^{-1}`.
     pub fn pseudo_inverse_block(&self, i: usize) -> Matrix6<f64> {

@@ -5,7 +5,6 @@
 
 use coop_control::grasp::{GraspDrift, GraspGeometry};
 use coop_control::impedance::{DiscreteImpedance, Discretisation, ImpedanceGains};
-use coop_control::internal::{external_wrench, internal_wrench};
 use coop_control::object::GraspMatrix;
 use coop_control::trajectory::{FigureEight, Trajectory};
 use nalgebra::{Isometry3, Matrix6, Vector3, Vector6};
@@ -132,8 +131,8 @@ fn matches_numpy_reference() {
             assert!((gg[row][c].as_f64().unwrap() - want).abs() < 1e-12);
         }
     }
-    let int = internal_wrench(&gm, &f);
-    let ext = external_wrench(&gm, &f);
+    let int = gm.internal_wrench(&f);
+    let ext = gm.external_wrench(&f);
     for i in 0..4 {
         for k in 0..6 {
             assert!(

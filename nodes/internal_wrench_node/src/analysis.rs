@@ -17,12 +17,9 @@
 //! Sign: `f_i^o` keeps the sensor's convention (load on the gripper); `G f^o` is then minus the net wrench the
 //! grippers apply to the object, and (24) is linear, so the internal part simply flips sign with the convention.
 
-use coop_control::internal::extract_internal_wrench;
+use coop_control::team::{internal_of, object_wrench, sensor_to_object};
 use coop_control::ControlError;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
-
-/// Largest team the node handles (that of `extract_internal_wrench`).
-pub const MAX_ARMS: usize = coop_control::internal::MAX_TEAM;
 
 /// Per-arm constants of the analysis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,15 +33,10 @@ pub struct ArmGeometry {
 }
 
 impl ArmGeometry {
-    /// Sensor wrench (sensor frame, at its origin) -> object axes, at the grasp point.
+    /// Sensor wrench (sensor frame, at its origin) -> object axes, at the grasp point
+    /// ([`coop_control::team::sensor_to_object`]).
     pub fn to_object(&self, h_s: &Vector6<f64>) -> Vector6<f64> {
-        let r_es = self.sensor_in_ee.rotation;
-        let f_e = r_es * Vector3::new(h_s[0], h_s[1], h_s[2]);
-        let mu_e = r_es * Vector3::new(h_s[3], h_s[4], h_s[5])
-            + self.sensor_in_ee.translation.vector.cross(&f_e);
-        let f = self.eta * f_e;
-        let mu = self.eta * mu_e;
-        Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z)
+        sensor_to_object(&self.eta, &self.sensor_in_ee, h_s)
     }
 }
 
@@ -56,29 +48,30 @@ pub struct ArmWrenches {
     pub external: Vector6<f64>,
 }
 
-/// (24)/(26) for a team of `rho.len()` arms (1..=MAX_ARMS); `f` in the object frame at the grasp points:
-/// `coop_control::internal::extract_internal_wrench` (the sim bridge's internal-force monitor uses the
-/// same function), external = measured - internal. Allocation free; a wrong size is an error.
+/// (24)/(26) for a team of `rho.len()` arms; `f` in the object frame at the grasp points: the
+/// internal part `f_i - (1/N) G_i^-1 G f` of `coop_control::team` ((23), [`internal_of`])
+/// (the sim bridge's internal-force monitor uses the same maths), external = measured - internal.
+/// Allocation free, any team size; a wrong size is an error.
 pub fn split(
     rho: &[Vector3<f64>],
     f: &[Vector6<f64>],
     out: &mut [ArmWrenches],
 ) -> Result<(), ControlError> {
-    let mut int = [Vector6::zeros(); MAX_ARMS];
-    if out.len() != f.len() {
+    let n = f.len();
+    if out.len() != n || rho.len() != n || n == 0 {
         return Err(ControlError::TeamSize {
             grasps: rho.len(),
-            wrenches: f.len(),
+            wrenches: n,
             outputs: out.len(),
-            max: MAX_ARMS,
         });
     }
-    extract_internal_wrench(rho, f, &mut int)?;
-    for ((o, fi), ii) in out.iter_mut().zip(f).zip(&int) {
+    let w = object_wrench(rho, f);
+    for ((o, fi), r) in out.iter_mut().zip(f).zip(rho) {
+        let internal = internal_of(n, r, fi, &w);
         *o = ArmWrenches {
             measured: *fi,
-            internal: *ii,
-            external: fi - ii,
+            internal,
+            external: fi - internal,
         };
     }
     Ok(())
@@ -140,7 +133,21 @@ mod tests {
             }
         }
         let mut out = vec![ArmWrenches::default(); 9];
-        assert!(split(&vec![Vector3::zeros(); 9], &[Vector6::zeros(); 9], &mut out).is_err());
+        assert!(split(&[Vector3::zeros(); 8], &[Vector6::zeros(); 9], &mut out).is_err());
+        assert!(split(&[], &[], &mut []).is_err());
+        // any team size: 16 arms
+        let rho16: Vec<Vector3<f64>> = (0..16)
+            .map(|i| Vector3::new((i as f64).cos(), (i as f64).sin(), 0.0))
+            .collect();
+        let f16: Vec<Vector6<f64>> = (0..16)
+            .map(|i| Vector6::from_fn(|r, _| ((i * 6 + r) as f64 * 0.37).sin() * 10.0))
+            .collect();
+        let mut out16 = vec![ArmWrenches::default(); 16];
+        split(&rho16, &f16, &mut out16).unwrap();
+        let want = dense_internal(&rho16, &f16);
+        for (i, o) in out16.iter().enumerate() {
+            assert!((o.internal - want.rows(6 * i, 6)).norm() < 1e-12);
+        }
     }
 
     #[test]

@@ -23,7 +23,11 @@
 
 use nalgebra::Vector6;
 
-use crate::analysis::{ArmWrenches, MAX_ARMS};
+use crate::analysis::ArmWrenches;
+
+/// Largest team the node handles: the size of the fixed per-step slots of the ring (bookkeeping only;
+/// the maths, [`crate::analysis::split`] and `coop_control::team`, takes any number of arms).
+pub const MAX_ARMS: usize = 8;
 
 /// Steps kept (one slot each, indexed by `k mod RING`; also the node's wrench queue depth).
 pub const RING: usize = 64;

@@ -33,8 +33,8 @@ use coop_runtime::params::{Param, ParamValue};
 use coop_runtime::{log_info, qos, NodeBuilder, NodeHandle, Publisher, Subscription};
 use nalgebra::{Isometry3, Quaternion, SVector, UnitQuaternion, Vector3, Vector6};
 
-use analysis::{split, ArmGeometry, ArmWrenches, MAX_ARMS};
-use collect::{Collector, Offer};
+use analysis::{split, ArmGeometry, ArmWrenches};
+use collect::{Collector, Offer, MAX_ARMS};
 
 pub use coop_runtime::executor::{Spin, Turn};
 

@@ -18,7 +18,7 @@
 
 use std::time::{Duration, Instant};
 
-use coop_control::internal::extract_internal_wrench;
+use coop_control::team::internal_wrench;
 use coop_world::World;
 use nalgebra::{Vector3, Vector6};
 
@@ -30,9 +30,6 @@ pub const STALL: Duration = Duration::from_millis(500);
 pub const TEAM_RESUME: &str = coop_graph::topics::TEAM_RESUME;
 /// Topic of the diagnostics of every node (diagnostic_msgs/msg/DiagnosticArray, 1 Hz).
 pub const DIAGNOSTICS: &str = coop_graph::topics::DIAGNOSTICS;
-/// Largest team the internal-force monitor handles (that of `extract_internal_wrench`).
-pub const MAX_ARMS: usize = coop_control::internal::MAX_TEAM;
-
 /// What the watchdog watches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SourceKind {
@@ -214,6 +211,7 @@ pub struct ForceMonitor {
     pub torque: Vec<f64>,
     rho: Vec<Vector3<f64>>,
     f: Vec<Vector6<f64>>,
+    internal: Vec<Vector6<f64>>,
 }
 
 impl ForceMonitor {
@@ -232,6 +230,7 @@ impl ForceMonitor {
                 .map(|i| world.true_grasp(i).rho)
                 .collect::<Vec<Vector3<f64>>>(),
             f: vec![Vector6::zeros(); n],
+            internal: vec![Vector6::zeros(); n],
         }
     }
 
@@ -244,7 +243,7 @@ impl ForceMonitor {
     /// Evaluates step `k` of the world. Allocation free; Some((arm, reason)) when a limit is exceeded.
     pub fn check(&mut self, world: &World, k: u64) -> Option<(usize, String)> {
         let n = self.rho.len();
-        if n == 0 || n > MAX_ARMS {
+        if n == 0 {
             return None;
         }
         let r_o = world.object_pose().rotation;
@@ -254,12 +253,11 @@ impl ForceMonitor {
             let mu = r_o.inverse_transform_vector(&Vector3::new(w[3], w[4], w[5]));
             self.f[i] = Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z);
         }
-        let mut out = [Vector6::zeros(); MAX_ARMS];
-        if extract_internal_wrench(&self.rho, &self.f, &mut out).is_err() {
+        if internal_wrench(&self.rho, &self.f, &mut self.internal).is_err() {
             return None;
         }
         let mut worst: Option<(usize, String)> = None;
-        for (i, fi) in out.iter().enumerate().take(n) {
+        for (i, fi) in self.internal.iter().enumerate() {
             let fa = fi.fixed_rows::<3>(0).norm();
             let ta = fi.fixed_rows::<3>(3).norm();
             self.force[i] = fa;

@@ -199,28 +199,6 @@ impl LatencyRecorder {
     }
 }
 
-/// Internal wrench (24) of arm `i` with the no-squeeze inverse (25), for any team size:
-/// `f_int,i = f_i - (1/N) G_i^{-1} sum_j G_j f_j`, with `G_j (f; mu) = (f; mu + rho_j x f)` and
-/// `G_i^{-1} (f; mu) = (f; mu - rho_i x f)`. `f` in object axes at the grasp points. No allocation.
-pub fn internal_wrenches(rho: &[Vector3<f64>], f: &[Vector6<f64>], out: &mut [Vector6<f64>]) {
-    let n = rho.len().min(f.len()).min(out.len());
-    if n == 0 {
-        return;
-    }
-    let mut net = Vector6::zeros();
-    for (r, w) in rho.iter().zip(f).take(n) {
-        let fl = Vector3::new(w[0], w[1], w[2]);
-        let mu = Vector3::new(w[3], w[4], w[5]) + r.cross(&fl);
-        net += Vector6::new(fl.x, fl.y, fl.z, mu.x, mu.y, mu.z);
-    }
-    let share = net / n as f64;
-    let fs = Vector3::new(share[0], share[1], share[2]);
-    for i in 0..n {
-        let mu = Vector3::new(share[3], share[4], share[5]) - rho[i].cross(&fs);
-        out[i] = f[i] - Vector6::new(fs.x, fs.y, fs.z, mu.x, mu.y, mu.z);
-    }
-}
-
 /// Peak and last |f_int| (force part of (24)) per arm from the TRUE coupling wrenches at the TRUE grasps,
 /// every step, any team size (the bench's check that a team settles rather than fights itself).
 /// Buffers are sized at the first step; no allocation after that.
@@ -252,7 +230,8 @@ impl InternalForces {
             let mu = r_o.inverse_transform_vector(&Vector3::new(w[3], w[4], w[5]));
             self.f[i] = Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z);
         }
-        internal_wrenches(&self.rho, &self.f, &mut self.out);
+        // sizes match by construction (buffers sized above); a zero-arm world has nothing to track
+        let _ = coop_control::team::internal_wrench(&self.rho, &self.f, &mut self.out);
         for i in 0..n {
             let a = self.out[i].fixed_rows::<3>(0).norm();
             self.last_force[i] = a;
@@ -569,88 +548,6 @@ mod tests {
         assert!((j["mean_us"].as_f64().unwrap() - 5000.5).abs() < 1e-9);
         assert!(LatencyHistogram::new().quantile(0.5).is_none());
         assert!(LatencyHistogram::new().to_json()["median_us"].is_null());
-    }
-
-    #[test]
-    fn internal_wrench_of_a_squeeze_is_the_squeeze_and_of_a_shared_load_is_zero() {
-        let rho = [
-            Vector3::new(0.5, 0.0, 0.0),
-            Vector3::new(-0.5, 0.0, 0.0),
-            Vector3::new(0.0, 0.7, 0.1),
-        ];
-        // a shared load: every arm holds a third of the weight, the torques balance the lever arms
-        let f: Vec<Vector6<f64>> = rho
-            .iter()
-            .map(|r| {
-                let fl = Vector3::new(0.0, 0.0, -3.0);
-                let mu = Vector3::new(0.2, -0.1, 0.3) - r.cross(&fl);
-                Vector6::new(fl.x, fl.y, fl.z, mu.x, mu.y, mu.z)
-            })
-            .collect();
-        let mut out = [Vector6::zeros(); 3];
-        internal_wrenches(&rho, &f, &mut out);
-        for o in &out {
-            assert!(o.norm() < 1e-12, "{o}");
-        }
-        // a squeeze between arms 1 and 2 along x: purely internal, arm 3 sees none
-        let mut g = f.clone();
-        g[0][0] += -4.0;
-        g[1][0] += 4.0;
-        internal_wrenches(&rho, &g, &mut out);
-        assert!((out[0].fixed_rows::<3>(0) - Vector3::new(-4.0, 0.0, 0.0)).norm() < 1e-12);
-        assert!((out[1].fixed_rows::<3>(0) - Vector3::new(4.0, 0.0, 0.0)).norm() < 1e-12);
-        assert!(out[2].norm() < 1e-12);
-        // 16 arms (beyond any const-generic dispatch): a shared load is still internal-free
-        let rho16: Vec<Vector3<f64>> = (0..16)
-            .map(|i| Vector3::new((i as f64).cos(), (i as f64).sin(), 0.0))
-            .collect();
-        let f16: Vec<Vector6<f64>> = rho16
-            .iter()
-            .map(|r| {
-                let fl = Vector3::new(0.1, 0.0, -1.0);
-                let mu = -r.cross(&fl);
-                Vector6::new(fl.x, fl.y, fl.z, mu.x, mu.y, mu.z)
-            })
-            .collect();
-        let mut out16 = vec![Vector6::zeros(); 16];
-        internal_wrenches(&rho16, &f16, &mut out16);
-        assert!(out16.iter().all(|o| o.norm() < 1e-12));
-    }
-
-    #[test]
-    fn internal_wrenches_match_coop_controls_extract_internal_wrench_for_every_team_it_takes() {
-        // (24) of coop_control (const-generic GraspMatrix<N>, teams of 1..=MAX_TEAM arms) is the reference;
-        // this any-size form is kept for larger teams (the 16-arm scaling case of coop-bench)
-        use coop_control::internal::{extract_internal_wrench, MAX_TEAM};
-        let mut seed = 11u64;
-        let mut rnd = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        for n in 1..=MAX_TEAM {
-            for _ in 0..50 {
-                let rho: Vec<Vector3<f64>> = (0..n)
-                    .map(|_| Vector3::new(rnd(), rnd(), 0.3 * rnd()))
-                    .collect();
-                let f: Vec<Vector6<f64>> = (0..n)
-                    .map(|_| Vector6::from_fn(|_, _| 40.0 * rnd()))
-                    .collect();
-                let mut want = [Vector6::zeros(); MAX_TEAM];
-                extract_internal_wrench(&rho, &f, &mut want).expect("team size");
-                let mut got = vec![Vector6::zeros(); n];
-                internal_wrenches(&rho, &f, &mut got);
-                for i in 0..n {
-                    assert!(
-                        (got[i] - want[i]).norm() < 1e-12,
-                        "{n} arms, arm {i}: {} vs {}",
-                        got[i],
-                        want[i]
-                    );
-                }
-            }
-        }
     }
 
     #[test]

@@ -18,7 +18,6 @@ use coop_control::grasp_estimation::{
 use coop_control::impedance::{
     impedance_step, DiscreteImpedance, Discretisation, ImpedanceGains, ImpedanceState,
 };
-use coop_control::internal::internal_wrench;
 use coop_control::internal_force_feedback::{
     internal_force_feedback_step, rotate_wrench, InternalForceFeedbackParams,
     InternalForceFeedbackState,
@@ -308,7 +307,7 @@ impl<const N: usize> Team<N> {
         let r_ow = self.object.rotation.inverse();
         let h: [Vector6<f64>; N] =
             core::array::from_fn(|i| rotate_wrench(&r_ow, &self.arms[i].load));
-        let int = internal_wrench(&gm, &h);
+        let int = gm.internal_wrench(&h);
         core::array::from_fn(|i| lin(&int[i]).norm())
     }
 
