@@ -756,17 +756,14 @@ fn compare_puts_two_analysed_runs_side_by_side() {
     .unwrap();
     assert!(md.is_file() && json.is_file());
     assert_eq!(c.arms.len(), 4);
+    // the figures come back from the run JSON: serde_json's default float parsing may be an ulp off
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
     for (i, a) in c.arms.iter().enumerate() {
-        assert_eq!(
-            a.nominal.sigma,
-            reports[0].arms[i].internal_force.std_vector
-        );
-        assert_eq!(a.faulty.sigma, reports[1].arms[i].internal_force.std_vector);
-        assert_eq!(a.faulty.peak, reports[1].arms[i].internal_force.max_norm);
-        assert_eq!(
-            a.nominal.peak_raw,
-            reports[0].arms[i].internal_force_raw.max_norm
-        );
+        let (n, f) = (&reports[0].arms[i], &reports[1].arms[i]);
+        assert!(same(a.nominal.sigma, n.internal_force.std_vector));
+        assert!(same(a.faulty.sigma, f.internal_force.std_vector));
+        assert!(same(a.faulty.peak, f.internal_force.max_norm));
+        assert!(same(a.nominal.peak_raw, n.internal_force_raw.max_norm));
     }
     assert!(c.nominal.link_faults.is_empty());
     let lt = &c.faulty.link_faults;

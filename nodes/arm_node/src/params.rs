@@ -229,31 +229,12 @@ pub fn validate(s: &dyn ParamSource) -> Result<Tunables, String> {
     })
 }
 
-/// Largest team `object_impedance` supports (the split is built for a fixed size).
-pub const MAX_OBJECT_IMPEDANCE_TEAM: usize = 8;
-
-macro_rules! object_split_for {
-    ($n:expr, $grasps:expr, $desired:expr, $shares:expr, $tol:expr, $i:expr, $($size:literal),*) => {
-        match $n {
-            $($size => {
-                let g: [GraspGeometry; $size] = core::array::from_fn(|j| $grasps[j]);
-                let c: [f64; $size] = core::array::from_fn(|j| $shares[j]);
-                arm_impedances_from_object(&g, $desired, &c, $tol).map(|s| s.arms_object_axes[$i])
-            })*
-            _ => unreachable!("team size checked"),
-        }
-    };
-}
-
 /// This arm's impedance (28) from the desired object impedance (issue 9, item 4): the per-arm block of
 /// `coop_control::object_impedance::arm_impedances_from_object` for the team's grasp points `team.rho`
 /// and shares (`load_share`, equal without it), in object axes, turned into this arm's root axes with
 /// `object_impedance.object_orientation` (`X_b = R_bo X_o R_bo^T`). A refusal names the parameter and the
 /// library's reason (e.g. a rotational stiffness below the grasp-spread bound).
 fn arm_impedance_from_object(s: &dyn ParamSource, n: usize) -> Result<ImpedanceGains, String> {
-    if n > MAX_OBJECT_IMPEDANCE_TEAM {
-        return Err(format!("object_impedance supports teams of up to {MAX_OBJECT_IMPEDANCE_TEAM} arms, got n_arms = {n}"));
-    }
     let index = (s.i64("arm_id").unwrap_or(1) - 1).max(0) as usize;
     if index >= n {
         return Err(format!(
@@ -304,7 +285,8 @@ fn arm_impedance_from_object(s: &dyn ParamSource, n: usize) -> Result<ImpedanceG
         k_t: diag3(&k, 0),
         k_r: diag3(&k, 3),
     };
-    let block = object_split_for!(n, grasps, &desired, shares, tol, index, 1, 2, 3, 4, 5, 6, 7, 8)
+    let block = arm_impedances_from_object(&grasps, &desired, &shares, tol)
+        .map(|s| s.arms_object_axes[index])
         .map_err(|e| {
             let param = match &e {
                 ControlError::BelowGraspSpread { quantity, .. } => match quantity.as_str() {

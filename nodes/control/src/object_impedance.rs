@@ -33,8 +33,8 @@
 use crate::errors::ControlError;
 use crate::grasp::GraspGeometry;
 use crate::impedance::{impedance_stability, Discretisation, ImpedanceGains, StabilityReport};
-use crate::load_distribution::normalised_shares;
 use crate::so3::skew;
+use crate::team::normalised_shares;
 use crate::tuning::rotate_matrix;
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
@@ -93,16 +93,16 @@ fn blockdiag(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix6<f64> {
     x
 }
 
-/// Per-arm impedances realising a desired object impedance.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ArmImpedanceSplit<const N: usize> {
+/// Per-arm impedances realising a desired object impedance (one entry per arm, any number of arms).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmImpedanceSplit {
     /// Normalised shares used.
-    pub shares: [f64; N],
+    pub shares: Vec<f64>,
     /// Arm impedances (28) in their end-effector frames `Sigma_i` (block-diagonal).
-    pub arms: [ImpedanceGains; N],
+    pub arms: Vec<ImpedanceGains>,
     /// The same in object axes (`X_i^o = R_oi X_i R_oi^T`): the stiffness metric of the internal-force
     /// feedback ([`crate::load_distribution::WeightedPseudoInverse::from_stiffness`]).
-    pub arms_object_axes: [ImpedanceGains; N],
+    pub arms_object_axes: Vec<ImpedanceGains>,
     /// Object impedance the arms realise, `sum_i G_i X_i^o G_i^T` (27), with any imposed coupling.
     pub realised: ImpedanceGains,
     /// Grasp spread `Sigma` of `M`, `D`, `K` (the lower bounds on the rotational blocks).
@@ -111,45 +111,40 @@ pub struct ArmImpedanceSplit<const N: usize> {
     pub spread_k: Matrix3<f64>,
 }
 
-impl<const N: usize> ArmImpedanceSplit<N> {
+impl ArmImpedanceSplit {
     /// Stability of every arm's discretised impedance (28) at `ts` (first refusal wins, named by arm).
     pub fn check_stability(
         &self,
         ts: f64,
         scheme: Discretisation,
-    ) -> Result<[StabilityReport; N], ControlError> {
-        let mut out = [StabilityReport {
-            spectral_radius: 0.0,
-        }; N];
-        for i in 0..N {
-            out[i] = impedance_stability(&self.arms[i], ts, scheme).map_err(|e| {
-                ControlError::UnstableImpedance {
+    ) -> Result<Vec<StabilityReport>, ControlError> {
+        self.arms
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                impedance_stability(a, ts, scheme).map_err(|e| ControlError::UnstableImpedance {
                     reason: format!("arm {i}: {e}"),
-                }
-            })?;
-        }
-        Ok(out)
+                })
+            })
+            .collect()
     }
 }
 
 /// Grasp spread `Sigma = sum_i -S(rho_i) A_i S(rho_i)` for per-arm translational blocks `A_i`
 /// (object axes): the rotational impedance they give through the lever arms.
-pub fn grasp_spread<const N: usize>(
-    grasps: &[GraspGeometry; N],
-    translational: &[Matrix3<f64>; N],
-) -> Matrix3<f64> {
+pub fn grasp_spread(grasps: &[GraspGeometry], translational: &[Matrix3<f64>]) -> Matrix3<f64> {
     let mut s = Matrix3::zeros();
-    for i in 0..N {
-        let r = skew(&grasps[i].rho);
-        s -= r * translational[i] * r;
+    for (g, a) in grasps.iter().zip(translational) {
+        let r = skew(&g.rho);
+        s -= r * a * r;
     }
     0.5 * (s + s.transpose())
 }
 
 /// Object impedance (27) composed from arm impedances given in their end-effector frames.
-pub fn compose_object_impedance<const N: usize>(
-    grasps: &[GraspGeometry; N],
-    arms: &[ImpedanceGains; N],
+pub fn compose_object_impedance(
+    grasps: &[GraspGeometry],
+    arms: &[ImpedanceGains],
 ) -> ImpedanceGains {
     crate::tuning::object_impedance(grasps, arms)
 }
@@ -161,19 +156,19 @@ fn check_block(name: &str, x: &Matrix3<f64>) -> Result<(), ControlError> {
     Ok(())
 }
 
-struct Split<const N: usize> {
-    arms_o: [Matrix6<f64>; N],
+struct Split {
+    arms_o: Vec<Matrix6<f64>>,
     spread: Matrix3<f64>,
 }
 
-fn split_one<const N: usize>(
+fn split_one(
     quantity: &str,
-    grasps: &[GraspGeometry; N],
-    c: &[f64; N],
+    grasps: &[GraspGeometry],
+    c: &[f64],
     tt: &Matrix3<f64>,
     rr: &Matrix3<f64>,
     strict: bool,
-) -> Result<Split<N>, ControlError> {
+) -> Result<Split, ControlError> {
     check_block(&format!("object {quantity}_t"), tt)?;
     check_block(&format!("object {quantity}_r"), rr)?;
     let et = tt.symmetric_eigenvalues().min();
@@ -185,7 +180,7 @@ fn split_one<const N: usize>(
             ),
         });
     }
-    let a: [Matrix3<f64>; N] = core::array::from_fn(|i| tt * c[i]);
+    let a: Vec<Matrix3<f64>> = c.iter().map(|ci| tt * *ci).collect();
     let spread = grasp_spread(grasps, &a);
     let rest = rr - spread;
     let rest = 0.5 * (rest + rest.transpose());
@@ -208,25 +203,39 @@ fn split_one<const N: usize>(
             bound: (u.transpose() * spread * u)[0],
         });
     }
-    let arms_o = core::array::from_fn(|i| blockdiag(&a[i], &(rest * c[i])));
+    let arms_o = a
+        .iter()
+        .zip(c)
+        .map(|(ai, ci)| blockdiag(ai, &(rest * *ci)))
+        .collect();
     Ok(Split { arms_o, spread })
 }
 
 /// Per-arm block-diagonal impedances (28) realising the desired object impedance (27) with the
-/// shares `shares` (normalised; `[1.0; N]` for equal shares). `coupling_tolerance` bounds the relative
+/// shares `shares` (one per arm, normalised; `[1.0; N]` for equal shares), for any number of arms. `coupling_tolerance` bounds the relative
 /// translation-rotation coupling `|X_tt S(sum c_i rho_i)| / (|X_tt| max |rho_i|)` block-diagonal arms
 /// impose when the share-weighted grasp centroid is off the centre of mass (module doc). Refuses, with
 /// the reason and the bound, a rotational block below the grasp spread.
-pub fn arm_impedances_from_object<const N: usize>(
-    grasps: &[GraspGeometry; N],
+pub fn arm_impedances_from_object(
+    grasps: &[GraspGeometry],
     desired: &ObjectImpedance,
-    shares: &[f64; N],
+    shares: &[f64],
     coupling_tolerance: f64,
-) -> Result<ArmImpedanceSplit<N>, ControlError> {
-    if N == 0 {
+) -> Result<ArmImpedanceSplit, ControlError> {
+    if grasps.is_empty() {
         return Err(ControlError::Unrealisable {
             reason: "no arms".into(),
         });
+    }
+    if shares.len() != grasps.len() {
+        return Err(ControlError::param(
+            "load_share",
+            format!(
+                "needs one share per arm ({} arms), got {}",
+                grasps.len(),
+                shares.len()
+            ),
+        ));
     }
     if grasps.iter().any(|g| {
         g.rho
@@ -242,8 +251,9 @@ pub fn arm_impedances_from_object<const N: usize>(
             format!("must be finite and >= 0, got {coupling_tolerance}"),
         ));
     }
-    let c = normalised_shares(shares)?;
-    let centroid: Vector3<f64> = (0..N).map(|i| grasps[i].rho * c[i]).sum();
+    let mut c = vec![0.0; shares.len()];
+    normalised_shares(shares, &mut c)?;
+    let centroid: Vector3<f64> = grasps.iter().zip(&c).map(|(g, ci)| g.rho * *ci).sum();
     let max_rho = grasps.iter().map(|g| g.rho.norm()).fold(0.0, f64::max);
     for (q, tt) in [
         ("M", &desired.m_t),
@@ -268,24 +278,30 @@ pub fn arm_impedances_from_object<const N: usize>(
     let m = split_one("M", grasps, &c, &desired.m_t, &desired.m_r, true)?;
     let d = split_one("D", grasps, &c, &desired.d_t, &desired.d_r, false)?;
     let k = split_one("K", grasps, &c, &desired.k_t, &desired.k_r, false)?;
-    let arms_object_axes: [ImpedanceGains; N] = core::array::from_fn(|i| ImpedanceGains {
-        m: m.arms_o[i],
-        d: d.arms_o[i],
-        k: k.arms_o[i],
-    });
-    let arms: [ImpedanceGains; N] = core::array::from_fn(|i| {
-        let r_io = grasps[i].eta.to_rotation_matrix().into_inner().transpose();
-        ImpedanceGains {
-            m: rotate_matrix(&m.arms_o[i], &r_io),
-            d: rotate_matrix(&d.arms_o[i], &r_io),
-            k: rotate_matrix(&k.arms_o[i], &r_io),
-        }
-    });
+    let arms_object_axes: Vec<ImpedanceGains> = (0..grasps.len())
+        .map(|i| ImpedanceGains {
+            m: m.arms_o[i],
+            d: d.arms_o[i],
+            k: k.arms_o[i],
+        })
+        .collect();
+    let arms: Vec<ImpedanceGains> = grasps
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let r_io = g.eta.to_rotation_matrix().into_inner().transpose();
+            ImpedanceGains {
+                m: rotate_matrix(&m.arms_o[i], &r_io),
+                d: rotate_matrix(&d.arms_o[i], &r_io),
+                k: rotate_matrix(&k.arms_o[i], &r_io),
+            }
+        })
+        .collect();
     Ok(ArmImpedanceSplit {
         shares: c,
+        realised: compose_object_impedance(grasps, &arms),
         arms,
         arms_object_axes,
-        realised: compose_object_impedance(grasps, &arms),
         spread_m: m.spread,
         spread_d: d.spread,
         spread_k: k.spread,
@@ -314,7 +330,7 @@ mod tests {
         let split =
             arm_impedances_from_object(&g, &ObjectImpedance::from_gains(&o), &[1.0; 4], 1e-9)
                 .unwrap();
-        for a in split.arms {
+        for a in &split.arms {
             assert!((a.k - ImpedanceGains::paper().k).amax() < 1e-9);
             assert!((a.d - ImpedanceGains::paper().d).amax() < 1e-9);
             assert!((a.m - ImpedanceGains::paper().m).amax() < 1e-9);
@@ -345,7 +361,7 @@ mod tests {
         // translational stiffness in proportion to the shares, block-diagonal in the arm frames
         assert!((split.arms[0].k[(0, 0)] - 240.0).abs() < 1e-9);
         assert!((split.arms[1].k[(0, 0)] - 160.0).abs() < 1e-9);
-        for a in split.arms {
+        for a in &split.arms {
             assert!(a.k.fixed_view::<3, 3>(0, 3).amax() < 1e-12);
         }
         assert!(split
@@ -420,7 +436,7 @@ mod tests {
             });
             let shares = [c[0], c[1], c[2], c4];
             // rotational blocks: the spread plus a margin (always realisable)
-            let cn = normalised_shares(&shares).unwrap();
+            let cn = crate::load_distribution::normalised_shares(&shares).unwrap();
             let a: [Matrix3<f64>; 4] = core::array::from_fn(|i| Matrix3::identity() * kt * cn[i]);
             let spread = grasp_spread(&grasps, &a);
             let mut want = ObjectImpedance::isotropic(20.0, 1.0, kt, 5.0, kt, 5.0);

@@ -41,29 +41,28 @@ pub fn rotate_gains(g: &ImpedanceGains, r: &Matrix3<f64>) -> ImpedanceGains {
     }
 }
 
-fn object_matrix<const N: usize>(
-    grasps: &[GraspGeometry; N],
-    xs: &[Matrix6<f64>; N],
+fn object_matrix(
+    grasps: &[GraspGeometry],
+    arms: &[ImpedanceGains],
+    x: fn(&ImpedanceGains) -> &Matrix6<f64>,
 ) -> Matrix6<f64> {
     let mut out = Matrix6::zeros();
-    for i in 0..N {
-        let r_oi = grasps[i].eta.to_rotation_matrix().into_inner();
-        let g = twist_transformation(&grasps[i].rho);
-        out += g * rotate_matrix(&xs[i], &r_oi) * g.transpose();
+    for (g, a) in grasps.iter().zip(arms) {
+        let r_oi = g.eta.to_rotation_matrix().into_inner();
+        let gi = twist_transformation(&g.rho);
+        out += gi * rotate_matrix(x(a), &r_oi) * gi.transpose();
     }
     out
 }
 
 /// Object impedance (27) realised by the arm impedances (28): `X_o = sum_i G_i R_oi X_i R_oi^T G_i^T`.
 /// Arm gains in their end-effector frames `Sigma_i`, object gains in the object frame at the centre of mass.
-pub fn object_impedance<const N: usize>(
-    grasps: &[GraspGeometry; N],
-    arms: &[ImpedanceGains; N],
-) -> ImpedanceGains {
+/// Any number of arms (`grasps[i]` pairs with `arms[i]`).
+pub fn object_impedance(grasps: &[GraspGeometry], arms: &[ImpedanceGains]) -> ImpedanceGains {
     ImpedanceGains {
-        m: object_matrix(grasps, &core::array::from_fn(|i| arms[i].m)),
-        d: object_matrix(grasps, &core::array::from_fn(|i| arms[i].d)),
-        k: object_matrix(grasps, &core::array::from_fn(|i| arms[i].k)),
+        m: object_matrix(grasps, arms, |a| &a.m),
+        d: object_matrix(grasps, arms, |a| &a.d),
+        k: object_matrix(grasps, arms, |a| &a.k),
     }
 }
 
