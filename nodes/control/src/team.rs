@@ -100,12 +100,7 @@ pub fn external_wrench(
     f: &[Vector6<f64>],
     external: &mut [Vector6<f64>],
 ) -> Result<(), ControlError> {
-    let n = team_size(rho.len(), f.len(), external.len())?;
-    let w = object_wrench(rho, f);
-    for (o, r) in external.iter_mut().zip(rho) {
-        *o = no_squeeze_share(n, r, &w);
-    }
-    Ok(())
+    per_arm(rho, f, external, |n, r, _, w| no_squeeze_share(n, r, w))
 }
 
 /// Internal part (24): `f_int^o = (I - G^dagger G) f^o` with the no-squeeze inverse (25), the per-arm
@@ -118,10 +113,20 @@ pub fn internal_wrench(
     f: &[Vector6<f64>],
     internal: &mut [Vector6<f64>],
 ) -> Result<(), ControlError> {
-    let n = team_size(rho.len(), f.len(), internal.len())?;
+    per_arm(rho, f, internal, internal_of)
+}
+
+/// `out[i] = each(N, rho_i, f_i, G f)` for the team of `rho`, `f` (sizes checked).
+fn per_arm(
+    rho: &[Vector3<f64>],
+    f: &[Vector6<f64>],
+    out: &mut [Vector6<f64>],
+    each: impl Fn(usize, &Vector3<f64>, &Vector6<f64>, &Vector6<f64>) -> Vector6<f64>,
+) -> Result<(), ControlError> {
+    let n = team_size(rho.len(), f.len(), out.len())?;
     let w = object_wrench(rho, f);
-    for ((o, r), fi) in internal.iter_mut().zip(rho).zip(f) {
-        *o = internal_of(n, r, fi, &w);
+    for ((o, r), fi) in out.iter_mut().zip(rho).zip(f) {
+        *o = each(n, r, fi, &w);
     }
     Ok(())
 }
@@ -403,13 +408,11 @@ mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
 
+    /// The paper's grasp points (section IV).
     fn paper_rho() -> Vec<Vector3<f64>> {
-        vec![
-            Vector3::new(0.39, -0.24, 0.0),
-            Vector3::new(0.39, 0.24, 0.0),
-            Vector3::new(-0.39, -0.28, 0.0),
-            Vector3::new(-0.39, 0.28, 0.0),
-        ]
+        [(0.39, -0.24), (0.39, 0.24), (-0.39, -0.28), (-0.39, 0.28)]
+            .map(|(x, y)| Vector3::new(x, y, 0.0))
+            .to_vec()
     }
 
     /// `n` grasp points on a circle of radius 0.5 m, slightly staggered in z.
