@@ -1,6 +1,6 @@
-# Role defaults of every arm_node (paper section IV-B, DESIGN.md section 4). Per-arm values (arm_id,
-# platform, urdf and links, grasp estimate) belong in an experiment variant file (params/paper_*.yaml,
-# sections /armI/arm); the defaults below are arm 1's (robot 1, left arm).
+# Role defaults of every arm_node (paper section IV-B; ARCHITECTURE.md, the experiment as data).
+# Per-arm values (arm_id, platform, urdf and links, grasp estimate) belong in an experiment variant file
+# (params/paper_*.yaml, sections /armI/arm); the defaults below are arm 1's (robot 1, left arm).
 /**:
   ros__parameters:
     mode: lockstep            # lockstep | realtime (read-only)

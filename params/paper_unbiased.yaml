@@ -1,4 +1,5 @@
-# The paper's experiment, unbiased run (section IV-B; DESIGN.md section 4). Team layout: 4 arms, 2 platforms.
+# The paper's experiment, unbiased run (section IV-B; ARCHITECTURE.md, the experiment as data).
+# Team layout: 4 arms, 2 platforms.
 # Start the whole suite with: launch_scripts/team.sh --params params/paper_unbiased.yaml
 # Estimated grasps (rho3 with the paper's sign misprint corrected to -0.39); the TRUE world (same grasps,
 # encoder offsets, arm 4's gripper squeeze, wheel delay/lag) is params/world_paper.yaml.

@@ -1,5 +1,5 @@
-# The TRUE world of the paper's experiment (section IV; DESIGN.md section 4), read by sim_bridge_node
-# (parameter world_file). Format: coop_world::WorldConfig (serde, unknown fields are refused).
+# The TRUE world of the paper's experiment (section IV; ARCHITECTURE.md, the experiment as data), read by
+# sim_bridge_node (parameter world_file). Format: coop_world::WorldConfig (serde, unknown fields are refused).
 # Quaternions (w, x, y, z). Paths: urdf_dir relative to this file.
 #
 # Object: rigid frame 1.20 m x 0.80 m, 3.2 kg, centre of mass at the world origin (x-y) at the grasp height.

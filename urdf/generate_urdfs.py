@@ -3,7 +3,7 @@
 
     python3 urdf/generate_urdfs.py        # rewrites urdf/{lwr4plus,iiwa7,robot1,robot2}.urdf
 
-Kinematics are the public standard-DH parameters (DESIGN.md section 5) written the usual way into URDF:
+Kinematics are the public standard-DH parameters (ARCHITECTURE.md, Arm models) written the usual way into URDF:
 joint i+1 sits at Tz(d_i) Rx(alpha_i) in link i's frame and rotates about its own z axis, so that
 FK(q) = prod_i Rz(q_i) Tz(d_i) Rx(alpha_i) is exactly the DH product. Masses are the public ones; centres of
 mass and inertia tensors are plausible estimates (solid cylinders/boxes with slightly tilted principal axes),

@@ -7,7 +7,7 @@
 //! (34), CLIK (15)) once per step; publishes `joint_reference` (q_r, qdot_r, qddot_r) and `ee_pose`
 //! (x_i, platform frame).
 //!
-//! Protocol (nodes_protocol.md): in `lockstep` step k is computed once when joint_states(k), wrench(k),
+//! Protocol (docs/lockstep_protocol.md): in `lockstep` step k is computed once when joint_states(k), wrench(k),
 //! desired_twist(k) and ee_compensation(k-1) are all there (first step: zero compensation); a resend of
 //! step k's inputs republishes the cached outputs; past steps are dropped, future ones buffered. `ee_pose(k)`
 //! is FK of the measured `q(k)` and goes out as soon as joint_states(k) arrives. In `realtime` each

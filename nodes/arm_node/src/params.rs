@@ -1,4 +1,5 @@
-//! The arm node's ROS 2 parameters (nodes_protocol.md), their validation and the live-tunable set.
+//! The arm node's ROS 2 parameters (docs/lockstep_protocol.md, "The arm node's parameters"), their
+//! validation and the live-tunable set.
 //!
 //! Structural parameters (mode, ts, arm_id, platform, urdf, links) are read-only. Everything else
 //! (grasp estimate, object mass, gravity compensation, impedance (28), CLIK gains, stale timeout, tool)

@@ -1,5 +1,5 @@
 //! Kinematics interface used by the CLIK (15): pose and Jacobian of the end effector, and joint limits.
-//! Implemented by [`DhArm`] (standard Denavit-Hartenberg, analytic; the LWR 4+ of DESIGN.md section 5
+//! Implemented by [`DhArm`] (standard Denavit-Hartenberg, analytic; the LWR 4+ of ARCHITECTURE.md (Arm models)
 //! is [`DhArm::lwr4plus`]) and by [`crate::kinematics::ModelKinematics`] over `coop_model` (URDF).
 //!
 //! Jacobian convention: rows `(linear; angular)`, base-aligned axes at the end-effector origin
@@ -76,7 +76,7 @@ fn dh(a: f64, alpha: f64, d: f64, theta: f64) -> Matrix4<f64> {
 }
 
 impl DhArm<7> {
-    /// KUKA LWR 4+ (DESIGN.md section 5): a = 0, alpha = (+pi/2, -pi/2, -pi/2, +pi/2, +pi/2, -pi/2, 0),
+    /// KUKA LWR 4+ (ARCHITECTURE.md, Arm models): a = 0, alpha = (+pi/2, -pi/2, -pi/2, +pi/2, +pi/2, -pi/2, 0),
     /// d = (0.3105, 0, 0.4, 0, 0.39, 0, 0.078) m, limits +-170/120 deg, speeds 110..184 deg/s.
     pub fn lwr4plus(tool: Isometry3<f64>) -> Self {
         use std::f64::consts::FRAC_PI_2 as H;
@@ -177,7 +177,7 @@ mod tests {
         assert!(x0.translation.vector.norm() > 0.1);
     }
 
-    /// The URDF model (coop_model) agrees with the DESIGN.md DH parameters up to the flange.
+    /// The URDF model (coop_model) agrees with the DH parameters of ARCHITECTURE.md up to the flange.
     #[test]
     fn model_adapter_matches_dh_arm() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/lwr4plus.urdf");

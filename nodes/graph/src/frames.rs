@@ -1,4 +1,4 @@
-//! Frame names (DESIGN.md section 3).
+//! Frame names (ARCHITECTURE.md, Conventions).
 
 pub const WORLD: &str = "world";
 pub const OBJECT: &str = "object";

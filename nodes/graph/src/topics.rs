@@ -1,4 +1,4 @@
-//! Topic names and types (DESIGN.md section 2). Names are templates: `{arm}` is an arm's
+//! Topic names and types (ARCHITECTURE.md, Topic graph). Names are templates: `{arm}` is an arm's
 //! namespace (`arm1`), `{platform}` a platform's (`platform1`), `{robot}` a robot's (`robot1`).
 
 /// QoS preset of a topic, as the runtime maps it onto DDS.

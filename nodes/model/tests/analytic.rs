@@ -185,7 +185,7 @@ fn dh(theta: f64, d: f64, alpha: f64) -> Matrix4<f64> {
     )
 }
 
-/// The flange of both arm URDFs is the standard-DH product of DESIGN.md section 5.
+/// The flange of both arm URDFs is the standard-DH product of ARCHITECTURE.md (Arm models).
 #[test]
 fn arm_flanges_are_the_dh_products() {
     use std::f64::consts::FRAC_PI_2 as H;

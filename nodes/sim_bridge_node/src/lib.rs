@@ -1,7 +1,7 @@
 //! # coop_sim_bridge_node: the simulated world as a ROS 2 node
 //!
 //! Owns a [`coop_world::World`] (the true team: arms on omnidirectional platforms rigidly grasping one object)
-//! and connects it to the node suite with the lockstep protocol of the suite (briefs/nodes_protocol.md):
+//! and connects it to the node suite with the lockstep protocol of the suite (docs/lockstep_protocol.md):
 //!
 //! - at step `k` it publishes `/clock` (t_k = k Ts), per arm `joint_states` (encoder readings, offsets
 //!   included; velocities; commanded torques as efforts) and `wrench` (wrist F/T sensor, frame

@@ -195,7 +195,7 @@ impl WorldConfig {
         PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf"))
     }
 
-    /// The paper's experiment (section IV, DESIGN.md section 4).
+    /// The paper's experiment (section IV; ARCHITECTURE.md, the experiment as data).
     ///
     /// Object: 1.2 m x 0.8 m frame, 3.2 kg, centre of mass at the world origin in x-y at the grasp height
     /// 0.90 m. Robot 1 (`robot1.urdf`, two iiwa7) stands at +x facing -x, robot 2 (`robot2.urdf`, two LWR 4+)
