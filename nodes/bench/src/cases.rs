@@ -16,6 +16,9 @@ pub enum Group {
     Lockstep,
     Realtime,
     Scaling,
+    /// The paper team in lockstep with the recorder as a component of the team's container: what
+    /// recording every message costs.
+    Recording,
 }
 
 impl Group {
@@ -24,6 +27,7 @@ impl Group {
             Group::Lockstep => "lockstep",
             Group::Realtime => "realtime",
             Group::Scaling => "scaling",
+            Group::Recording => "recording",
         }
     }
 }
@@ -43,6 +47,9 @@ pub struct Case {
     pub platforms: usize,
     /// Trajectory time after t_s (the sim bridge's `duration`), s.
     pub duration: f64,
+    /// Record every topic (`team.sh --record`): in the team shape the recorder is a component of the
+    /// container.
+    pub record: bool,
 }
 
 /// Shapes of a deployment (launch_scripts/team.sh --shape).
@@ -104,8 +111,20 @@ pub fn plan(d: Durations, scale_dir: &str) -> Vec<Case> {
             arms: 4,
             platforms: 2,
             duration: d.lockstep,
+            record: false,
         });
     }
+    v.push(Case {
+        name: "recording_paper_team".into(),
+        group: Group::Recording,
+        shape: "team",
+        mode: "lockstep",
+        params: "params/paper_unbiased.yaml".into(),
+        arms: 4,
+        platforms: 2,
+        duration: d.lockstep,
+        record: true,
+    });
     for shape in SHAPES {
         v.push(Case {
             name: format!("realtime_paper_{shape}"),
@@ -116,6 +135,7 @@ pub fn plan(d: Durations, scale_dir: &str) -> Vec<Case> {
             arms: 4,
             platforms: 2,
             duration: d.realtime,
+            record: false,
         });
     }
     for shape in ["team", "process"] {
@@ -132,6 +152,7 @@ pub fn plan(d: Durations, scale_dir: &str) -> Vec<Case> {
                 arms: n,
                 platforms: n / 2,
                 duration: d.scaling,
+                record: false,
             });
         }
     }
@@ -236,6 +257,11 @@ pub fn run_case(
             &["--no-internal-wrench"][..]
         } else {
             &[][..]
+        })
+        .args(if case.record {
+            vec!["--record".into(), logs.join("bag").display().to_string()]
+        } else {
+            vec![]
         })
         .current_dir(&cfg.root)
         .env("ROS_DOMAIN_ID", domain.to_string())
@@ -413,6 +439,27 @@ pub fn run_case(
         "internal_force_node_max_smoothed_n": fmax_smooth,
         "log_dir": logs,
     });
+    if case.record {
+        // the recorder's per-topic counts: published, in the bag
+        match read_json(&logs.join("record_summary.json")) {
+            Some(rs) => {
+                v["recording"] = json!({
+                    "messages": rs["messages"],
+                    "missing": rs["missing"],
+                    "source": rs["source"],
+                    "topics": rs["topics"].as_array().map_or(0, |t| t.len()),
+                });
+                if rs["missing"].as_u64() != Some(0) {
+                    v["ok"] = json!(false);
+                    v["error"] = json!(format!("{} messages missing from the bag", rs["missing"]));
+                }
+            }
+            None => {
+                v["ok"] = json!(false);
+                v["error"] = json!("no record_summary.json");
+            }
+        }
+    }
     if case.mode == "realtime" {
         v["realtime"] = json!({
             "steps": rt.get("steps"),

@@ -133,7 +133,7 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
     };
     let load_before = loadavg();
     let mut groups: serde_json::Map<String, Value> = serde_json::Map::new();
-    for g in ["lockstep", "realtime", "scaling"] {
+    for g in ["lockstep", "recording", "realtime", "scaling"] {
         groups.insert(g.into(), json!([]));
     }
     let all = plan(d, scale_dir);
@@ -219,7 +219,7 @@ fn cmd_run(args: &[String]) -> Result<bool, BenchError> {
     } else {
         true
     };
-    let all_ok = ["lockstep", "realtime", "scaling"]
+    let all_ok = ["lockstep", "recording", "realtime", "scaling"]
         .iter()
         .flat_map(|g| r[*g].as_array().cloned().unwrap_or_default())
         .all(|c| c["ok"].as_bool() == Some(true));

@@ -124,6 +124,22 @@ pub fn goals(r: &Value) -> Value {
         ">= 20x",
         s >= 20.0,
     );
+    if let Some(c) = find(r, "recording", "team", None) {
+        let ratio = num(c, "speed") / speed("team");
+        goal(
+            "issue 20: lockstep speed with the recorder component / without, team shape",
+            ratio,
+            ">= 0.8",
+            ratio >= 0.8,
+        );
+        let missing = c["recording"]["missing"].as_f64().unwrap_or(f64::NAN);
+        goal(
+            "issue 20: messages missing from the bag, team shape, lockstep",
+            missing,
+            "0",
+            missing == 0.0,
+        );
+    }
     let s = find(r, "scaling", "team", Some(16)).map_or(f64::NAN, |c| num(c, "speed"));
     goal(
         "issue 10: lockstep, 16 arms in one container",
@@ -213,9 +229,10 @@ pub fn validate_allowing_failures(r: &Value, may_fail: &[&str]) -> Result<(), Be
     if r["schema"].as_str() != Some(SCHEMA) {
         errs.push(format!("schema is {:?}, expected {SCHEMA:?}", r["schema"]));
     }
-    for group in ["lockstep", "realtime", "scaling"] {
+    for group in ["lockstep", "recording", "realtime", "scaling"] {
         let cs = cases(r, group);
-        if cs.is_empty() {
+        // (the recording case is optional: an older results.json, or --only without it)
+        if cs.is_empty() && group != "recording" {
             errs.push(format!("{group}: no cases"));
         }
         for c in cs {
@@ -370,6 +387,22 @@ pub fn table(r: &Value) -> String {
             c["processes"].as_array().map_or(0, |a| a.len())
         ));
     }
+    for c in cases(r, "recording") {
+        s.push_str(&format!(
+            "| {} + recorder component | {} | {} | {} | {} | {} | {} |\n",
+            shape_cell(c),
+            with_range(c, "speed", format!("{}x", fx(num(c, "speed"), 2)), 1.0, 2),
+            fx(num(c, "cpu_s_per_sim_s"), 3),
+            fx(num(c, "udp_datagrams_per_step"), 1),
+            fx(num(c, "cpu_per_arm"), 3),
+            fx(num(c, "peak_rss_mib_max"), 1),
+            c["processes"].as_array().map_or(0, |a| a.len())
+        ));
+        s.push_str(&format!(
+            "\nRecorded (recorder component, in memory): {} messages on {} topics, {} missing from the bag\n\n",
+            c["recording"]["messages"], c["recording"]["topics"], c["recording"]["missing"]
+        ));
+    }
     s.push_str("\nRealtime 1 kHz, paper team: cycles with every reference on time; sensor-to-reference latency (worst arm)\n\n| shape | on time | late cycles | missed cycles | median us | p99 us | p99.9 us | max us | CPU s / s |\n|---|---|---|---|---|---|---|---|---|\n");
     for c in cases(r, "realtime") {
         let l = &c["latency_worst_arm_us"];
@@ -428,7 +461,7 @@ pub fn table(r: &Value) -> String {
             ));
         }
     }
-    let failed: Vec<&str> = ["lockstep", "realtime", "scaling"]
+    let failed: Vec<&str> = ["lockstep", "recording", "realtime", "scaling"]
         .iter()
         .flat_map(|g| cases(r, g))
         .filter(|c| c["ok"].as_bool() != Some(true))

@@ -70,6 +70,14 @@ fn bench_suite_quick_writes_valid_results() {
             .collect();
         assert_eq!(shapes, ["process", "robot", "team"], "{g}");
     }
+    // the recorded run: the recorder component lost nothing (its speed is a goal, not asserted)
+    let rec = &r["recording"][0];
+    assert_eq!(rec["ok"], true, "{rec}");
+    assert_eq!(rec["recording"]["missing"], 0, "{rec}");
+    assert!(
+        rec["recording"]["messages"].as_u64().unwrap() > 30_000,
+        "{rec}"
+    );
     let arms: Vec<u64> = r["scaling"]
         .as_array()
         .unwrap()
@@ -85,7 +93,13 @@ fn bench_suite_quick_writes_valid_results() {
         }
         assert_eq!(c["latency_us"].as_object().unwrap().len(), 4);
     }
-    for part in ["Lockstep, paper team", "Realtime 1 kHz", "Scaling", "Goals"] {
+    for part in [
+        "Lockstep, paper team",
+        "recorder component",
+        "Realtime 1 kHz",
+        "Scaling",
+        "Goals",
+    ] {
         assert!(stdout.contains(part), "table without '{part}':\n{stdout}");
     }
     // wall time is reported, not asserted (speed is the benchmark's job, not a test's)

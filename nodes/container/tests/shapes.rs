@@ -161,10 +161,24 @@ fn run_shape(shape: &str, domain: u16, duration: &str) -> serde_json::Value {
 }
 
 fn run_shape_with(shape: &str, executor: &str, domain: u16, duration: &str) -> serde_json::Value {
+    run_shape_recorded(shape, executor, domain, duration, false).0
+}
+
+/// As [`run_shape_with`], recording every topic (`--record`) when `record`: also returns the recorder's
+/// per-topic counts (`record_summary.json`).
+fn run_shape_recorded(
+    shape: &str,
+    executor: &str,
+    domain: u16,
+    duration: &str,
+    record: bool,
+) -> (serde_json::Value, Option<serde_json::Value>) {
     let logs = log_dir(&format!("{shape}_{executor}_{domain}"));
-    let out = launcher_with(shape, executor, domain, duration, &logs, 240)
-        .output()
-        .expect("run shape_team.sh");
+    let mut cmd = launcher_with(shape, executor, domain, duration, &logs, 240);
+    if record {
+        cmd.arg("--record").arg(logs.join("bag"));
+    }
+    let out = cmd.output().expect("run shape_team.sh");
     assert!(
         out.status.success(),
         "shape {shape}: {}\n{}\n{}",
@@ -172,7 +186,15 @@ fn run_shape_with(shape: &str, executor: &str, domain: u16, duration: &str) -> s
         String::from_utf8_lossy(&out.stderr),
         logs_text(&logs)
     );
-    summary(&logs)
+    let counts = record.then(|| {
+        let p = logs.join("record_summary.json");
+        serde_json::from_str(
+            &std::fs::read_to_string(&p)
+                .unwrap_or_else(|e| panic!("{}: {e}\n{}", p.display(), logs_text(&logs))),
+        )
+        .unwrap()
+    });
+    (summary(&logs), counts)
 }
 
 /// The bits a run must reproduce: world state hash, last references (hash and values, as printed: the
@@ -199,21 +221,61 @@ fn lockstep_results_are_bit_identical_in_every_shape() {
     let _serial = serial();
     // The containers with either executor (single: one thread per container, the default;
     // threads: a thread per node).
+    // The single-executor runs record every topic (--record: the team shape's recorder is a component of
+    // its container, the others' a process over DDS): recording changes no result, and the bag holds
+    // every message the publishers say they published.
+    let mut recorded = vec![];
     let runs: Vec<(String, serde_json::Value)> = [
-        ("process", "single", 230),
-        ("robot", "single", 231),
-        ("team", "single", 232),
-        ("robot", "threads", 35),
-        ("team", "threads", 36),
+        ("process", "single", 230, true),
+        ("robot", "single", 231, true),
+        ("team", "single", 232, true),
+        ("robot", "threads", 35, false),
+        ("team", "threads", 36, false),
     ]
     .into_iter()
-    .map(|(shape, ex, d)| {
-        (
-            format!("{shape} --executor {ex}"),
-            run_shape_with(shape, ex, d, "1.0"),
-        )
+    .map(|(shape, ex, d, record)| {
+        let (s, counts) = run_shape_recorded(shape, ex, d, "1.0", record);
+        if let Some(c) = counts {
+            recorded.push((shape, s["steps"].as_u64().unwrap(), c));
+        }
+        (format!("{shape} --executor {ex}"), s)
     })
     .collect();
+    for (shape, steps, c) in &recorded {
+        let topic = |name: &str| {
+            c["topics"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|t| t["topic"] == name)
+                .cloned()
+                .unwrap_or_else(|| panic!("shape {shape}: {name} not recorded: {c}"))
+        };
+        eprintln!(
+            "shape {shape}: recorded {} messages ({} recorder), {} missing",
+            c["messages"], c["source"], c["missing"]
+        );
+        // the publishers' counts: one sensor message of each arm per step (and one per resend of a
+        // step, over DDS)
+        for arm in ["arm1", "arm2", "arm3", "arm4"] {
+            for t in ["joint_states", "wrench"] {
+                let t = topic(&format!("/{arm}/{t}"));
+                let published = t["published"].as_u64().unwrap();
+                assert!(published >= *steps, "shape {shape}: {t} ({steps} steps)");
+                if *shape == "team" {
+                    assert_eq!(published, *steps, "shape {shape}: {t}");
+                }
+            }
+        }
+        assert_eq!(
+            c["source"],
+            if *shape == "team" { "container" } else { "dds" }
+        );
+        assert_eq!(
+            c["missing"], 0,
+            "shape {shape}: messages missing from the bag: {c}"
+        );
+    }
     let reference = fingerprint(&runs[0].1);
     assert_eq!(reference["stop_reason"], "duration reached");
     assert!(reference["steps"].as_u64().unwrap() > 1000, "{reference}");

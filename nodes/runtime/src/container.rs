@@ -111,6 +111,15 @@ impl RemoteGate {
         })
     }
 
+    /// Is any reader of another participant known (discovery), that reliable data may still be
+    /// on its way to?
+    fn any_remote_reader(&self, own_prefix: &[u8; 12]) -> bool {
+        self.dp
+            .discovered_readers()
+            .iter()
+            .any(|r| r.reader_proxy.remote_reader_guid.to_bytes()[..12] != own_prefix[..])
+    }
+
     /// A flag that is true while `dds_topic` has a remote reader.
     pub(crate) fn watch(&self, dds_topic: &str) -> Arc<AtomicBool> {
         let now = self
@@ -144,6 +153,8 @@ pub(crate) struct ContainerInner {
     pub(crate) shutdown: Shutdown,
     pub(crate) sim: Arc<SimTime>,
     pub(crate) nodes: Mutex<Vec<String>>,
+    /// Set by the first [`Container::close`]: later closes do not linger again.
+    closed: AtomicBool,
     /// Link-fault injection on what this container takes from DDS (`COOP_LINK_FAULTS`).
     pub(crate) link_faults: Option<LinkFaults>,
     domain_id: u16,
@@ -209,6 +220,7 @@ impl Container {
                 shutdown,
                 sim: Arc::new(SimTime::default()),
                 nodes: Mutex::new(vec![]),
+                closed: AtomicBool::new(false),
                 link_faults: match link_faults {
                     Some(cfg) => LinkFaults::start(cfg)?,
                     None => None,
@@ -266,14 +278,22 @@ impl Container {
     }
 
     /// Ends DDS work: stops the pump, then waits `linger` so reliable writers can deliver
-    /// what is still unacknowledged. Nodes and the participant go when the last handle is
-    /// dropped.
+    /// what is still unacknowledged to readers in other participants. Only the first close
+    /// waits (every node of a container closes it: the sim bridge, the internal wrench node and
+    /// the container itself each used to add their linger), and only while a reader of another
+    /// participant is known (a team alone in its container has nobody to deliver to). Nodes and
+    /// the participant go when the last handle is dropped.
     pub fn close(&self, linger: Duration) {
         self.inner.pump.stop();
+        if self.inner.closed.swap(true, Ordering::AcqRel) {
+            return;
+        }
         if let Some(lf) = &self.inner.link_faults {
             lf.finish(); // prints the counts
         }
-        std::thread::sleep(linger);
+        if self.inner.gate.any_remote_reader(&self.inner.own_prefix) {
+            std::thread::sleep(linger);
+        }
     }
 
     /// Link-fault counts so far, one entry per subscription a rule matched (empty without faults).
