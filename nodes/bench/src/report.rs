@@ -375,9 +375,9 @@ pub fn table(r: &Value) -> String {
         }
     ));
     s.push_str("Lockstep, paper team (4 arms): simulated s per wall s\n\n| shape | speed | CPU s / sim s | UDP datagrams per step | CPU per arm | peak RSS max (MiB) | processes |\n|---|---|---|---|---|---|---|\n");
-    for c in cases(r, "lockstep") {
-        s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} |\n",
+    let lockstep_row = |c: &Value, suffix: &str| {
+        format!(
+            "| {}{suffix} | {} | {} | {} | {} | {} | {} |\n",
             shape_cell(c),
             with_range(c, "speed", format!("{}x", fx(num(c, "speed"), 2)), 1.0, 2),
             fx(num(c, "cpu_s_per_sim_s"), 3),
@@ -385,19 +385,13 @@ pub fn table(r: &Value) -> String {
             fx(num(c, "cpu_per_arm"), 3),
             fx(num(c, "peak_rss_mib_max"), 1),
             c["processes"].as_array().map_or(0, |a| a.len())
-        ));
+        )
+    };
+    for c in cases(r, "lockstep") {
+        s.push_str(&lockstep_row(c, ""));
     }
     for c in cases(r, "recording") {
-        s.push_str(&format!(
-            "| {} + recorder component | {} | {} | {} | {} | {} | {} |\n",
-            shape_cell(c),
-            with_range(c, "speed", format!("{}x", fx(num(c, "speed"), 2)), 1.0, 2),
-            fx(num(c, "cpu_s_per_sim_s"), 3),
-            fx(num(c, "udp_datagrams_per_step"), 1),
-            fx(num(c, "cpu_per_arm"), 3),
-            fx(num(c, "peak_rss_mib_max"), 1),
-            c["processes"].as_array().map_or(0, |a| a.len())
-        ));
+        s.push_str(&lockstep_row(c, " + recorder component"));
         s.push_str(&format!(
             "\nRecorded (recorder component, in memory): {} messages on {} topics, {} missing from the bag\n\n",
             c["recording"]["messages"], c["recording"]["topics"], c["recording"]["missing"]

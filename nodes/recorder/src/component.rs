@@ -23,7 +23,7 @@ use crate::config::RecorderConfig;
 use crate::definitions::Definitions;
 use crate::discovery::profile_of_qos;
 use crate::errors::RecorderError;
-use crate::recorder::{loss_entries, LogFn, RecordSummary, SkippedTopic, TopicSummary};
+use crate::recorder::{loss_entries, open_bag, LogFn, RecordSummary, SkippedTopic, TopicSummary};
 
 /// A recorder running in a container.
 pub struct ContainerRecorder {
@@ -53,13 +53,7 @@ impl ContainerRecorder {
         config: RecorderConfig,
         log: LogFn,
     ) -> Result<ContainerRecorder, RecorderError> {
-        let definitions = Definitions::load_with_ament(&config.msg_paths)?;
-        let bag = BagWriter::create_with(&config.output, config.bag.clone()).map_err(|e| {
-            RecorderError::Bag {
-                dir: config.output.clone(),
-                source: e,
-            }
-        })?;
+        let (definitions, bag) = open_bag(&config)?;
         let selection = config.selection.clone();
         let hub = container.record_tap(TapOptions {
             selects: Box::new(move |t| selection.selects(t)),

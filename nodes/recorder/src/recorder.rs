@@ -317,6 +317,19 @@ fn writer_loop(
     bag.finish()
 }
 
+/// The message definitions (coop_msgs, `msg_paths`, AMENT_PREFIX_PATH) and the new bag of a
+/// recording: an unwritable or non-empty output is an error naming the path.
+pub(crate) fn open_bag(config: &RecorderConfig) -> Result<(Definitions, BagWriter), RecorderError> {
+    let definitions = Definitions::load_with_ament(&config.msg_paths)?;
+    let bag = BagWriter::create_with(&config.output, config.bag.clone()).map_err(|e| {
+        RecorderError::Bag {
+            dir: config.output.clone(),
+            source: e,
+        }
+    })?;
+    Ok((definitions, bag))
+}
+
 impl Recorder {
     /// Creates the bag (an unwritable or non-empty output is an error here, naming the
     /// path) and starts the writer thread. `shutdown` is triggered if writing fails.
@@ -326,13 +339,7 @@ impl Recorder {
         shutdown: Shutdown,
         log: LogFn,
     ) -> Result<Recorder, RecorderError> {
-        let definitions = Definitions::load_with_ament(&config.msg_paths)?;
-        let bag = BagWriter::create_with(&config.output, config.bag.clone()).map_err(|e| {
-            RecorderError::Bag {
-                dir: config.output.clone(),
-                source: e,
-            }
-        })?;
+        let (definitions, bag) = open_bag(&config)?;
         let subscriber = dp
             .create_subscriber(&QosPolicyBuilder::new().build())
             .map_err(RecorderError::dds)?;
