@@ -3,10 +3,14 @@
 # binaries against independent references (rclpy/Fast DDS, Pinocchio, MCAP readers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+echo "[test.sh $(date +%T)] venv"
 bash .ci/setup_venv.sh
 export COOP_VENV="$PWD/.venv"
+echo "[test.sh $(date +%T)] cargo build --release --workspace --bins"
 cargo build --release --workspace --bins
+echo "[test.sh $(date +%T)] cargo test --release --workspace"
 cargo test --release --workspace
 if compgen -G "tests/python/test_*.py" > /dev/null; then
+  echo "[test.sh $(date +%T)] pytest tests/python"
   .venv/bin/python -m pytest -q tests/python
 fi
