@@ -144,11 +144,7 @@ impl ContainerRecorder {
         let never_seen = self
             .config
             .selection
-            .topics
-            .iter()
-            .filter(|t| !sources.iter().any(|s| s.topic() == t.as_str()))
-            .cloned()
-            .collect();
+            .never_seen(|t| sources.iter().any(|s| s.topic() == t));
         let summary = RecordSummary {
             metadata: written.metadata,
             topics,

@@ -96,6 +96,11 @@ pub struct Selection {
 }
 
 impl Selection {
+    /// The explicitly requested topics that `seen` says never appeared.
+    pub fn never_seen(&self, seen: impl Fn(&str) -> bool) -> Vec<String> {
+        self.topics.iter().filter(|t| !seen(t)).cloned().collect()
+    }
+
     /// Whether `topic` (absolute ROS name) is to be recorded.
     pub fn selects(&self, topic: &str) -> bool {
         if self.topics.iter().any(|t| t == topic) {

@@ -469,14 +469,7 @@ impl Recorder {
             .map(|r| r.topic.as_str())
             .chain(self.skipped.keys().map(|s| s.as_str()))
             .collect();
-        let never_seen = self
-            .config
-            .selection
-            .topics
-            .iter()
-            .filter(|t| !seen.contains(t.as_str()))
-            .cloned()
-            .collect();
+        let never_seen = self.config.selection.never_seen(|t| seen.contains(t));
         let summary = RecordSummary {
             topics,
             skipped: self.skipped.values().cloned().collect(),
