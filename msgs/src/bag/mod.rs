@@ -40,7 +40,7 @@ pub enum Compression {
     Lz4,
 }
 
-/// Writer options; `Default` is what rosbag2's MCAP plugin uses (zstd, 768 KiB chunks) plus a
+/// Writer options; `Default` is what rosbag2's MCAP plugin uses (zstd level 1, 768 KiB chunks) plus a
 /// 1 s flush interval.
 #[derive(Clone, Debug)]
 pub struct BagOptions {
@@ -126,6 +126,16 @@ impl BagWriter {
                 " (mcap-rs)"
             ))
             .compression(compression)
+            // zstd level 1: what rosbag2's MCAP plugin writes (mcap's C++ writer maps
+            // `CompressionLevel::Default` to zstd level 1; mcap-rs's 0 would mean zstd's own 3)
+            .compression_level(match options.compression {
+                Compression::Zstd => 1,
+                _ => 0,
+            })
+            // compress on the writer's own thread: mcap's default starts one zstd worker per
+            // physical CPU, and on a 2-core machine those took the control loop's core (the
+            // recorder component cost the team 38 % of its lockstep speed, most of it there)
+            .compression_threads(0)
             .chunk_size(Some(options.chunk_size))
             .use_chunks(true)
             // chunks are built in memory and written whole: a kill never leaves a chunk

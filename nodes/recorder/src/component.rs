@@ -191,6 +191,16 @@ fn write_loop(
     stop: &AtomicBool,
     definitions: &Definitions,
 ) -> Result<Written, BagError> {
+    // however the loop ends (finished, or a write error), no publisher waits for it any more
+    struct CloseTaps<'a>(&'a RecordHub);
+    impl Drop for CloseTaps<'_> {
+        fn drop(&mut self) {
+            for s in self.0.sources() {
+                s.close();
+            }
+        }
+    }
+    let _close = CloseTaps(hub);
     let mut channels: Vec<Channel> = vec![];
     let mut skipped = vec![];
     let mut buf = Vec::with_capacity(4096);

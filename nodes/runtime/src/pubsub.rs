@@ -475,7 +475,7 @@ impl LocalRegistry {
         if !hub.selects(topic) {
             return;
         }
-        let tap = hub.tap_for(topic, qos, bus.pool(), bus.record.get());
+        let tap = hub.tap_for(topic, qos, bus.record.get());
         let _ = bus.record.set(tap);
     }
 
