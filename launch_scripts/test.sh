@@ -8,8 +8,12 @@ bash .ci/setup_venv.sh
 export COOP_VENV="$PWD/.venv"
 echo "[test.sh $(date +%T)] cargo build --release --workspace --bins"
 cargo build --release --workspace --bins
-echo "[test.sh $(date +%T)] cargo test --release --workspace"
-cargo test --release --workspace
+# unit and integration tests; the examples are left out here (clippy --all-targets compiles them in
+# CI) and the doc tests run on their own below
+echo "[test.sh $(date +%T)] cargo test --release --workspace --lib --bins --tests"
+cargo test --release --workspace --lib --bins --tests
+echo "[test.sh $(date +%T)] cargo test --release --workspace --doc"
+cargo test --release --workspace --doc
 if compgen -G "tests/python/test_*.py" > /dev/null; then
   echo "[test.sh $(date +%T)] pytest tests/python"
   .venv/bin/python -m pytest -q tests/python

@@ -1,4 +1,4 @@
-"""Independent numpy reference for coop_control (used by nodes/control/tests/python_reference.rs).
+"""Independent numpy reference for coop_control (used by nodes/control/tests/integration/python_reference.rs).
 
 Reads a JSON job on stdin, writes JSON results on stdout:
 - impedance: exact zero-order-hold discretisation of M x'' + D x' + K x = u at Ts, computed here by

@@ -1,4 +1,4 @@
-"""rclpy (Fast DDS) bad-input injector for tests/tests/faults.rs.
+"""rclpy (Fast DDS) bad-input injector for tests/tests/integration/faults.rs.
 
 Joins a running team, waits until /clock runs (the team is past step 0), then for --seconds (wall) publishes
 bad messages on the team's real topics at --rate Hz, each kind stamped at the latest /clock time (so that it

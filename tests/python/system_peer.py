@@ -1,4 +1,4 @@
-"""rclpy (Fast DDS) peer for the whole-system tests (tests/tests/system.rs).
+"""rclpy (Fast DDS) peer for the whole-system tests (tests/tests/integration/system.rs).
 
 Joins the running team's domain, waits (bounded) until the expected nodes are in the graph and one wrench and
 one joint reference of every listed arm were received, and prints one JSON object on stdout: the node graph,

@@ -52,7 +52,7 @@
 //! wrench, `e + K_i xi_i + D_i xi_dot_i` in object axes
 //! ([`crate::internal_force_feedback::InternalForceFeedbackState::relieved_wrench`] rotated by
 //! `R_bo^T`): the estimator then converges as without the feedback, and `xi` returns to zero once the
-//! estimate is right. Measured on the 5 m straight transport with a 5 deg bias (tests/team_options.rs,
+//! estimate is right. Measured on the 5 m straight transport with a 5 deg bias (tests/integration/team_options.rs,
 //! k_I = 0.5 / 2 1/s): within 0.5 deg after 1.2 / 1.2 s with `e + K xi + D xi_dot` (path error 2 mm),
 //! 1.3 / 12.3 s with `e + K xi`; with `e` alone the estimate stays 0.40 / 1.26 deg off and the object
 //! path error reaches 24 / 46 mm.

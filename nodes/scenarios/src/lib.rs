@@ -689,7 +689,7 @@ pub fn report_lines(off: Option<&Summary>, on: Option<&Summary>) -> Vec<Line> {
                 let f = move |s: &Summary| s.arms.get(i).map(|a| -a.measured_end[2]);
                 // on (shares + feedback to the distribution's internal part): within 1 N; off (the
                 // shares in the gravity compensation only, the paper's kinematic errors uncorrected):
-                // within 2.5 N, as tests/tests/scenarios.rs
+                // within 2.5 N, as tests/tests/integration/scenarios.rs
                 let ok = |x: f64, tol: f64| (x - want).abs() <= tol;
                 v.push(line(
                     &sc,

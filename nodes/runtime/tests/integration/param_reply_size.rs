@@ -14,7 +14,7 @@
 //! to one UDP datagram (~64 KB) go unfragmented. Replies larger than that still fragment
 //! (not reached by any node of the suite: an arm node's full dump is about 4 kB).
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Stdio};
 use std::time::Duration;

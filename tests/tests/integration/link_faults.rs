@@ -4,7 +4,7 @@
 //! starts through the lossy /team/status, the counts of every container match the configured rates, and the
 //! bag is valid for independent readers. ROS domain 90.
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Stdio};
 use std::time::Duration;

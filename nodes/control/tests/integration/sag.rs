@@ -2,7 +2,7 @@
 //! (12)-(13), grasp springs, object) closed with `arm_step` of every arm in a test loop, the way the
 //! sim bridge and the arm nodes run it in lockstep (reference k applied in world step k, the arm state
 //! started from the first measured joint state, as arm_node does). Run with
-//! `cargo test -p coop_control --release --test sag -- --nocapture` to see the numbers.
+//! `cargo test -p coop_control --release --test integration sag -- --nocapture` to see the numbers.
 
 #![allow(clippy::needless_range_loop)]
 

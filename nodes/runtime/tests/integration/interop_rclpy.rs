@@ -2,7 +2,7 @@
 //! Fast DDS: topics both ways, the node graph, the parameter services as `ros2 param`
 //! uses them, /rosout, start-up errors and signals. Every wait is bounded.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

@@ -2,7 +2,7 @@
 //! participant, keep-last queues, latched topics, select over several inputs, parameters
 //! on the read path, sim time from an in-process /clock, DDS between two containers.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

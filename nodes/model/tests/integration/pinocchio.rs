@@ -3,7 +3,7 @@
 //! max(1, |reference|)). Covers both arm types, an arm chain cut out of robot2.urdf, the full two-arm
 //! tree of robot2.urdf, and the `coop-model` binary.
 
-mod common;
+use crate::common;
 
 use common::*;
 use coop_model::{

@@ -3,7 +3,7 @@
 //! wait, exactly counted when it drops. Bags are read back by the Python `mcap` +
 //! `mcap-ros2-support` and `rosbags` readers (tests/python/recorder_check.py). Domains 230-231.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::time::Duration;

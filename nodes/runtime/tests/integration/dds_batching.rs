@@ -9,7 +9,7 @@
 //!
 //! ROS_DOMAIN_ID 85 (fixed, this test only).
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

@@ -6,7 +6,7 @@
 //! Two containers of this process over loopback, ROS_DOMAIN_ID 23 (fixed, this file only; the two tests
 //! use topics of their own).
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

@@ -5,7 +5,7 @@
 //! Fourteen containers in one domain; a publisher in the last and a subscription in the one before it.
 //! ROS_DOMAIN_ID 57 (fixed, this test only).
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

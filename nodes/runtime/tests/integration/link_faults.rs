@@ -103,7 +103,7 @@ fn median(mut v: Vec<Duration>) -> Duration {
 
 #[test]
 fn loss_and_delay_at_the_configured_rates() {
-    let domain = 84;
+    let domain = 93;
     // the publisher's container has faults too: they must not touch its in-memory subscriber
     let a = container(domain, Some("/lf/*:loss=0.5"));
     let b = container(domain, Some("/lf/a:loss=0.05,delay=5ms,jitter=1ms;seed=3"));
@@ -201,7 +201,7 @@ fn loss_and_delay_at_the_configured_rates() {
 
 #[test]
 fn swaps_are_seen_by_the_subscriber_and_counted_exactly() {
-    let domain = 85;
+    let domain = 94;
     let a = container(domain, None);
     let b = container(domain, Some("/lf/r:reorder=0.1;seed=11"));
     let p = a
@@ -238,7 +238,7 @@ fn swaps_are_seen_by_the_subscriber_and_counted_exactly() {
 
 #[test]
 fn the_same_seed_drops_the_same_messages() {
-    let domain = 86;
+    let domain = 95;
     let a = container(domain, None);
     let rules = |seed: u32| format!("/lf/s:loss=0.2;seed={seed}");
     let (r1, r2, r3) = (rules(5), rules(5), rules(6));

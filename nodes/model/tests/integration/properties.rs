@@ -2,7 +2,7 @@
 //! ABA(RNEA(a)) = a, RNEA = M a + nle, nle - g = C(q, v) v from the Christoffel symbols of CRBA's M(q),
 //! and the frame Jacobian against finite differences of FK.
 
-mod common;
+use crate::common;
 
 use coop_model::{
     aba, crba, frame_jacobian, frame_placement, gravity_torque, nonlinear_effects, rnea, Data,

@@ -5,7 +5,7 @@
 //! team.sh (which stops everyone when one node ends). ROS domains 190-199, one team at a time.
 //! Needs the node binaries and recorder_node (`cargo build --release --bins`) and the venv.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};

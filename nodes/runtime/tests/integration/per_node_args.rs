@@ -1,7 +1,7 @@
 //! Composition: each node of one container with its own ROS arguments (namespace, name,
 //! remaps, parameter files, `-p`), on top of the container's global ones.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 

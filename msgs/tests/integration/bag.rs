@@ -1,7 +1,7 @@
 //! The bag writer against two independent readers (Python `mcap` + `mcap-ros2-support`, and
 //! `rosbags`), plus crash behaviour: copies taken mid-write, a SIGKILLed writer, a full disk.
 
-mod common;
+use crate::common;
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -579,7 +579,7 @@ fn spawn_child(mode: &str, dir: &Path, shell_prefix: Option<&str>) -> std::proce
     cmd.args([
         "--ignored",
         "--exact",
-        "child_writer",
+        "bag::child_writer",
         "--nocapture",
         "--test-threads=1",
     ])

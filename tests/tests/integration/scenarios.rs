@@ -4,7 +4,7 @@
 //! internal-force feedback keeps the load shares, and a push deflects the object the same with and without
 //! the feedback. One ROS domain per scenario (78-83); serialised (whole teams on 2 cores).
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Stdio};
 use std::time::Duration;

@@ -4,7 +4,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 
 use coop_model::{forward_kinematics, frame_jacobian, frame_placement, Data, Model};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};

@@ -1,10 +1,10 @@
-//! Closed-loop checks of the issue-9 components on a simulated rigid object (tests/common/team.rs):
+//! Closed-loop checks of the issue-9 components on a simulated rigid object (tests/integration/common/team.rs):
 //! grasp estimation (orientation bias, grasp-point offset, reference arm), internal-force feedback
 //! (push deflection unchanged, bias stress removed), load shares (feedback keeps them).
-//! Each test prints its measured figures (`cargo test -p coop_control --release --test team_options --
+//! Each test prints its measured figures (`cargo test -p coop_control --release --test integration team_options --
 //! --nocapture`).
 
-mod common;
+use crate::common;
 
 // The closed-loop runs simulate 10-50 s at 1 kHz several times each: seconds in release (how CI runs
 // them: launch_scripts/test.sh), many minutes unoptimised. Unoptimised builds skip them.

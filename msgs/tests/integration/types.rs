@@ -1,7 +1,7 @@
 //! Every message type against the official ROS 2 Jazzy interface files, its definition text,
 //! its RIHS01 hash, CDR round trips, and an independent Python decoder (mcap_ros2 + rosbags).
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::process::Command;

@@ -2,7 +2,7 @@
 //! per test (160-199). Needs the five node binaries (`cargo build --release --bins`) and, for the rclpy peer,
 //! the venv (COOP_VENV or <root>/.venv).
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Stdio};
 use std::time::Duration;

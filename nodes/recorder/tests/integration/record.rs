@@ -3,7 +3,7 @@
 //! output errors. Bags are read back by the Python `mcap` + `mcap-ros2-support` and `rosbags`
 //! readers (tests/python/recorder_check.py).
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -428,21 +428,32 @@ fn sigkill_leaves_flushed_chunks_readable() {
     let sent = publish_until(publisher, Arc::new(AtomicBool::new(false)), 1500)
         .join()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(2500));
+    let file = bag.join(format!(
+        "{}_0.mcap",
+        bag.file_name().unwrap().to_str().unwrap()
+    ));
+    let want =
+        json!({"topics": {"/arm3/wrench": topic_spec(&sent, "exact", "reliable", "volatile")}});
+    // kill once the flushed chunks hold every message (the flush interval is 1 s; a loaded
+    // machine may take longer to deliver and flush them: wait for it, not for a fixed time)
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        std::thread::sleep(Duration::from_millis(1000));
+        if file.exists() && check_bag("stream", &file, &want)["ok"] == Value::Bool(true) {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the recorder did not flush all {} messages within 60 s",
+            sent.len()
+        );
+    }
     rec.signal("-KILL");
     let code = rec.wait_exit(EXIT_TIMEOUT);
     let log = rec.stderr_text();
     assert!(code.is_some_and(|s| s.code().is_none()), "killed: {code:?}");
     assert!(!bag.join("metadata.yaml").exists());
-    let file = bag.join(format!(
-        "{}_0.mcap",
-        bag.file_name().unwrap().to_str().unwrap()
-    ));
-    let res = check_bag(
-        "stream",
-        &file,
-        &json!({"topics": {"/arm3/wrench": topic_spec(&sent, "exact", "reliable", "volatile")}}),
-    );
+    let res = check_bag("stream", &file, &want);
     assert_ok(&res, &log);
     assert!(
         res["stream_error"].is_string(),

@@ -1,7 +1,7 @@
 //! Closed-form cases: a pendulum, a prismatic axis, the two-link planar arm (Spong, Hutchinson,
 //! Vidyasagar, "Robot Modeling and Control", section 7.4.1), and the DH product of the LWR 4+.
 
-mod common;
+use crate::common;
 
 use coop_model::{
     aba, crba, frame_jacobian, frame_placement, gravity_torque, nonlinear_effects, rnea, Data,

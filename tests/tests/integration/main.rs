@@ -1,0 +1,12 @@
+//! The system tests: the architecture's documents, faults, link faults, scenarios, whole-system runs.
+//!
+//! One test binary for the files beside this one (one link and one copy of the shared code
+//! instead of one per file; CI builds every test binary). Each file is a module and keeps its own
+//! ROS domains.
+
+mod architecture;
+mod common;
+mod faults;
+mod link_faults;
+mod scenarios;
+mod system;
