@@ -25,11 +25,10 @@ pub mod kinematics;
 pub mod node;
 pub mod options;
 pub mod params;
-pub mod steps;
 
 pub use kinematics::{ModelKinematics, ARM_DOF};
-pub use node::{ArmNode, DropCounters};
-pub use params::{declare, Mode, Tunables};
+pub use node::ArmNode;
+pub use params::{declare, Tunables};
 
 /// Default node name (`-r __node:=` renames it).
 pub const DEFAULT_NAME: &str = "arm";

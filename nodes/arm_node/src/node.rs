@@ -13,7 +13,6 @@ use coop_msgs::geometry_msgs::{
     Point, Pose, PoseStamped, Quaternion as QuatMsg, TwistStamped, WrenchStamped,
 };
 use coop_msgs::sensor_msgs::JointState;
-use coop_msgs::std_msgs::Header;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use coop_runtime::params::ParamStore;
 use coop_runtime::{
@@ -24,65 +23,55 @@ use crossbeam_channel::{bounded, Sender};
 use nalgebra::{Isometry3, SVector, Vector6};
 
 use crate::kinematics::{ModelKinematics, ARM_DOF};
-use crate::params::{validate, Mode, Tunables};
-use crate::steps::{stamp_of, step_of, ts_nanos, StepRing};
+use crate::params::{validate, Tunables};
 use crate::NodeError;
+use coop_lockstep::{diagnostics, DropTable, Mode, StepClass, StepClock, StepRing};
 
-/// Why inputs were dropped (counted; reported by the throttled log).
-#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
-pub struct DropCounters {
-    pub joint_state_non_finite: u64,
-    pub joint_state_length: u64,
-    pub joint_state_names: u64,
-    pub wrench_non_finite: u64,
-    pub twist_non_finite: u64,
-    pub compensation_non_finite: u64,
-    pub past_step: u64,
-    pub held_steps: u64,
-    pub output_non_finite: u64,
+/// The arm's drop counters: indices into its [`DropTable`] ([`ArmNode::drops`]), in the order of its
+/// diagnostics. Part of the total ("dropped total", the bad inputs): malformed or off-grid inputs; listed
+/// aside: past steps, held steps and held non-finite outputs.
+pub mod drop {
+    pub const JOINT_STATE_NON_FINITE: usize = 0;
+    pub const JOINT_STATE_LENGTH: usize = 1;
+    pub const JOINT_STATE_NAMES: usize = 2;
     /// Joint states off this node's step grid (stamp not a multiple of `ts`) or skipping steps in lockstep.
-    pub joint_state_off_grid: u64,
-    /// Desired twists / compensations older than the last computed step (realtime: out of order).
-    pub twist_past_step: u64,
-    pub compensation_past_step: u64,
+    pub const JOINT_STATE_OFF_GRID: usize = 3;
+    pub const WRENCH_NON_FINITE: usize = 4;
+    pub const TWIST_NON_FINITE: usize = 5;
+    /// Desired twists older than the last computed step (realtime: out of order).
+    pub const TWIST_PAST_STEP: usize = 6;
+    pub const COMPENSATION_NON_FINITE: usize = 7;
+    /// Compensations older than the step before the last computed one (realtime: out of order).
+    pub const COMPENSATION_PAST_STEP: usize = 8;
+    /// Joint states and wrenches of a step older than the last computed one.
+    pub const PAST_STEP: usize = 9;
+    pub const HELD_STEPS: usize = 10;
+    pub const OUTPUT_NON_FINITE: usize = 11;
 }
 
-impl DropCounters {
-    pub fn bad_inputs(&self) -> u64 {
-        self.joint_state_non_finite
-            + self.joint_state_length
-            + self.joint_state_names
-            + self.wrench_non_finite
-            + self.twist_non_finite
-            + self.compensation_non_finite
-            + self.joint_state_off_grid
-    }
-
-    /// (topic, reason, count) of every counter, for /diagnostics.
-    pub fn entries(&self, platform: &str) -> [(String, &'static str, u64); 12] {
-        let js = own_topic(topics::joint_states);
-        let wr = own_topic(topics::wrench);
-        let tw = topics::OBJECT_DESIRED_TWIST.to_string();
-        let comp = topics::ee_compensation(platform);
-        [
-            (js.clone(), "non-finite", self.joint_state_non_finite),
-            (js.clone(), "wrong length", self.joint_state_length),
-            (js.clone(), "unknown joint names", self.joint_state_names),
-            (js.clone(), "off the step grid", self.joint_state_off_grid),
-            (wr, "non-finite", self.wrench_non_finite),
-            (tw.clone(), "non-finite", self.twist_non_finite),
-            (tw, "past step", self.twist_past_step),
-            (comp.clone(), "non-finite", self.compensation_non_finite),
-            (comp, "past step", self.compensation_past_step),
-            (js, "past step (joint_states/wrench)", self.past_step),
-            ("joint_reference".into(), "held steps", self.held_steps),
-            (
-                "joint_reference".into(),
-                "non-finite output held",
-                self.output_non_finite,
-            ),
-        ]
-    }
+/// The arm's counters (module [`drop`]) of its topics.
+fn drop_table(platform: &str) -> DropTable {
+    let js = own_topic(topics::joint_states);
+    let wr = own_topic(topics::wrench);
+    let tw = topics::OBJECT_DESIRED_TWIST;
+    let comp = topics::ee_compensation(platform);
+    let mut d = DropTable::with_capacity(12);
+    let ids = [
+        d.register(&js, "non-finite"),
+        d.register(&js, "wrong length"),
+        d.register(&js, "unknown joint names"),
+        d.register(&js, "off the step grid"),
+        d.register(&wr, "non-finite"),
+        d.register(tw, "non-finite"),
+        d.register_aside(tw, "past step"),
+        d.register(&comp, "non-finite"),
+        d.register_aside(&comp, "past step"),
+        d.register_aside(&js, "past step (joint_states/wrench)"),
+        d.register_aside("joint_reference", "held steps"),
+        d.register_aside("joint_reference", "non-finite output held"),
+    ];
+    debug_assert_eq!(ids, std::array::from_fn::<usize, 12, _>(|i| i));
+    d
 }
 
 /// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
@@ -169,7 +158,7 @@ struct Cached {
 pub struct ArmNode {
     node: NodeHandle,
     mode: Mode,
-    ts_ns: i64,
+    clock: StepClock,
     platform: String,
     kin: ModelKinematics,
     params: ArmParams<ARM_DOF>,
@@ -195,8 +184,9 @@ pub struct ArmNode {
     /// Since when no input arrived (the 100 ms waiting report and stale check).
     quiet_since: std::time::Instant,
     last: Option<Cached>,
-    counters: DropCounters,
-    reported: DropCounters,
+    drops: DropTable,
+    /// (bad inputs, non-finite outputs) at the last drop report.
+    reported: (u64, u64),
     drop_log: std::sync::atomic::AtomicI64,
     diag_pub: Publisher<coop_msgs::diagnostic_msgs::DiagnosticArray>,
     last_diag: std::time::Instant,
@@ -335,7 +325,8 @@ impl ArmNode {
             node.fully_qualified_name()
         );
         Ok(ArmNode {
-            ts_ns: ts_nanos(ts),
+            drops: drop_table(&platform),
+            clock: StepClock::from_secs(ts),
             mode,
             platform,
             stale_timeout: t.stale_timeout,
@@ -359,8 +350,7 @@ impl ArmNode {
             quiet_since: std::time::Instant::now(),
             opts,
             last: None,
-            counters: DropCounters::default(),
-            reported: DropCounters::default(),
+            reported: (0, 0),
             drop_log: std::sync::atomic::AtomicI64::new(coop_runtime::logging::THROTTLE_INIT),
             diag_pub,
             last_diag: std::time::Instant::now(),
@@ -372,9 +362,9 @@ impl ArmNode {
         })
     }
 
-    /// Inputs dropped so far.
-    pub fn counters(&self) -> DropCounters {
-        self.counters
+    /// Inputs dropped so far, per topic and reason (indices in [`drop`]).
+    pub fn drops(&self) -> &DropTable {
+        &self.drops
     }
 
     /// Loops until shutdown ([`spin_alone`] over [`Spin::spin_once`]).
@@ -406,57 +396,32 @@ impl ArmNode {
 
     /// The 1 Hz DiagnosticArray: counters per topic and reason, holding or not.
     fn publish_diagnostics(&mut self) {
-        use coop_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
         self.last_diag = std::time::Instant::now();
-        let c = self.counters;
-        let mut values: Vec<KeyValue> = c
-            .entries(&self.platform)
-            .iter()
-            .map(|(t, r, n)| KeyValue {
-                key: format!("dropped {t} {r}"),
-                value: n.to_string(),
-            })
-            .collect();
-        values.push(KeyValue {
-            key: "dropped total".into(),
-            value: c.bad_inputs().to_string(),
-        });
-        values.push(KeyValue {
-            key: "last step".into(),
-            value: self.last_step().unwrap_or(-1).to_string(),
-        });
+        let last = self.last_step();
+        let mut extra = vec![("last step".to_string(), last.unwrap_or(-1).to_string())];
         // the grasp estimator's state (options.rs): what the converged flag of /{arm}/grasp_estimate means
         if let Some((phase, res_deg, res_m)) = self.opts.estimator_status() {
-            values.push(KeyValue {
-                key: "grasp_estimation phase".into(),
-                value: phase.name().into(),
-            });
-            values.push(KeyValue {
-                key: "grasp_estimation resolution".into(),
-                value: format!("{res_deg:.3} deg, {:.2} cm", res_m * 100.0),
-            });
+            extra.push(("grasp_estimation phase".into(), phase.name().into()));
+            extra.push((
+                "grasp_estimation resolution".into(),
+                format!("{res_deg:.3} deg, {:.2} cm", res_m * 100.0),
+            ));
         }
         let (level, message) = match &self.holding {
-            Some(why) => (DiagnosticStatus::WARN, format!("HOLDING: {why}")),
-            None if c.bad_inputs() > 0 => (
-                DiagnosticStatus::WARN,
-                "running; inputs dropped".to_string(),
+            Some(why) => (
+                coop_msgs::diagnostic_msgs::DiagnosticStatus::WARN,
+                format!("HOLDING: {why}"),
             ),
-            None => (DiagnosticStatus::OK, "running".to_string()),
+            None => diagnostics::running(&self.drops),
         };
-        let msg = DiagnosticArray {
-            header: Header {
-                stamp: stamp_of(self.last_step().unwrap_or(0), self.ts_ns),
-                frame_id: String::new(),
-            },
-            status: vec![DiagnosticStatus {
-                level,
-                name: self.node.fully_qualified_name().to_string(),
-                message,
-                hardware_id: String::new(),
-                values,
-            }],
-        };
+        let msg = diagnostics::diagnostic_array(
+            self.node.fully_qualified_name(),
+            self.clock.stamp_of(last.unwrap_or(0)),
+            level,
+            message,
+            &self.drops,
+            extra,
+        );
         if let Err(e) = self.diag_pub.publish(msg) {
             coop_runtime::log_error!(self.node.logger(), "diagnostics: {e}");
         }
@@ -466,26 +431,26 @@ impl ArmNode {
     /// Err after OFF_GRID_LIMIT consecutive ones: this node's `ts` is not the sim bridge's.
     fn check_grid(&mut self, m: &JointState, k: i64) -> Result<bool, NodeError> {
         let ns = m.header.stamp.to_nanos();
-        let off = ns.rem_euclid(self.ts_ns) != 0;
+        let off = !self.clock.on_grid(ns);
         let gap = self.mode == Mode::Lockstep && self.last_js_step.is_some_and(|l| k > l + 1);
         if !off && !gap {
             self.off_grid_run = 0;
             self.last_js_step = Some(self.last_js_step.map_or(k, |l| l.max(k)));
             return Ok(true);
         }
-        self.counters.joint_state_off_grid += 1;
+        self.drops.add(drop::JOINT_STATE_OFF_GRID);
         self.off_grid_run += 1;
         if self.off_grid_run >= OFF_GRID_LIMIT {
             let what = if off {
                 format!(
                     "joint_states stamped {ns} ns are not multiples of ts = {} ns",
-                    self.ts_ns
+                    self.clock.ts_ns()
                 )
             } else {
                 format!(
                     "lockstep joint_states jump from step {} to step {k} (of ts = {} ns)",
                     self.last_js_step.unwrap_or(-1),
-                    self.ts_ns
+                    self.clock.ts_ns()
                 )
             };
             return Err(NodeError::Config {
@@ -519,17 +484,17 @@ impl ArmNode {
         self.last.as_ref().map(|c| c.step)
     }
 
-    /// Republishes the cached outputs when a resend of the computed step arrives; true if `k` is
-    /// not new (already computed or in the past).
+    /// Republishes the cached outputs when a resend of the computed step arrives ([`StepClass`]); true
+    /// if `k` is not new (already computed or in the past).
     fn old_step(&mut self, k: i64) -> Result<bool, NodeError> {
-        match &self.last {
-            Some(c) if c.step == k => {
+        match (StepClass::of(k, self.last_step()), &self.last) {
+            (StepClass::Duplicate, Some(c)) => {
                 self.ref_pub.publish_from(&c.reference)?;
                 self.pose_pub.publish_from(&c.ee_pose)?;
                 Ok(true)
             }
-            Some(c) if k < c.step => {
-                self.counters.past_step += 1;
+            (StepClass::Past, _) => {
+                self.drops.add(drop::PAST_STEP);
                 Ok(true)
             }
             _ => Ok(false),
@@ -540,19 +505,19 @@ impl ArmNode {
     /// reused) with the end-effector pose of `q` at step `k`.
     fn fill_ee_pose(&mut self, msg: &mut PoseStamped, k: i64, q: &[f64; ARM_DOF]) {
         let x = self.params.base_in_platform * self.kin.pose(&SVector::from(*q));
-        msg.header.stamp = stamp_of(k, self.ts_ns);
+        msg.header.stamp = self.clock.stamp_of(k);
         msg.header.frame_id.clone_from(&self.platform);
         msg.pose = pose_msg(&x);
     }
 
     fn on_joint_state(&mut self, m: &JointState) -> Result<(), NodeError> {
-        let k = step_of(&m.header.stamp, self.ts_ns);
+        let k = self.clock.step_of_time(&m.header.stamp);
         let mut q = [0.0; ARM_DOF];
         if let Err(p) = parse_joint_state(m, &self.joint_names, &mut q) {
             match p {
-                JointStateProblem::Length => self.counters.joint_state_length += 1,
-                JointStateProblem::Names => self.counters.joint_state_names += 1,
-                JointStateProblem::NonFinite => self.counters.joint_state_non_finite += 1,
+                JointStateProblem::Length => self.drops.add(drop::JOINT_STATE_LENGTH),
+                JointStateProblem::Names => self.drops.add(drop::JOINT_STATE_NAMES),
+                JointStateProblem::NonFinite => self.drops.add(drop::JOINT_STATE_NON_FINITE),
             }
             return Ok(());
         }
@@ -573,10 +538,10 @@ impl ArmNode {
     }
 
     fn on_wrench(&mut self, m: &WrenchStamped) -> Result<(), NodeError> {
-        let k = step_of(&m.header.stamp, self.ts_ns);
+        let k = self.clock.step_of_time(&m.header.stamp);
         let w = wrench6(m);
         if w.iter().any(|x| !x.is_finite()) {
-            self.counters.wrench_non_finite += 1;
+            self.drops.add(drop::WRENCH_NON_FINITE);
             return Ok(());
         }
         if self.old_step(k)? {
@@ -589,16 +554,16 @@ impl ArmNode {
     fn on_twist(&mut self, m: &TwistStamped) {
         let v = twist6(m);
         if v.iter().any(|x| !x.is_finite()) {
-            self.counters.twist_non_finite += 1;
+            self.drops.add(drop::TWIST_NON_FINITE);
             return;
         }
-        let k = step_of(&m.header.stamp, self.ts_ns);
+        let k = self.clock.step_of_time(&m.header.stamp);
         let newest = match self.mode {
             Mode::Lockstep => self.last_step(),
-            Mode::Realtime => self.tw.latest().map(|(s, _)| s),
+            Mode::Realtime => self.tw.latest_step(),
         };
-        if newest.is_some_and(|l| k < l) {
-            self.counters.twist_past_step += 1;
+        if StepClass::of(k, newest) == StepClass::Past {
+            self.drops.add(drop::TWIST_PAST_STEP);
             return;
         }
         self.tw.insert(k, v);
@@ -607,16 +572,17 @@ impl ArmNode {
     fn on_compensation(&mut self, m: &TwistStamped) {
         let v = twist6(m);
         if v.iter().any(|x| !x.is_finite()) {
-            self.counters.compensation_non_finite += 1;
+            self.drops.add(drop::COMPENSATION_NON_FINITE);
             return;
         }
-        let k = step_of(&m.header.stamp, self.ts_ns);
+        let k = self.clock.step_of_time(&m.header.stamp);
+        // step k uses ee_compensation(k-1): the bound is one step lower
         let newest = match self.mode {
             Mode::Lockstep => self.last_step().map(|l| l - 1),
-            Mode::Realtime => self.comp.latest().map(|(s, _)| s),
+            Mode::Realtime => self.comp.latest_step(),
         };
-        if newest.is_some_and(|l| k < l) {
-            self.counters.compensation_past_step += 1;
+        if StepClass::of(k, newest) == StepClass::Past {
+            self.drops.add(drop::COMPENSATION_PAST_STEP);
             return;
         }
         self.comp.insert(k, v);
@@ -664,7 +630,7 @@ impl ArmNode {
                 (tw, comp, None)
             }
             Mode::Realtime => {
-                let age = |s: i64| (k - s) as f64 * self.ts_ns as f64 * 1e-9;
+                let age = |s: i64| (k - s) as f64 * self.clock.ts_ns() as f64 * 1e-9;
                 let stale = self.stale_timeout;
                 match (self.tw.latest(), self.comp.latest()) {
                     (None, _) => (
@@ -699,7 +665,7 @@ impl ArmNode {
         let state = self.state.as_mut().expect("set above");
         let (pos, vel, acc) = match hold {
             Some(why) => {
-                self.counters.held_steps += 1;
+                self.drops.add(drop::HELD_STEPS);
                 log_throttle!(
                     self.node.logger(),
                     LogLevel::Warn,
@@ -739,7 +705,7 @@ impl ArmNode {
                     (out.q_r, out.q_r_dot, out.q_r_ddot)
                 } else {
                     *state = before;
-                    self.counters.output_non_finite += 1;
+                    self.drops.add(drop::OUTPUT_NON_FINITE);
                     log_throttle!(
                         self.node.logger(),
                         LogLevel::Error,
@@ -759,7 +725,7 @@ impl ArmNode {
         });
         cached.step = k;
         let reference = &mut cached.reference;
-        reference.header.stamp = stamp_of(k, self.ts_ns);
+        reference.header.stamp = self.clock.stamp_of(k);
         reference.header.frame_id.clear();
         reference.joint_names.clone_from(&self.joint_names);
         reference.points.truncate(1);
@@ -814,26 +780,26 @@ impl ArmNode {
     }
 
     fn report_drops(&mut self) {
-        let c = self.counters;
-        let r = self.reported;
-        if c.bad_inputs() == r.bad_inputs() && c.output_non_finite == r.output_non_finite {
+        let d = &self.drops;
+        let now = (d.total(), d.get(drop::OUTPUT_NON_FINITE));
+        if now == self.reported {
             return;
         }
         let before = self.drop_log.load(std::sync::atomic::Ordering::Relaxed);
         self.node.logger().log_throttle(LogLevel::Warn, Duration::from_secs(1), &self.drop_log, file!(), line!(), || {
             format!(
                 "dropped inputs so far: joint_states non-finite {}, wrong length {}, unknown/missing joint names {}; wrench non-finite {}; desired twist non-finite {}; compensation non-finite {}; non-finite outputs held {}",
-                c.joint_state_non_finite,
-                c.joint_state_length,
-                c.joint_state_names,
-                c.wrench_non_finite,
-                c.twist_non_finite,
-                c.compensation_non_finite,
-                c.output_non_finite
+                d.get(drop::JOINT_STATE_NON_FINITE),
+                d.get(drop::JOINT_STATE_LENGTH),
+                d.get(drop::JOINT_STATE_NAMES),
+                d.get(drop::WRENCH_NON_FINITE),
+                d.get(drop::TWIST_NON_FINITE),
+                d.get(drop::COMPENSATION_NON_FINITE),
+                d.get(drop::OUTPUT_NON_FINITE)
             )
         });
         if self.drop_log.load(std::sync::atomic::Ordering::Relaxed) != before {
-            self.reported = c;
+            self.reported = now;
         }
     }
 }

@@ -74,8 +74,8 @@ use nalgebra::{Isometry3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use crate::node::own_topic;
 use crate::params::{ParamSource, Tunables};
-use crate::steps::StepRing;
 use crate::NodeError;
+use coop_lockstep::{StepClock, StepRing};
 
 /// Declares the option parameters (read-only: chosen at start).
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
@@ -389,7 +389,7 @@ pub enum TeamInput {
 pub struct OptionsRuntime {
     pub options: Options,
     pub state: OptionsState,
-    ts_ns: i64,
+    clock: StepClock,
     sub: Option<Subscription<InternalWrenchArray>>,
     publisher: Option<Publisher<GraspEstimate>>,
     f_obj: StepRing<Vector6<f64>, 16>,
@@ -441,7 +441,7 @@ impl OptionsRuntime {
             state: options.state(),
             measured: vec![Vector6::zeros(); options.n_arms],
             options,
-            ts_ns: crate::steps::ts_nanos(ts),
+            clock: StepClock::from_secs(ts),
             sub,
             publisher,
             f_obj: StepRing::default(),
@@ -495,7 +495,7 @@ impl OptionsRuntime {
         }
         let w = self.options.object_wrench(&self.measured);
         self.f_obj
-            .insert(crate::steps::step_of(&m.header.stamp, self.ts_ns), w);
+            .insert(self.clock.step_of_time(&m.header.stamp), w);
     }
 
     /// The team input of step `k` (module doc: `k-1`, lockstep waits with a patience).
@@ -562,7 +562,7 @@ impl OptionsRuntime {
                 // loaned copy: no allocation per publication
                 let (r, q) = (&out.estimate.rho, out.estimate.eta.quaternion());
                 let m = &mut self.estimate_msg;
-                m.header.stamp = crate::steps::stamp_of(k, self.ts_ns);
+                m.header.stamp = self.clock.stamp_of(k);
                 m.rho = Point {
                     x: r.x,
                     y: r.y,

@@ -12,6 +12,7 @@ use coop_control::grasp::GraspGeometry;
 use coop_control::impedance::{DiscreteImpedance, Discretisation, ImpedanceGains};
 use coop_control::object_impedance::{arm_impedances_from_object, ObjectImpedance};
 use coop_control::tuning::rotate_matrix;
+use coop_lockstep::Mode;
 use coop_runtime::params::{Param, ParamStore, ParamView};
 use coop_runtime::NodeBuilder;
 use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
@@ -58,23 +59,6 @@ impl ParamSource for ParamStore {
     }
     fn string(&self, n: &str) -> Option<String> {
         self.get_string(n)
-    }
-}
-
-/// Clocking mode of the suite.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    Lockstep,
-    Realtime,
-}
-
-impl Mode {
-    pub fn parse(s: &str) -> Result<Mode, String> {
-        match s {
-            "lockstep" => Ok(Mode::Lockstep),
-            "realtime" => Ok(Mode::Realtime),
-            o => Err(format!("mode must be 'lockstep' or 'realtime', got '{o}'")),
-        }
     }
 }
 

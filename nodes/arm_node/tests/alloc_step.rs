@@ -1,5 +1,5 @@
 //! No allocation on the arm node's per-step computation, with the node's own pieces: the joint state mapped
-//! onto the model's joint order (`node::parse_joint_state`), the step rings (`steps::StepRing`), one control
+//! onto the model's joint order (`node::parse_joint_state`), the step rings (`coop_lockstep::StepRing`), one control
 //! cycle (`coop_control::arm_step` on the node's `kinematics::ModelKinematics` adapter over
 //! urdf/robot2.urdf, as `ArmNode::try_compute` runs it) and the end-effector pose FK of `ee_pose_msg`,
 //! 1000 steps after a warm-up, counted by a counting global allocator.
@@ -11,10 +11,10 @@
 
 use coop_arm_node::kinematics::{ModelKinematics, ARM_DOF};
 use coop_arm_node::node::parse_joint_state;
-use coop_arm_node::steps::StepRing;
 use coop_control::arm_step::{arm_step, ArmInputs, ArmParams, ArmState};
 use coop_control::grasp::GraspGeometry;
 use coop_control::kinematics::ArmKinematics;
+use coop_lockstep::StepRing;
 use coop_model::Model;
 use coop_msgs::sensor_msgs::JointState;
 use nalgebra::{Isometry3, SVector, Vector6};
