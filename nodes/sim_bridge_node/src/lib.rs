@@ -39,7 +39,6 @@
 //! `trace_file` (CSV of the object and platform poses every `trace_every` steps).
 
 pub mod errors;
-pub mod inputs;
 pub mod outputs;
 pub mod safety;
 pub mod setup;
@@ -68,10 +67,11 @@ use crossbeam_channel::{Receiver, Select};
 use nalgebra::Vector3;
 use std::sync::Arc;
 
+use coop_lockstep::Mode;
+use coop_lockstep::{diagnostics, DropTable, StepClock};
 pub use errors::NodeError;
-use inputs::step_of;
 use outputs::Outputs;
-use safety::{DropCounts, FaultRecord, ForceMonitor, SourceKind, Watchdog};
+use safety::{FaultRecord, ForceMonitor, SourceKind, Watchdog};
 use setup::WorldOverrides;
 use stepping::Stepping;
 pub use stepping::{Spin, Turn};
@@ -83,22 +83,8 @@ pub const DEFAULT_NAME: &str = "sim_bridge";
 /// Depth of the lockstep input rings (steps buffered ahead).
 pub const RING_DEPTH: usize = 4;
 
-/// Clocking mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    Lockstep,
-    Realtime,
-}
-
-impl Mode {
-    pub fn parse(s: &str) -> Result<Mode, String> {
-        match s {
-            "lockstep" => Ok(Mode::Lockstep),
-            "realtime" => Ok(Mode::Realtime),
-            _ => Err(format!("mode must be 'lockstep' or 'realtime', got '{s}'")),
-        }
-    }
-}
+/// Room in the drop counters for (topic, reason) pairs per input source (arm, platform, other).
+const DROP_PAIRS_PER_SOURCE: usize = 16;
 
 fn validate(v: &ParamView) -> Result<(), String> {
     Mode::parse(v.str("mode").unwrap_or(""))?;
@@ -193,7 +179,7 @@ pub struct SimBridge {
     node: NodeHandle,
     mode: Mode,
     ts: f64,
-    ts_ns: i64,
+    clock: StepClock,
     duration: f64,
     start_delay_steps: u64,
     tf_every: u64,
@@ -225,7 +211,7 @@ pub struct SimBridge {
     monitor: ForceMonitor,
     fault: FaultRecord,
     arm_fault: Vec<bool>,
-    drops: DropCounts,
+    drops: DropTable,
     sub_twist: Subscription<TwistStamped>,
     sub_resume: Subscription<StringMsg>,
     pub_diag: Publisher<DiagnosticArray>,
@@ -254,7 +240,7 @@ impl SimBridge {
             }
         })?;
         let ts = p.get_f64("ts").unwrap_or(0.001);
-        let ts_ns = (ts * 1e9).round() as i64;
+        let clock = StepClock::from_secs(ts);
         let arms = string_array(&node, "team.arms");
         let platforms = string_array(&node, "team.platforms");
         let robots = string_array(&node, "team.robots");
@@ -364,7 +350,9 @@ impl SimBridge {
             monitor,
             fault: FaultRecord::default(),
             arm_fault: vec![false; arms.len()],
-            drops: DropCounts::default(),
+            drops: DropTable::with_capacity(
+                DROP_PAIRS_PER_SOURCE * (arms.len() + platforms.len() + 1),
+            ),
             sub_twist,
             sub_resume,
             pub_diag,
@@ -377,7 +365,7 @@ impl SimBridge {
             cmd_bits,
             mode,
             ts,
-            ts_ns,
+            clock,
             duration: p.get_f64("duration").unwrap_or(0.0),
             start_delay_steps: ((start_delay / ts).round() as u64).max(20),
             tf_every: p.get_i64("tf_every").unwrap_or(10).max(0) as u64,
@@ -529,7 +517,6 @@ impl SimBridge {
     fn publish_diagnostics(&mut self) {
         self.last_diag = Instant::now();
         let k = self.outputs.summary.steps;
-        let (sec, nanosec) = inputs::stamp_of(k, self.ts_ns);
         let mut extra = vec![("step".to_string(), k.to_string())];
         for (i, a) in self.arms.iter().enumerate() {
             extra.push((
@@ -540,12 +527,13 @@ impl SimBridge {
                 ),
             ));
         }
-        let msg = safety::diagnostic_array(
+        let msg = diagnostics::diagnostic_array(
             self.node.fully_qualified_name(),
-            coop_msgs::builtin_interfaces::Time { sec, nanosec },
+            self.clock.stamp_of(k as i64),
+            diagnostics::level(&self.drops, self.state_text.starts_with("STOPPED")),
+            self.state_text.clone(),
             &self.drops,
-            &self.state_text,
-            &extra,
+            extra,
         );
         if let Err(e) = self.pub_diag.publish(msg) {
             log_error!(self.node.logger(), "diagnostics: {e}");
@@ -564,7 +552,7 @@ impl SimBridge {
     }
 
     /// Counts and reports (throttled) a refused input.
-    fn refuse(&mut self, topic: &str, reason: &str, detail: &str) {
+    fn refuse(&mut self, topic: &str, reason: &'static str, detail: &str) {
         self.drops.count(topic, reason);
         self.outputs.summary.bad_inputs += 1;
         log_throttle!(
@@ -626,7 +614,7 @@ impl SimBridge {
         };
         let mut msg = self
             .outputs
-            .status(state, reason, stamp_step, self.ts_ns, &self.arms);
+            .status(state, reason, stamp_step, self.clock, &self.arms);
         msg.arm_fault.clone_from(&self.arm_fault);
         if let Err(e) = self.pub_status.publish(msg) {
             log_error!(self.node.logger(), "team status at step {k}: {e}");
@@ -636,7 +624,7 @@ impl SimBridge {
     /// Fills and publishes the outputs of step `k` (the world's current state).
     fn publish_step(&mut self, k: u64) -> Result<(), NodeError> {
         let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
-        self.outputs.fill(&mut self.world, k, self.ts_ns, with_tf);
+        self.outputs.fill(&mut self.world, k, self.clock, with_tf);
         self.outputs.summary.latency.published(k);
         self.outputs.summary.internal.track(&self.world);
         self.publish_cached(with_tf)?;
@@ -769,13 +757,17 @@ impl SimBridge {
 
     /// Handles a desired twist of the object trajectory (watchdog only).
     fn on_twist(&mut self, m: &TwistStamped) {
-        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+        let step = self
+            .clock
+            .step_of(m.header.stamp.sec, m.header.stamp.nanosec);
         self.watchdog.heard(SourceKind::Trajectory, step);
     }
 
     /// A cmd_vel message: Some((step, v)) if usable, else counted and None.
     fn cmd_of(&mut self, j: usize, m: &TwistStamped) -> Option<(i64, Vector3<f64>)> {
-        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+        let step = self
+            .clock
+            .step_of(m.header.stamp.sec, m.header.stamp.nanosec);
         let v = Vector3::new(m.twist.linear.x, m.twist.linear.y, m.twist.angular.z);
         let all_finite = v.iter().all(|x| x.is_finite())
             && m.twist.linear.z.is_finite()

@@ -14,8 +14,8 @@ use coop_msgs::tf2_msgs::TFMessage;
 use coop_world::World;
 use nalgebra::Isometry3;
 
-use crate::inputs::stamp_of;
 use crate::summary::Summary;
+use coop_lockstep::StepClock;
 
 /// Where one /tf transform comes from.
 #[derive(Debug, Clone, Copy)]
@@ -192,9 +192,8 @@ impl Outputs {
     }
 
     /// Refills every message with the world's state of step `k`.
-    pub fn fill(&mut self, world: &mut World, k: u64, ts_ns: i64, with_tf: bool) {
-        let (sec, nanosec) = stamp_of(k, ts_ns);
-        let stamp = Time { sec, nanosec };
+    pub fn fill(&mut self, world: &mut World, k: u64, clock: StepClock, with_tf: bool) {
+        let stamp = clock.stamp_of(k as i64);
         self.clock.clock = stamp.clone();
         for (i, js) in self.joint_states.iter_mut().enumerate() {
             js.header.stamp = stamp.clone();
@@ -253,13 +252,12 @@ impl Outputs {
         state: u8,
         reason: &str,
         stamp_step: u64,
-        ts_ns: i64,
+        clock: StepClock,
         arms: &[String],
     ) -> TeamStatus {
-        let (sec, nanosec) = stamp_of(stamp_step, ts_ns);
         TeamStatus {
             header: Header {
-                stamp: Time { sec, nanosec },
+                stamp: clock.stamp_of(stamp_step as i64),
                 frame_id: String::new(),
             },
             state,

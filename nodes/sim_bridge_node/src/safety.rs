@@ -350,80 +350,6 @@ impl FaultRecord {
     }
 }
 
-/// Diagnostic counters of refused inputs, per topic and reason.
-#[derive(Debug, Clone, Default)]
-pub struct DropCounts {
-    pub entries: Vec<(String, String, u64)>,
-}
-
-impl DropCounts {
-    pub fn count(&mut self, topic: &str, reason: &str) {
-        if let Some(e) = self
-            .entries
-            .iter_mut()
-            .find(|(t, r, _)| t == topic && r == reason)
-        {
-            e.2 += 1;
-        } else {
-            self.entries
-                .push((topic.to_string(), reason.to_string(), 1));
-        }
-    }
-
-    pub fn total(&self) -> u64 {
-        self.entries.iter().map(|e| e.2).sum()
-    }
-}
-
-/// A 1 Hz DiagnosticArray of a node: one status named after the node, a key per (topic, reason).
-pub fn diagnostic_array(
-    node: &str,
-    stamp: coop_msgs::builtin_interfaces::Time,
-    counts: &DropCounts,
-    state: &str,
-    extra: &[(String, String)],
-) -> coop_msgs::diagnostic_msgs::DiagnosticArray {
-    use coop_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
-    let mut values: Vec<KeyValue> = counts
-        .entries
-        .iter()
-        .map(|(t, r, n)| KeyValue {
-            key: format!("dropped {t} {r}"),
-            value: n.to_string(),
-        })
-        .collect();
-    values.push(KeyValue {
-        key: "dropped total".into(),
-        value: counts.total().to_string(),
-    });
-    for (k, v) in extra {
-        values.push(KeyValue {
-            key: k.clone(),
-            value: v.clone(),
-        });
-    }
-    let level = if state.starts_with("STOPPED") {
-        DiagnosticStatus::ERROR
-    } else if counts.total() > 0 {
-        DiagnosticStatus::WARN
-    } else {
-        DiagnosticStatus::OK
-    };
-    DiagnosticArray {
-        header: coop_msgs::std_msgs::Header {
-            stamp,
-            frame_id: String::new(),
-        },
-        status: vec![DiagnosticStatus {
-            level,
-            name: node.to_string(),
-            message: state.to_string(),
-            hardware_id: String::new(),
-            values,
-        }],
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -450,32 +376,5 @@ mod tests {
         w.heard_at(SourceKind::Arm(1), 12, now);
         w.heard_at(SourceKind::Platform(0), 12, now);
         assert!(w.reason(now).is_none());
-    }
-
-    #[test]
-    fn drop_counts_are_per_topic_and_reason_and_reach_the_diagnostics() {
-        let mut c = DropCounts::default();
-        c.count("/arm1/joint_reference", "non-finite");
-        c.count("/arm1/joint_reference", "non-finite");
-        c.count("/platform1/cmd_vel", "out-of-order");
-        assert_eq!(c.total(), 3);
-        let d = diagnostic_array("/sim_bridge", Default::default(), &c, "RUNNING", &[]);
-        let s = &d.status[0];
-        assert_eq!(s.level, coop_msgs::diagnostic_msgs::DiagnosticStatus::WARN);
-        let v = |k: &str| {
-            s.values
-                .iter()
-                .find(|x| x.key == k)
-                .map(|x| x.value.clone())
-        };
-        assert_eq!(
-            v("dropped /arm1/joint_reference non-finite").as_deref(),
-            Some("2")
-        );
-        assert_eq!(
-            v("dropped /platform1/cmd_vel out-of-order").as_deref(),
-            Some("1")
-        );
-        assert_eq!(v("dropped total").as_deref(), Some("3"));
     }
 }

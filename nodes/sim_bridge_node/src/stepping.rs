@@ -24,9 +24,9 @@ use coop_runtime::{log_info, log_throttle, LogLevel};
 use coop_world::JointReference;
 use nalgebra::Vector3;
 
-use crate::inputs::{step_of, Offer, StepRing};
 use crate::safety::{self, SourceKind};
 use crate::{NodeError, RefSlot, SimBridge, RING_DEPTH};
+use coop_lockstep::{Offer, StepRing};
 
 pub use crate::turn::{Spin, Turn};
 
@@ -52,8 +52,8 @@ impl Stepping {
 /// Lockstep: step `k` is published and waits for `joint_reference(k)` of every arm and `cmd_vel(k-1)` of
 /// every platform.
 pub(crate) struct Lockstep {
-    refs: Vec<StepRing<RefSlot>>,
-    cmds: Vec<StepRing<Vector3<f64>>>,
+    refs: Vec<StepRing<RefSlot, RING_DEPTH>>,
+    cmds: Vec<StepRing<Vector3<f64>, RING_DEPTH>>,
     step_refs: Vec<JointReference>,
     step_cmds: Vec<Vector3<f64>>,
     scratch: JointReference,
@@ -78,13 +78,13 @@ impl Lockstep {
         }
         let mut mask = 0;
         for (r, b) in self.refs.iter().zip(ref_bits) {
-            if !r.has(self.k) {
+            if !r.contains(self.k as i64) {
                 mask |= b;
             }
         }
         if let Some(s) = self.cmd_step() {
             for (c, b) in self.cmds.iter().zip(cmd_bits) {
-                if !c.has(s) {
+                if !c.contains(s as i64) {
                     mask |= b;
                 }
             }
@@ -108,10 +108,10 @@ impl Lockstep {
 
     fn complete(&self) -> bool {
         self.stopped.is_none()
-            && self.refs.iter().all(|r| r.has(self.k))
+            && self.refs.iter().all(|r| r.contains(self.k as i64))
             && self
                 .cmd_step()
-                .is_none_or(|s| self.cmds.iter().all(|c| c.has(s)))
+                .is_none_or(|s| self.cmds.iter().all(|c| c.contains(s as i64)))
     }
 }
 
@@ -186,15 +186,13 @@ impl SimBridge {
             crate::Mode::Lockstep => {
                 let refs = hold
                     .iter()
-                    .map(|r| StepRing::new(RING_DEPTH, RefSlot { r: r.clone() }))
+                    .map(|r| StepRing::new(RefSlot { r: r.clone() }))
                     .collect();
                 self.publish_step(0)?;
                 let now = Instant::now();
                 Stepping::Lockstep(Box::new(Lockstep {
                     refs,
-                    cmds: (0..np)
-                        .map(|_| StepRing::new(RING_DEPTH, Vector3::zeros()))
-                        .collect(),
+                    cmds: (0..np).map(|_| StepRing::new(Vector3::zeros())).collect(),
                     step_refs: hold,
                     step_cmds: vec![Vector3::zeros(); np],
                     scratch: JointReference::default(),
@@ -223,7 +221,7 @@ impl SimBridge {
                     k: 0,
                     ks: None,
                     t0,
-                    ts: Duration::from_nanos(self.ts_ns as u64),
+                    ts: Duration::from_nanos(self.clock.ts_ns() as u64),
                     last_turn: t0,
                 }))
             }
@@ -292,7 +290,9 @@ impl SimBridge {
         held: Option<i64>,
         scratch: &mut JointReference,
     ) -> Option<i64> {
-        let step = step_of(m.header.stamp.sec, m.header.stamp.nanosec, self.ts_ns);
+        let step = self
+            .clock
+            .step_of(m.header.stamp.sec, m.header.stamp.nanosec);
         self.outputs.summary.latency.arrived(i, step);
         let filled = match held {
             Some(h) if step < h => Err(("out-of-order", format!("step {step} after step {h}"))),
@@ -358,7 +358,7 @@ impl SimBridge {
                 any = true;
                 if let Some(step) = self.accept_reference(i, &m, None, &mut st.scratch) {
                     let scratch = &st.scratch;
-                    let offer = st.refs[i].offer(step, st.k, |slot| {
+                    let offer = st.refs[i].offer(step, st.k as i64, |slot| {
                         slot.r.positions.clone_from(&scratch.positions);
                         slot.r.velocities.clone_from(&scratch.velocities);
                         slot.r.accelerations.clone_from(&scratch.accelerations);
@@ -380,7 +380,7 @@ impl SimBridge {
                 any = true;
                 if let Some((step, v)) = self.cmd_of(j, &m) {
                     // cmd_vel(j) is used at step j + 1: offer it against the step it is waited for.
-                    let _ = st.cmds[j].offer(step, st.k.saturating_sub(1), |slot| *slot = v);
+                    let _ = st.cmds[j].offer(step, st.k.saturating_sub(1) as i64, |slot| *slot = v);
                 }
                 self.sub_cmds[j].recycle(m);
             }
@@ -395,7 +395,7 @@ impl SimBridge {
                     .arms
                     .iter()
                     .zip(refs)
-                    .filter(|(_, r)| !r.has(k))
+                    .filter(|(_, r)| !r.contains(k as i64))
                     .map(|(a, _)| a.as_str())
                     .collect();
                 (!missing.is_empty())
@@ -416,13 +416,13 @@ impl SimBridge {
         self.arms
             .iter()
             .zip(&st.refs)
-            .filter(|(_, r)| !r.has(k))
+            .filter(|(_, r)| !r.contains(k as i64))
             .map(|(a, _)| coop_graph::topics::joint_reference(a))
             .chain(
                 self.platforms
                     .iter()
                     .zip(&st.cmds)
-                    .filter(|(_, c)| st.cmd_step().is_some_and(|s| !c.has(s)))
+                    .filter(|(_, c)| st.cmd_step().is_some_and(|s| !c.contains(s as i64)))
                     .map(|(p, _)| coop_graph::topics::cmd_vel(p)),
             )
             .collect()
@@ -494,7 +494,7 @@ impl SimBridge {
     fn lockstep_step(&mut self, st: &mut Lockstep) -> Result<Turn, NodeError> {
         let k = st.k;
         for (dst, r) in st.step_refs.iter_mut().zip(&st.refs) {
-            let src = &r.get(k).expect("complete").r;
+            let src = &r.get_ref(k as i64).expect("complete").r;
             dst.positions.clone_from(&src.positions);
             dst.velocities.clone_from(&src.velocities);
             dst.accelerations.clone_from(&src.accelerations);
@@ -503,7 +503,7 @@ impl SimBridge {
             *dst = if k == st.fresh_step {
                 Vector3::zeros()
             } else {
-                *c.get(k - 1).expect("complete")
+                *c.get_ref((k - 1) as i64).expect("complete")
             };
         }
         self.step_world(k, &st.step_refs, &st.step_cmds)?;

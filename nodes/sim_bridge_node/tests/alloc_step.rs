@@ -42,13 +42,13 @@ fn a_thousand_sim_bridge_steps_allocate_nothing() {
         .map(|i| world.hold_reference(i).clone())
         .collect();
     let cmds = vec![Vector3::new(0.01, 0.0, 0.0); platforms.len()];
-    let ts_ns = 1_000_000;
+    let clock = coop_lockstep::StepClock::from_nanos(1_000_000);
     let mut k = 0u64;
     let mut step = |world: &mut World, out: &mut Outputs| {
         world.step(&refs, &cmds).unwrap();
         k += 1;
         out.summary.record_step(k, &refs);
-        out.fill(world, k, ts_ns, k.is_multiple_of(10));
+        out.fill(world, k, clock, k.is_multiple_of(10));
         out.summary.latency.published(k);
         out.summary.internal.track(world);
         for i in 0..refs.len() {
@@ -75,6 +75,7 @@ fn a_thousand_sim_bridge_steps_allocate_nothing() {
 /// recycled, each arm answering its joint state with a loaned reference, each platform with a loaned
 /// cmd_vel (the arm and coordinator nodes do the same with their loaned messages).
 mod turn {
+    use coop_lockstep::StepClock;
     use coop_msgs::diagnostic_msgs::DiagnosticArray;
     use coop_msgs::geometry_msgs::{PoseStamped, TwistStamped, WrenchStamped};
     use coop_msgs::nav_msgs::Odometry;
@@ -83,7 +84,6 @@ mod turn {
     use coop_msgs::tf2_msgs::TFMessage;
     use coop_msgs::trajectory_msgs::JointTrajectory;
     use coop_runtime::{qos, Container, NodeHandle, Publisher, Subscription};
-    use coop_sim_bridge_node::inputs::step_of;
 
     pub struct Peers {
         pub _node: NodeHandle,
@@ -101,6 +101,9 @@ mod turn {
         /// /diagnostics messages received.
         pub diagnostics: u64,
     }
+
+    /// The sim bridge's steps of 1 ms.
+    const MS: StepClock = StepClock::from_nanos(1_000_000);
 
     fn drain<T: coop_runtime::Message>(s: &Subscription<T>) -> u64 {
         let mut n = 0;
@@ -160,8 +163,7 @@ mod turn {
             for (i, s) in self.js.iter().enumerate() {
                 while let Some(js) = s.try_recv() {
                     if i == 0 {
-                        self.step =
-                            step_of(js.header.stamp.sec, js.header.stamp.nanosec, 1_000_000);
+                        self.step = MS.step_of(js.header.stamp.sec, js.header.stamp.nanosec);
                     }
                     let mut r = self.refs[i].loan();
                     r.header.clone_from(&js.header);

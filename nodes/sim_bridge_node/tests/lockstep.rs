@@ -6,24 +6,25 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use coop_msgs::builtin_interfaces::Time;
+use coop_lockstep::StepClock;
 use coop_msgs::geometry_msgs::{TwistStamped, WrenchStamped};
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::sensor_msgs::JointState;
 use coop_msgs::std_msgs::Header;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
-use coop_sim_bridge_node::inputs::{stamp_of, step_of};
 use coop_sim_bridge_node::{declare, SimBridge, DEFAULT_NAME};
+
+/// The sim bridge's steps of 1 ms.
+const MS: StepClock = StepClock::from_nanos(1_000_000);
 
 fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
 }
 
 fn header(k: u64) -> Header {
-    let (sec, nanosec) = stamp_of(k, 1_000_000);
     Header {
-        stamp: Time { sec, nanosec },
+        stamp: MS.stamp_of(k as i64),
         frame_id: String::new(),
     }
 }
@@ -121,15 +122,15 @@ fn lockstep_resends_refuses_bad_inputs_and_stops_at_the_duration() {
         let m2 = js[1]
             .recv_timeout(Duration::from_secs(5))
             .expect("arm2 joint_states of the same step");
-        let k = step_of(m1.header.stamp.sec, m1.header.stamp.nanosec, 1_000_000) as u64;
+        let k = MS.step_of(m1.header.stamp.sec, m1.header.stamp.nanosec) as u64;
         assert_eq!(
-            step_of(m2.header.stamp.sec, m2.header.stamp.nanosec, 1_000_000) as u64,
+            MS.step_of(m2.header.stamp.sec, m2.header.stamp.nanosec) as u64,
             k
         );
         let w = wr.recv_timeout(Duration::from_secs(5)).expect("wrench");
         assert_eq!(w.header.frame_id, "arm1_ft_sensor");
         assert_eq!(
-            step_of(w.header.stamp.sec, w.header.stamp.nanosec, 1_000_000) as u64,
+            MS.step_of(w.header.stamp.sec, w.header.stamp.nanosec) as u64,
             k
         );
         if k == 0 {
@@ -168,10 +169,9 @@ fn lockstep_resends_refuses_bad_inputs_and_stops_at_the_duration() {
             TeamStatus::STOPPED
         ]
     );
-    let ks = step_of(
+    let ks = MS.step_of(
         statuses[1].header.stamp.sec,
         statuses[1].header.stamp.nanosec,
-        1_000_000,
     ) as u64;
     assert_eq!(ks, 21, "t_s = step 1 + 20 steps");
     assert_eq!(summary.start_step, 21);

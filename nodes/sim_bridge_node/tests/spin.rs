@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use coop_msgs::builtin_interfaces::Time;
+use coop_lockstep::StepClock;
 use coop_msgs::geometry_msgs::TwistStamped;
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::sensor_msgs::JointState;
@@ -17,18 +17,19 @@ use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use coop_runtime::{
     qos, Container, ContainerOptions, NodeHandle, Publisher, RosArgs, Subscription,
 };
-use coop_sim_bridge_node::inputs::{stamp_of, step_of};
 use coop_sim_bridge_node::summary::Summary;
 use coop_sim_bridge_node::{declare, SimBridge, Spin, Turn, DEFAULT_NAME};
+
+/// The sim bridge's steps of 1 ms.
+const MS: StepClock = StepClock::from_nanos(1_000_000);
 
 fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
 }
 
 fn header(k: u64) -> Header {
-    let (sec, nanosec) = stamp_of(k, 1_000_000);
     Header {
-        stamp: Time { sec, nanosec },
+        stamp: MS.stamp_of(k as i64),
         frame_id: String::new(),
     }
 }
@@ -101,7 +102,7 @@ impl Team {
     }
 
     fn answer(&mut self, i: usize, m: &JointState) {
-        let k = step_of(m.header.stamp.sec, m.header.stamp.nanosec, 1_000_000) as u64;
+        let k = MS.step_of(m.header.stamp.sec, m.header.stamp.nanosec) as u64;
         self.refs[i]
             .publish(JointTrajectory {
                 header: header(k),
