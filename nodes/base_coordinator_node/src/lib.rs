@@ -14,9 +14,9 @@ use std::time::Duration;
 
 use coop_control::base::{ee_compensation, platform_velocity, BasePotential};
 use coop_graph::topics;
+use coop_lockstep::{diagnostics, DropTable, Mode, StepClass, StepClock, StepRing};
 use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::geometry_msgs::{PoseStamped, Twist, TwistStamped, Vector3 as V3};
-use coop_msgs::std_msgs::Header;
 use coop_runtime::params::{Param, ParamCell, ParamView};
 use coop_runtime::{
     log_info, log_throttle, qos, LogLevel, NodeBuilder, NodeHandle, Publisher, Spin, Subscription,
@@ -51,10 +51,7 @@ impl NodeError {
 }
 
 fn check(v: &ParamView<'_>) -> Result<(), String> {
-    match v.str("mode") {
-        Some("lockstep") | Some("realtime") => {}
-        o => return Err(format!("mode must be 'lockstep' or 'realtime', got {o:?}")),
-    }
+    Mode::parse(v.str("mode").unwrap_or(""))?;
     match v.get("arms") {
         Some(coop_runtime::params::ParamValue::StringArray(a))
             if a.len() == 2 && a.iter().all(|s| !s.is_empty()) && a[0] != a[1] => {}
@@ -169,53 +166,25 @@ impl Cells {
     }
 }
 
+/// Steps of each arm's pose ring.
 const RING: usize = 8;
-
-/// Per-step poses of one arm (fixed ring).
-#[derive(Clone, Copy, Default)]
-struct Ring {
-    slots: [Option<(i64, Vector3<f64>)>; RING],
-}
-
-impl Ring {
-    fn insert(&mut self, k: i64, p: Vector3<f64>) {
-        let i = k.rem_euclid(RING as i64) as usize;
-        if !matches!(self.slots[i], Some((o, _)) if o > k) {
-            self.slots[i] = Some((k, p));
-        }
-    }
-    fn get(&self, k: i64) -> Option<Vector3<f64>> {
-        match self.slots[k.rem_euclid(RING as i64) as usize] {
-            Some((s, p)) if s == k => Some(p),
-            _ => None,
-        }
-    }
-    fn steps(&self) -> impl Iterator<Item = i64> + '_ {
-        self.slots.iter().flatten().map(|(k, _)| *k)
-    }
-}
-
-/// Step of a stamp `round(ns / Ts_ns)`.
-pub fn step_of(t: &Time, ts_ns: i64) -> i64 {
-    ((t.to_nanos() as i128 + ts_ns as i128 / 2).div_euclid(ts_ns as i128)) as i64
-}
 
 /// The coordinator component.
 pub struct BaseCoordinatorNode {
     node: NodeHandle,
-    ts_ns: i64,
+    clock: StepClock,
     platform: String,
     arms: [String; 2],
     cells: Cells,
     subs: [Subscription<PoseStamped>; 2],
     cmd_pub: Publisher<TwistStamped>,
     comp_pub: Publisher<TwistStamped>,
-    rings: [Ring; 2],
+    /// Per-step poses of each arm (left, right).
+    rings: [StepRing<Vector3<f64>, RING>; 2],
     last: Option<(i64, TwistStamped, TwistStamped)>,
-    dropped_non_finite: u64,
-    /// Per arm side: non-finite poses, poses of a step older than the computed one.
-    non_finite: [u64; 2],
-    past_step: [u64; 2],
+    /// Per arm side: non-finite poses (in the total), poses of a step older than the computed one
+    /// (aside); indices [`Self::non_finite`], [`Self::past_step`].
+    drops: DropTable,
     diag_pub: Publisher<coop_msgs::diagnostic_msgs::DiagnosticArray>,
     last_diag: std::time::Instant,
 }
@@ -329,19 +298,23 @@ impl BaseCoordinatorNode {
             cmd_pub.topic(),
             comp_pub.topic()
         );
+        let mut drops = DropTable::with_capacity(4);
+        for a in &arms {
+            let t = topics::ee_pose(a);
+            drops.register(&t, "non-finite");
+            drops.register_aside(&t, "past step");
+        }
         Ok(BaseCoordinatorNode {
-            ts_ns: (ts * 1e9).round().max(1.0) as i64,
+            clock: StepClock::from_secs(ts),
             platform,
             arms,
             cells,
             subs,
             cmd_pub,
             comp_pub,
-            rings: [Ring::default(); 2],
+            rings: [StepRing::default(), StepRing::default()],
             last: None,
-            dropped_non_finite: 0,
-            non_finite: [0; 2],
-            past_step: [0; 2],
+            drops,
             diag_pub,
             last_diag: std::time::Instant::now(),
             node,
@@ -354,78 +327,51 @@ impl BaseCoordinatorNode {
         coop_runtime::spin_alone(&mut self, &node)
     }
 
-    /// Dropped inputs: (topic, reason, count).
-    pub fn drop_counts(&self) -> Vec<(String, &'static str, u64)> {
-        let mut v = vec![];
-        for side in 0..2 {
-            let t = topics::ee_pose(&self.arms[side]);
-            v.push((t.clone(), "non-finite", self.non_finite[side]));
-            v.push((t, "past step", self.past_step[side]));
-        }
-        v
+    /// Dropped inputs per topic and reason.
+    pub fn drops(&self) -> &DropTable {
+        &self.drops
+    }
+
+    /// Counter of the non-finite poses of arm `side`.
+    fn non_finite(side: usize) -> usize {
+        2 * side
+    }
+
+    /// Counter of the poses of arm `side` older than the computed step.
+    fn past_step(side: usize) -> usize {
+        2 * side + 1
     }
 
     /// The 1 Hz DiagnosticArray: dropped inputs per topic and reason.
     fn publish_diagnostics(&mut self) {
-        use coop_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
         self.last_diag = std::time::Instant::now();
-        let counts = self.drop_counts();
-        let mut values: Vec<KeyValue> = counts
-            .iter()
-            .map(|(t, r, n)| KeyValue {
-                key: format!("dropped {t} {r}"),
-                value: n.to_string(),
-            })
-            .collect();
-        let bad: u64 = self.non_finite.iter().sum();
-        values.push(KeyValue {
-            key: "dropped total".into(),
-            value: bad.to_string(),
-        });
-        let last = self.last.as_ref().map_or(-1, |c| c.0);
-        values.push(KeyValue {
-            key: "last step".into(),
-            value: last.to_string(),
-        });
-        let msg = DiagnosticArray {
-            header: Header {
-                stamp: Time::from_nanos(last.max(0) * self.ts_ns),
-                frame_id: String::new(),
-            },
-            status: vec![DiagnosticStatus {
-                level: if bad > 0 {
-                    DiagnosticStatus::WARN
-                } else {
-                    DiagnosticStatus::OK
-                },
-                name: self.node.fully_qualified_name().to_string(),
-                message: if bad > 0 {
-                    "running; inputs dropped".into()
-                } else {
-                    "running".into()
-                },
-                hardware_id: String::new(),
-                values,
-            }],
-        };
+        let last = self.last.as_ref().map(|c| c.0);
+        let (level, message) = diagnostics::running(&self.drops);
+        let msg = diagnostics::diagnostic_array(
+            self.node.fully_qualified_name(),
+            self.clock.stamp_of(last.unwrap_or(0)),
+            level,
+            message,
+            &self.drops,
+            [("last step".to_string(), last.unwrap_or(-1).to_string())],
+        );
         if let Err(e) = self.diag_pub.publish(msg) {
             coop_runtime::log_error!(self.node.logger(), "diagnostics: {e}");
         }
     }
 
     fn on_pose(&mut self, side: usize, m: &PoseStamped) -> Result<(), NodeError> {
-        let k = step_of(&m.header.stamp, self.ts_ns);
+        let k = self.clock.step_of_time(&m.header.stamp);
         let p = Vector3::new(m.pose.position.x, m.pose.position.y, m.pose.position.z);
         let o = &m.pose.orientation;
         if p.iter().any(|x| !x.is_finite()) || ![o.x, o.y, o.z, o.w].iter().all(|x| x.is_finite()) {
-            self.dropped_non_finite += 1;
-            self.non_finite[side] += 1;
+            self.drops.add(Self::non_finite(side));
             log_throttle!(
                 self.node.logger(),
                 LogLevel::Warn,
                 Duration::from_secs(1),
                 "dropped {} non-finite ee_pose message(s) (last from {})",
-                self.dropped_non_finite,
+                self.drops.total(),
                 self.arms[side]
             );
             return Ok(());
@@ -441,14 +387,18 @@ impl BaseCoordinatorNode {
                 self.platform
             );
         }
-        match &self.last {
-            Some((s, cmd, comp)) if *s == k => {
+        match (
+            StepClass::of(k, self.last.as_ref().map(|c| c.0)),
+            &self.last,
+        ) {
+            (StepClass::Duplicate, Some((_, cmd, comp))) => {
+                // a resend of the computed step: the cached outputs again
                 self.cmd_pub.publish_from(cmd)?;
                 self.comp_pub.publish_from(comp)?;
                 return Ok(());
             }
-            Some((s, _, _)) if k < *s => {
-                self.past_step[side] += 1;
+            (StepClass::Past, _) => {
+                self.drops.add(Self::past_step(side));
                 return Ok(());
             }
             _ => {}
@@ -461,7 +411,7 @@ impl BaseCoordinatorNode {
         let last = self.last.as_ref().map(|c| c.0);
         let k = match self.rings[0]
             .steps()
-            .filter(|k| last.is_none_or(|l| *k > l) && self.rings[1].get(*k).is_some())
+            .filter(|k| last.is_none_or(|l| *k > l) && self.rings[1].contains(*k))
             .min()
         {
             Some(k) => k,
@@ -472,7 +422,7 @@ impl BaseCoordinatorNode {
             self.rings[1].get(k).expect("checked"),
         );
         let u = platform_velocity(&self.cells.potential(), &pl, &pr);
-        let stamp = Time::from_nanos(k * self.ts_ns);
+        let stamp = self.clock.stamp_of(k);
         // the cached outputs are rebuilt in place and published as loaned copies
         let (_, mut cmd, mut comp) = self.last.take().unwrap_or_default();
         fill_twist(

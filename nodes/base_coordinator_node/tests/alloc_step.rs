@@ -6,14 +6,17 @@
 //! ee_compensation rebuilt in the cached messages and published as loaned copies), the outputs taken
 //! and recycled; only turns that published the 1 Hz /diagnostics are excused.
 
-use coop_base_coordinator_node::step_of;
 use coop_control::base::{ee_compensation, platform_velocity, BasePotential};
+use coop_lockstep::StepClock;
 use coop_msgs::builtin_interfaces::Time;
 use nalgebra::{Vector3, Vector6};
 
 #[global_allocator]
 static GLOBAL: coop_test_support::alloc::Counting = coop_test_support::alloc::Counting;
 use coop_test_support::alloc::allocations;
+
+/// Steps of 1 ms.
+const MS: StepClock = StepClock::from_nanos(1_000_000);
 
 #[test]
 fn the_counting_allocator_counts() {
@@ -29,7 +32,7 @@ fn a_thousand_coordinator_steps_allocate_nothing() {
         let pr = Vector3::new(0.80, -0.28 + 0.01 * t.cos(), 0.2);
         let u = platform_velocity(&v, &pl, &pr);
         let stamp = Time::from_nanos(k * 1_000_000);
-        (step_of(&stamp, 1_000_000), u, ee_compensation(&u))
+        (MS.step_of_time(&stamp), u, ee_compensation(&u))
     };
     for k in 0..100 {
         step(k);
@@ -124,7 +127,7 @@ fn a_thousand_whole_coordinator_turns_allocate_nothing() {
         }
         let turn = node.spin_once(Instant::now()).unwrap();
         while let Some(m) = cmd.try_recv() {
-            last_k = step_of(&m.header.stamp, 1_000_000);
+            last_k = MS.step_of_time(&m.header.stamp);
             last_cmd = m.twist.linear.x;
             cmd.recycle(m);
         }
