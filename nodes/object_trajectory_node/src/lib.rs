@@ -13,7 +13,7 @@ use coop_control::trajectory::{
     FigureEight, Hold, RotatingArc, StraightLine, Trajectory, TrajectorySample, WaypointPath,
 };
 use coop_graph::{frames, topics};
-use coop_msgs::builtin_interfaces::Time;
+use coop_lockstep::{Mode, StepClass, StepClock};
 use coop_msgs::geometry_msgs::{
     Point, Pose, PoseStamped, Quaternion as QuatMsg, Twist, TwistStamped, Vector3 as V3,
 };
@@ -196,10 +196,7 @@ pub fn build_trajectory(s: &dyn Source) -> Result<Box<dyn Trajectory + Send>, St
 }
 
 fn check(v: &ParamView<'_>) -> Result<(), String> {
-    match v.str("mode") {
-        Some("lockstep") | Some("realtime") => {}
-        o => return Err(format!("mode must be 'lockstep' or 'realtime', got {o:?}")),
-    }
+    Mode::parse(v.str("mode").unwrap_or(""))?;
     build_trajectory(v).map(|_| ())
 }
 
@@ -305,7 +302,7 @@ pub struct Desired {
 pub struct Schedule {
     traj: Box<dyn Trajectory + Send>,
     start_pose: Isometry3<f64>,
-    ts_ns: i64,
+    clock: StepClock,
     /// Start time t_s (ns) once RUNNING was seen.
     pub start_ns: Option<i64>,
     /// First step held after a HOLDING/STOPPED status (after the start).
@@ -313,12 +310,13 @@ pub struct Schedule {
 }
 
 impl Schedule {
+    /// The schedule of `traj` on steps of `ts_ns` nanoseconds.
     pub fn new(traj: Box<dyn Trajectory + Send>, ts_ns: i64) -> Self {
         let start_pose = traj.sample(0.0).pose;
         Schedule {
             traj,
             start_pose,
-            ts_ns,
+            clock: StepClock::from_nanos(ts_ns),
             start_ns: None,
             held_from: None,
         }
@@ -328,7 +326,7 @@ impl Schedule {
     }
     /// Desired motion of step k.
     pub fn desired(&self, k: i64) -> Desired {
-        let tk = k as i128 * self.ts_ns as i128;
+        let tk = k as i128 * self.clock.ts_ns() as i128;
         if let Some((k0, pose)) = self.held_from {
             if k >= k0 {
                 return Desired {
@@ -357,11 +355,6 @@ impl Schedule {
             },
         }
     }
-}
-
-/// Step of a stamp `round(ns / Ts_ns)`.
-pub fn step_of_nanos(ns: i64, ts_ns: i64) -> i64 {
-    ((ns as i128 + ts_ns as i128 / 2).div_euclid(ts_ns as i128)) as i64
 }
 
 /// The trajectory component.
@@ -428,7 +421,7 @@ impl ObjectTrajectoryNode {
         let status = node.subscription::<TeamStatus>(topics::TEAM_STATUS, qos::latched())?;
         let pose_pub = node.publisher::<PoseStamped>(topics::OBJECT_DESIRED_POSE, rel.clone())?;
         let twist_pub = node.publisher::<TwistStamped>(topics::OBJECT_DESIRED_TWIST, rel)?;
-        let schedule = Schedule::new(traj, (ts * 1e9).round().max(1.0) as i64);
+        let schedule = Schedule::new(traj, StepClock::from_secs(ts).ts_ns());
         log_info!(
             node.logger(),
             "{} up: kind {}, {:.3} s long, holding the start pose until {} is RUNNING",
@@ -458,8 +451,7 @@ impl ObjectTrajectoryNode {
     }
 
     fn on_status(&mut self, m: &TeamStatus) {
-        let ts_ns = self.schedule.ts_ns;
-        let k = step_of_nanos(m.header.stamp.to_nanos(), ts_ns);
+        let k = self.schedule.clock.step_of_time(&m.header.stamp);
         if m.state == TeamStatus::RUNNING && self.schedule.start_ns.is_none() {
             if let Some(a) = self.arms.iter().find(|a| !m.arm_names.contains(a)) {
                 log_warn!(
@@ -498,11 +490,11 @@ impl ObjectTrajectoryNode {
     }
 
     fn on_clock(&mut self, m: &Clock) -> Result<(), NodeError> {
-        let k = step_of_nanos(m.clock.to_nanos(), self.schedule.ts_ns);
+        let k = self.schedule.clock.step_of_time(&m.clock);
         // A clock tick seen before is the sim bridge resending a step whose inputs did not all
         // arrive (e.g. sent before discovery completed): republish that step's samples, so that
         // an arm that missed them is not left waiting forever (idempotent, protocol rule).
-        let resend = self.last_clock.is_some_and(|c| k <= c);
+        let resend = StepClass::of(k, self.last_clock).is_old();
         self.last_clock = Some(self.last_clock.map_or(k, |c| c.max(k)));
         for j in [k, k + 1] {
             if !resend && self.last_sent.is_some_and(|l| j <= l) {
@@ -516,7 +508,7 @@ impl ObjectTrajectoryNode {
     fn publish_step(&mut self, j: i64) -> Result<(), NodeError> {
         {
             let d = self.schedule.desired(j);
-            let stamp = Time::from_nanos(j * self.schedule.ts_ns);
+            let stamp = self.schedule.clock.stamp_of(j);
             let p = &d.pose.translation.vector;
             let q = d.pose.rotation.quaternion();
             // loaned messages (an earlier message's contents: every field is set, the frame
@@ -559,7 +551,7 @@ impl ObjectTrajectoryNode {
             self.twist_pub.publish(twist)?;
             self.last_sent = Some(self.last_sent.map_or(j, |l| l.max(j)));
             if let Some(ts) = self.schedule.start_ns {
-                let t = (j as f64 * self.schedule.ts_ns as f64 - ts as f64) * 1e-9;
+                let t = (j as f64 * self.schedule.clock.ts_ns() as f64 - ts as f64) * 1e-9;
                 if !self.finished_logged && t >= self.schedule.duration() {
                     self.finished_logged = true;
                     log_info!(
