@@ -7,7 +7,8 @@
 //! node routinely has two steps of one arm queued before the other arms' older step has been read. Session
 //! 2 kept ONE latest wrench per arm: reading arm 1's `k` before arm 2's `k-1` overwrote arm 1's `k-1`, step
 //! `k-1` never completed and was silently skipped (~0.7 % of steps, each costing the arms their 50 ms
-//! patience). Here each step has its own slot in a ring of [`RING`] steps, so with per-arm FIFO delivery
+//! patience). Here each step has its own slot in a ring of [`RING`] steps (a [`coop_lockstep::StepRing`]: a
+//! newer step evicts an older one, never the reverse), so with per-arm FIFO delivery
 //! (in memory or one reliable DDS writer per arm) steps complete in order and none is skipped, whatever the
 //! order in which the arms' queues are read.
 //!
@@ -21,6 +22,7 @@
 //! A newer complete step supersedes older incomplete ones (a lost sample must not hold the node back); they
 //! are counted ([`Collector::superseded`]) and their late wrenches dropped ([`Offer::Late`]).
 
+use coop_lockstep::{StepClass, StepRing};
 use nalgebra::Vector6;
 
 use crate::analysis::ArmWrenches;
@@ -48,9 +50,9 @@ pub enum Offer {
     UnknownArm,
 }
 
+/// One step's wrenches (the step is the ring's key).
 #[derive(Debug, Clone, Copy)]
 struct Slot {
-    step: i64,
     stamp: (i32, u32),
     have: u32,
     resent: u32,
@@ -62,7 +64,6 @@ struct Slot {
 impl Slot {
     fn empty() -> Slot {
         Slot {
-            step: i64::MIN,
             stamp: (0, 0),
             have: 0,
             resent: 0,
@@ -78,7 +79,7 @@ impl Slot {
 pub struct Collector {
     n: usize,
     all: u32,
-    slots: Box<[Slot; RING]>,
+    slots: Box<StepRing<Slot, RING>>,
     newest_published: i64,
     superseded: u64,
     late: u64,
@@ -91,7 +92,7 @@ impl Collector {
         Collector {
             n,
             all: (1u32 << n) - 1,
-            slots: Box::new([Slot::empty(); RING]),
+            slots: Box::new(StepRing::new(Slot::empty())),
             newest_published: i64::MIN,
             superseded: 0,
             late: 0,
@@ -118,19 +119,14 @@ impl Collector {
         (self.newest_published != i64::MIN).then_some(self.newest_published)
     }
 
-    fn index(k: i64) -> usize {
-        k.rem_euclid(RING as i64) as usize
-    }
-
     /// Arm `arm`'s wrist wrench of step `k` (`stamp`: its header stamp, kept for the output).
     pub fn offer(&mut self, arm: usize, k: i64, stamp: (i32, u32), wrench: Vector6<f64>) -> Offer {
         if arm >= self.n {
             return Offer::UnknownArm;
         }
         let bit = 1u32 << arm;
-        let newest = self.newest_published;
-        let slot = &mut self.slots[Self::index(k)];
-        if slot.step == k && slot.published {
+        if let Some(slot) = self.slots.get_mut(k).filter(|s| s.published) {
+            // a resend of a published step
             slot.resent |= bit;
             if slot.resent == self.all {
                 slot.resent = 0;
@@ -138,50 +134,58 @@ impl Collector {
             }
             return Offer::Pending;
         }
-        if k < newest || slot.step > k {
+        let occupant = self.slots.occupant(k);
+        if StepClass::of(k, self.newest_published()) == StepClass::Past
+            || occupant.is_some_and(|o| o > k)
+        {
             // superseded by a newer published step, or older than what the ring holds
             self.late += 1;
             return Offer::Late;
         }
-        if slot.step != k {
-            if slot.step != i64::MIN && !slot.published && slot.have != 0 {
+        if occupant != Some(k) {
+            let evicted = occupant.and_then(|o| self.slots.get_ref(o));
+            if evicted.is_some_and(|s| !s.published && s.have != 0) {
                 self.superseded += 1; // an incomplete step RING steps behind: it will never complete
             }
-            *slot = Slot {
-                step: k,
-                stamp,
-                ..Slot::empty()
-            };
+            self.slots.insert(
+                k,
+                Slot {
+                    stamp,
+                    ..Slot::empty()
+                },
+            );
         }
+        let all = self.all;
+        let slot = self.slots.get_mut(k).expect("stored above");
         slot.raw[arm] = wrench;
         slot.have |= bit;
-        if slot.have != self.all {
+        if slot.have != all {
             return Offer::Pending;
         }
         slot.stamp = stamp;
         slot.published = true;
         self.newest_published = k;
-        // older incomplete steps can no longer be published in order: drop them
-        for s in self.slots.iter_mut() {
-            if s.step < k && !s.published && s.have != 0 {
-                *s = Slot::empty(); // its late wrenches are then older than the newest published step: Late
-                self.superseded += 1;
-            }
-        }
+        // older incomplete steps can no longer be published in order: drop them (their late wrenches
+        // are then older than the newest published step: Late)
+        self.superseded +=
+            self.slots
+                .retain(|s, v| !(s < k && !v.published && v.have != 0)) as u64;
         Offer::Complete(k)
     }
 
     /// The wrenches of a complete step `k` (arm order), None if it is not in the ring.
     pub fn wrenches(&self, k: i64) -> Option<&[Vector6<f64>]> {
-        let s = &self.slots[Self::index(k)];
-        (s.step == k && s.published).then(|| &s.raw[..self.n])
+        let n = self.n;
+        self.slots
+            .get_ref(k)
+            .filter(|s| s.published)
+            .map(|s| &s.raw[..n])
     }
 
     /// Stores the computed result of step `k` (for republishing it on a resend).
     pub fn set_result(&mut self, k: i64, result: &[ArmWrenches]) {
         let n = self.n;
-        let s = &mut self.slots[Self::index(k)];
-        if s.step == k && s.published {
+        if let Some(s) = self.slots.get_mut(k).filter(|s| s.published) {
             let m = result.len().min(n);
             s.result[..m].copy_from_slice(&result[..m]);
         }
@@ -189,8 +193,11 @@ impl Collector {
 
     /// The stored result of a published step `k` and its stamp, None if it is not in the ring.
     pub fn result(&self, k: i64) -> Option<(&[ArmWrenches], (i32, u32))> {
-        let s = &self.slots[Self::index(k)];
-        (s.step == k && s.published).then(|| (&s.result[..self.n], s.stamp))
+        let n = self.n;
+        self.slots
+            .get_ref(k)
+            .filter(|s| s.published)
+            .map(|s| (&s.result[..n], s.stamp))
     }
 }
 

@@ -25,6 +25,7 @@ use std::time::{Duration, Instant};
 
 use coop_control::internal::MovingAverage;
 use coop_graph::frames;
+use coop_lockstep::StepClock;
 use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::geometry_msgs::{Wrench, WrenchStamped};
 use coop_msgs::msg::{InternalWrench, InternalWrenchArray};
@@ -206,7 +207,7 @@ pub struct Counts {
 /// The node.
 pub struct InternalWrenchNode {
     node: NodeHandle,
-    ts_ns: i64,
+    clock: StepClock,
     arms: Vec<String>,
     geometry: Vec<ArmGeometry>,
     subs: Vec<Subscription<WrenchStamped>>,
@@ -341,7 +342,7 @@ impl InternalWrenchNode {
             msg,
             counts: Counts::default(),
             finished: false,
-            ts_ns: (ts * 1e9).round() as i64,
+            clock: StepClock::from_secs(ts),
             summary_file: p.get_string("summary_file").unwrap_or_default(),
             arms,
             geometry,
@@ -382,8 +383,7 @@ impl InternalWrenchNode {
 
     fn on_wrench(&mut self, i: usize, m: &WrenchStamped) -> Result<(), NodeError> {
         let (sec, nanosec) = (m.header.stamp.sec, m.header.stamp.nanosec);
-        let ns = sec as i64 * 1_000_000_000 + nanosec as i64;
-        let k = (ns + self.ts_ns / 2).div_euclid(self.ts_ns);
+        let k = self.clock.step_of(sec, nanosec);
         let w = &m.wrench;
         let h = Vector6::new(
             w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
