@@ -2,9 +2,8 @@
 //! this test drives the arm in lockstep: the new stiffness shows in the next cycles; invalid ones are
 //! refused with the reason and the old value stays.
 
-#[path = "common/arm_sim.rs"]
-mod arm_sim;
-mod common;
+use crate::arm_sim;
+use crate::common;
 
 use std::time::Duration;
 

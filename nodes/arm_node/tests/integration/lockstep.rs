@@ -1,8 +1,7 @@
 //! arm_node as a real process over DDS, driven by this test playing the sim bridge in lockstep.
 
-#[path = "common/arm_sim.rs"]
-mod arm_sim;
-mod common;
+use crate::arm_sim;
+use crate::common;
 
 use std::time::Duration;
 

@@ -3,9 +3,8 @@
 //! below the grasp-spread bound exits 2 at start with the reason, and a live `ros2 param set` (rclpy,
 //! the parameter services) to such a value is refused with the reason while the old value stays.
 
-#[path = "common/arm_sim.rs"]
-mod arm_sim;
-mod common;
+use crate::arm_sim;
+use crate::common;
 
 use std::time::{Duration, Instant};
 
