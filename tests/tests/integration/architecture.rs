@@ -410,3 +410,54 @@ fn the_path_parser_tells_paths_from_other_code() {
     assert!(!defines("pub fn arm_step_x(", "arm_step"));
     assert!(!defines("let x = arm_step(", "arm_step"));
 }
+
+/// Files under `dir` ending in `.rs`, recursively.
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// `launch_scripts/test.sh` runs `cargo test --lib --tests`: a unit test in a binary's source, or in a
+/// library whose Cargo.toml says `test = false`, would never run. Neither may hold one.
+#[test]
+fn no_test_hides_where_the_test_command_does_not_look() {
+    let root = root();
+    let mut offenders = vec![];
+    let mut crates = vec![root.join("msgs"), root.join("tests")];
+    for e in std::fs::read_dir(root.join("nodes")).unwrap() {
+        let p = e.unwrap().path();
+        if p.join("Cargo.toml").exists() {
+            crates.push(p);
+        }
+    }
+    for c in crates {
+        let manifest = std::fs::read_to_string(c.join("Cargo.toml")).unwrap();
+        let lib_untested = manifest
+            .split("[lib]")
+            .nth(1)
+            .and_then(|lib| lib.split("\n[").next())
+            .is_some_and(|lib| lib.lines().any(|l| l.trim() == "test = false"));
+        let mut files = vec![];
+        if c.join("src").is_dir() {
+            rust_files(&c.join("src"), &mut files);
+        }
+        for f in files {
+            let rel = f.strip_prefix(&c).unwrap().to_string_lossy().to_string();
+            let is_bin = rel == "src/main.rs" || rel.starts_with("src/bin/");
+            if (is_bin || lib_untested) && std::fs::read_to_string(&f).unwrap().contains("#[test]")
+            {
+                offenders.push(f.strip_prefix(&root).unwrap().display().to_string());
+            }
+        }
+    }
+    assert!(
+        offenders.is_empty(),
+        "unit tests where `cargo test --lib --tests` does not run them: {offenders:?}"
+    );
+}
