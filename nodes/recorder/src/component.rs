@@ -69,7 +69,7 @@ impl ContainerRecorder {
         log(
             "INFO",
             &format!(
-                "recording in memory into {} (when a topic's queue of {} is full: {})",
+                "recording in memory into {} (when a topic's batch of {} is full: {})",
                 config.output.display(),
                 config.queue_depth,
                 match config.queue_full {

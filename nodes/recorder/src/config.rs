@@ -66,7 +66,7 @@ pub fn declarations() -> Vec<Param> {
         Param::i64(QUEUE_DEPTH, 1000)
             .read_only()
             .int_range(1, 100_000, 1)
-            .description("History depth of each DDS reader (samples held between takes); in a container, each topic's queue between its publishers and the recorder"),
+            .description("History depth of each DDS reader (samples held between takes); in a container, the messages each topic's batch holds between two takes of the recorder"),
         Param::f64(DISCOVERY_PERIOD, 0.1)
             .read_only()
             .range(0.01, 10.0, 0.0)
@@ -79,7 +79,7 @@ pub fn declarations() -> Vec<Param> {
             .description("Write the recording's per-topic counts (published, in the bag, missing) as JSON to this file at the end (empty: none)"),
         Param::string(QUEUE_FULL, "wait")
             .read_only()
-            .description("In a container (the recorder as a component): what a publish does when its topic's queue is full: wait (lockstep: the bag loses nothing, the step waits for the recorder) or drop (realtime: the control path never waits; the drops are counted)"),
+            .description("In a container (the recorder as a component): what a publish does when its topic's batch is full: wait (lockstep: the bag loses nothing, the step waits for the recorder) or drop (realtime: the control path never waits; the drops are counted)"),
         Param::string_array(MSG_PATHS, &[])
             .read_only()
             .description("Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know (searched before AMENT_PREFIX_PATH/share)"),
@@ -124,7 +124,7 @@ pub struct RecorderConfig {
     pub best_effort: bool,
     /// Where the per-topic counts go at the end ([`crate::RecordSummary::to_json`]).
     pub summary_file: Option<PathBuf>,
-    /// In a container: what a publish does when its topic's queue is full.
+    /// In a container: what a publish does when its topic's batch is full.
     pub queue_full: WhenFull,
 }
 

@@ -33,7 +33,7 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use crate::message::Message;
 use crate::qos::QosProfile;
 
-/// What a publish does when its topic's queue is full.
+/// What a publish does when its topic's batch is full.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WhenFull {
     /// Wait until the recorder took the full batch (lockstep: lossless, the step waits).
@@ -59,7 +59,7 @@ pub struct TapOptions {
     pub selects: Box<dyn Fn(&str) -> bool + Send + Sync>,
     /// Messages each topic's batch holds between two takes of the recorder.
     pub depth: usize,
-    /// What a publish does when the queue is full.
+    /// What a publish does when the batch is full.
     pub when_full: WhenFull,
 }
 
