@@ -17,25 +17,10 @@ use coop_msgs::tf2_msgs::TFMessage;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use coop_msgs::{to_cdr, RosMessage};
 
-/// The Python venv with rclpy's .msg files, mcap, mcap-ros2-support, rosbags:
-/// `$COOP_VENV`, else `<workspace root>/.venv`. Panics with a clear message if missing.
-pub fn venv() -> PathBuf {
-    let p = match std::env::var_os("COOP_VENV") {
-        Some(v) => PathBuf::from(v),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.venv"),
-    };
-    assert!(
-        p.join("bin/python").exists(),
-        "Python venv with the independent references not found at {} \
-         (set COOP_VENV or run .ci/setup_venv.sh)",
-        p.display()
-    );
-    p
-}
-
-pub fn python() -> PathBuf {
-    venv().join("bin/python")
-}
+pub use coop_test_support::venv;
+/// The Python venv's python (rclpy's .msg files, mcap, mcap-ros2-support, rosbags); fails when it is
+/// missing.
+pub use coop_test_support::venv_python as python;
 
 /// `tests/python/<name>` in the workspace.
 pub fn script(name: &str) -> PathBuf {

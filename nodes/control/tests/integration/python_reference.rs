@@ -9,19 +9,6 @@ use coop_control::object::GraspMatrix;
 use coop_control::trajectory::{FigureEight, Trajectory};
 use nalgebra::{Isometry3, Matrix6, Vector3, Vector6};
 use serde_json::{json, Value};
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Stdio};
-
-fn venv_python() -> PathBuf {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let venv = std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join(".venv"));
-    let py = venv.join("bin/python");
-    assert!(py.exists(), "Python venv with numpy not found at {} (set COOP_VENV or create it with .ci/setup_venv.sh)", venv.display());
-    py
-}
 
 fn mat(m: &Matrix6<f64>) -> Value {
     json!((0..6)
@@ -70,29 +57,7 @@ fn matches_numpy_reference() {
         "grasp": {"rho": rho.iter().map(|r| vec![r.x, r.y, r.z]).collect::<Vec<_>>(), "f": f.iter().map(|x| x.as_slice().to_vec()).collect::<Vec<_>>()},
         "drift": {"delta": 2.0 * 0.0436f64.atan2(0.999), "p": p_obj.iter().map(|p| vec![p.x, p.y, p.z]).collect::<Vec<_>>()},
     });
-    let script =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/python/control_reference.py");
-    let mut child = Command::new(venv_python())
-        .arg(&script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start python");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(job.to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}: {}",
-        script.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r: Value = coop_test_support::python_json("tests/python/control_reference.py", &job);
 
     for (i, (g, ts)) in cases.iter().enumerate() {
         let d = DiscreteImpedance::new(*g, *ts, Discretisation::ExactZoh).unwrap();

@@ -6,54 +6,12 @@
 
 #![allow(clippy::needless_range_loop)] // index-wise comparisons of poses and wrenches
 
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Stdio};
-
 use coop_world::{JointReference, World, WorldConfig};
 use nalgebra::{Isometry3, Vector3};
 use serde_json::{json, Value};
 
-fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn venv_python() -> PathBuf {
-    let venv = std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join(".venv"));
-    let py = venv.join("bin/python");
-    assert!(
-        py.exists(),
-        "reference venv missing: {} not found (set COOP_VENV or create it with .ci/setup_venv.sh)",
-        py.display()
-    );
-    py
-}
-
 fn reference(req: &Value) -> Value {
-    let script = workspace_root().join("tests/python/world_pinocchio_ref.py");
-    let mut child = Command::new(venv_python())
-        .arg(&script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn python");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(req.to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{} failed: {}",
-        script.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("json")
+    coop_test_support::python_json("tests/python/world_pinocchio_ref.py", req)
 }
 
 fn vec_of(v: &Value) -> Vec<f64> {

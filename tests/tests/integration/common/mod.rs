@@ -3,6 +3,7 @@
 
 #![allow(dead_code)]
 
+pub use coop_test_support::{ros_env, venv_python, workspace_root};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -19,13 +20,6 @@ pub const BINARIES: [&str; 5] = [
     "object_trajectory_node",
     "internal_wrench_node",
 ];
-
-pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .canonicalize()
-        .expect("workspace root")
-}
 
 /// Directory holding all five node binaries: `$COOP_BIN_DIR`, else the profile directory of this test
 /// binary (`<target>/<profile>/deps/..`), else `<target>/release`. Fails with what is missing.
@@ -49,27 +43,6 @@ pub fn bin_dir() -> PathBuf {
     panic!(
         "the node binaries {BINARIES:?} are not all built in any of {candidates:?}: run `cargo build --release --bins` (same CARGO_TARGET_DIR) first, or set COOP_BIN_DIR"
     );
-}
-
-/// The venv's python; fails (never skips) when it is missing.
-pub fn venv_python() -> PathBuf {
-    let venv = std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join(".venv"));
-    let py = venv.join("bin/python");
-    assert!(
-        py.exists(),
-        "the Python venv with rclpy is missing at {} (set COOP_VENV or run .ci/setup_venv.sh)",
-        py.display()
-    );
-    py
-}
-
-pub fn ros_env(cmd: &mut Command, domain: u16) {
-    cmd.env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY");
 }
 
 /// A fresh log directory for one run.

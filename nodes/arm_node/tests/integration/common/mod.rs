@@ -3,40 +3,12 @@
 #![allow(dead_code)]
 
 use std::io::{BufRead, BufReader, Read};
-use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use coop_runtime::{Container, ContainerOptions, RosArgs};
-
-pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("workspace root")
-}
-
-/// The venv's python; fails (never skips) when it is missing.
-pub fn venv_python() -> PathBuf {
-    let venv = std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join(".venv"));
-    let py = venv.join("bin/python");
-    assert!(
-        py.exists(),
-        "the Python venv with rclpy is missing at {} (set COOP_VENV or run .ci/setup_venv.sh)",
-        py.display()
-    );
-    py
-}
-
-fn ros_env(cmd: &mut Command, domain: u16) {
-    cmd.env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY");
-}
+pub use coop_test_support::{ros_env, venv_python, workspace_root};
 
 /// A child process, killed when dropped.
 pub struct Proc {

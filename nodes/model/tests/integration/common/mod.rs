@@ -2,59 +2,19 @@
 #![allow(dead_code)]
 
 use coop_model::Model;
+pub use coop_test_support::workspace_root;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use serde_json::Value;
-use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
-
-pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 pub fn urdf(name: &str) -> PathBuf {
     workspace_root().join("urdf").join(name)
 }
 
-/// Python of the reference venv: `$COOP_VENV/bin/python`, else `<workspace>/.venv/bin/python`.
-/// Panics (test failure, never a skip) when it is missing.
-pub fn venv_python() -> PathBuf {
-    let venv = std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join(".venv"));
-    let py = venv.join("bin/python");
-    assert!(
-        py.exists(),
-        "reference venv missing: {} not found (set COOP_VENV or create it with .ci/setup_venv.sh)",
-        py.display()
-    );
-    py
-}
-
 /// Run tests/python/model_pinocchio_ref.py with a JSON request, return its JSON answer.
 pub fn pinocchio(request: &Value) -> Value {
-    let script = workspace_root().join("tests/python/model_pinocchio_ref.py");
-    let mut child = Command::new(venv_python())
-        .arg(&script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn python");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(request.to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "pinocchio reference failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("reference output is JSON")
+    coop_test_support::python_json("tests/python/model_pinocchio_ref.py", request)
 }
 
 pub struct State {

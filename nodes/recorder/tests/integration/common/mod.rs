@@ -10,31 +10,8 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use coop_runtime::{Container, ContainerOptions, RosArgs};
+pub use coop_test_support::{venv, venv_python, workspace_root};
 use serde_json::Value;
-
-pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("workspace root")
-}
-
-pub fn venv() -> PathBuf {
-    std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join(".venv"))
-}
-
-/// The venv's python; fails (never skips) when it is missing.
-pub fn venv_python() -> PathBuf {
-    let py = venv().join("bin/python");
-    assert!(
-        py.exists(),
-        "the Python venv (rclpy, mcap, mcap-ros2-support, rosbags) is missing at {} (set COOP_VENV or run .ci/setup_venv.sh)",
-        py.display()
-    );
-    py
-}
 
 /// A fresh, not yet existing bag folder path under the target's tmp dir.
 pub fn bag_path(name: &str) -> PathBuf {
@@ -45,13 +22,11 @@ pub fn bag_path(name: &str) -> PathBuf {
     p
 }
 
+/// [`coop_test_support::ros_env`], and message definitions only from coop_msgs and an explicit
+/// `msg_paths` (no inherited `AMENT_PREFIX_PATH`).
 pub fn ros_env(cmd: &mut Command, domain: u16) {
-    cmd.env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY")
-        // definitions only from coop_msgs and an explicit msg_paths
-        .env_remove("AMENT_PREFIX_PATH");
+    coop_test_support::ros_env(cmd, domain);
+    cmd.env_remove("AMENT_PREFIX_PATH");
 }
 
 /// A child process with its stderr collected in the background; killed when dropped.

@@ -3,43 +3,15 @@
 
 #![allow(dead_code)]
 
+pub use coop_test_support::{ros_env, venv_python, workspace_root};
 use std::io::{BufRead, BufReader, Read};
-use std::path::PathBuf;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("workspace root")
-}
-
-/// The venv's python; fails (never skips) when it is missing.
-pub fn venv_python() -> PathBuf {
-    let venv = std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join(".venv"));
-    let py = venv.join("bin/python");
-    assert!(
-        py.exists(),
-        "the Python venv with rclpy is missing at {} (set COOP_VENV or run .ci/setup_venv.sh)",
-        py.display()
-    );
-    py
-}
-
 /// A ROS domain of its own for each test (and each concurrent test process).
 pub fn domain(test_index: u16) -> u16 {
     100 + ((std::process::id() as u16 % 12) * 10 + test_index) % 130
-}
-
-fn ros_env(cmd: &mut Command, domain: u16) {
-    cmd.env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY");
 }
 
 /// The demo node, killed when dropped; its stderr collected in the background.
