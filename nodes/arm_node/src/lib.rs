@@ -25,6 +25,7 @@ pub mod kinematics;
 pub mod node;
 pub mod options;
 pub mod params;
+pub mod topics;
 
 pub use kinematics::{ModelKinematics, ARM_DOF};
 pub use node::ArmNode;

@@ -24,6 +24,7 @@ use nalgebra::{Isometry3, SVector, Vector6};
 
 use crate::kinematics::{ModelKinematics, ARM_DOF};
 use crate::params::{validate, Tunables};
+use crate::topics::{own_topic, DIAGNOSTICS};
 use crate::NodeError;
 use coop_lockstep::{diagnostics, DropTable, Mode, StepClass, StepClock, StepRing};
 
@@ -74,17 +75,9 @@ fn drop_table(platform: &str) -> DropTable {
     d
 }
 
-/// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
-pub const DIAGNOSTICS: &str = coop_graph::topics::DIAGNOSTICS;
-
 /// Consecutive joint states off the step grid after which the node refuses to run (`ts` differs from the
 /// sim bridge's): one stray packet is only dropped and counted.
 pub const OFF_GRID_LIMIT: u32 = 3;
-
-/// Relative name of a topic of this node's own namespace (`/{ns}/x` -> `x`), from `coop_graph`.
-pub fn own_topic(f: fn(&str) -> String) -> String {
-    f("").trim_start_matches('/').to_string()
-}
 
 fn twist6(m: &TwistStamped) -> Vector6<f64> {
     let (l, a) = (&m.twist.linear, &m.twist.angular);
@@ -936,13 +929,5 @@ mod tests {
             parse_joint_state(&js(&order, &bad), &n, &mut q),
             Err(JointStateProblem::NonFinite)
         );
-    }
-
-    #[test]
-    fn own_topics_are_relative_graph_names() {
-        assert_eq!(own_topic(topics::joint_states), "joint_states");
-        assert_eq!(own_topic(topics::joint_reference), "joint_reference");
-        assert_eq!(own_topic(topics::ee_pose), "ee_pose");
-        assert_eq!(own_topic(topics::wrench), "wrench");
     }
 }

@@ -77,7 +77,7 @@ pub const PAPER_OBJECT_STIFFNESS: [f64; 6] = PAPER_OBJECT_DAMPING;
 
 /// Declares every parameter of the arm node, and the validator.
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
-    let b = crate::options::declare(b); // issue 9 options (off by default)
+    let b = declare_options(b); // issue 9 options (off by default)
     b.declare(Param::string("mode", "lockstep").read_only().description("lockstep | realtime"))
         .declare(Param::f64("ts", 0.001).range(1e-5, 0.1, 0.0).read_only().description("Sample time Ts [s] (same in every node)"))
         .declare(Param::i64("arm_id", 1).int_range(1, 64, 0).read_only().description("1-based paper index i"))
@@ -108,6 +108,33 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
         .declare(Param::f64_array("object_impedance.object_orientation", &[1.0, 0.0, 0.0, 0.0]).description("Orientation (w, x, y, z) of the object frame in this arm's root frame, the axes the arm impedance is expressed in (a 180 deg yaw leaves diagonal blocks unchanged)").constraints("unit quaternion (norm within 1e-2 of 1)"))
         .declare(Param::f64("object_impedance.coupling_tolerance", 1e-6).range(0.0, 1.0, 0.0).description("Relative translation-rotation coupling accepted when the share-weighted grasp centroid is off the centre of mass"))
         .validator(|v: &ParamView<'_>| validate(v).map(|_| ()))
+}
+
+/// Declares the issue-9 option parameters (read-only: chosen at start), read by
+/// [`crate::options::Options::from_params`].
+fn declare_options(b: NodeBuilder) -> NodeBuilder {
+    b.declare(Param::bool("internal_force_feedback.enabled", false).read_only().description("Integral action on the internal wrench (issue 9); needs /object/internal_wrench and team.rho"))
+        .declare(Param::f64("internal_force_feedback.gain", 2.0).range(0.0, 100.0, 0.0).read_only().description("k_I [1/s]: inverse time constant of the internal-force decay"))
+        .declare(Param::f64("internal_force_feedback.max_translation", 0.05).range(0.0, 1.0, 0.0).read_only().description("Anti-windup clamp of the reference offset [m]"))
+        .declare(Param::f64("internal_force_feedback.max_rotation", 0.1).range(0.0, 3.0, 0.0).read_only().description("Anti-windup clamp of the reference rotation [rad]"))
+        .declare(Param::bool("grasp_estimation.enabled", false).read_only().description("Online estimation of this arm's grasp (issue 9); needs /object/internal_wrench and team.rho"))
+        .declare(Param::bool("grasp_estimation.orientation", true).read_only().description("Estimate eta_i"))
+        .declare(Param::bool("grasp_estimation.position", true).read_only().description("Estimate rho_i"))
+        .declare(Param::f64("grasp_estimation.gain_orientation", 3.0).range(0.0, 1e4, 0.0).read_only().description("gamma_eta [rad/J]"))
+        .declare(Param::f64("grasp_estimation.gain_position", 3.0).range(0.0, 1e4, 0.0).read_only().description("gamma_rho [m/(N rad)]"))
+        .declare(Param::f64("grasp_estimation.dead_zone_force", 0.3).range(0.0, 100.0, 0.0).read_only().description("Dead zone on the internal force error [N]"))
+        .declare(Param::f64("grasp_estimation.dead_zone_torque", 0.03).range(0.0, 100.0, 0.0).read_only().description("Dead zone on the internal torque error [N m]"))
+        .declare(Param::f64("grasp_estimation.washout_time_constant", 0.0).range(0.0, 1e3, 0.0).read_only().description("Washout (high-pass) time constant on the internal wrench error [s]: removes constant internal forces (grip squeeze, sag); 0: off"))
+        .declare(Param::f64("grasp_estimation.converged_tolerance_orientation", 0.5).range(0.0, 180.0, 0.0).read_only().description("Orientation resolution the motion must give before the estimate counts as converged [deg]"))
+        .declare(Param::f64("grasp_estimation.converged_tolerance_position", 0.01).range(0.0, 10.0, 0.0).read_only().description("Grasp-point resolution the motion must give before the estimate counts as converged [m]"))
+        .declare(Param::f64("grasp_estimation.max_angle", 10.0).range(0.0, 179.0, 0.0).read_only().description("Cone half-angle about the nominal eta [deg]"))
+        .declare(Param::f64("grasp_estimation.max_distance", 0.15).range(0.0, 10.0, 0.0).read_only().description("Ball radius about the nominal rho [m]"))
+        .declare(Param::bool("grasp_estimation.reference_arm", false).read_only().description("Freeze this arm at its nominal grasp (the common mode is not observable)"))
+        .declare(Param::i64("grasp_estimation.reference_arm_id", 0).int_range(0, 64, 0).read_only().description("arm_id of the team's reference arm (the one with reference_arm), the same on every arm; 0: not named (a warning: with every arm estimating the estimates diverge)"))
+        .declare(Param::f64("grasp_estimation.converged_time", 2.0).range(0.0, 1e3, 0.0).read_only().description("Excited time the update must stay small to count as converged [s]"))
+        .declare(Param::i64("grasp_estimation.publish_every", 10).int_range(1, 100000, 0).read_only().description("Publish /{arm}/grasp_estimate every n steps"))
+        .declare(Param::f64_array("team.rho", &[]).read_only().description("Grasp points of every arm of the team, 3 per arm in arm_id order (object frame) [m]; needed by the options").constraints("3 x n_arms finite values"))
+        .declare(Param::f64_array("load_share", &[]).read_only().description("Capacity shares of the object load, one per arm in arm_id order (empty: equal, the paper's)").constraints("n_arms values >= 0, not all zero"))
 }
 
 /// The live-tunable part of the arm's parameters, validated and prepared (impedance discretised):
