@@ -24,6 +24,7 @@
 pub mod kinematics;
 pub mod node;
 pub mod options;
+pub mod options_runtime;
 pub mod params;
 pub mod topics;
 

@@ -171,7 +171,7 @@ pub struct ArmNode {
     tw: StepRing<Vector6<f64>, 16>,
     comp: StepRing<Vector6<f64>, 8>,
     /// Issue 9 options (internal-force feedback, grasp estimation, load share): off by default.
-    opts: crate::options::OptionsRuntime,
+    opts: crate::options_runtime::OptionsRuntime,
     /// The options' /team internal-wrench queue (`never()` without one).
     team_rx: Receiver<coop_msgs::msg::InternalWrenchArray>,
     /// Since when no input arrived (the 100 ms waiting report and stale check).
@@ -285,7 +285,7 @@ impl ArmNode {
         params
             .validate()
             .map_err(|e| bad("(arm parameters)", e.to_string()))?;
-        let opts = crate::options::OptionsRuntime::new(&node, &*store, &t, ts)?;
+        let opts = crate::options_runtime::OptionsRuntime::new(&node, &*store, &t, ts)?;
         let mut params = params;
         params.object_mass = opts.options.compensation_mass(t.object_mass);
         let platform = s("platform");
@@ -392,7 +392,7 @@ impl ArmNode {
         self.last_diag = std::time::Instant::now();
         let last = self.last_step();
         let mut extra = vec![("last step".to_string(), last.unwrap_or(-1).to_string())];
-        // the grasp estimator's state (options.rs): what the converged flag of /{arm}/grasp_estimate means
+        // the grasp estimator's state (options.rs, options_runtime.rs): what the converged flag of /{arm}/grasp_estimate means
         if let Some((phase, res_deg, res_m)) = self.opts.estimator_status() {
             extra.push(("grasp_estimation phase".into(), phase.name().into()));
             extra.push((
@@ -648,7 +648,7 @@ impl ArmNode {
         let team = self
             .opts
             .team_input(k, last.is_none(), self.mode == Mode::Lockstep);
-        if team == crate::options::TeamInput::Wait {
+        if team == crate::options_runtime::TeamInput::Wait {
             return Ok(false);
         }
         let qv = SVector::<f64, ARM_DOF>::from(q);
