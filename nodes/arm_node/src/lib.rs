@@ -20,13 +20,40 @@
 //! let node = coop_arm_node::declare(c.node(coop_arm_node::DEFAULT_NAME)).build().unwrap();
 //! coop_arm_node::ArmNode::new(node).unwrap().run().unwrap();
 //! ```
+//!
+//! # Modules
+//!
+//! One concept per module; every module uses only the modules above it in this list (no cycle), and
+//! the crate root's [`NodeError`]:
+//!
+//! | module | holds | uses |
+//! |---|---|---|
+//! | [`params`] | every ROS 2 parameter of the node (also the options'), their validation, the live-tunable set [`Tunables`] | - |
+//! | [`kinematics`] | the `coop_control` kinematics of the URDF chain ([`ModelKinematics`]) | - |
+//! | [`topics`] | the node's own topic names and the diagnostics topic | - |
+//! | [`inputs`] | parsing and checking of joint states, wrenches and twists | `kinematics` |
+//! | [`options`] | the issue-9 options: their validated configuration and per-step maths | `params` |
+//! | [`options_runtime`] | the options' topics and the team input of each step | `options`, `params`, `topics` |
+//! | [`protocol`] | lockstep/realtime step bookkeeping on `coop_lockstep`: input rings, which step to compute, past/duplicate/future inputs, the step grid, drop accounting | `inputs`, `kinematics`, `topics` |
+//! | `outputs` | `joint_reference`, `ee_pose`, `/diagnostics`, the cache for resends | `kinematics`, `topics` |
+//! | `compute` | one step's computation (`arm_step`, then the options' step) | `kinematics`, `options_runtime`, `protocol` |
+//! | `tuning` | live parameter changes (the parameter thread, applying [`Tunables`]) | `kinematics`, `options_runtime`, `params` |
+//! | [`node`] | [`ArmNode`]: the struct, its set-up and its turn (`coop_runtime::Spin`) | all of the above |
+//!
+//! In short: `params <- options <- options_runtime <- {compute, tuning} <- node`, with
+//! `kinematics <- inputs <- protocol <- compute` and `{kinematics, topics} <- outputs <- node`.
 
+mod compute;
+pub mod inputs;
 pub mod kinematics;
 pub mod node;
 pub mod options;
 pub mod options_runtime;
+mod outputs;
 pub mod params;
+pub mod protocol;
 pub mod topics;
+mod tuning;
 
 pub use kinematics::{ModelKinematics, ARM_DOF};
 pub use node::ArmNode;

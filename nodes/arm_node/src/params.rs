@@ -111,7 +111,7 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
 }
 
 /// Declares the issue-9 option parameters (read-only: chosen at start), read by
-/// [`crate::options::Options::from_params`].
+/// `crate::options::Options::from_params`.
 fn declare_options(b: NodeBuilder) -> NodeBuilder {
     b.declare(Param::bool("internal_force_feedback.enabled", false).read_only().description("Integral action on the internal wrench (issue 9); needs /object/internal_wrench and team.rho"))
         .declare(Param::f64("internal_force_feedback.gain", 2.0).range(0.0, 100.0, 0.0).read_only().description("k_I [1/s]: inverse time constant of the internal-force decay"))

@@ -1,7 +1,7 @@
 //! No allocation on the arm node's per-step computation, with the node's own pieces: the joint state mapped
-//! onto the model's joint order (`node::parse_joint_state`), the step rings (`coop_lockstep::StepRing`), one control
+//! onto the model's joint order (`inputs::parse_joint_state`), the step rings (`coop_lockstep::StepRing`), one control
 //! cycle (`coop_control::arm_step` on the node's `kinematics::ModelKinematics` adapter over
-//! urdf/robot2.urdf, as `ArmNode::try_compute` runs it) and the end-effector pose FK of `ee_pose_msg`,
+//! urdf/robot2.urdf, as `compute::Control::step` runs it) and the end-effector pose FK of `ee_pose`,
 //! 1000 steps after a warm-up, counted by a counting global allocator.
 //! The second test counts WHOLE turns of `ArmNode` in a container (in-memory delivery): a scripted sim
 //! bridge and coordinator publish a step's inputs (loaned messages), the node's turn receives them
@@ -9,8 +9,8 @@
 //! peer takes the outputs (recycled). Only turns in which the node published its 1 Hz /diagnostics are
 //! excused.
 
+use coop_arm_node::inputs::parse_joint_state;
 use coop_arm_node::kinematics::{ModelKinematics, ARM_DOF};
-use coop_arm_node::node::parse_joint_state;
 use coop_control::arm_step::{arm_step, ArmInputs, ArmParams, ArmState};
 use coop_control::grasp::GraspGeometry;
 use coop_control::kinematics::ArmKinematics;
