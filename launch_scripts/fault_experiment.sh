@@ -16,7 +16,7 @@
 #                                                start the trajectory, as the status is published on change.
 # Not on the link: sim <-> robot topics (joint_states, wrench, joint_reference, cmd_vel, odom, /clock): the
 # simulator stands for the robots' own arms, wheels and sensors, wired to their own computer.
-# --faults replaces the rules (COOP_LINK_FAULTS syntax, see nodes/runtime/src/link_faults.rs).
+# --faults replaces the rules (COOP_LINK_FAULTS syntax, see nodes/runtime/src/link_faults/mod.rs).
 # Faults are injected by coop_runtime where the containers take these topics from DDS; the recorder sees the
 # undisturbed sender side. Counts per process: <run>/logs/link_faults_<pid>.json (and each container's log).
 # Uses ROS_DOMAIN_ID (default 12) on loopback. Exit 0 when both runs completed and the comparison was written.
