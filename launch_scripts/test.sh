@@ -11,8 +11,8 @@ cargo build --release --workspace --bins
 # unit and integration tests. Left out: the examples (clippy --all-targets compiles them in CI) and
 # the binaries as test harnesses (a main.rs holds no tests, tests/tests/integration/architecture.rs
 # checks it); the doc tests run on their own below
-echo "[test.sh $(date +%T)] cargo test --release --workspace --lib --tests"
-cargo test --release --workspace --lib --tests
+echo "[test.sh $(date +%T)] cargo test --release --workspace --lib --test '*'"
+cargo test --release --workspace --lib --test '*'
 echo "[test.sh $(date +%T)] cargo test --release --workspace --doc"
 cargo test --release --workspace --doc
 if compgen -G "tests/python/test_*.py" > /dev/null; then

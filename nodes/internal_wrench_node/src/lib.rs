@@ -77,6 +77,7 @@ impl NodeError {
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
     b.declare(
         Param::string("mode", "lockstep")
+            .read_only()
             .description("lockstep | realtime (both: compute each complete step)"),
     )
     .declare(
@@ -233,6 +234,9 @@ impl Spin for InternalWrenchNode {
 impl InternalWrenchNode {
     pub fn new(node: NodeHandle) -> Result<InternalWrenchNode, NodeError> {
         let p = node.params();
+        // both modes compute each complete step; the value is still checked as every node checks it
+        coop_lockstep::Mode::parse(&p.get_string("mode").unwrap_or_default())
+            .map_err(|e| bad("mode", e))?;
         let ts = p.get_f64("ts").unwrap_or(0.001);
         let arms = strings(&node, "arms");
         let n = arms.len();

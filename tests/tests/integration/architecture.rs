@@ -423,7 +423,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// `launch_scripts/test.sh` runs `cargo test --lib --tests`: a unit test in a binary's source, or in a
+/// `launch_scripts/test.sh` runs `cargo test --lib --test '*'`: a unit test in a binary's source, or in a
 /// library whose Cargo.toml says `test = false`, would never run. Neither may hold one.
 #[test]
 fn no_test_hides_where_the_test_command_does_not_look() {
@@ -458,6 +458,6 @@ fn no_test_hides_where_the_test_command_does_not_look() {
     }
     assert!(
         offenders.is_empty(),
-        "unit tests where `cargo test --lib --tests` does not run them: {offenders:?}"
+        "unit tests where `cargo test --lib --test '*'` does not run them: {offenders:?}"
     );
 }

@@ -5,7 +5,8 @@
 //! about 1 kHz; the queue is deep enough that keep-last never drops, so any loss would be DDS's.
 //! ROS_DOMAIN_ID 46 (fixed, this test only).
 
-use crate::common;
+#[path = "integration/common/mod.rs"]
+mod common;
 
 use std::time::{Duration, Instant};
 

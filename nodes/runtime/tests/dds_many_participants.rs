@@ -5,7 +5,8 @@
 //! Fourteen containers in one domain; a publisher in the last and a subscription in the one before it.
 //! ROS_DOMAIN_ID 57 (fixed, this test only).
 
-use crate::common;
+#[path = "integration/common/mod.rs"]
+mod common;
 
 use std::time::{Duration, Instant};
 

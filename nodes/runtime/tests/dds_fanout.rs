@@ -6,7 +6,8 @@
 //! Two containers of this process over loopback, ROS_DOMAIN_ID 23 (fixed, this file only; the two tests
 //! use topics of their own).
 
-use crate::common;
+#[path = "integration/common/mod.rs"]
+mod common;
 
 use std::time::{Duration, Instant};
 

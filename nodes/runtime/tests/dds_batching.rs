@@ -9,7 +9,8 @@
 //!
 //! ROS_DOMAIN_ID 85 (fixed, this test only).
 
-use crate::common;
+#[path = "integration/common/mod.rs"]
+mod common;
 
 use std::time::{Duration, Instant};
 
