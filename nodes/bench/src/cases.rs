@@ -65,6 +65,9 @@ pub const STALL_LIMIT_S: f64 = 90.0;
 /// Largest team the internal wrench node analyses (coop_internal_wrench_node::analysis::MAX_ARMS).
 pub const INTERNAL_WRENCH_NODE_MAX_ARMS: usize = 8;
 
+/// The shortest stepping window whose CPU time the /proc samples measure: 10 sample periods of 50 ms.
+pub const MIN_SAMPLED_WINDOW_S: f64 = 0.5;
+
 /// Durations of one benchmark mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Durations {
@@ -374,6 +377,21 @@ pub fn run_case(
     if procs.is_empty() {
         errors.push("no node process was seen".into());
     }
+    // where the team is one process (the team shape), that process's own CPU clock over the stepping
+    // window (ns resolution, the exact window); else the /proc samples (10 ms ticks, 50 ms period, the
+    // window placed from when the summary appeared), which need a window of many sample periods
+    let own_clock = f(&sum, "process_cpu_time");
+    let cpu_source = if tr.procs.len() == 1 && own_clock > 0.0 {
+        total_cpu = own_clock;
+        "process clock"
+    } else {
+        if wall < MIN_SAMPLED_WINDOW_S {
+            errors.push(format!(
+                "stepping window {wall:.3} s: too short for CPU from /proc samples (>= {MIN_SAMPLED_WINDOW_S} s)"
+            ));
+        }
+        "proc samples"
+    };
     let latency = sum.get("latency").cloned().unwrap_or(json!({}));
     let worst = |k: &str| -> f64 {
         latency
@@ -422,6 +440,7 @@ pub fn run_case(
             f64::NAN
         },
         "total_cpu_s": total_cpu,
+        "cpu_source": cpu_source,
         "total_cpu_life_s": total_cpu_life,
         "cpu_s_per_sim_s": cpu_per_sim,
         "cpu_per_arm": cpu_per_sim / case.arms as f64,

@@ -50,6 +50,7 @@ pub mod args;
 pub mod builtin_msgs;
 pub mod clock;
 pub mod container;
+pub mod cpu_time;
 pub mod errors;
 pub mod executor;
 pub mod link_faults;

@@ -221,6 +221,8 @@ pub struct SimBridge {
     stepping: Stepping,
     /// Why the run ended (set by the turn that returned `Done`).
     end_reason: Option<String>,
+    /// This process's CPU seconds when the timed window of `Summary::wall_time` opened (None before).
+    cpu_at_wall_start: Option<f64>,
     /// Lockstep gather of the thread-per-node loop: every reference and cmd_vel marks its bit here, so
     /// [`SimBridge::run`] sleeps until every missing input of the step arrived (one wake-up per step).
     waits: Arc<coop_runtime::WaitSet>,
@@ -360,6 +362,7 @@ impl SimBridge {
             state_text: "WAITING".into(),
             stepping: Stepping::Start,
             end_reason: None,
+            cpu_at_wall_start: None,
             waits,
             ref_bits,
             cmd_bits,
@@ -467,6 +470,10 @@ impl SimBridge {
             Err(e) => (format!("failed: {e}"), Some(e)),
         };
         self.outputs.summary.steps = self.stepping.step();
+        if let Some(c) = self.cpu_at_wall_start {
+            self.outputs.summary.process_cpu_time =
+                coop_runtime::cpu_time::process_cpu_seconds() - c;
+        }
         let rt = &self.outputs.summary.realtime;
         if self.mode == Mode::Realtime && rt.steps > 0 {
             log_info!(

@@ -209,6 +209,7 @@ impl SimBridge {
             crate::Mode::Realtime => {
                 self.publish_step(0)?;
                 let t0 = Instant::now();
+                self.cpu_at_wall_start = Some(coop_runtime::cpu_time::process_cpu_seconds());
                 Stepping::Realtime(Box::new(Realtime {
                     frozen: hold.clone(),
                     held: hold,
@@ -511,6 +512,7 @@ impl SimBridge {
         st.k = k;
         if k == 1 {
             st.wall_start = Some(Instant::now());
+            self.cpu_at_wall_start = Some(coop_runtime::cpu_time::process_cpu_seconds());
             let s = self.start_step();
             st.ks = Some(s);
             self.start_running(k, s, "every arm answered step 0");

@@ -284,6 +284,9 @@ pub struct Summary {
     pub start_step: u64,
     /// Wall time from the first completed step to the last, s.
     pub wall_time: f64,
+    /// CPU time of this process over the same window, every thread (CLOCK_PROCESS_CPUTIME_ID), s: in the
+    /// team shape, where one process holds every node, the team's CPU time.
+    pub process_cpu_time: f64,
     /// Lockstep resends.
     pub resends: u64,
     /// Inputs refused (wrong lengths, names).
@@ -374,6 +377,7 @@ impl Summary {
             "start_step": self.start_step,
             "start_time": self.start_step as f64 * ts,
             "wall_time": self.wall_time,
+            "process_cpu_time": self.process_cpu_time,
             "speed": self.speed(ts),
             "resends": self.resends,
             "bad_inputs": self.bad_inputs,
