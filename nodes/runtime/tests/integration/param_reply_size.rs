@@ -9,8 +9,8 @@
 //! either); rustdds resends it every 100 ms, and since the reliable response reader delivers
 //! in order, every later reply to that client stalls behind it: `ros2 param dump` on an arm
 //! node (24 parameters) hung. The workspace builds rustdds from third_party/rustdds with
-//! patches/rustdds-0.15.1-local-address-mtu.patch applied (a peer at one of this host's own
-//! addresses gets the loopback MTU, the kernel routes it over `lo`), so same-host replies up
+//! third_party/rustdds/patches/0001-local-address-mtu.patch applied (a peer at one of this host's
+//! own addresses gets the loopback MTU, the kernel routes it over `lo`), so same-host replies up
 //! to one UDP datagram (~64 KB) go unfragmented. Replies larger than that still fragment
 //! (not reached by any node of the suite: an arm node's full dump is about 4 kB).
 
