@@ -1,0 +1,326 @@
+//! Team parameters the analysis needs: per arm the estimated grasp (rho_i, eta_i) the controller
+//! used, optionally the true grasp, the sensor -> end-effector offset (explicit, or from the URDF
+//! chain `sensor_link` -> `tip_link`), and the arm model for forward kinematics of the joint
+//! reference.
+//!
+//! Two file formats are accepted (several files merge in order, later wins):
+//! * ROS 2 parameter files (`/**: ros__parameters:`, node sections `/arm1/arm:`), as the suite's
+//!   `params/paper_*.yaml`: an arm is a section with `grasp.rho`; its namespace is the section
+//!   name without the node name; `/**` sections are defaults for every node. The sim bridge's
+//!   `team.arms` + `world.grasp_rho` / `world.grasp_eta` give the true grasps.
+//! * A plain analysis file: `arms: [{name, arm_id, rho, eta, true_rho, true_eta, platform,
+//!   sensor_to_ee: {xyz, rpy}, urdf, root_link, tip_link, sensor_link}]`, `ts`, `object_mass`.
+//!
+//! Quaternions are written (w, x, y, z) as in the paper. Nested maps and dotted keys are the same
+//! (`grasp: {rho: ..}` == `grasp.rho: ..`).
+
+mod plain;
+mod ros;
+mod urdf;
+mod yaml;
+
+pub use urdf::fixed_offset;
+pub use yaml::quat_wxyz;
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use serde::Serialize;
+use serde_yaml::Value;
+
+use crate::errors::AnalysisError;
+
+/// Where the sensor -> end-effector offset came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OffsetSource {
+    Params,
+    Urdf,
+    Tf,
+    /// Not known: identity assumed (wrenches taken as if measured at the end effector).
+    Identity,
+}
+
+/// One arm.
+#[derive(Debug, Clone)]
+pub struct ArmParams {
+    /// Namespace, e.g. `arm1`.
+    pub name: String,
+    /// 1-based paper index.
+    pub arm_id: u32,
+    pub platform: Option<String>,
+    /// Estimated grasp point (object frame, m).
+    pub rho: Vector3<f64>,
+    /// Estimated end-effector orientation in the object frame, `R_oi`.
+    pub eta: UnitQuaternion<f64>,
+    pub true_rho: Option<Vector3<f64>>,
+    pub true_eta: Option<UnitQuaternion<f64>>,
+    /// Pose of the sensor frame in the end-effector frame `T_ee<-sensor`.
+    pub sensor_in_ee: Option<Isometry3<f64>>,
+    pub offset_source: OffsetSource,
+    pub urdf: Option<PathBuf>,
+    pub root_link: Option<String>,
+    pub tip_link: Option<String>,
+    pub sensor_link: Option<String>,
+}
+
+/// The team.
+#[derive(Debug, Clone, Default)]
+pub struct TeamParams {
+    pub arms: Vec<ArmParams>,
+    pub ts: Option<f64>,
+    pub object_mass: Option<f64>,
+    /// Files read.
+    pub files: Vec<PathBuf>,
+}
+
+/// What the files said of one arm so far.
+#[derive(Default, Clone)]
+struct Partial {
+    arm_id: Option<u32>,
+    platform: Option<String>,
+    rho: Option<Vector3<f64>>,
+    eta: Option<UnitQuaternion<f64>>,
+    true_rho: Option<Vector3<f64>>,
+    true_eta: Option<UnitQuaternion<f64>>,
+    sensor_in_ee: Option<Isometry3<f64>>,
+    urdf: Option<PathBuf>,
+    root_link: Option<String>,
+    tip_link: Option<String>,
+    sensor_link: Option<String>,
+}
+
+/// The paper index of an arm named `armI` (0 if the name holds no number).
+fn arm_id_of(name: &str) -> u32 {
+    name.trim_start_matches(|c: char| !c.is_ascii_digit())
+        .parse()
+        .unwrap_or(0)
+}
+
+/// Arms in paper-index order (then by name).
+fn sort_arms(arms: &mut [ArmParams]) {
+    arms.sort_by(|a, b| (a.arm_id, &a.name).cmp(&(b.arm_id, &b.name)));
+}
+
+impl TeamParams {
+    /// Reads and merges parameter files (see the module docs).
+    pub fn from_files(files: &[PathBuf]) -> Result<TeamParams, AnalysisError> {
+        let mut arms: BTreeMap<String, Partial> = BTreeMap::new();
+        let mut tp = TeamParams {
+            files: files.to_vec(),
+            ..Default::default()
+        };
+        for file in files {
+            let text =
+                std::fs::read_to_string(file).map_err(|e| AnalysisError::io(file, "read", e))?;
+            let doc: Value = serde_yaml::from_str(&text)
+                .map_err(|e| AnalysisError::params(file, "document", format!("not YAML: {e}")))?;
+            let Value::Mapping(top) = &doc else {
+                return Err(AnalysisError::params(
+                    file,
+                    "document",
+                    "expected a mapping",
+                ));
+            };
+            let is_ros = top.values().any(|v| v.get("ros__parameters").is_some());
+            if is_ros {
+                ros::read_ros(file, top, &mut arms, &mut tp)?;
+            } else {
+                plain::read_plain(file, &doc, &mut arms, &mut tp)?;
+            }
+        }
+        for (name, p) in arms {
+            if p.rho.is_none() && p.eta.is_none() {
+                // known only from the world file (truth) or the sim bridge: not analysed
+                continue;
+            }
+            let (Some(rho), Some(eta)) = (p.rho, p.eta) else {
+                return Err(AnalysisError::params(
+                    tp.files.last().cloned().unwrap_or_default(),
+                    format!("arm {name}"),
+                    "needs both grasp.rho and grasp.eta",
+                ));
+            };
+            let arm_id = p.arm_id.unwrap_or_else(|| arm_id_of(&name));
+            tp.arms.push(ArmParams {
+                name,
+                arm_id,
+                platform: p.platform,
+                rho,
+                eta,
+                true_rho: p.true_rho,
+                true_eta: p.true_eta,
+                offset_source: if p.sensor_in_ee.is_some() {
+                    OffsetSource::Params
+                } else {
+                    OffsetSource::Identity
+                },
+                sensor_in_ee: p.sensor_in_ee,
+                urdf: p.urdf,
+                root_link: p.root_link,
+                tip_link: p.tip_link,
+                sensor_link: p.sensor_link,
+            });
+        }
+        sort_arms(&mut tp.arms);
+        Ok(tp)
+    }
+
+    /// Adds or overrides one arm's estimate from the command line (`arm4` with rho and/or eta).
+    pub fn set_estimate(
+        &mut self,
+        name: &str,
+        rho: Option<Vector3<f64>>,
+        eta: Option<UnitQuaternion<f64>>,
+    ) -> Result<(), AnalysisError> {
+        if let Some(a) = self.arms.iter_mut().find(|a| a.name == name) {
+            if let Some(r) = rho {
+                a.rho = r;
+            }
+            if let Some(e) = eta {
+                a.eta = e;
+            }
+            return Ok(());
+        }
+        let (Some(rho), Some(eta)) = (rho, eta) else {
+            return Err(AnalysisError::Args {
+                arg: format!("--rho/--eta {name}"),
+                reason: "an arm not in the parameter files needs both --rho and --eta".into(),
+            });
+        };
+        let arm_id = arm_id_of(name);
+        self.arms.push(ArmParams {
+            name: name.to_string(),
+            arm_id,
+            platform: None,
+            rho,
+            eta,
+            true_rho: None,
+            true_eta: None,
+            sensor_in_ee: None,
+            offset_source: OffsetSource::Identity,
+            urdf: None,
+            root_link: None,
+            tip_link: None,
+            sensor_link: None,
+        });
+        sort_arms(&mut self.arms);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    fn tmp(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!(
+            "coop_analysis_params_{name}_{}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn ros_params_file_with_defaults_nesting_and_truth() {
+        let d = tmp("ros");
+        let f = write(
+            &d,
+            "v.yaml",
+            r#"
+/**:
+  ros__parameters:
+    ts: 0.001
+    object:
+      mass: 3.2
+/arm1/arm:
+  ros__parameters:
+    arm_id: 1
+    platform: platform1
+    grasp.rho: [0.39, -0.24, 0.0]
+    grasp.eta: [0.0, 0.0, 0.0, 1.0]
+/arm4/arm:
+  ros__parameters:
+    arm_id: 4
+    grasp:
+      rho: [-0.39, 0.28, 0.0]
+      eta: [0.999, 0.0, 0.0, 0.0436]
+/sim_bridge:
+  ros__parameters:
+    team.arms: [arm1, arm4]
+    world.grasp_rho: [0.39, -0.24, 0.0, -0.39, 0.28, 0.0]
+    world.grasp_eta: [0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+"#,
+        );
+        let tp = TeamParams::from_files(&[f]).unwrap();
+        assert_eq!(tp.ts, Some(0.001));
+        assert_eq!(tp.object_mass, Some(3.2));
+        assert_eq!(tp.arms.len(), 2);
+        assert_eq!(tp.arms[0].name, "arm1");
+        assert_eq!(tp.arms[1].arm_id, 4);
+        assert!((tp.arms[1].eta.angle().to_degrees() - 4.998).abs() < 0.01);
+        assert_eq!(tp.arms[1].true_eta.unwrap().angle(), 0.0);
+        assert_eq!(tp.arms[0].platform.as_deref(), Some("platform1"));
+    }
+
+    #[test]
+    fn the_suites_paper_variant_files() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let f = root.join("params/paper_biased.yaml");
+        if !f.exists() {
+            panic!("{} is missing", f.display());
+        }
+        let mut tp = TeamParams::from_files(&[f]).unwrap();
+        tp.resolve_offsets_from_urdf().unwrap();
+        let names: Vec<&str> = tp.arms.iter().map(|a| a.name.as_str()).collect();
+        assert_eq!(names, ["arm1", "arm2", "arm3", "arm4"]);
+        assert_eq!(tp.ts, Some(0.001));
+        let a4 = &tp.arms[3];
+        assert!((a4.eta.angle().to_degrees() - 4.998).abs() < 0.01);
+        // the truth comes from the sim bridge's world file
+        assert!(a4.true_eta.unwrap().angle() < 1e-12);
+        assert_eq!(a4.offset_source, OffsetSource::Urdf);
+        assert!((a4.sensor_in_ee.unwrap().translation.vector.norm() - 0.135).abs() < 1e-9);
+        assert_eq!(a4.platform.as_deref(), Some("platform2"));
+    }
+
+    #[test]
+    fn plain_file_and_errors_name_the_element() {
+        let d = tmp("plain");
+        let f = write(
+            &d,
+            "a.yaml",
+            "arms:\n  - {name: arm2, rho: [0.39, 0.24, 0], eta: [0, 0, 0, 1], sensor_to_ee: {xyz: [0, 0, -0.135]}}\n",
+        );
+        let tp = TeamParams::from_files(&[f]).unwrap();
+        assert_eq!(tp.arms[0].arm_id, 2);
+        assert_eq!(tp.arms[0].offset_source, OffsetSource::Params);
+        let bad = write(
+            &d,
+            "b.yaml",
+            "arms:\n  - {name: arm2, rho: [0.39, 0.24], eta: [0, 0, 0, 1]}\n",
+        );
+        let e = TeamParams::from_files(&[bad]).unwrap_err().to_string();
+        assert!(
+            e.contains("b.yaml") && e.contains("arms[0].rho") && e.contains("expected 3"),
+            "{e}"
+        );
+        let zero = write(
+            &d,
+            "c.yaml",
+            "arms:\n  - {name: arm2, rho: [0, 0, 0], eta: [0, 0, 0, 0]}\n",
+        );
+        let e = TeamParams::from_files(&[zero]).unwrap_err().to_string();
+        assert!(e.contains("zero quaternion"), "{e}");
+    }
+}
