@@ -3,15 +3,17 @@
 
 use nalgebra::Isometry3;
 
-use super::end_effector::{actual_positions, EePaths};
-use super::internal_force::{ArmForceStats, InternalWrenches};
-use super::sensor_frames::offset_source_name;
+use super::end_effector::{actual_positions, ee_paths, ee_report, EePaths};
+use super::internal_force::{in_window, InternalWrenches};
+use super::sensor_frames::{offset_source_name, SensorMaps};
 use super::series::ArmSeries;
-use super::statistics::{arr3, wxyz};
-use super::timeline::Timeline;
+use super::statistics::{ang, arr3, lin, loop_means, vec3_stats, wxyz};
+use super::timeline::{Timeline, Window};
+use super::AnalysisConfig;
 use crate::params::{ArmParams, OffsetSource};
 use crate::recording::Nanos;
-use crate::schema::{ArmReport, EeReport, GraspReport};
+use crate::schema::{ArmReport, GraspReport};
+use crate::stats::peaks;
 
 /// The estimated and the true grasp of an arm, their difference, and its sensor offset.
 fn grasp_report(
@@ -34,34 +36,55 @@ fn grasp_report(
     }
 }
 
-/// The report of arm `a`.
-pub(super) fn arm_report(
+/// What every arm's entry is made from: the run's earlier steps.
+pub(super) struct RunSteps<'a> {
+    pub tl: &'a Timeline<'a>,
+    pub cfg: &'a AnalysisConfig,
+    pub maps: &'a SensorMaps,
+    pub iw: &'a InternalWrenches,
+    pub window: &'a Window,
+    /// Per arm: largest difference to the recorded internal force (N).
+    pub recorded_diff: &'a [Option<f64>],
+}
+
+/// The report entry and plot series of arm `a` (index `i` in the parameters): its grasp, its
+/// internal-force figures over the window (statistics, peaks, loops), its end-effector paths.
+pub(super) fn arm(
+    run: &RunSteps,
+    i: usize,
     a: &ArmParams,
-    paths: &EePaths,
-    ee: EeReport,
-    forces: ArmForceStats,
-    offset: (Isometry3<f64>, OffsetSource),
-    recorded_internal_max_diff: Option<f64>,
-) -> ArmReport {
-    ArmReport {
+    warnings: &mut Vec<String>,
+) -> (ArmReport, ArmSeries) {
+    let (tl, iw, window, cfg) = (run.tl, run.iw, run.window, run.cfg);
+    let paths = ee_paths(tl, a, warnings);
+    let ee = ee_report(tl, window.bounds, &paths);
+    let tw = &window.t;
+    let fw = in_window(&iw.internal[i], window, lin);
+    let st = vec3_stats(tw, &fw);
+    let thr = cfg
+        .peak_threshold
+        .unwrap_or(st.mean_norm + 2.0 * st.std_norm);
+    let norms: Vec<f64> = fw.iter().map(|v| v.norm()).collect();
+    let report = ArmReport {
         name: a.name.clone(),
         arm_id: a.arm_id,
         platform: paths.platform.clone(),
-        grasp: grasp_report(a, paths, offset),
-        internal_force: forces.internal_force,
-        internal_force_raw: forces.internal_force_raw,
-        internal_torque: forces.internal_torque,
-        external_force: forces.external_force,
-        peaks: forces.peaks,
-        peak_threshold: forces.peak_threshold,
-        loops: forces.loops,
-        recorded_internal_max_diff,
+        grasp: grasp_report(a, &paths, run.maps.offsets[i]),
+        internal_force: st,
+        internal_force_raw: vec3_stats(tw, &in_window(&iw.internal_raw[i], window, lin)),
+        internal_torque: vec3_stats(tw, &in_window(&iw.internal[i], window, ang)),
+        external_force: vec3_stats(tw, &in_window(&iw.external[i], window, lin)),
+        peaks: peaks(tw, &norms, thr, cfg.peak_min_separation_s),
+        peak_threshold: thr,
+        loops: loop_means(&fw, &window.loops),
+        recorded_internal_max_diff: run.recorded_diff[i],
         ee,
-    }
+    };
+    (report, arm_series(tl, a, i, iw, &paths))
 }
 
 /// The plot series of arm `a` (index `i` in the parameters), seconds from t_s.
-pub(super) fn arm_series(
+fn arm_series(
     tl: &Timeline,
     a: &ArmParams,
     i: usize,

@@ -1,19 +1,18 @@
 //! The internal wrenches (24) and external parts (26) of every arm in the object frame, at the
-//! steps with a wrench of every arm, smoothed by the moving average T_ma; their statistics and
-//! peaks over the window; the difference to the recorded `/object/internal_wrench`.
+//! steps with a wrench of every arm, smoothed by the moving average T_ma; the difference to the
+//! recorded `/object/internal_wrench`.
 
 use coop_control::team::{internal_wrench, sensor_to_object};
 use nalgebra::{Vector3, Vector6};
 
 use super::sensor_frames::SensorMaps;
-use super::statistics::{ang, lin, loop_means, vec3_stats};
+use super::statistics::lin;
 use super::timeline::{Timeline, Window};
 use super::AnalysisConfig;
 use crate::errors::AnalysisError;
 use crate::params::TeamParams;
 use crate::recording::{lookup, Nanos, Recording};
-use crate::schema::{LoopMeans, Vec3Stats};
-use crate::stats::{moving_average6, peaks, Peak};
+use crate::stats::moving_average6;
 
 /// Per arm (parameter order), one wrench a step.
 type ArmWrenches = Vec<Vec<Vector6<f64>>>;
@@ -140,60 +139,11 @@ pub(super) fn recorded_internal_diff(
     rec_diff
 }
 
-/// One arm's internal-force figures over the window.
-pub(super) struct ArmForceStats {
-    /// Smoothed internal force, raw internal force, smoothed internal torque, smoothed external force.
-    pub internal_force: Vec3Stats,
-    pub internal_force_raw: Vec3Stats,
-    pub internal_torque: Vec3Stats,
-    pub external_force: Vec3Stats,
-    /// Peaks of the smoothed |f_int| above the threshold (N).
-    pub peaks: Vec<Peak>,
-    pub peak_threshold: f64,
-    /// Smoothed internal force per loop of the figure eight.
-    pub loops: LoopMeans,
-}
-
-/// The internal-force figures of arm `i` over the window.
-pub(super) fn arm_force_stats(
-    iw: &InternalWrenches,
-    i: usize,
+/// The force part (`lin`) or torque part (`ang`) of one arm's wrenches at the window's steps.
+pub(super) fn in_window(
+    w: &[Vector6<f64>],
     window: &Window,
-    cfg: &AnalysisConfig,
-) -> ArmForceStats {
-    let tw = &window.t;
-    let fw: Vec<Vector3<f64>> = window
-        .steps
-        .iter()
-        .map(|&k| lin(&iw.internal[i][k]))
-        .collect();
-    let fr: Vec<Vector3<f64>> = window
-        .steps
-        .iter()
-        .map(|&k| lin(&iw.internal_raw[i][k]))
-        .collect();
-    let tq: Vec<Vector3<f64>> = window
-        .steps
-        .iter()
-        .map(|&k| ang(&iw.internal[i][k]))
-        .collect();
-    let fe: Vec<Vector3<f64>> = window
-        .steps
-        .iter()
-        .map(|&k| lin(&iw.external[i][k]))
-        .collect();
-    let st = vec3_stats(tw, &fw);
-    let thr = cfg
-        .peak_threshold
-        .unwrap_or(st.mean_norm + 2.0 * st.std_norm);
-    let norms: Vec<f64> = fw.iter().map(|v| v.norm()).collect();
-    ArmForceStats {
-        peaks: peaks(tw, &norms, thr, cfg.peak_min_separation_s),
-        peak_threshold: thr,
-        loops: loop_means(&fw, &window.loops),
-        internal_force: st,
-        internal_force_raw: vec3_stats(tw, &fr),
-        internal_torque: vec3_stats(tw, &tq),
-        external_force: vec3_stats(tw, &fe),
-    }
+    part: fn(&Vector6<f64>) -> Vector3<f64>,
+) -> Vec<Vector3<f64>> {
+    window.steps.iter().map(|&k| part(&w[k])).collect()
 }

@@ -10,7 +10,7 @@
 //! | `internal_force` | internal (24) and external (26) wrenches, their figures over the window |
 //! | `tracking` | object tracking error, the desired path's extent and reversals |
 //! | `end_effector` | actual, ideal, commanded (9) and reference end-effector paths |
-//! | `arm` | one arm's report entry and plot series |
+//! | `arm` | one arm's report entry (grasp, internal-force figures) and plot series |
 //! | `platforms` | platform paths and their arms' end-effector centre |
 //! | `statistics` | vector statistics in the report's form |
 //! | `series` | the time series the plots draw |
@@ -155,22 +155,20 @@ pub fn analyze(
     let (trk, tracking) = tracking::object_tracking(&tl, window.bounds, &mut warnings);
     let trajectory = tracking::trajectory_report(&tl, window.bounds, window.motion_end);
 
-    let mut arms = Vec::with_capacity(params.arms.len());
-    let mut series_arms = Vec::with_capacity(params.arms.len());
-    for (i, a) in params.arms.iter().enumerate() {
-        let paths = end_effector::ee_paths(&tl, a, &mut warnings);
-        let ee = end_effector::ee_report(&tl, window.bounds, &paths);
-        let forces = internal_force::arm_force_stats(&iw, i, &window, cfg);
-        series_arms.push(arm::arm_series(&tl, a, i, &iw, &paths));
-        arms.push(arm::arm_report(
-            a,
-            &paths,
-            ee,
-            forces,
-            maps.offsets[i],
-            rec_diff[i],
-        ));
-    }
+    let steps = arm::RunSteps {
+        tl: &tl,
+        cfg,
+        maps: &maps,
+        iw: &iw,
+        window: &window,
+        recorded_diff: &rec_diff,
+    };
+    let (arms, series_arms): (Vec<_>, Vec<_>) = params
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(i, a)| arm::arm(&steps, i, a, &mut warnings))
+        .unzip();
     let (platforms, pl_series) = platforms::platforms(&tl, window.bounds, &arms);
 
     let report = RunReport {
