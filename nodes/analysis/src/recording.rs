@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use coop_graph::topics;
 use coop_msgs::geometry_msgs::{Pose, PoseStamped, TwistStamped, WrenchStamped};
 use coop_msgs::msg::{InternalWrenchArray, TeamStatus};
 use coop_msgs::nav_msgs::Odometry;
@@ -110,16 +111,18 @@ fn canonical_type(t: &str) -> String {
 
 fn classify(topic: &str) -> (Kind, Option<&'static str>) {
     match topic {
-        "/object/pose" => return (Kind::ObjectPose, Some(PoseStamped::TYPE_NAME)),
-        "/object/desired_pose" => return (Kind::ObjectDesiredPose, Some(PoseStamped::TYPE_NAME)),
-        "/object/desired_twist" => {
+        topics::OBJECT_POSE => return (Kind::ObjectPose, Some(PoseStamped::TYPE_NAME)),
+        topics::OBJECT_DESIRED_POSE => {
+            return (Kind::ObjectDesiredPose, Some(PoseStamped::TYPE_NAME))
+        }
+        topics::OBJECT_DESIRED_TWIST => {
             return (Kind::ObjectDesiredTwist, Some(TwistStamped::TYPE_NAME))
         }
-        "/object/internal_wrench" => {
+        topics::OBJECT_INTERNAL_WRENCH => {
             return (Kind::InternalWrench, Some(InternalWrenchArray::TYPE_NAME))
         }
-        "/team/status" => return (Kind::TeamStatus, Some(TeamStatus::TYPE_NAME)),
-        "/tf" | "/tf_static" => return (Kind::Tf, Some(TFMessage::TYPE_NAME)),
+        topics::TEAM_STATUS => return (Kind::TeamStatus, Some(TeamStatus::TYPE_NAME)),
+        topics::TF | "/tf_static" => return (Kind::Tf, Some(TFMessage::TYPE_NAME)),
         _ => {}
     }
     let parts: Vec<&str> = topic.trim_start_matches('/').split('/').collect();
