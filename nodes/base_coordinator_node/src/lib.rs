@@ -9,14 +9,22 @@
 //! computed step republishes the cached outputs; past steps are dropped, future ones buffered. Realtime:
 //! the same pairing by step (every step for which both poses arrive). Gains and offsets are scalar
 //! parameters read lock-free every step (`ros2 param set` takes effect at the next step).
+//!
+//! A STOPPED `/team/status` starts a controlled stop: from the status's step the last cmd_vel ramps
+//! down to zero within `stop.linear_deceleration` / `stop.angular_deceleration`, then stays zero until
+//! a RUNNING status (a resume).
 
 use std::time::Duration;
 
 use coop_control::base::{ee_compensation, platform_velocity, BasePotential};
+use coop_control::controlled_stop::{
+    stop_duration, stop_rate, DEFAULT_ANGULAR_DECELERATION, DEFAULT_LINEAR_DECELERATION,
+};
 use coop_graph::topics;
 use coop_lockstep::{diagnostics, DropTable, Mode, StepClass, StepClock, StepRing};
 use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::geometry_msgs::{PoseStamped, Twist, TwistStamped, Vector3 as V3};
+use coop_msgs::msg::TeamStatus;
 use coop_runtime::params::{Param, ParamCell, ParamView};
 use coop_runtime::{
     log_info, log_throttle, qos, LogLevel, NodeBuilder, NodeHandle, Publisher, Spin, Subscription,
@@ -143,6 +151,18 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
             .range(0.0, 10.0, 0.0)
             .description("Saturation of |omega_z| [rad/s]"),
     )
+    .declare(
+        Param::f64("stop.linear_deceleration", DEFAULT_LINEAR_DECELERATION)
+            .range(1e-3, 10.0, 0.0)
+            .read_only()
+            .description("Controlled stop (team STOPPED): deceleration bound of the platform's cmd_vel to zero [m/s^2]"),
+    )
+    .declare(
+        Param::f64("stop.angular_deceleration", DEFAULT_ANGULAR_DECELERATION)
+            .range(1e-3, 20.0, 0.0)
+            .read_only()
+            .description("Controlled stop: deceleration bound of omega_z [rad/s^2]"),
+    )
     .validator(check)
 }
 
@@ -187,6 +207,12 @@ pub struct BaseCoordinatorNode {
     drops: DropTable,
     diag_pub: Publisher<coop_msgs::diagnostic_msgs::DiagnosticArray>,
     last_diag: std::time::Instant,
+    status: Subscription<TeamStatus>,
+    /// Deceleration bounds of a controlled stop (m/s^2, rad/s^2).
+    stop_deceleration: (f64, f64),
+    /// The controlled stop after a STOPPED team status: (first step, cmd_vel (vx, vy, wz) it ramps
+    /// down from, duration s). None while the team runs.
+    stop: Option<(i64, Vector3<f64>, f64)>,
 }
 
 /// Topic of the diagnostics (diagnostic_msgs/msg/DiagnosticArray, 1 Hz wall clock).
@@ -221,6 +247,11 @@ impl Spin for BaseCoordinatorNode {
     /// queues are empty; the 1 Hz diagnostics.
     fn spin_once(&mut self, now: std::time::Instant) -> Result<Turn, NodeError> {
         let mut busy = false;
+        while let Some(m) = self.status.try_recv() {
+            self.on_status(&m);
+            self.status.recycle(m);
+            busy = true;
+        }
         loop {
             let mut got = false;
             for side in 0..2 {
@@ -289,6 +320,13 @@ impl BaseCoordinatorNode {
             node.publisher::<TwistStamped>(&topics::ee_compensation(&platform), rel.clone())?;
         let diag_pub =
             node.publisher::<coop_msgs::diagnostic_msgs::DiagnosticArray>(DIAGNOSTICS, rel)?;
+        let status = node.subscription::<TeamStatus>(topics::TEAM_STATUS, qos::latched())?;
+        let stop_deceleration = (
+            st.get_f64("stop.linear_deceleration")
+                .unwrap_or(DEFAULT_LINEAR_DECELERATION),
+            st.get_f64("stop.angular_deceleration")
+                .unwrap_or(DEFAULT_ANGULAR_DECELERATION),
+        );
         log_info!(
             node.logger(),
             "{} up: {} + {} -> {}, {}",
@@ -317,6 +355,9 @@ impl BaseCoordinatorNode {
             drops,
             diag_pub,
             last_diag: std::time::Instant::now(),
+            status,
+            stop_deceleration,
+            stop: None,
             node,
         })
     }
@@ -407,6 +448,43 @@ impl BaseCoordinatorNode {
         Ok(())
     }
 
+    /// A team status: STOPPED starts a controlled stop of the platform (its last cmd_vel ramps down to
+    /// zero within the deceleration bounds, from the status's step on, then zero); RUNNING (a resume)
+    /// ends it.
+    fn on_status(&mut self, m: &TeamStatus) {
+        if m.state == TeamStatus::STOPPED && self.stop.is_none() {
+            let k = self.clock.step_of_time(&m.header.stamp);
+            let u0 = self.last.as_ref().map_or(Vector3::zeros(), |(_, c, _)| {
+                Vector3::new(c.twist.linear.x, c.twist.linear.y, c.twist.angular.z)
+            });
+            let (lin, ang) = self.stop_deceleration;
+            let t = stop_duration(u0.xy().norm(), u0.z, lin, ang);
+            self.stop = Some((k, u0, t));
+            log_info!(
+                self.node.logger(),
+                "team STOPPED ({}): cmd_vel ({:.4}, {:.4}, {:.4}) ramps to zero from step {k} in {t:.3} s",
+                m.reason,
+                u0.x,
+                u0.y,
+                u0.z
+            );
+        } else if m.state == TeamStatus::RUNNING && self.stop.is_some() {
+            self.stop = None;
+            log_info!(self.node.logger(), "team RUNNING again: cmd_vel from (32)");
+        }
+    }
+
+    /// The platform velocity of step `k`: the gradient descent (32), or during a controlled stop the
+    /// ramp of the last velocity down to zero.
+    fn velocity(&self, k: i64, pl: &Vector3<f64>, pr: &Vector3<f64>) -> Vector3<f64> {
+        match self.stop {
+            Some((s, u0, t)) if k >= s => {
+                u0 * stop_rate((k - s) as f64 * self.clock.ts_ns() as f64 * 1e-9, t)
+            }
+            _ => platform_velocity(&self.cells.potential(), pl, pr),
+        }
+    }
+
     fn try_compute(&mut self) -> Result<bool, NodeError> {
         let last = self.last.as_ref().map(|c| c.0);
         let k = match self.rings[0]
@@ -421,7 +499,7 @@ impl BaseCoordinatorNode {
             self.rings[0].get(k).expect("checked"),
             self.rings[1].get(k).expect("checked"),
         );
-        let u = platform_velocity(&self.cells.potential(), &pl, &pr);
+        let u = self.velocity(k, &pl, &pr);
         let stamp = self.clock.stamp_of(k);
         // the cached outputs are rebuilt in place and published as loaned copies
         let (_, mut cmd, mut comp) = self.last.take().unwrap_or_default();

@@ -5,6 +5,7 @@
 //! Release binaries make the runs take seconds: `cargo test -p coop_container --release`. The node binaries
 //! are built next to coop_container (same target dir and profile) when they are missing.
 
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::{Mutex, MutexGuard, Once};
@@ -377,10 +378,12 @@ fn a_container_and_a_separate_process_talk_both_ways() {
 
 fn graph(shape: &str, domain: u16) -> serde_json::Value {
     let logs = log_dir(&format!("graph_{shape}"));
-    // duration 0: the team runs until it is stopped.
+    // duration 0: the team runs until it is stopped. In a process group of its own, so that every
+    // node is gone when this ends, whatever the script did.
     let mut team = launcher(shape, domain, "0.0", &logs, 120)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
+        .process_group(0)
         .spawn()
         .unwrap();
     let nodes = "/arm1/arm,/arm2/arm,/arm3/arm,/arm4/arm,/platform1/base_coordinator,/platform2/base_coordinator,/object_trajectory,/internal_wrench,/sim_bridge";
@@ -390,8 +393,11 @@ fn graph(shape: &str, domain: u16) -> serde_json::Value {
         .stdin(Stdio::null());
     ros_env(&mut py, domain);
     let out = py.output().unwrap();
-    unsafe { libc::kill(team.id() as i32, libc::SIGINT) };
+    // SIGTERM, not SIGINT: a shell started where SIGINT is ignored (a CI runner under nohup, a
+    // background job) cannot trap SIGINT, and its nodes ran on for good
+    unsafe { libc::kill(team.id() as i32, libc::SIGTERM) };
     let _ = wait_child(&mut team, Duration::from_secs(20));
+    unsafe { libc::kill(-(team.id() as i32), libc::SIGKILL) };
     let text = String::from_utf8_lossy(&out.stdout);
     let line = text.lines().last().unwrap_or("{}");
     let v: serde_json::Value = serde_json::from_str(line).unwrap_or_else(|e| {

@@ -40,6 +40,7 @@
 pub mod arm_step;
 pub mod base;
 pub mod clik;
+pub mod controlled_stop;
 pub mod errors;
 pub mod grasp;
 pub mod grasp_estimation;

@@ -4,11 +4,14 @@
 //! object **body** twist, object frame: the input of (5)) for step k (if not yet sent) and for step k+1,
 //! so the arms of step k+1 never wait on it. Until `/team/status` says RUNNING it holds the start pose
 //! with zero twist; the header stamp of the first RUNNING status is the start time `t_s`, and
-//! `desired(k) = trajectory(t_k - t_s)` for `t_k >= t_s`. After the end of the path (and on HOLDING /
-//! STOPPED after the start) it holds the last pose with zero twist. Kinds: `figure_eight` (the paper's),
+//! `desired(k) = trajectory(t_k - t_s)` for `t_k >= t_s`. After the end of the path it holds the last
+//! pose with zero twist; on HOLDING / STOPPED after the start it makes a controlled stop
+//! ([`coop_control::controlled_stop`]): the object decelerates along its path within
+//! `stop.linear_deceleration` / `stop.angular_deceleration` to rest, then holds. Kinds: `figure_eight` (the paper's),
 //! `line`, `waypoints` (`coop_control::trajectory`). Everything published is a function of the step and
 //! `t_s` only (no wall clock).
 
+use coop_control::controlled_stop::ControlledStop;
 use coop_control::trajectory::{
     FigureEight, Hold, RotatingArc, StraightLine, Trajectory, TrajectorySample, WaypointPath,
 };
@@ -283,6 +286,18 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
             .description("Object initial position (world) [m]"),
     )
     .declare(
+        Param::f64("stop.linear_deceleration", coop_control::controlled_stop::DEFAULT_LINEAR_DECELERATION)
+            .range(1e-3, 10.0, 0.0)
+            .read_only()
+            .description("Controlled stop (STOPPED/HOLDING): deceleration bound of the object origin along its path [m/s^2]"),
+    )
+    .declare(
+        Param::f64("stop.angular_deceleration", coop_control::controlled_stop::DEFAULT_ANGULAR_DECELERATION)
+            .range(1e-3, 20.0, 0.0)
+            .read_only()
+            .description("Controlled stop: deceleration bound of the object's rotation [rad/s^2]"),
+    )
+    .declare(
         Param::string_array("arms", &[])
             .read_only()
             .description("Arms that must be in the RUNNING team status (empty: no check)"),
@@ -305,39 +320,71 @@ pub struct Schedule {
     clock: StepClock,
     /// Start time t_s (ns) once RUNNING was seen.
     pub start_ns: Option<i64>,
-    /// First step held after a HOLDING/STOPPED status (after the start).
-    pub held_from: Option<(i64, Isometry3<f64>)>,
+    /// Deceleration bounds of a controlled stop: object origin (m/s^2), rotation (rad/s^2).
+    stop_deceleration: (f64, f64),
+    /// The controlled stop after a HOLDING/STOPPED status (after the start): its first step and its
+    /// time scaling of the path.
+    pub stopped_from: Option<(i64, ControlledStop)>,
 }
 
 impl Schedule {
-    /// The schedule of `traj` on steps of `ts_ns` nanoseconds.
-    pub fn new(traj: Box<dyn Trajectory + Send>, ts_ns: i64) -> Self {
+    /// The schedule of `traj` on steps of `ts_ns` nanoseconds; a stop decelerates the object within
+    /// `stop_deceleration` (m/s^2, rad/s^2; both > 0).
+    pub fn new(
+        traj: Box<dyn Trajectory + Send>,
+        ts_ns: i64,
+        stop_deceleration: (f64, f64),
+    ) -> Self {
         let start_pose = traj.sample(0.0).pose;
         Schedule {
             traj,
             start_pose,
             clock: StepClock::from_nanos(ts_ns),
             start_ns: None,
-            held_from: None,
+            stop_deceleration,
+            stopped_from: None,
         }
+    }
+
+    /// Path time of step k (s after t_s; None before the start).
+    fn path_time(&self, k: i64) -> Option<f64> {
+        let tk = k as i128 * self.clock.ts_ns() as i128;
+        let ts = self.start_ns? as i128;
+        (tk >= ts).then(|| (tk - ts) as f64 * 1e-9)
+    }
+
+    /// A controlled stop from step `from` on (after the start; a second stop keeps the first). The
+    /// motion of step `from` is the path's; from there the object decelerates along its path to rest
+    /// ([`ControlledStop`]). Err: the deceleration bounds are not > 0.
+    pub fn stop_from(&mut self, from: i64) -> Result<(), coop_control::ControlError> {
+        if self.stopped_from.is_some() {
+            return Ok(());
+        }
+        let Some(tau0) = self.path_time(from) else {
+            return Ok(());
+        };
+        let (lin, ang) = self.stop_deceleration;
+        let stop = ControlledStop::new(self.traj.as_ref(), tau0, lin, ang)?;
+        self.stopped_from = Some((from, stop));
+        Ok(())
     }
     pub fn duration(&self) -> f64 {
         self.traj.duration()
     }
     /// Desired motion of step k.
     pub fn desired(&self, k: i64) -> Desired {
-        let tk = k as i128 * self.clock.ts_ns() as i128;
-        if let Some((k0, pose)) = self.held_from {
+        if let Some((k0, stop)) = self.stopped_from {
             if k >= k0 {
+                let t = (k - k0) as f64 * self.clock.ts_ns() as f64 * 1e-9;
+                let s = stop.sample(self.traj.as_ref(), t);
                 return Desired {
-                    pose,
-                    twist: Vector6::zeros(),
+                    pose: s.pose,
+                    twist: s.body_twist(),
                 };
             }
         }
-        match self.start_ns {
-            Some(ts) if tk >= ts as i128 => {
-                let t = (tk - ts as i128) as f64 * 1e-9;
+        match self.path_time(k) {
+            Some(t) => {
                 let s: TrajectorySample = self.traj.sample(t);
                 let twist = if t >= self.traj.duration() {
                     Vector6::zeros()
@@ -349,7 +396,7 @@ impl Schedule {
                     twist,
                 }
             }
-            _ => Desired {
+            None => Desired {
                 pose: self.start_pose,
                 twist: Vector6::zeros(),
             },
@@ -421,7 +468,11 @@ impl ObjectTrajectoryNode {
         let status = node.subscription::<TeamStatus>(topics::TEAM_STATUS, qos::latched())?;
         let pose_pub = node.publisher::<PoseStamped>(topics::OBJECT_DESIRED_POSE, rel.clone())?;
         let twist_pub = node.publisher::<TwistStamped>(topics::OBJECT_DESIRED_TWIST, rel)?;
-        let schedule = Schedule::new(traj, StepClock::from_secs(ts).ts_ns());
+        let stop = (
+            st.get_f64("stop.linear_deceleration").unwrap_or(0.0),
+            st.get_f64("stop.angular_deceleration").unwrap_or(0.0),
+        );
+        let schedule = Schedule::new(traj, StepClock::from_secs(ts).ts_ns(), stop);
         log_info!(
             node.logger(),
             "{} up: kind {}, {:.3} s long, holding the start pose until {} is RUNNING",
@@ -475,17 +526,20 @@ impl ObjectTrajectoryNode {
             );
         } else if (m.state == TeamStatus::HOLDING || m.state == TeamStatus::STOPPED)
             && self.schedule.start_ns.is_some()
-            && self.schedule.held_from.is_none()
+            && self.schedule.stopped_from.is_none()
         {
             let from = self.last_sent.map_or(k, |l| l + 1).max(k);
-            let pose = self.schedule.desired(from - 1).pose;
-            self.schedule.held_from = Some((from, pose));
-            log_info!(
-                self.node.logger(),
-                "team status {} ({}): holding the pose from step {from}",
-                m.state,
-                m.reason
-            );
+            match self.schedule.stop_from(from) {
+                Ok(()) => log_info!(
+                    self.node.logger(),
+                    "team status {} ({}): controlled stop from step {from}, at rest {:.3} s later",
+                    m.state,
+                    m.reason,
+                    self.schedule.stopped_from.map_or(0.0, |(_, s)| s.duration)
+                ),
+                // the bounds are checked at start-up: this cannot happen
+                Err(e) => log_warn!(self.node.logger(), "controlled stop: {e}"),
+            }
         }
     }
 
@@ -572,7 +626,7 @@ mod tests {
     #[test]
     fn schedule_holds_then_follows_then_holds() {
         let f = FigureEight::new(Isometry3::translation(1.0, 2.0, 0.5), 0.5, 20.0, 1.0).unwrap();
-        let mut s = Schedule::new(Box::new(f), 1_000_000);
+        let mut s = Schedule::new(Box::new(f), 1_000_000, (0.2, 0.4));
         let d = s.desired(100);
         assert_eq!(d.twist, Vector6::zeros());
         assert!((d.pose.translation.vector - Vector3::new(1.0, 2.0, 0.5)).norm() < 1e-12);
@@ -592,8 +646,18 @@ mod tests {
         let d = s.desired(50 + 45_000);
         assert_eq!(d.twist, Vector6::zeros());
         assert!((d.pose.translation.vector - Vector3::new(1.0, 2.0, 0.5)).norm() < 1e-9);
-        s.held_from = Some((3000, s.desired(2999).pose));
-        assert_eq!(s.desired(5000).twist, Vector6::zeros());
-        assert_eq!(s.desired(5000).pose, s.desired(2999).pose);
+        // a controlled stop from step 3000 (t = 2.95 s): the motion of step 3000 is the path's, then
+        // it decelerates at 0.2 m/s^2 along the path and rests on it
+        let path = s.desired(3000);
+        s.stop_from(3000).unwrap();
+        assert!((s.desired(3000).twist - path.twist).norm() < 1e-12);
+        let (_, stop) = s.stopped_from.unwrap();
+        let v0 = path.twist.fixed_rows::<3>(0).norm();
+        assert!((stop.duration - v0 / 0.2).abs() < 1e-9, "{stop:?}");
+        let rest = s.desired(5000);
+        assert_eq!(rest.twist, Vector6::zeros());
+        let on_path = f.sample(2.95 + 0.5 * stop.duration).pose.translation.vector;
+        assert!((rest.pose.translation.vector - on_path).norm() < 1e-9);
+        assert!(s.desired(3100).twist.norm() < path.twist.norm());
     }
 }

@@ -22,7 +22,7 @@ fn the_counting_allocator_counts() {
 fn a_thousand_schedule_steps_allocate_nothing() {
     let start = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.9), UnitQuaternion::identity());
     let traj = FigureEight::new(start, 0.5, 20.0, 1.0).unwrap();
-    let mut s = Schedule::new(Box::new(traj), 1_000_000);
+    let mut s = Schedule::new(Box::new(traj), 1_000_000, (0.2, 0.4));
     s.start_ns = Some(50_000_000);
     let mut acc = 0.0;
     for k in 0..100 {

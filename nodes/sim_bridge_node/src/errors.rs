@@ -1,4 +1,5 @@
-//! Errors of the sim bridge: configuration (exit code 2), runtime failures (exit code 1), a fault stop (3).
+//! Errors of the sim bridge: configuration (exit code 2), runtime failures (exit code 1), a fault stop (3), a
+//! refused realtime start (4).
 
 use std::path::PathBuf;
 
@@ -30,6 +31,9 @@ pub enum NodeError {
     /// The team was stopped by a fault (silent input, internal force limit) and not resumed.
     #[error("team stopped by a fault: {0}")]
     Fault(String),
+    /// Realtime: no settling window had enough references on time (start_gate).
+    #[error("{0}")]
+    StartRefused(String),
     /// Summary or trace file cannot be written.
     #[error("cannot write '{}': {reason}", file.display())]
     Output { file: PathBuf, reason: String },
@@ -48,6 +52,7 @@ impl NodeError {
             | NodeError::Runtime(coop_runtime::RuntimeError::Name(_))
             | NodeError::Runtime(coop_runtime::RuntimeError::Env { .. }) => 2,
             NodeError::Fault(_) => 3,
+            NodeError::StartRefused(_) => 4,
             _ => 1,
         }
     }

@@ -42,6 +42,7 @@ pub mod errors;
 pub mod outputs;
 pub mod safety;
 pub mod setup;
+pub mod start_gate;
 pub mod stepping;
 pub mod summary;
 mod turn;
@@ -153,6 +154,24 @@ pub fn declare(b: NodeBuilder) -> NodeBuilder {
                 .range(0.0, 1e6, 0.0)
                 .description("After a fault stop: hold (waiting for /team/resume) this wall time, then end the run (exit 3), s"),
         )
+        .declare(
+            Param::f64("start_settling_time", 0.5)
+                .range(0.0, 60.0, 0.0)
+                .read_only()
+                .description("Realtime: the team starts (RUNNING) only after a window this long in which start_min_on_time_share of the cycles had every arm's reference on time, s (0: at the first references)"),
+        )
+        .declare(
+            Param::f64("start_min_on_time_share", 0.9)
+                .range(0.0, 1.0, 0.0)
+                .read_only()
+                .description("Realtime: share of a settling window's cycles with every reference on time that starts the team"),
+        )
+        .declare(
+            Param::f64("start_timeout", 20.0)
+                .range(0.0, 3600.0, 0.0)
+                .read_only()
+                .description("Realtime: no settling window good enough within this wall time from the first references: refuse to start (STOPPED, exit 4), s"),
+        )
         .declare(Param::f64("linger", 0.5).range(0.0, 10.0, 0.0).description("Wait before exit so reliable readers get the last messages, s"))
         .validator(validate)
 }
@@ -221,6 +240,10 @@ pub struct SimBridge {
     stepping: Stepping,
     /// Why the run ended (set by the turn that returned `Done`).
     end_reason: Option<String>,
+    /// Realtime: the settling windows before RUNNING ([`start_gate`]).
+    start_gate: start_gate::StartGate,
+    /// The newest desired object twist received is zero (the controlled stop's motion is at rest).
+    desired_at_rest: bool,
     /// This process's CPU seconds when the timed window of `Summary::wall_time` opened (None before).
     cpu_at_wall_start: Option<f64>,
     /// Lockstep gather of the thread-per-node loop: every reference and cmd_vel marks its bit here, so
@@ -363,6 +386,12 @@ impl SimBridge {
             stepping: Stepping::Start,
             end_reason: None,
             cpu_at_wall_start: None,
+            desired_at_rest: true,
+            start_gate: start_gate::StartGate::new(
+                (p.get_f64("start_settling_time").unwrap_or(0.0) / ts).round() as u64,
+                p.get_f64("start_min_on_time_share").unwrap_or(0.0),
+                Duration::from_secs_f64(p.get_f64("start_timeout").unwrap_or(0.0)),
+            ),
             waits,
             ref_bits,
             cmd_bits,
@@ -516,6 +545,16 @@ impl SimBridge {
             {
                 Err(NodeError::Fault(self.outputs.summary.stop_reason.clone()))
             }
+            None if self
+                .outputs
+                .summary
+                .stop_reason
+                .starts_with(start_gate::REFUSED) =>
+            {
+                Err(NodeError::StartRefused(
+                    self.outputs.summary.stop_reason.clone(),
+                ))
+            }
             None => Ok(self.outputs.summary.clone()),
         }
     }
@@ -598,8 +637,9 @@ impl SimBridge {
             .filter(|(_, f)| **f)
             .map(|(a, _)| a.clone())
             .collect();
+        self.monitor.mark_stop();
         let text = format!(
-            "fault: {reason}; every arm holds, platforms stopped; send {} to resume",
+            "fault: {reason}; controlled stop: the object decelerates to rest, then every arm holds; send {} to resume",
             safety::TEAM_RESUME
         );
         coop_runtime::log_error!(
@@ -768,6 +808,30 @@ impl SimBridge {
             .clock
             .step_of(m.header.stamp.sec, m.header.stamp.nanosec);
         self.watchdog.heard(SourceKind::Trajectory, step);
+        let (v, w) = (&m.twist.linear, &m.twist.angular);
+        self.desired_at_rest = [v.x, v.y, v.z, w.x, w.y, w.z].iter().all(|x| *x == 0.0);
+    }
+
+    /// Whether a controlled stop that began at the fault's step may hold the references at step `k`:
+    /// the desired object twist is zero and every platform is at rest, or [`safety::MAX_STOP_TIME`]
+    /// has passed. Records the hold step.
+    fn ready_to_hold(&mut self, k: u64) -> bool {
+        let at_rest = self.desired_at_rest
+            && (0..self.world.num_platforms()).all(|j| {
+                let v = self.world.platform_velocity(j);
+                v.xy().norm() < safety::REST_LINEAR_SPEED && v.z.abs() < safety::REST_ANGULAR_SPEED
+            });
+        let late = (k.saturating_sub(self.fault.step)) as f64 * self.ts >= safety::MAX_STOP_TIME;
+        if at_rest || late {
+            self.fault.hold_step = Some(k);
+            log_info!(
+                self.node.logger(),
+                "controlled stop: {} at step {k}, {:.3} s after the stop: every arm holds its reference",
+                if at_rest { "at rest" } else { "not at rest (MAX_STOP_TIME)" },
+                k.saturating_sub(self.fault.step) as f64 * self.ts
+            );
+        }
+        at_rest || late
     }
 
     /// A cmd_vel message: Some((step, v)) if usable, else counted and None.

@@ -9,9 +9,18 @@
 //!   TRUE grasps (object axes); `|f_int|` above `internal_force_limit` or `|mu_int|` above
 //!   `internal_torque_limit` at any arm stops the team.
 //!
-//! Stopped: status STOPPED with the reason and `arm_fault[]`; every arm is held at the joint reference it had
-//! when the fault was seen, platforms get zero velocity (realtime: the world keeps stepping so; lockstep: the
-//! world is frozen at the step, simulated time does not advance). A std_msgs/String on `/team/resume`
+//! Stopped: status STOPPED with the reason and `arm_fault[]`, then a **controlled stop** (stop category 1):
+//! the object trajectory node decelerates the desired object motion along its path to rest
+//! (`coop_control::controlled_stop`), every live arm's impedance law keeps running on its live joint
+//! references (the compliance is what protects the object) and the base coordinators' cmd_vel keep
+//! driving the platforms; a silent arm's last reference and a silent coordinator's zero velocity stand in
+//! for the silent node (every arm over a force limit is flagged in `arm_fault[]`; holding such an arm
+//! at once was measured worse: 10.3 N instead of 4.0 N after a 4 N stop of the biased paper team, its
+//! platform's deceleration then pulled on the object). Once the desired twist is zero and every platform is at rest
+//! ([`REST_LINEAR_SPEED`], [`REST_ANGULAR_SPEED`]), or [`MAX_STOP_TIME`] after the stop, every arm is held
+//! at its reference and the platforms get zero velocity (realtime: the world keeps stepping so; lockstep:
+//! the world is frozen there, simulated time does not advance). A silent trajectory node, or a lockstep
+//! team whose step cannot complete (a silent node), is held at once. A std_msgs/String on `/team/resume`
 //! (reliable, volatile: an old command never resumes a later fault) resumes the team if every arm answers
 //! again; restarting a node alone never does. Without a resume within `fault_hold_time` (wall) the run ends
 //! with the fault (exit code 3).
@@ -21,6 +30,14 @@ use std::time::{Duration, Instant};
 use coop_control::team::internal_wrench;
 use coop_world::World;
 use nalgebra::{Vector3, Vector6};
+
+/// A controlled stop holds the references once every platform moves slower than this (m/s) ...
+pub const REST_LINEAR_SPEED: f64 = 0.005;
+/// ... and turns slower than this (rad/s), with the desired object twist zero.
+pub const REST_ANGULAR_SPEED: f64 = 0.01;
+/// A controlled stop holds the references at the latest this long after the stop (simulated s), at
+/// rest or not (the paper's figure eight stops in 0.39 s at the default 0.2 m/s^2).
+pub const MAX_STOP_TIME: f64 = 3.0;
 
 /// A gap between two turns of the sim bridge's loop longer than this means the sim bridge itself was not
 /// running (it wakes at least every resend_timeout / every step): the watchdog does not count it.
@@ -209,6 +226,10 @@ pub struct ForceMonitor {
     /// Latest values, per arm.
     pub force: Vec<f64>,
     pub torque: Vec<f64>,
+    /// |f_int| of each arm at the safe stop (the step that stopped the team), None before a stop.
+    pub force_at_stop: Option<Vec<f64>>,
+    /// Largest |f_int| of each arm after the safe stop (controlled stop and hold).
+    pub peak_force_after_stop: Vec<f64>,
     rho: Vec<Vector3<f64>>,
     f: Vec<Vector6<f64>>,
     internal: Vec<Vector6<f64>>,
@@ -226,12 +247,32 @@ impl ForceMonitor {
             peak_force_step: vec![0; n],
             force: vec![0.0; n],
             torque: vec![0.0; n],
+            force_at_stop: None,
+            peak_force_after_stop: vec![0.0; n],
             rho: (0..n)
                 .map(|i| world.true_grasp(i).rho)
                 .collect::<Vec<Vector3<f64>>>(),
             f: vec![Vector6::zeros(); n],
             internal: vec![Vector6::zeros(); n],
         }
+    }
+
+    /// The team stopped at the step last checked: its forces are the forces at the stop (the first
+    /// stop's; later stops of the run keep them).
+    pub fn mark_stop(&mut self) {
+        if self.force_at_stop.is_none() {
+            self.force_at_stop = Some(self.force.clone());
+        }
+    }
+
+    /// The arms whose latest |f_int| or |mu_int| exceeds its limit (after [`ForceMonitor::check`]).
+    pub fn over_limit(&self) -> Vec<usize> {
+        (0..self.force.len())
+            .filter(|&i| {
+                (self.force_limit > 0.0 && self.force[i] > self.force_limit)
+                    || (self.torque_limit > 0.0 && self.torque[i] > self.torque_limit)
+            })
+            .collect()
     }
 
     /// Forgets the latest values (after a resume).
@@ -262,6 +303,9 @@ impl ForceMonitor {
             let ta = fi.fixed_rows::<3>(3).norm();
             self.force[i] = fa;
             self.torque[i] = ta;
+            if self.force_at_stop.is_some() {
+                self.peak_force_after_stop[i] = self.peak_force_after_stop[i].max(fa);
+            }
             if fa > self.peak_force[i] {
                 self.peak_force[i] = fa;
                 self.peak_force_step[i] = k;
@@ -311,6 +355,8 @@ pub struct FaultRecord {
     pub platform_speed_at_end: f64,
     /// Steps the world took while stopped (realtime).
     pub held_steps: u64,
+    /// Step at which the controlled stop held the references (None: not yet, or never stopped).
+    pub hold_step: Option<u64>,
     /// Times the sim bridge itself was not running for longer than STALL (not counted as silence).
     pub stalls: u64,
 }
@@ -327,6 +373,9 @@ impl FaultRecord {
                         "peak_internal_force_step": m.peak_force_step.get(i),
                         "peak_internal_torque": m.peak_torque.get(i),
                         "last_internal_force": m.force.get(i),
+                        "internal_force_at_stop": m.force_at_stop.as_ref().and_then(|f| f.get(i)),
+                        "peak_internal_force_after_stop":
+                            m.force_at_stop.as_ref().and(m.peak_force_after_stop.get(i)),
                     })
                 })
                 .collect::<Vec<_>>()
@@ -342,6 +391,7 @@ impl FaultRecord {
             "refused_resumes": self.refused_resumes,
             "platform_speed_at_end": self.platform_speed_at_end,
             "held_steps": self.held_steps,
+            "hold_step": self.hold_step,
             "stalls": self.stalls,
             "internal_force_limit": monitor.map(|m| m.force_limit),
             "internal_torque_limit": monitor.map(|m| m.torque_limit),

@@ -25,6 +25,7 @@ use coop_world::JointReference;
 use nalgebra::Vector3;
 
 use crate::safety::{self, SourceKind};
+use crate::start_gate::Gate;
 use crate::{NodeError, RefSlot, SimBridge, RING_DEPTH};
 use coop_lockstep::{Offer, StepRing};
 
@@ -63,6 +64,8 @@ pub(crate) struct Lockstep {
     fresh_step: u64,
     /// Since when the team is stopped by a fault.
     stopped: Option<Instant>,
+    /// The controlled stop holds the references (the world no longer steps).
+    holding: bool,
     last_send: Instant,
     /// When step k was first sent (the stale-stop clock).
     step_sent: Instant,
@@ -73,7 +76,7 @@ pub(crate) struct Lockstep {
 impl Lockstep {
     /// Bits (of the bridge's WaitSet) of the inputs step k still waits for; 0 when stopped.
     pub(crate) fn missing_mask(&self, ref_bits: &[u64], cmd_bits: &[u64]) -> u64 {
-        if self.stopped.is_some() {
+        if self.holding {
             return 0;
         }
         let mut mask = 0;
@@ -107,7 +110,7 @@ impl Lockstep {
     }
 
     fn complete(&self) -> bool {
-        self.stopped.is_none()
+        !self.holding
             && self.refs.iter().all(|r| r.contains(self.k as i64))
             && self
                 .cmd_step()
@@ -122,10 +125,12 @@ pub(crate) struct Realtime {
     scratch: JointReference,
     held_cmd: Vec<Vector3<f64>>,
     cmd_step: Vec<i64>,
-    /// Stopped: the references frozen at the stop and zero platform velocity.
+    /// Held (after a controlled stop): the references frozen at the hold and zero platform velocity.
     frozen: Vec<JointReference>,
     zero_cmd: Vec<Vector3<f64>>,
     stopped: Option<Instant>,
+    /// The controlled stop holds the references (`frozen`, `zero_cmd`).
+    holding: bool,
     pub(crate) k: u64,
     ks: Option<u64>,
     t0: Instant,
@@ -200,6 +205,7 @@ impl SimBridge {
                     ks: None,
                     fresh_step: 0,
                     stopped: None,
+                    holding: false,
                     last_send: now,
                     step_sent: now,
                     wall_start: None,
@@ -219,6 +225,7 @@ impl SimBridge {
                     cmd_step: vec![-1; np],
                     zero_cmd: vec![Vector3::zeros(); np],
                     stopped: None,
+                    holding: false,
                     k: 0,
                     ks: None,
                     t0,
@@ -403,6 +410,7 @@ impl SimBridge {
                     .then(|| format!("no joint_reference of this step from {missing:?}"))
             });
             if resumed {
+                st.holding = false;
                 st.fresh_step = k;
                 self.watchdog.reset(Instant::now());
                 st.step_sent = Instant::now();
@@ -444,22 +452,27 @@ impl SimBridge {
         }
         st.last_turn = now;
         let mut acted = self.lockstep_drain(st);
-        if st.complete() {
-            return self.lockstep_step(st);
-        }
-        let mut missing = None;
         if let Some(t) = st.stopped {
             if now.saturating_duration_since(t) >= self.fault_hold_time {
                 return self.end(format!("fault: {}", self.fault.reason));
             }
-        } else if st.ks.is_some()
+        }
+        if st.complete() {
+            return self.lockstep_step(st);
+        }
+        let mut missing = None;
+        if st.stopped.is_none()
+            && st.ks.is_some()
             && now.saturating_duration_since(st.step_sent) >= self.stale_stop_timeout
         {
             let waited = now.saturating_duration_since(st.step_sent);
             let m = missing.insert(self.lockstep_missing(st));
             let (reason, arms, wall, sim) = self.lockstep_stale_reason(st.k, waited, m, now);
             self.safe_stop(st.k, reason, &arms, wall, sim);
+            // the step cannot complete without the silent node: the world holds here
             st.stopped = Some(now);
+            st.holding = true;
+            self.fault.hold_step = Some(st.k);
             acted = true;
         }
         if now >= st.last_send + self.resend_timeout {
@@ -520,7 +533,10 @@ impl SimBridge {
         if let Some(w) = st.wall_start {
             self.outputs.summary.wall_time = w.elapsed().as_secs_f64();
         }
-        if self.duration_reached(k, st.ks) {
+        if st.stopped.is_some() && !st.holding && self.ready_to_hold(k) {
+            st.holding = true;
+        }
+        if self.duration_reached(k, st.ks) && st.stopped.is_none() {
             return self.end("duration reached".to_string());
         }
         // one progress line per simulated second (not per step: logging formats)
@@ -535,10 +551,13 @@ impl SimBridge {
             );
         }
         if let Some((i, why)) = self.monitor.check(&self.world, k) {
-            // the world stays at step k (frozen: every arm holds its reference, platforms stand)
-            let reason = format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
-            self.safe_stop(k, reason, &[i], 0.0, 0.0);
-            st.stopped = Some(Instant::now());
+            if st.stopped.is_none() {
+                // a controlled stop: the world steps on with every arm's live reference until at rest
+                let reason = format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
+                let over = self.monitor.over_limit();
+                self.safe_stop(k, reason, &over, 0.0, 0.0);
+                st.stopped = Some(Instant::now());
+            }
         }
         self.publish_step(k)?;
         st.last_send = Instant::now();
@@ -583,9 +602,11 @@ impl SimBridge {
         while let Some(m) = self.sub_resume.try_recv() {
             any = true;
             let (k, ks) = (st.k, st.ks);
-            self.on_resume(&m, k, ks, &mut st.stopped, |b| {
+            if self.on_resume(&m, k, ks, &mut st.stopped, |b| {
                 b.watchdog.reason(now).map(|(silent, _)| silent)
-            });
+            }) {
+                st.holding = false;
+            }
         }
         any
     }
@@ -626,11 +647,22 @@ impl SimBridge {
                     .watchdog
                     .longest_silence(k, self.ts, now)
                     .unwrap_or((0.0, 0.0));
-                for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
-                    dst.clone_from(src);
+                // a silent arm's last reference stands; a silent coordinator's platform gets zero
+                for kind in &kinds {
+                    if let SourceKind::Platform(j) = kind {
+                        st.held_cmd[*j] = Vector3::zeros();
+                    }
                 }
                 self.safe_stop(k, reason, &arms, wall, sim);
                 st.stopped = Some(now);
+                for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
+                    dst.clone_from(src);
+                }
+                if kinds.contains(&SourceKind::Trajectory) {
+                    // nobody decelerates the desired motion: hold at once
+                    st.holding = true;
+                    self.fault.hold_step = Some(k);
+                }
             }
         }
         let rt = &mut self.outputs.summary.realtime;
@@ -656,25 +688,47 @@ impl SimBridge {
         rt.max_lateness_us = rt.max_lateness_us.max(lateness.as_secs_f64() * 1e6);
         if st.stopped.is_some() {
             self.fault.held_steps += 1;
-            self.step_world(k, &st.frozen, &st.zero_cmd)?;
-        } else {
-            self.step_world(k, &st.held, &st.held_cmd)?;
+            if !st.holding {
+                // the controlled stop: every arm's impedance keeps running on its live references
+                // (a silent arm's is its last), until the team is at rest
+                for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
+                    dst.clone_from(src);
+                }
+                st.holding = self.ready_to_hold(k);
+            }
+        }
+        match (st.stopped.is_some(), st.holding) {
+            (true, true) => self.step_world(k, &st.frozen, &st.zero_cmd)?,
+            (true, false) => self.step_world(k, &st.frozen, &st.held_cmd)?,
+            _ => self.step_world(k, &st.held, &st.held_cmd)?,
         }
         let k = k + 1;
         st.k = k;
         self.outputs.summary.wall_time = st.t0.elapsed().as_secs_f64();
         if st.ks.is_none() && st.held_step.iter().all(|&s| s >= 0) {
-            let s = k + self.start_delay_steps;
-            st.ks = Some(s);
-            self.start_running(k, s, "every arm sent a reference");
+            let on_time = st.held_step.iter().all(|&s| s == k as i64 - 1);
+            match self.start_gate.step(on_time, Instant::now()) {
+                Gate::Wait => {}
+                Gate::Start(share) => {
+                    let s = k + self.start_delay_steps;
+                    st.ks = Some(s);
+                    let why = format!(
+                        "every arm's references arrived on time ({:.1} % of the settling window's cycles)",
+                        100.0 * share
+                    );
+                    self.start_running(k, s, &why);
+                }
+                Gate::Refuse(why) => {
+                    coop_runtime::log_error!(self.node.logger(), "{why}");
+                    return self.end(why);
+                }
+            }
         }
         if let Some((i, why)) = self.monitor.check(&self.world, k) {
             if st.stopped.is_none() && st.ks.is_some() {
-                for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
-                    dst.clone_from(src);
-                }
                 let reason = format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
-                self.safe_stop(k, reason, &[i], 0.0, 0.0);
+                let over = self.monitor.over_limit();
+                self.safe_stop(k, reason, &over, 0.0, 0.0);
                 st.stopped = Some(Instant::now());
             }
         }

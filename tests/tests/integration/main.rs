@@ -6,6 +6,7 @@
 
 mod architecture;
 mod common;
+mod controlled_stop;
 mod faults;
 mod link_faults;
 mod scenarios;

@@ -248,7 +248,8 @@ fn realtime_turns_sleep_until_the_next_tick_and_step_at_it() {
     let c = container(
         "realtime",
         55,
-        "    mode: realtime\n    duration: 0.02\n    stale_stop_timeout: 3600.0\n",
+        // no settling window (start_gate: the next test): RUNNING at the first references
+        "    mode: realtime\n    duration: 0.02\n    stale_stop_timeout: 3600.0\n    start_settling_time: 0.0\n",
     );
     let mut team = Team::new(&c);
     let mut bridge = SimBridge::new(declare(c.node(DEFAULT_NAME)).build().unwrap()).unwrap();
@@ -297,5 +298,52 @@ fn realtime_turns_sleep_until_the_next_tick_and_step_at_it() {
     assert_eq!(summary.realtime.on_time_steps, summary.realtime.steps);
     assert_eq!(summary.realtime.late_refs, 0);
     assert_eq!(summary.start_step, 21);
+    c.close(Duration::from_millis(10));
+}
+
+/// The realtime start gate: a team that answers only every other 1 kHz tick (half its references late)
+/// is refused with the measured share (exit code 4) instead of starting; it never goes RUNNING.
+#[test]
+fn realtime_start_is_refused_when_half_the_references_are_late() {
+    let c = container(
+        "realtime_refused",
+        56,
+        "    mode: realtime\n    duration: 5.0\n    stale_stop_timeout: 3600.0\n    start_settling_time: 0.05\n    start_min_on_time_share: 0.9\n    start_timeout: 0.2\n",
+    );
+    let mut team = Team::new(&c);
+    let mut bridge = SimBridge::new(declare(c.node(DEFAULT_NAME)).build().unwrap()).unwrap();
+    let start = Instant::now();
+    assert_eq!(bridge.spin_once(start).unwrap(), Turn::Busy);
+    let mut tick = start + Duration::from_millis(1);
+    let mut ticks = 0u64;
+    let ended = loop {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "no refusal after {ticks} ticks"
+        );
+        match bridge.spin_once(tick).unwrap() {
+            Turn::Done => break bridge.finish(Ok(())),
+            Turn::Busy => ticks += 1,
+            Turn::Idle { until } => {
+                // between the ticks: the references of the steps so far, after every other tick
+                if ticks.is_multiple_of(2) {
+                    team.answer_queued();
+                }
+                tick = until.unwrap_or(tick + Duration::from_millis(1));
+            }
+        }
+    };
+    let e = match ended {
+        Err(e) => e,
+        Ok(s) => panic!(
+            "the run was not refused: {} ({:?})",
+            s.stop_reason, s.realtime
+        ),
+    };
+    assert_eq!(e.exit_code(), 4, "{e}");
+    let why = e.to_string();
+    assert!(why.starts_with("refused to start"), "{why}");
+    assert!(why.contains("of 50 steps"), "{why}");
+    assert!(!team.states().contains(&TeamStatus::RUNNING), "{why}");
     c.close(Duration::from_millis(10));
 }
