@@ -705,7 +705,7 @@ impl SimBridge {
         let k = k + 1;
         st.k = k;
         self.outputs.summary.wall_time = st.t0.elapsed().as_secs_f64();
-        if st.ks.is_none() && st.held_step.iter().all(|&s| s >= 0) {
+        if st.ks.is_none() && st.stopped.is_none() && st.held_step.iter().all(|&s| s >= 0) {
             let on_time = st.held_step.iter().all(|&s| s == k as i64 - 1);
             match self.start_gate.step(on_time, Instant::now()) {
                 Gate::Wait => {}
@@ -725,7 +725,9 @@ impl SimBridge {
             }
         }
         if let Some((i, why)) = self.monitor.check(&self.world, k) {
-            if st.stopped.is_none() && st.ks.is_some() {
+            // from step 0: the object is held before the team starts moving too (a team that cannot hold
+            // the period shakes it while it waits at the start gate: 27.8 N measured)
+            if st.stopped.is_none() {
                 let reason = format!("internal force limit at {}: {why} (step {k})", self.arms[i]);
                 let over = self.monitor.over_limit();
                 self.safe_stop(k, reason, &over, 0.0, 0.0);
