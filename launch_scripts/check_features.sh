@@ -6,8 +6,10 @@
 # Exit 1 naming each crate whose features differ (fix: request those features in a normal dependency).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-features() { cargo tree --workspace --prefix none -f '{p} [{f}]' -e "$1" | sed 's/ (\*)$//' | sort -u; }
-normal=$(features normal,build)
+features() { cargo tree --workspace "${@:2}" --prefix none -f '{p} [{f}]' -e "$1" | sed 's/ (\*)$//' | sort -u; }
+# coop_test_support is a dev-dependency only (no binary, no crate's normal dependency): the normal build never
+# compiles it, so it is no root of the normal tree (its feature `runtime` is on only where tests are built)
+normal=$(features normal,build --exclude coop_test_support)
 with_tests=$(features normal,build,dev)
 # a crate (name and version) of the normal build whose feature set differs once the tests are built
 diff=$(comm -23 <(echo "$normal") <(echo "$with_tests") | grep -v '^$' || true)

@@ -1,12 +1,17 @@
 //! Test helpers shared by the suite's crates (dev-dependency only): the counting allocator, where
-//! the repository and the reference venv are, a Python reference asked with JSON, and the ROS
-//! environment of a child process.
+//! the repository and the reference venv are, a Python reference asked with JSON, the ROS
+//! environment of a child process, a child process killed with its process group on drop, and (feature
+//! `runtime`) a container on loopback.
 
 pub mod alloc;
 mod paths;
+mod process;
 mod python;
 mod ros;
+#[cfg(feature = "runtime")]
+pub mod runtime;
 
 pub use paths::{venv, venv_python, workspace_root};
-pub use python::python_json;
+pub use process::{Proc, Spawn};
+pub use python::{python_json, python_peer};
 pub use ros::ros_env;
