@@ -11,19 +11,11 @@
 
 use coop_msgs::sensor_msgs::JointState;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
-use coop_runtime::{qos, Container, ContainerOptions, Message, Publisher, RosArgs, Subscription};
+use coop_runtime::{qos, Container, Message, Publisher, Subscription};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 fn container() -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(49),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
+    coop_test_support::runtime::loopback_container(49)
 }
 
 fn names() -> Vec<String> {

@@ -6,19 +6,11 @@ use std::time::Duration;
 
 use coop_msgs::geometry_msgs::WrenchStamped;
 use coop_runtime::params::Param;
-use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
+use coop_runtime::{qos, Container};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 fn container(domain: u16) -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
+    coop_test_support::runtime::loopback_container(domain)
 }
 
 fn domain() -> u16 {

@@ -11,19 +11,11 @@
 use std::time::{Duration, Instant};
 
 use coop_msgs::std_msgs::Header;
-use coop_runtime::{qos, select, Batch, Container, ContainerOptions, NodeHandle, RosArgs, WaitSet};
+use coop_runtime::{qos, select, Batch, Container, NodeHandle, WaitSet};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 fn container() -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(230 - (std::process::id() % 20) as u16),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
+    coop_test_support::runtime::loopback_container(230 - (std::process::id() % 20) as u16)
 }
 
 fn stamp(k: u64) -> Header {

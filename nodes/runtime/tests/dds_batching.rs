@@ -22,7 +22,7 @@ const DOMAIN: u16 = 85;
 const TOPICS: usize = 6;
 
 fn container() -> Container {
-    common::loopback_container(DOMAIN)
+    coop_test_support::runtime::loopback_container(DOMAIN)
 }
 
 /// UDP datagrams received by this host so far (`Udp: InDatagrams` of /proc/net/snmp).

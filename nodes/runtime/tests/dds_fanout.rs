@@ -19,7 +19,7 @@ use coop_runtime::{Container, Publisher, Subscription};
 const DOMAIN: u16 = 23;
 
 fn container() -> Container {
-    common::loopback_container(DOMAIN)
+    coop_test_support::runtime::loopback_container(DOMAIN)
 }
 
 fn deep() -> qos::QosProfile {

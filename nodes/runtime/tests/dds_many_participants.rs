@@ -5,9 +5,6 @@
 //! Fourteen containers in one domain; a publisher in the last and a subscription in the one before it.
 //! ROS_DOMAIN_ID 57 (fixed, this test only).
 
-#[path = "integration/common/mod.rs"]
-mod common;
-
 use std::time::{Duration, Instant};
 
 use coop_msgs::std_msgs::String as Text;
@@ -18,7 +15,7 @@ const DOMAIN: u16 = 57;
 const PARTICIPANTS: usize = 14;
 
 fn container() -> Container {
-    common::loopback_container(DOMAIN)
+    coop_test_support::runtime::loopback_container(DOMAIN)
 }
 
 #[test]

@@ -19,7 +19,7 @@ const DOMAIN: u16 = 46;
 const N: i32 = 1000;
 
 fn container() -> Container {
-    common::loopback_container(DOMAIN)
+    coop_test_support::runtime::loopback_container(DOMAIN)
 }
 
 #[test]

@@ -12,26 +12,12 @@ use std::time::{Duration, Instant};
 use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::rosgraph_msgs::Clock as Tick;
 use coop_runtime::executor::{spin_alone_on, Ended, Executor, Notify, Spin, Turn};
-use coop_runtime::{
-    qos, spin_alone, Container, ContainerOptions, NodeHandle, Publisher, RosArgs, Shutdown,
-    Subscription,
-};
+use coop_runtime::{qos, spin_alone, Container, NodeHandle, Publisher, Shutdown, Subscription};
 use coop_test_support::alloc::{allocations, assert_counts};
+use coop_test_support::runtime::loopback_container;
 
 #[global_allocator]
 static GLOBAL: coop_test_support::alloc::Counting = coop_test_support::alloc::Counting;
-
-fn container(domain: u16) -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
-}
 
 fn tick(k: i32) -> Tick {
     Tick {
@@ -182,7 +168,7 @@ fn the_shutdown_wakes_a_sleeping_executor() {
 
 #[test]
 fn a_message_wakes_spin_alone_and_an_error_ends_it() {
-    let c = container(31);
+    let c = loopback_container(31);
     let rx_node = c.node("waiter").build().unwrap();
     let tx_node = c.node("sender").build().unwrap();
     let sub = rx_node
@@ -323,7 +309,7 @@ fn ping_pong(c: &Container, notify: &Arc<Notify>, rounds: i32) -> (NodeHandle, E
 
 #[test]
 fn two_nodes_ping_pong_on_one_thread() {
-    let c = container(32);
+    let c = loopback_container(32);
     let notify = Notify::new();
     let (_a, ping, pong) = ping_pong(&c, &notify, 1000);
     let mut ex = Executor::new(Arc::clone(&notify), c.shutdown().clone());
@@ -365,7 +351,7 @@ fn turns_allocate_nothing() {
     let (n, r) = allocations(|| spin_alone_on(&mut t, &notify, &stop));
     assert_eq!((n, r), (0, Ok(())));
     // an in-memory ping-pong after warm-up: push, notify, try_recv, no allocation
-    let c = container(33);
+    let c = loopback_container(33);
     let shared = Notify::new();
     let (_a, ping, pong) = ping_pong(&c, &shared, 2000);
     let mut ex = Executor::new(Arc::clone(&shared), c.shutdown().clone());
@@ -400,7 +386,7 @@ fn turns_allocate_nothing() {
 
 #[test]
 fn every_push_signals_the_nodes_notify_a_batch_when_it_ends() {
-    let c = container(34);
+    let c = loopback_container(34);
     let shared = Notify::new();
     let a = c
         .node("a")

@@ -13,8 +13,9 @@ use coop_msgs::builtin_interfaces::{Duration as RosDuration, Time};
 use coop_msgs::sensor_msgs::JointState;
 use coop_msgs::trajectory_msgs::JointTrajectory;
 use coop_runtime::qos;
-use coop_runtime::{Container, ContainerOptions, Publisher, RosArgs, Subscription};
+use coop_runtime::{Container, Publisher, Subscription};
 use coop_test_support::alloc::{allocations, assert_counts};
+use coop_test_support::runtime::loopback_container;
 
 #[global_allocator]
 static GLOBAL: coop_test_support::alloc::Counting = coop_test_support::alloc::Counting;
@@ -23,18 +24,6 @@ const WARM_UP: usize = 50;
 const CYCLES: usize = 1000;
 const DOMAIN_LOCAL: u16 = 41;
 const DOMAIN_DDS: u16 = 42;
-
-fn container(domain: u16) -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
-}
 
 /// The joint names a node keeps (its model's order).
 struct Joints {
@@ -187,7 +176,7 @@ fn the_counting_allocator_counts() {
 
 #[test]
 fn joint_state_cycles_allocate_nothing_with_1_and_3_subscribers() {
-    let c = container(DOMAIN_LOCAL);
+    let c = loopback_container(DOMAIN_LOCAL);
     let j = Joints::new();
     for n in [1, 3] {
         let topic = format!("/loan_test/js{n}");
@@ -210,7 +199,7 @@ fn joint_state_cycles_allocate_nothing_with_1_and_3_subscribers() {
 
 #[test]
 fn joint_trajectory_cycles_allocate_nothing_with_1_and_3_subscribers() {
-    let c = container(DOMAIN_LOCAL);
+    let c = loopback_container(DOMAIN_LOCAL);
     let j = Joints::new();
     for n in [1, 3] {
         let topic = format!("/loan_test/traj{n}");
@@ -230,7 +219,7 @@ fn joint_trajectory_cycles_allocate_nothing_with_1_and_3_subscribers() {
 
 #[test]
 fn publish_from_a_kept_message_allocates_nothing() {
-    let c = container(DOMAIN_LOCAL);
+    let c = loopback_container(DOMAIN_LOCAL);
     let j = Joints::new();
     let (publ, subs) = graph::<JointTrajectory>(&c, "/loan_test/kept", 3);
     // The node's own output message, updated in place each step.
@@ -272,7 +261,7 @@ fn batched_cycles_across_threads_allocate_nothing() {
     // As in the suite: the publisher (the sim) publishes a step's messages inside a Batch on
     // its thread, each subscriber node runs on its own thread and recycles. Counted on every
     // thread; each step waits for the subscribers' acknowledgements (no fixed sleeps).
-    let c = container(DOMAIN_LOCAL);
+    let c = loopback_container(DOMAIN_LOCAL);
     let j = std::sync::Arc::new(Joints::new());
     let (publ, subs) = graph::<JointState>(&c, "/loan_test/threads", 3);
     let (ack_tx, ack_rx) = crossbeam_channel::bounded::<usize>(16);
@@ -344,7 +333,7 @@ fn batched_cycles_across_threads_allocate_nothing() {
 fn without_recycling_the_same_cycles_allocate() {
     // The counter sees this path: subscribers that drop their messages leave the pool empty,
     // so each loan is a default message that allocates while it is filled.
-    let c = container(DOMAIN_LOCAL);
+    let c = loopback_container(DOMAIN_LOCAL);
     let j = Joints::new();
     let (publ, subs) = graph::<JointState>(&c, "/loan_test/no_recycle", 3);
     let (n, ()) = allocations(|| {
@@ -363,7 +352,7 @@ fn without_recycling_the_same_cycles_allocate() {
 
 #[test]
 fn evicted_and_skipped_messages_return_to_the_pool() {
-    let c = container(DOMAIN_LOCAL);
+    let c = loopback_container(DOMAIN_LOCAL);
     let j = Joints::new();
     let (publ, subs) = graph::<JointState>(&c, "/loan_test/evict", 1);
     let sub = &subs[0];
@@ -401,7 +390,7 @@ fn evicted_and_skipped_messages_return_to_the_pool() {
 
 #[test]
 fn the_pool_grows_with_the_subscriptions() {
-    let c = container(DOMAIN_LOCAL);
+    let c = loopback_container(DOMAIN_LOCAL);
     let n = c.node("n").build().unwrap();
     let publ = n
         .publisher::<JointState>("/loan_test/grow", qos::reliable_state())
@@ -420,8 +409,8 @@ fn the_pool_grows_with_the_subscriptions() {
 
 #[test]
 fn a_subscriber_in_another_container_gets_the_same_messages_over_dds() {
-    let a = container(DOMAIN_DDS);
-    let b = container(DOMAIN_DDS);
+    let a = loopback_container(DOMAIN_DDS);
+    let b = loopback_container(DOMAIN_DDS);
     let j = Joints::new();
     let talker = a.node("talker").build().unwrap();
     let local = a

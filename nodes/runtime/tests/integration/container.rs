@@ -12,17 +12,10 @@ use coop_msgs::std_msgs::String as StringMsg;
 use coop_runtime::params::{Param, ParamValue};
 use coop_runtime::qos::{self, History};
 use coop_runtime::{select, Container, ContainerOptions, RosArgs, RuntimeError};
+use coop_test_support::runtime::loopback;
 
 fn container(index: u16, args: &[&str]) -> Container {
-    Container::new(
-        RosArgs::parse(args).unwrap(),
-        ContainerOptions {
-            domain_id: Some(common::domain(20 + index)),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
+    loopback(common::domain(20 + index)).args(args).build()
 }
 
 fn s(t: &str) -> StringMsg {

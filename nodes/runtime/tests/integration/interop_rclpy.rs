@@ -6,7 +6,7 @@ use crate::common;
 
 use std::time::Duration;
 
-use common::{domain, peer, Demo};
+use common::{domain, peer, spawn_demo};
 use serde_json::Value;
 
 const PEER_TIMEOUT: Duration = Duration::from_secs(60);
@@ -18,7 +18,7 @@ fn f(v: &Value) -> f64 {
 #[test]
 fn rclpy_subscriber_gets_wrench_with_every_field() {
     let d = domain(0);
-    let _demo = Demo::spawn(
+    let _demo = spawn_demo(
         d,
         &[
             "--ros-args",
@@ -71,7 +71,7 @@ fn rclpy_subscriber_gets_wrench_with_every_field() {
 #[test]
 fn rclpy_publisher_reaches_demo_and_in_memory_relay() {
     let d = domain(1);
-    let _demo = Demo::spawn(d, &["--with-relay", "--ros-args", "-r", "__ns:=/t2"]);
+    let _demo = spawn_demo(d, &["--with-relay", "--ros-args", "-r", "__ns:=/t2"]);
     let r = peer(
         d,
         &[
@@ -104,7 +104,7 @@ fn rclpy_publisher_reaches_demo_and_in_memory_relay() {
 #[test]
 fn node_graph_shows_namespace_name_and_topics() {
     let d = domain(2);
-    let _demo = Demo::spawn(
+    let _demo = spawn_demo(
         d,
         &[
             "--ros-args",
@@ -204,7 +204,7 @@ fn parameters_list_get_set_describe_refuse_like_ros2_param() {
     )
     .unwrap();
     let file_s = file.to_str().unwrap();
-    let _demo = Demo::spawn(
+    let _demo = spawn_demo(
         d,
         &[
             "--ros-args",
@@ -344,7 +344,7 @@ fn parameters_list_get_set_describe_refuse_like_ros2_param() {
 #[test]
 fn rosout_records_reach_rclpy() {
     let d = domain(4);
-    let _demo = Demo::spawn(d, &["--ros-args", "-r", "__ns:=/arm3"]);
+    let _demo = spawn_demo(d, &["--ros-args", "-r", "__ns:=/arm3"]);
     let r = peer(
         d,
         &[
@@ -372,27 +372,27 @@ fn rosout_records_reach_rclpy() {
 #[test]
 fn sigterm_and_sigint_exit_zero() {
     for (i, sig) in ["-TERM", "-INT"].iter().enumerate() {
-        let mut demo = Demo::spawn(domain(5 + i as u16), &["--ros-args", "-r", "__ns:=/s"]);
+        let mut demo = spawn_demo(domain(5 + i as u16), &["--ros-args", "-r", "__ns:=/s"]);
         assert!(
             demo.wait_for_log("demo up", Duration::from_secs(20)),
             "no start-up log: {}",
-            demo.stderr_text()
+            demo.log()
         );
         demo.signal(sig);
         let st = demo
             .wait_exit(Duration::from_secs(10))
             .expect("exit after signal");
-        assert_eq!(st.code(), Some(0), "{sig}: {}", demo.stderr_text());
-        assert!(demo.stderr_text().contains("shutting down after"));
+        assert_eq!(st.code(), Some(0), "{sig}: {}", demo.log());
+        assert!(demo.log().contains("shutting down after"));
     }
 }
 
 fn start_failure(args: &[&str]) -> (Option<i32>, String) {
-    let mut demo = Demo::spawn(domain(7), args);
+    let mut demo = spawn_demo(domain(7), args);
     let st = demo
         .wait_exit(Duration::from_secs(20))
         .expect("the node must stop by itself");
-    (st.code(), demo.stderr_text())
+    (st.code(), demo.log())
 }
 
 #[test]
@@ -478,7 +478,7 @@ fn malformed_parameters_stop_the_node_with_exit_code_2() {
 #[test]
 fn use_sim_time_follows_rclpy_clock() {
     let d = domain(8);
-    let _demo = Demo::spawn(
+    let _demo = spawn_demo(
         d,
         &["--ros-args", "-r", "__ns:=/sim", "-p", "use_sim_time:=true"],
     );
@@ -511,13 +511,13 @@ fn use_sim_time_follows_rclpy_clock() {
 
 #[test]
 fn log_level_from_the_command_line() {
-    let mut demo = Demo::spawn(domain(9), &["--ros-args", "--log-level", "warn"]);
+    let mut demo = spawn_demo(domain(9), &["--ros-args", "--log-level", "warn"]);
     // The node logs at INFO only: nothing may reach stderr, yet it runs.
     std::thread::sleep(Duration::from_secs(2));
     demo.signal("-TERM");
     let st = demo.wait_exit(Duration::from_secs(10)).expect("exit");
     assert_eq!(st.code(), Some(0));
-    let err = demo.stderr_text();
+    let err = demo.log();
     assert!(!err.contains("[INFO]"), "{err}");
     let (code, err) = start_failure(&["--ros-args", "--log-level", "loud"]);
     assert_eq!(code, Some(2));

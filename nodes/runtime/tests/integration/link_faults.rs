@@ -8,19 +8,13 @@ use std::time::{Duration, Instant};
 use coop_msgs::geometry_msgs::WrenchStamped;
 use coop_runtime::link_faults::{LineReport, LinkFaultConfig};
 use coop_runtime::qos::{self, History, QosProfile};
-use coop_runtime::{Container, ContainerOptions, Publisher, RosArgs};
+use coop_runtime::{Container, Publisher};
+use coop_test_support::runtime::loopback;
 
 fn container(domain: u16, faults: Option<&str>) -> Container {
-    Container::with_link_faults(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-        faults.map(|f| LinkFaultConfig::parse(f).expect("valid rules")),
-    )
-    .unwrap()
+    loopback(domain)
+        .link_faults(faults.map(|f| LinkFaultConfig::parse(f).expect("valid rules")))
+        .build()
 }
 
 fn deep() -> QosProfile {

@@ -16,66 +16,30 @@
 
 use crate::common;
 
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use common::{domain, venv_python, wait_child, workspace_root, Demo};
+use common::{domain, python_peer, spawn_demo};
 use serde_json::Value;
 
 /// Runs tests/python/runtime_bigparams.py against `/demo` on domain `d`.
 fn big_get(d: u16) -> Value {
-    let script = workspace_root().join("tests/python/runtime_bigparams.py");
-    let child = Command::new(venv_python())
-        .env("ROS_DOMAIN_ID", d.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY")
-        .args([
-            script.to_str().unwrap(),
-            "--node",
-            "/demo",
-            "--timeout",
-            "20",
-        ])
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn python client");
-    let mut child = child;
-    let mut out = child.stdout.take().unwrap();
-    let mut err = child.stderr.take().unwrap();
-    let to = std::thread::spawn(move || {
-        let mut s = String::new();
-        let _ = std::io::Read::read_to_string(&mut out, &mut s);
-        s
-    });
-    let te = std::thread::spawn(move || {
-        let mut s = String::new();
-        let _ = std::io::Read::read_to_string(&mut err, &mut s);
-        s
-    });
-    let st = wait_child(&mut child, Duration::from_secs(90));
-    let stdout = to.join().unwrap();
-    let stderr = te.join().unwrap();
-    assert!(st.is_some(), "python client timed out\n{stdout}\n{stderr}");
-    let line = stdout
-        .lines()
-        .rev()
-        .find(|l| l.starts_with('{'))
-        .unwrap_or_else(|| panic!("no JSON from client\nstdout: {stdout}\nstderr: {stderr}"));
-    serde_json::from_str(line).unwrap_or_else(|e| panic!("bad JSON {e}: {line}"))
+    python_peer(
+        d,
+        "runtime_bigparams.py",
+        &["--node", "/demo", "--timeout", "20"],
+        Duration::from_secs(90),
+    )
 }
 
 fn check(index: u16, extra_params: usize, extra_len: usize, min_bytes: u64) {
     let d = domain(index);
     let n = extra_params.to_string();
     let l = extra_len.to_string();
-    let mut demo = Demo::spawn(d, &["--extra-params", &n, "--extra-len", &l]);
+    let mut demo = spawn_demo(d, &["--extra-params", &n, "--extra-len", &l]);
     assert!(
         demo.wait_for_log("demo up", Duration::from_secs(20)),
         "demo did not start: {}",
-        demo.stderr_text()
+        demo.log()
     );
     let r = big_get(d);
     eprintln!("{extra_params} extra x {extra_len}: {r}");

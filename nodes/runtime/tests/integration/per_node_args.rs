@@ -7,18 +7,11 @@ use std::io::Write;
 
 use coop_msgs::std_msgs::String as StringMsg;
 use coop_runtime::params::{Param, ParamValue};
-use coop_runtime::{qos, Container, ContainerOptions, RosArgs, RuntimeError};
+use coop_runtime::{qos, Container, RosArgs, RuntimeError};
+use coop_test_support::runtime::loopback;
 
 fn container(index: u16, args: &[&str]) -> Container {
-    Container::new(
-        RosArgs::parse(args).unwrap(),
-        ContainerOptions {
-            domain_id: Some(common::domain(60 + index)),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
+    loopback(common::domain(60 + index)).args(args).build()
 }
 
 fn args(a: &[&str]) -> RosArgs {
