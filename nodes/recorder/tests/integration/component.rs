@@ -74,7 +74,7 @@ fn topic<'a>(s: &'a RecordSummary, name: &str) -> &'a coop_recorder::recorder::T
 /// tap; a latched topic published before the others is there too.
 #[test]
 fn in_memory_recording_waits_and_loses_nothing() {
-    let c = container(230);
+    let c = loopback_container(230);
     let bag = bag_path("component_wait");
     let rec = ContainerRecorder::start(&c, config(&bag, 4, WhenFull::Wait), quiet()).unwrap();
     // a second recorder in the same container is refused
@@ -141,7 +141,7 @@ fn in_memory_recording_waits_and_loses_nothing() {
 /// published = in the bag + dropped, exactly.
 #[test]
 fn in_memory_recording_drops_and_counts_exactly() {
-    let c = container(231);
+    let c = loopback_container(231);
     let bag = bag_path("component_drop");
     let rec = ContainerRecorder::start(&c, config(&bag, 4, WhenFull::Drop), quiet()).unwrap();
     let node = c.node("pub").build().unwrap();

@@ -99,7 +99,7 @@ fn team_status() -> TeamStatus {
 #[test]
 fn round_trip_with_coop_runtime_publishers() {
     let domain = 201;
-    let c = container(domain);
+    let c = loopback_container(domain);
     let node = c.node("rs_pub").build().unwrap();
     let status = node
         .publisher::<TeamStatus>("/team/status", qos::latched())
@@ -121,7 +121,7 @@ fn round_trip_with_coop_runtime_publishers() {
     let out = format!("output:={}", bag.display());
     let summary_file = bag.with_extension("summary.json");
     let summary_arg = format!("summary_file:={}", summary_file.display());
-    let mut rec = Proc::recorder(
+    let mut rec = recorder(
         domain,
         &[
             "--ros-args",
@@ -134,7 +134,7 @@ fn round_trip_with_coop_runtime_publishers() {
         ],
     );
     assert!(
-        rec.wait_for_log(
+        rec.wait_for_logs(
             &[
                 "subscribed to /team/status [coop_msgs/msg/TeamStatus] (reliable, transient local",
                 "subscribed to /arm1/wrench [geometry_msgs/msg/WrenchStamped] (reliable, volatile",
@@ -145,7 +145,7 @@ fn round_trip_with_coop_runtime_publishers() {
             SUBSCRIBE_TIMEOUT
         ),
         "recorder did not subscribe:\n{}",
-        rec.stderr_text()
+        rec.log()
     );
     // let the writers learn about the new readers (SEDP) before publishing
     std::thread::sleep(Duration::from_secs(3));
@@ -169,7 +169,7 @@ fn round_trip_with_coop_runtime_publishers() {
     std::thread::sleep(Duration::from_millis(1500));
     rec.signal("-TERM");
     let code = rec.wait_exit(EXIT_TIMEOUT);
-    let log = rec.stderr_text();
+    let log = rec.log();
     assert_eq!(code.and_then(|s| s.code()), Some(0), "exit: {log}");
     assert!(
         log.contains(&format!(
@@ -240,11 +240,11 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
     let domain = 202;
     let bag_a = bag_path("rclpy_known");
     let bag_b = bag_path("rclpy_msg_paths");
-    let mut rec_a = Proc::recorder(domain, &["-o", bag_a.to_str().unwrap(), "-e", "/py/.*"]);
+    let mut rec_a = recorder(domain, &["-o", bag_a.to_str().unwrap(), "-e", "/py/.*"]);
     let share = venv().join("share");
     let paths = format!("msg_paths:=[{}]", share.display());
     let out_b = format!("output:={}", bag_b.display());
-    let mut rec_b = Proc::recorder(
+    let mut rec_b = recorder(
         domain,
         &[
             "--ros-args",
@@ -265,7 +265,7 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
         format!("/nonexistent:{}", venv().display()),
     )
     .args(["-o", bag_c.to_str().unwrap(), "-e", "/py/.*"]);
-    let mut rec_c = Proc::spawn(cmd);
+    let mut rec_c = spawn(cmd);
     let script = workspace_root().join("tests/python/recorder_rclpy_pub.py");
     let mut cmd = Command::new(venv_python());
     ros_env(&mut cmd, domain);
@@ -276,23 +276,23 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
             "--wait-for",
             "/py/latched=3,/py/wrench=3,/py/joints=3,/py/odom=3,/py/int=2",
         ]);
-    let mut py = Proc::spawn(cmd);
+    let mut py = spawn(cmd);
     let st = py.wait_exit(Duration::from_secs(90));
     let out = py.stdout_text();
     assert!(
         st.is_some_and(|s| s.success()),
         "rclpy publisher failed: {}\nrecorder a:\n{}\nrecorder b:\n{}",
-        py.stderr_text(),
-        rec_a.stderr_text(),
-        rec_b.stderr_text()
+        py.log(),
+        rec_a.log(),
+        rec_b.log()
     );
     let published: Value = serde_json::from_str(&out).expect("publisher JSON");
     assert_eq!(
         published["ok"],
         json!(true),
         "the recorders never subscribed to every topic:\n{}\n{}",
-        rec_a.stderr_text(),
-        rec_b.stderr_text()
+        rec_a.log(),
+        rec_b.log()
     );
     let p = &published["published"];
     for r in [&rec_a, &rec_b, &rec_c] {
@@ -301,11 +301,7 @@ fn round_trip_with_rclpy_publishers_and_unknown_type() {
     let code_a = rec_a.wait_exit(EXIT_TIMEOUT);
     let code_b = rec_b.wait_exit(EXIT_TIMEOUT);
     let code_c = rec_c.wait_exit(EXIT_TIMEOUT);
-    let (log_a, log_b, log_c) = (
-        rec_a.stderr_text(),
-        rec_b.stderr_text(),
-        rec_c.stderr_text(),
-    );
+    let (log_a, log_b, log_c) = (rec_a.log(), rec_b.log(), rec_c.log());
     assert_eq!(code_a.and_then(|s| s.code()), Some(0), "{log_a}");
     assert_eq!(code_b.and_then(|s| s.code()), Some(0), "{log_b}");
     assert_eq!(code_c.and_then(|s| s.code()), Some(0), "{log_c}");
@@ -364,9 +360,9 @@ fn publish_until(
 
 fn wait_subscribed(rec: &mut Proc, topic: &str) {
     assert!(
-        rec.wait_for_log(&[&format!("subscribed to {topic}")], SUBSCRIBE_TIMEOUT),
+        rec.wait_for_log(&format!("subscribed to {topic}"), SUBSCRIBE_TIMEOUT),
         "recorder did not subscribe to {topic}:\n{}",
-        rec.stderr_text()
+        rec.log()
     );
     // let the publisher learn about the new reader (SEDP) before it publishes
     std::thread::sleep(Duration::from_secs(3));
@@ -377,13 +373,13 @@ fn wait_subscribed(rec: &mut Proc, topic: &str) {
 #[test]
 fn sigterm_mid_run_leaves_a_valid_bag() {
     let domain = 204;
-    let c = container(domain);
+    let c = loopback_container(domain);
     let node = c.node("rs_pub").build().unwrap();
     let publisher = node
         .publisher::<WrenchStamped>("/arm2/wrench", qos::reliable_state())
         .unwrap();
     let bag = bag_path("sigterm");
-    let mut rec = Proc::recorder(domain, &["-o", bag.to_str().unwrap(), "/arm2/wrench"]);
+    let mut rec = recorder(domain, &["-o", bag.to_str().unwrap(), "/arm2/wrench"]);
     wait_subscribed(&mut rec, "/arm2/wrench");
     let stop = Arc::new(AtomicBool::new(false));
     let h = publish_until(publisher, Arc::clone(&stop), 60_000);
@@ -392,7 +388,7 @@ fn sigterm_mid_run_leaves_a_valid_bag() {
     let code = rec.wait_exit(EXIT_TIMEOUT);
     stop.store(true, Ordering::Release);
     let sent = h.join().unwrap();
-    let log = rec.stderr_text();
+    let log = rec.log();
     assert_eq!(code.and_then(|s| s.code()), Some(0), "{log}");
     let res = check_bag(
         "full",
@@ -417,13 +413,13 @@ fn sigterm_mid_run_leaves_a_valid_bag() {
 #[test]
 fn sigkill_leaves_flushed_chunks_readable() {
     let domain = 205;
-    let c = container(domain);
+    let c = loopback_container(domain);
     let node = c.node("rs_pub").build().unwrap();
     let publisher = node
         .publisher::<WrenchStamped>("/arm3/wrench", qos::reliable_state())
         .unwrap();
     let bag = bag_path("sigkill");
-    let mut rec = Proc::recorder(domain, &["-o", bag.to_str().unwrap(), "/arm3/wrench"]);
+    let mut rec = recorder(domain, &["-o", bag.to_str().unwrap(), "/arm3/wrench"]);
     wait_subscribed(&mut rec, "/arm3/wrench");
     let sent = publish_until(publisher, Arc::new(AtomicBool::new(false)), 1500)
         .join()
@@ -450,7 +446,7 @@ fn sigkill_leaves_flushed_chunks_readable() {
     }
     rec.signal("-KILL");
     let code = rec.wait_exit(EXIT_TIMEOUT);
-    let log = rec.stderr_text();
+    let log = rec.log();
     assert!(code.is_some_and(|s| s.code().is_none()), "killed: {code:?}");
     assert!(!bag.join("metadata.yaml").exists());
     let res = check_bag("stream", &file, &want);
@@ -494,9 +490,9 @@ fn bad_output_is_a_clear_error_at_start() {
     };
     for (args, path) in cases {
         let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-        let mut rec = Proc::recorder(domain, &a);
+        let mut rec = recorder(domain, &a);
         let code = rec.wait_exit(EXIT_TIMEOUT);
-        let log = rec.stderr_text();
+        let log = rec.log();
         let code = code.and_then(|s| s.code());
         assert!(
             code.is_some_and(|c| c != 0),
@@ -507,9 +503,9 @@ fn bad_output_is_a_clear_error_at_start() {
             "{args:?}: the message names {path}: {log}"
         );
     }
-    let mut rec = Proc::recorder(domain, &[]);
+    let mut rec = recorder(domain, &[]);
     let code = rec.wait_exit(EXIT_TIMEOUT).and_then(|s| s.code());
-    let log = rec.stderr_text();
+    let log = rec.log();
     assert_eq!(code, Some(2), "{log}");
     assert!(log.contains("nothing to record"), "{log}");
 }
@@ -520,7 +516,7 @@ fn bad_output_is_a_clear_error_at_start() {
 #[test]
 fn failing_write_stops_with_an_error_naming_the_file() {
     let domain = 207;
-    let c = container(domain);
+    let c = loopback_container(domain);
     let node = c.node("rs_pub").build().unwrap();
     let publisher = node
         .publisher::<RosString>("/big", qos::reliable_state())
@@ -543,7 +539,7 @@ fn failing_write_stops_with_an_error_naming_the_file() {
         "-p",
         "flush_interval:=0.1",
     ]);
-    let mut rec = Proc::spawn(cmd);
+    let mut rec = spawn(cmd);
     wait_subscribed(&mut rec, "/big");
     // incompressible-looking text, 8 KiB a message
     let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -565,7 +561,7 @@ fn failing_write_stops_with_an_error_naming_the_file() {
             break;
         }
     }
-    let log = rec.stderr_text();
+    let log = rec.log();
     let code = exited.and_then(|s| s.code());
     assert_eq!(code, Some(1), "the recorder must stop with exit 1: {log}");
     assert!(
@@ -598,10 +594,10 @@ fn record_sh_wraps_a_run() {
         .arg(&script)
         .args(["--count", "30", "--timeout", "40"])
         .args(["--wait-for", "/py/latched,/py/wrench,/py/joints,/py/odom"]);
-    let mut p = Proc::spawn(cmd);
+    let mut p = spawn(cmd);
     let st = p.wait_exit(Duration::from_secs(120));
     let out = p.stdout_text();
-    let log = p.stderr_text();
+    let log = p.log();
     assert!(
         st.is_some_and(|s| s.success()),
         "record.sh run: {st:?}: {log}"

@@ -1,16 +1,15 @@
 //! Test helpers: the venv, recorder_node as a child process (killed on drop), a publisher
-//! container on the test's own ROS domain, the Python bag checker.
+//! container on the test's own ROS domain (coop_test_support's loopback container), the Python bag
+//! checker.
 
 #![allow(dead_code)]
 
-use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 
-use coop_runtime::{Container, ContainerOptions, RosArgs};
-pub use coop_test_support::{venv, venv_python, workspace_root};
+pub use coop_test_support::runtime::loopback_container;
+pub use coop_test_support::{venv, venv_python, workspace_root, Proc};
 use serde_json::Value;
 
 /// A fresh, not yet existing bag folder path under the target's tmp dir.
@@ -29,129 +28,21 @@ pub fn ros_env(cmd: &mut Command, domain: u16) {
     cmd.env_remove("AMENT_PREFIX_PATH");
 }
 
-/// A child process with its stderr collected in the background; killed when dropped.
-pub struct Proc {
-    pub child: Child,
-    pub stderr: Arc<Mutex<String>>,
-    pub stdout: Option<std::thread::JoinHandle<String>>,
+/// A child with its stdout kept whole and its stderr collected as its log (killed with its process
+/// group when dropped).
+pub fn spawn(cmd: Command) -> Proc {
+    Proc::builder(cmd).collect_stdout().spawn()
 }
 
-impl Proc {
-    pub fn spawn(mut cmd: Command) -> Proc {
-        cmd.stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped());
-        let mut child = cmd.spawn().expect("spawn child");
-        let err = child.stderr.take().unwrap();
-        let mut out = child.stdout.take().unwrap();
-        let stderr = Arc::new(Mutex::new(String::new()));
-        let s2 = Arc::clone(&stderr);
-        std::thread::spawn(move || {
-            for line in BufReader::new(err).lines().map_while(Result::ok) {
-                let mut s = s2.lock().unwrap();
-                s.push_str(&line);
-                s.push('\n');
-            }
-        });
-        let stdout = std::thread::spawn(move || {
-            let mut s = String::new();
-            let _ = out.read_to_string(&mut s);
-            s
-        });
-        Proc {
-            child,
-            stderr,
-            stdout: Some(stdout),
-        }
-    }
-
-    /// recorder_node with `args`, on `domain`.
-    pub fn recorder(domain: u16, args: &[&str]) -> Proc {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_recorder_node"));
-        ros_env(&mut cmd, domain);
-        cmd.args(args);
-        Proc::spawn(cmd)
-    }
-
-    /// Waits until stderr contains every needle (bounded).
-    pub fn wait_for_log(&mut self, needles: &[&str], timeout: Duration) -> bool {
-        let t0 = Instant::now();
-        loop {
-            let ok = {
-                let s = self.stderr.lock().unwrap();
-                needles.iter().all(|n| s.contains(n))
-            };
-            if ok {
-                return true;
-            }
-            if t0.elapsed() > timeout {
-                return false;
-            }
-            if let Ok(Some(_)) = self.child.try_wait() {
-                std::thread::sleep(Duration::from_millis(100));
-                let s = self.stderr.lock().unwrap();
-                return needles.iter().all(|n| s.contains(n));
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-
-    pub fn signal(&self, sig: &str) {
-        let st = Command::new("kill")
-            .args([sig, &self.child.id().to_string()])
-            .status()
-            .expect("kill");
-        assert!(st.success());
-    }
-
-    /// Waits for exit (bounded); kills on timeout and returns None.
-    pub fn wait_exit(&mut self, timeout: Duration) -> Option<ExitStatus> {
-        let t0 = Instant::now();
-        while t0.elapsed() < timeout {
-            if let Ok(Some(st)) = self.child.try_wait() {
-                return Some(st);
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-        None
-    }
-
-    pub fn stderr_text(&self) -> String {
-        std::thread::sleep(Duration::from_millis(100));
-        self.stderr.lock().unwrap().clone()
-    }
-
-    /// All of stdout (after exit).
-    pub fn stdout_text(&mut self) -> String {
-        self.stdout
-            .take()
-            .map(|h| h.join().unwrap())
-            .unwrap_or_default()
-    }
-}
-
-impl Drop for Proc {
-    fn drop(&mut self) {
-        if let Ok(None) = self.child.try_wait() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
-    }
-}
-
-/// A publisher container (one participant) on `domain`, loopback only.
-pub fn container(domain: u16) -> Container {
-    Container::new(
-        RosArgs::default(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .expect("container")
+/// recorder_node with `args`, on `domain`.
+pub fn recorder(domain: u16, args: &[&str]) -> Proc {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_recorder_node"));
+    ros_env(&mut cmd, domain);
+    cmd.args(args);
+    Proc::builder(cmd)
+        .what(format!("recorder_node (domain {domain})"))
+        .collect_stdout()
+        .spawn()
 }
 
 /// Runs tests/python/recorder_check.py MODE PATH with `expected`; returns its JSON answer.
@@ -161,10 +52,10 @@ pub fn check_bag(mode: &str, path: &Path, expected: &Value) -> Value {
     let script = workspace_root().join("tests/python/recorder_check.py");
     let mut cmd = Command::new(venv_python());
     cmd.arg(&script).arg(mode).arg(path).arg(&exp);
-    let mut p = Proc::spawn(cmd);
+    let mut p = spawn(cmd);
     let st = p.wait_exit(Duration::from_secs(120));
     let out = p.stdout_text();
-    let err = p.stderr_text();
+    let err = p.log();
     assert!(
         st.is_some_and(|s| s.success()),
         "recorder_check.py {mode} {} failed ({st:?}): {err}",
