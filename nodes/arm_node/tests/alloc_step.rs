@@ -204,7 +204,7 @@ impl Peers {
 fn whole_turns(options: bool, domain: u16) {
     use coop_arm_node::{declare, ArmNode, DEFAULT_NAME};
     use coop_runtime::executor::{Spin, Turn};
-    use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
+    use coop_runtime::qos;
     use std::time::Instant;
 
     // params/arm.yaml for this node only (its '/**' section would also reach the peers' node), on
@@ -238,15 +238,9 @@ fn whole_turns(options: bool, domain: u16) {
     ];
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
     // Fixed ROS domain (one container, in-memory delivery; no peers expected).
-    let c = Container::new(
-        RosArgs::parse(&argv).unwrap(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap();
+    let c = coop_test_support::runtime::loopback(domain)
+        .args(&argv)
+        .build();
     let node = c.node("peers").build().unwrap();
     let rel = qos::reliable_state();
     let q0 = [0.2, 0.7, -0.1, -1.3, 0.2, 0.9, 0.1];

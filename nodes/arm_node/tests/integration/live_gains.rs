@@ -3,12 +3,12 @@
 //! refused with the reason and the old value stays.
 
 use crate::arm_sim;
-use crate::common;
 
 use std::time::Duration;
 
 use arm_sim::{ArmSim, StepInputs, SENSOR, TIP, URDF};
-use common::{harness, python, Proc};
+use coop_test_support::runtime::loopback_container;
+use coop_test_support::{python_peer, Proc};
 use nalgebra::Vector3;
 
 #[test]
@@ -38,13 +38,13 @@ fn stiffness_set_live_by_rclpy_changes_the_next_cycles() {
         args.push(p);
     }
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    let mut arm = Proc::node(env!("CARGO_BIN_EXE_arm_node"), domain, &argv).spawn();
     assert!(
         arm.wait_for_log("/arm1/arm up", Duration::from_secs(20)),
         "arm_node did not start:\n{}",
-        arm.text()
+        arm.log()
     );
-    let mut sim = ArmSim::new(harness(domain));
+    let mut sim = ArmSim::new(loopback_container(domain));
     let rest = StepInputs::default();
     sim.step(&rest, Duration::from_secs(30));
     let x0 = sim.ee_position();
@@ -63,7 +63,7 @@ fn stiffness_set_live_by_rclpy_changes_the_next_cycles() {
 
     // rclpy: a valid stiffness, then a negative one and a zero one (marginally stable: refused)
     let values = "[[800.0, 800.0, 800.0, 40.0, 40.0, 40.0], [-5.0, 800.0, 800.0, 40.0, 40.0, 40.0], [0.0, 800.0, 800.0, 40.0, 40.0, 40.0], [800.0, 800.0]]";
-    let r = python(
+    let r = python_peer(
         domain,
         "nodes_ctl_params.py",
         &[
@@ -105,7 +105,7 @@ fn stiffness_set_live_by_rclpy_changes_the_next_cycles() {
             Duration::from_secs(5)
         ),
         "{}",
-        arm.text()
+        arm.log()
     );
 
     // the next cycles: the deflection falls from f/400 towards f/800

@@ -1,12 +1,12 @@
 //! arm_node as a real process over DDS, driven by this test playing the sim bridge in lockstep.
 
 use crate::arm_sim;
-use crate::common;
 
 use std::time::Duration;
 
 use arm_sim::{ArmSim, StepInputs, Q0, SENSOR, TIP, URDF};
-use common::{harness, Proc};
+use coop_test_support::runtime::loopback_container;
+use coop_test_support::Proc;
 use nalgebra::{Vector3, Vector6};
 
 /// Test gains: critically damped (s + 20)^2, so the impedance settles within a few hundred steps.
@@ -49,13 +49,13 @@ fn lockstep_rest_impedance_and_bad_inputs() {
     let domain = 121;
     let args = arm_args(&[]);
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    let mut arm = Proc::node(env!("CARGO_BIN_EXE_arm_node"), domain, &argv).spawn();
     assert!(
         arm.wait_for_log("/arm1/arm up", Duration::from_secs(20)),
         "arm_node did not start:\n{}",
-        arm.text()
+        arm.log()
     );
-    let mut sim = ArmSim::new(harness(domain));
+    let mut sim = ArmSim::new(loopback_container(domain));
 
     // (a) zero wrench, zero twist: the reference stays at q0
     let rest = StepInputs::default();
@@ -132,12 +132,12 @@ fn lockstep_rest_impedance_and_bad_inputs() {
     assert!(
         arm.wait_for_log("joint_states non-finite 1, wrong length 1, unknown/missing joint names 1; wrench non-finite 1", Duration::from_secs(5)),
         "drop counts not reported:\n{}",
-        arm.text()
+        arm.log()
     );
     // the step completes once valid inputs arrive (the sim's resend)
     let r = sim.step(&push, Duration::from_secs(5));
     assert!(r.points[0].positions.iter().all(|x| x.is_finite()));
-    assert!(arm.alive(), "arm_node died:\n{}", arm.text());
+    assert!(arm.alive(), "arm_node died:\n{}", arm.log());
     // a resend of the computed step republishes the same reference
     sim.k -= 1;
     sim.q = q;
@@ -152,13 +152,13 @@ fn lockstep_rest_impedance_and_bad_inputs() {
 fn run_sequence(domain: u16, steps: usize) -> Vec<Vec<f64>> {
     let args = arm_args(&[]);
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    let mut arm = Proc::node(env!("CARGO_BIN_EXE_arm_node"), domain, &argv).spawn();
     assert!(
         arm.wait_for_log("/arm1/arm up", Duration::from_secs(20)),
         "{}",
-        arm.text()
+        arm.log()
     );
-    let mut sim = ArmSim::new(harness(domain));
+    let mut sim = ArmSim::new(loopback_container(domain));
     let mut out = vec![];
     for i in 0..steps {
         let s = i as f64 * 1e-3;
@@ -206,13 +206,13 @@ fn realtime_holds_when_the_desired_twist_is_stale() {
     let domain = 127;
     let args = arm_args(&["mode:=realtime", "stale_timeout:=0.05"]);
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    let mut arm = Proc::node(env!("CARGO_BIN_EXE_arm_node"), domain, &argv).spawn();
     assert!(
         arm.wait_for_log("/arm1/arm up", Duration::from_secs(20)),
         "{}",
-        arm.text()
+        arm.log()
     );
-    let mut sim = ArmSim::new(harness(domain));
+    let mut sim = ArmSim::new(loopback_container(domain));
     let moving = StepInputs {
         twist: Vector6::new(0.05, 0.0, 0.0, 0.0, 0.0, 0.0),
         ..Default::default()
@@ -251,13 +251,13 @@ fn realtime_holds_when_the_desired_twist_is_stale() {
     // the hold is reported (throttled: keep the held steps coming until the report is due)
     let t0 = std::time::Instant::now();
     while !arm
-        .text()
+        .log()
         .contains("holding the last reference: desired twist is")
     {
         assert!(
             t0.elapsed() < Duration::from_secs(5),
             "hold not reported:\n{}",
-            arm.text()
+            arm.log()
         );
         let k = sim.k;
         let q = sim.q;
@@ -285,7 +285,7 @@ fn bad_configuration_exits_2_naming_the_parameter() {
     ] {
         let args = arm_args(&[extra]);
         let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-        let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), 128, &argv);
+        let mut arm = Proc::node(env!("CARGO_BIN_EXE_arm_node"), 128, &argv).spawn();
         let t0 = std::time::Instant::now();
         let st = loop {
             if let Some(st) = arm.child.try_wait().unwrap() {
@@ -298,7 +298,7 @@ fn bad_configuration_exits_2_naming_the_parameter() {
             std::thread::sleep(Duration::from_millis(20));
         };
         std::thread::sleep(Duration::from_millis(100));
-        let err = arm.text();
+        let err = arm.log();
         println!("{extra}: exit {:?}: {}", st.code(), err.trim());
         assert_eq!(st.code(), Some(2), "{err}");
         assert!(err.contains(want), "'{want}' missing from: {err}");

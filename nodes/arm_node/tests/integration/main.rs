@@ -6,7 +6,6 @@
 
 #[path = "common/arm_sim.rs"]
 mod arm_sim;
-mod common;
 mod live_gains;
 mod lockstep;
 mod object_impedance;

@@ -4,12 +4,12 @@
 //! the parameter services) to such a value is refused with the reason while the old value stays.
 
 use crate::arm_sim;
-use crate::common;
 
 use std::time::{Duration, Instant};
 
 use arm_sim::{ArmSim, StepInputs, SENSOR, TIP, URDF};
-use common::{harness, python, Proc};
+use coop_test_support::runtime::loopback_container;
+use coop_test_support::{python_peer, Proc};
 use nalgebra::Vector3;
 
 /// The paper's grasp points (object frame), 3 per arm.
@@ -64,7 +64,7 @@ fn an_object_stiffness_below_the_grasp_spread_exits_2_with_the_bound() {
     let args =
         arm_args(&["object_impedance.stiffness:=[1600.0, 1600.0, 1600.0, 268.8, 403.36, 50.0]"]);
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), 43, &argv);
+    let mut arm = Proc::node(env!("CARGO_BIN_EXE_arm_node"), 43, &argv).spawn();
     let t0 = Instant::now();
     let status = loop {
         if let Some(st) = arm.child.try_wait().expect("try_wait") {
@@ -73,7 +73,7 @@ fn an_object_stiffness_below_the_grasp_spread_exits_2_with_the_bound() {
         assert!(
             t0.elapsed() < Duration::from_secs(60),
             "arm_node did not exit:\n{}",
-            arm.text()
+            arm.log()
         );
         std::thread::sleep(Duration::from_millis(50));
     };
@@ -81,9 +81,9 @@ fn an_object_stiffness_below_the_grasp_spread_exits_2_with_the_bound() {
     assert!(
         arm.wait_for_log("352.16", Duration::from_secs(10)),
         "{}",
-        arm.text()
+        arm.log()
     );
-    let text = arm.text();
+    let text = arm.log();
     assert_eq!(status.code(), Some(2), "exit {status:?}:\n{text}");
     for want in [
         "object_impedance.stiffness",
@@ -104,13 +104,13 @@ fn the_arm_realises_its_block_of_the_object_impedance_and_refuses_a_live_value_b
         "impedance.stiffness:=[50.0, 50.0, 50.0, 5.0, 5.0, 5.0]",
     ]);
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    let mut arm = Proc::spawn(env!("CARGO_BIN_EXE_arm_node"), domain, &argv);
+    let mut arm = Proc::node(env!("CARGO_BIN_EXE_arm_node"), domain, &argv).spawn();
     assert!(
         arm.wait_for_log("/arm1/arm up", Duration::from_secs(30)),
         "arm_node did not start:\n{}",
-        arm.text()
+        arm.log()
     );
-    let mut sim = ArmSim::new(harness(domain));
+    let mut sim = ArmSim::new(loopback_container(domain));
     let rest = StepInputs::default();
     sim.step(&rest, Duration::from_secs(30));
     let x0 = sim.ee_position();
@@ -132,7 +132,7 @@ fn the_arm_realises_its_block_of_the_object_impedance_and_refuses_a_live_value_b
     // rclpy: a doubled object stiffness (per arm 800 N/m, 40 N m/rad), then one below the spread
     // about z (the 800 N/m arms give 704.32 N m/rad), then one of the wrong length
     let values = "[[3200.0, 3200.0, 3200.0, 377.6, 646.72, 864.32], [3200.0, 3200.0, 3200.0, 377.6, 646.72, 50.0], [3200.0, 3200.0]]";
-    let r = python(
+    let r = python_peer(
         domain,
         "nodes_ctl_params.py",
         &[
@@ -170,7 +170,7 @@ fn the_arm_realises_its_block_of_the_object_impedance_and_refuses_a_live_value_b
             Duration::from_secs(10)
         ),
         "{}",
-        arm.text()
+        arm.log()
     );
 
     // the next cycles: the deflection falls from f/400 towards f/800

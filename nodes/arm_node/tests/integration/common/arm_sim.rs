@@ -84,7 +84,7 @@ impl ArmSim {
     pub fn new(c: Container) -> ArmSim {
         let node = c.node("sim_harness").build().unwrap();
         let rel = qos::reliable_state();
-        let root = crate::common::workspace_root();
+        let root = coop_test_support::workspace_root();
         let model = Model::from_urdf_chain(root.join(URDF), "base_link", TIP).unwrap();
         let data = Data::new(&model);
         ArmSim {
