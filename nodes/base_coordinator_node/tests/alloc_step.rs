@@ -57,7 +57,7 @@ fn a_thousand_whole_coordinator_turns_allocate_nothing() {
     use coop_msgs::diagnostic_msgs::DiagnosticArray;
     use coop_msgs::geometry_msgs::{PoseStamped, TwistStamped};
     use coop_runtime::executor::{Spin, Turn};
-    use coop_runtime::{qos, Container, ContainerOptions, RosArgs, Subscription};
+    use coop_runtime::{qos, Subscription};
     use std::time::Instant;
 
     // params/base_coordinator.yaml for this node only (its '/**' section would reach the peers too)
@@ -77,15 +77,7 @@ fn a_thousand_whole_coordinator_turns_allocate_nothing() {
         params.to_str().unwrap(),
     ];
     // Fixed ROS domain 26 (one container, in-memory delivery; no peers expected).
-    let c = Container::new(
-        RosArgs::parse(&argv).unwrap(),
-        ContainerOptions {
-            domain_id: Some(26),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap();
+    let c = coop_test_support::runtime::loopback(26).args(&argv).build();
     let peers = c.node("peers").build().unwrap();
     let rel = qos::reliable_state();
     let poses: Vec<coop_runtime::Publisher<PoseStamped>> = ["arm1", "arm2"]

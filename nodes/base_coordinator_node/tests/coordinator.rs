@@ -2,46 +2,18 @@
 //! step and checks cmd_vel (32) and ee_compensation (33), open loop and in closed loop with a
 //! simulated platform under world-fixed end effectors.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::geometry_msgs::{Point, Pose, PoseStamped, TwistStamped};
 use coop_msgs::std_msgs::Header;
-use coop_runtime::{qos, Container, ContainerOptions, Publisher, RosArgs, Subscription};
+use coop_runtime::{qos, Container, Publisher, Subscription};
+use coop_test_support::runtime::loopback_container;
+use coop_test_support::Proc;
 use nalgebra::{Isometry2, Point2, Rotation2, Vector2, Vector3};
 
-struct Proc(Child, Arc<Mutex<String>>);
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
 fn spawn(domain: u16, args: &[&str]) -> Proc {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut c = Command::new(env!("CARGO_BIN_EXE_base_coordinator_node"))
-        .current_dir(root)
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn base_coordinator_node");
-    let err = c.stderr.take().unwrap();
-    let s = Arc::new(Mutex::new(String::new()));
-    let s2 = Arc::clone(&s);
-    std::thread::spawn(move || {
-        for l in BufReader::new(err).lines().map_while(Result::ok) {
-            s2.lock().unwrap().push_str(&(l + "\n"));
-        }
-    });
-    Proc(c, s)
+    Proc::node(env!("CARGO_BIN_EXE_base_coordinator_node"), domain, args).spawn()
 }
 
 struct Harness {
@@ -76,15 +48,7 @@ fn v6(m: &TwistStamped) -> [f64; 6] {
 
 impl Harness {
     fn new(domain: u16) -> Harness {
-        let c = Container::new(
-            RosArgs::parse::<&str>(&[]).unwrap(),
-            ContainerOptions {
-                domain_id: Some(domain),
-                localhost_only: Some(true),
-                signal_handlers: false,
-            },
-        )
-        .unwrap();
+        let c = loopback_container(domain);
         let n = c.node("arms_harness").build().unwrap();
         let rel = qos::reliable_state();
         let deep = qos::reliable_state().history(qos::History::KeepLast { depth: 100 });
@@ -143,7 +107,7 @@ impl Harness {
 #[test]
 fn potential_descent_and_compensation_over_dds() {
     let domain = 123;
-    let node = spawn(
+    let mut node = spawn(
         domain,
         &[
             "--ros-args",
@@ -159,20 +123,11 @@ fn potential_descent_and_compensation_over_dds() {
             "c_phi:=5.0",
         ],
     );
-    let t0 = Instant::now();
-    while !node
-        .1
-        .lock()
-        .unwrap()
-        .contains("/platform1/base_coordinator up")
-    {
-        assert!(
-            t0.elapsed() < Duration::from_secs(20),
-            "node did not start: {}",
-            node.1.lock().unwrap()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    assert!(
+        node.wait_for_log("/platform1/base_coordinator up", Duration::from_secs(20)),
+        "node did not start: {}",
+        node.log()
+    );
     let h = Harness::new(domain);
     // open loop: EE centre 0.2 m further ahead than d_x and 0.1 m to the left, pair not turned
     let (l, r) = (Vector3::new(1.0, 0.35, 0.9), Vector3::new(1.0, -0.15, 0.9));

@@ -49,7 +49,7 @@ fn a_thousand_whole_trajectory_turns_allocate_nothing() {
     use coop_msgs::rosgraph_msgs::Clock;
     use coop_object_trajectory_node::{declare, ObjectTrajectoryNode, DEFAULT_NAME};
     use coop_runtime::executor::{Spin, Turn};
-    use coop_runtime::{qos, Container, ContainerOptions, RosArgs, Subscription};
+    use coop_runtime::{qos, Subscription};
     use std::time::Instant;
 
     // params/object_trajectory.yaml for this node only (its '/**' section would reach the peers too)
@@ -63,15 +63,7 @@ fn a_thousand_whole_trajectory_turns_allocate_nothing() {
     std::fs::write(&params, yaml).unwrap();
     let argv = ["--ros-args", "--params-file", params.to_str().unwrap()];
     // Fixed ROS domain 27 (one container, in-memory delivery; no peers expected).
-    let c = Container::new(
-        RosArgs::parse(&argv).unwrap(),
-        ContainerOptions {
-            domain_id: Some(27),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap();
+    let c = coop_test_support::runtime::loopback(27).args(&argv).build();
     let peers = c.node("peers").build().unwrap();
     let clock: coop_runtime::Publisher<Clock> = peers
         .publisher(coop_graph::topics::CLOCK, qos::clock())

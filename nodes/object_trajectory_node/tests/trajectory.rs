@@ -3,9 +3,6 @@
 //! poses, and the clean end holding the final pose.
 
 use std::collections::BTreeMap;
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use coop_msgs::builtin_interfaces::Time;
@@ -13,45 +10,20 @@ use coop_msgs::geometry_msgs::{PoseStamped, TwistStamped};
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::rosgraph_msgs::Clock;
 use coop_msgs::std_msgs::Header;
-use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
+use coop_runtime::qos;
+use coop_test_support::runtime::loopback_container;
+use coop_test_support::Proc;
 use nalgebra::Vector3;
 
-struct Proc(Child, Arc<Mutex<String>>);
-impl Drop for Proc {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
 fn spawn(domain: u16, args: &[&str]) -> Proc {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut c = Command::new(env!("CARGO_BIN_EXE_object_trajectory_node"))
-        .current_dir(root)
-        .args(args)
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn object_trajectory_node");
-    let err = c.stderr.take().unwrap();
-    let s = Arc::new(Mutex::new(String::new()));
-    let s2 = Arc::clone(&s);
-    std::thread::spawn(move || {
-        for l in BufReader::new(err).lines().map_while(Result::ok) {
-            s2.lock().unwrap().push_str(&(l + "\n"));
-        }
-    });
-    Proc(c, s)
+    Proc::node(env!("CARGO_BIN_EXE_object_trajectory_node"), domain, args).spawn()
 }
 
 #[test]
 fn stamps_hold_before_start_twist_is_the_derivative_and_clean_end() {
     let domain = 124;
     // a fast figure eight: 1 s per circle, 0.2 s ramps (2.2 s), from (0.5, -0.2, 0.9)
-    let node = spawn(
+    let mut node = spawn(
         domain,
         &[
             "--ros-args",
@@ -67,24 +39,12 @@ fn stamps_hold_before_start_twist_is_the_derivative_and_clean_end() {
             "arms:=[arm1, arm2]",
         ],
     );
-    let t0 = Instant::now();
-    while !node.1.lock().unwrap().contains("/object_trajectory up") {
-        assert!(
-            t0.elapsed() < Duration::from_secs(20),
-            "node did not start: {}",
-            node.1.lock().unwrap()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let c = Container::new(
-        RosArgs::parse::<&str>(&[]).unwrap(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap();
+    assert!(
+        node.wait_for_log("/object_trajectory up", Duration::from_secs(20)),
+        "node did not start: {}",
+        node.log()
+    );
+    let c = loopback_container(domain);
     let n = c.node("sim_harness").build().unwrap();
     let clock = n
         .publisher::<Clock>(coop_graph::topics::CLOCK, qos::clock())
@@ -220,7 +180,7 @@ fn stamps_hold_before_start_twist_is_the_derivative_and_clean_end() {
             "step {k} not holding the final pose"
         );
     }
-    let log = node.1.lock().unwrap().clone();
+    let log = node.log();
     assert!(
         log.contains("trajectory starts at t_s = 0.050 s (step 50)")
             && log.contains("trajectory finished at step 2250"),
