@@ -19,7 +19,8 @@ use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::geometry_msgs::{Vector3 as MsgVector3, Wrench, WrenchStamped};
 use coop_msgs::msg::InternalWrenchArray;
 use coop_msgs::std_msgs::Header;
-use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
+use coop_runtime::{qos, RosArgs};
+use coop_test_support::runtime::loopback_container;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector6};
 
 const DOMAIN: u16 = 47;
@@ -157,15 +158,7 @@ fn every_lockstep_step_gets_exactly_one_internal_wrench_with_an_arm_ahead_and_re
         out
     };
 
-    let c = Container::new(
-        RosArgs::parse::<&str>(&[]).unwrap(),
-        ContainerOptions {
-            domain_id: Some(DOMAIN),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .expect("container");
+    let c = loopback_container(DOMAIN);
     let args = RosArgs::parse(&["--ros-args", "--params-file", yaml.to_str().unwrap()]).unwrap();
     let handle = declare(c.node(DEFAULT_NAME))
         .with_args(args)

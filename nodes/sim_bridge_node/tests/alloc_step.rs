@@ -203,7 +203,6 @@ mod turn {
 
 #[test]
 fn a_thousand_whole_lockstep_turns_allocate_nothing() {
-    use coop_runtime::{Container, ContainerOptions, RosArgs};
     use coop_sim_bridge_node::{declare, SimBridge, Spin, Turn, DEFAULT_NAME};
     use std::time::Instant;
 
@@ -220,15 +219,9 @@ fn a_thousand_whole_lockstep_turns_allocate_nothing() {
     )
     .unwrap();
     // Fixed ROS domain 56 (one container, in-memory delivery; no peers expected).
-    let c = Container::new(
-        RosArgs::parse(&["--ros-args", "--params-file", params.to_str().unwrap()]).unwrap(),
-        ContainerOptions {
-            domain_id: Some(56),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap();
+    let c = coop_test_support::runtime::loopback(56)
+        .args(&["--ros-args", "--params-file", params.to_str().unwrap()])
+        .build();
     let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
     let mut peers = turn::Peers::new(
         &c,

@@ -12,7 +12,7 @@ use coop_msgs::msg::TeamStatus;
 use coop_msgs::sensor_msgs::JointState;
 use coop_msgs::std_msgs::Header;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
-use coop_runtime::{qos, Container, ContainerOptions, RosArgs};
+use coop_runtime::qos;
 use coop_sim_bridge_node::{declare, SimBridge, DEFAULT_NAME};
 
 /// The sim bridge's steps of 1 ms.
@@ -56,15 +56,9 @@ fn lockstep_resends_refuses_bad_inputs_and_stops_at_the_duration() {
         ),
     )
     .unwrap();
-    let c = Container::new(
-        RosArgs::parse(&["--ros-args", "--params-file", params.to_str().unwrap()]).unwrap(),
-        ContainerOptions {
-            domain_id: Some(198),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap();
+    let c = coop_test_support::runtime::loopback(198)
+        .args(&["--ros-args", "--params-file", params.to_str().unwrap()])
+        .build();
     let team = c.node("team").build().unwrap();
     let rel = qos::reliable_state();
     let js: Vec<_> = ["arm1", "arm2"]

@@ -14,9 +14,7 @@ use coop_msgs::msg::TeamStatus;
 use coop_msgs::sensor_msgs::JointState;
 use coop_msgs::std_msgs::Header;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
-use coop_runtime::{
-    qos, Container, ContainerOptions, NodeHandle, Publisher, RosArgs, Subscription,
-};
+use coop_runtime::{qos, Container, NodeHandle, Publisher, Subscription};
 use coop_sim_bridge_node::summary::Summary;
 use coop_sim_bridge_node::{declare, SimBridge, Spin, Turn, DEFAULT_NAME};
 
@@ -47,15 +45,9 @@ fn container(name: &str, domain: u16, extra: &str) -> Container {
         ),
     )
     .unwrap();
-    Container::new(
-        RosArgs::parse(&["--ros-args", "--params-file", params.to_str().unwrap()]).unwrap(),
-        ContainerOptions {
-            domain_id: Some(domain),
-            localhost_only: Some(true),
-            signal_handlers: false,
-        },
-    )
-    .unwrap()
+    coop_test_support::runtime::loopback(domain)
+        .args(&["--ros-args", "--params-file", params.to_str().unwrap()])
+        .build()
 }
 
 /// A scripted team: answers every joint state of arm i with a reference of the same step (its measured
