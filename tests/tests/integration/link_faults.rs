@@ -6,7 +6,7 @@
 
 use crate::common;
 
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
 use common::*;
@@ -73,12 +73,13 @@ fn robot_shape_realtime_run_over_a_lossy_delayed_link() {
     let mut rec = Command::new(bins.join("recorder_node"));
     rec.args(["--ros-args", "-p"])
         .arg(format!("output:={}", bag.display()))
-        .args(["-p", "all:=true", "-p", "reliability:=best_effort"])
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(logs.join("recorder.log")).unwrap());
+        .args(["-p", "all:=true", "-p", "reliability:=best_effort"]);
     ros_env(&mut rec, DOMAIN);
-    let mut rec = Group::spawn(rec, "recorder_node");
+    let mut rec = Proc::builder(rec)
+        .what("recorder_node")
+        .log_file(logs.join("recorder.log"))
+        .interrupt_first(GRACE)
+        .spawn();
     std::thread::sleep(Duration::from_secs(1));
 
     let root = workspace_root();
@@ -104,13 +105,14 @@ fn robot_shape_realtime_run_over_a_lossy_delayed_link() {
         .env("COOP_BIN_DIR", &bins)
         .env("COOP_LINK_FAULTS", FAULTS)
         .env("COOP_LINK_FAULTS_SEED", "1")
-        .env("COOP_LINK_FAULTS_REPORT", &logs)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(logs.join("team.sh.log")).unwrap());
+        .env("COOP_LINK_FAULTS_REPORT", &logs);
     ros_env(&mut cmd, DOMAIN);
-    let status =
-        Group::spawn(cmd, "team.sh --shape robot (faulty link)").wait(Duration::from_secs(180));
+    let status = Proc::builder(cmd)
+        .what("team.sh --shape robot (faulty link)")
+        .log_file(logs.join("team.sh.log"))
+        .interrupt_first(GRACE)
+        .spawn()
+        .wait(Duration::from_secs(180));
     let _ = Command::new("kill")
         .args(["-INT", &rec.child.id().to_string()])
         .status();

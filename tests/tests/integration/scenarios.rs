@@ -36,7 +36,11 @@ fn scenario(name: &str, duration: f64, domain: u16) -> serde_json::Value {
         .stdout(std::fs::File::create(out.join("scenario.sh.log")).expect("log"))
         .stderr(std::fs::File::create(out.join("scenario.sh.err")).expect("log"));
     ros_env(&mut cmd, domain);
-    let mut g = Group::spawn(cmd, &format!("scenario.sh {name}"));
+    let mut g = Proc::builder(cmd)
+        .what(format!("scenario.sh {name}"))
+        .stdio_as_set()
+        .interrupt_first(GRACE)
+        .spawn();
     let st = g.wait(Duration::from_secs(240));
     let ctx = || {
         let mut s = std::fs::read_to_string(out.join("scenario.sh.err")).unwrap_or_default();

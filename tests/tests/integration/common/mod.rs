@@ -3,10 +3,9 @@
 
 #![allow(dead_code)]
 
-pub use coop_test_support::{ros_env, venv_python, workspace_root};
-use std::os::unix::process::CommandExt;
+pub use coop_test_support::{ros_env, venv_python, workspace_root, Proc};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Command, ExitStatus, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -53,63 +52,12 @@ pub fn log_dir(name: &str) -> PathBuf {
     d
 }
 
-/// A child in its own process group, killed (group-wide) on drop.
-pub struct Group {
-    pub child: Child,
-    pub what: String,
-}
-
-impl Group {
-    pub fn spawn(mut cmd: Command, what: &str) -> Group {
-        cmd.process_group(0);
-        let child = cmd
-            .spawn()
-            .unwrap_or_else(|e| panic!("cannot start {what}: {e}"));
-        Group {
-            child,
-            what: what.to_string(),
-        }
-    }
-
-    fn signal_group(&self, sig: &str) {
-        let _ = Command::new("kill")
-            .args([sig, "--", &format!("-{}", self.child.id())])
-            .stderr(Stdio::null())
-            .status();
-    }
-
-    /// Waits up to `timeout`; on expiry interrupts the group, then kills it, and panics naming `what`.
-    pub fn wait(&mut self, timeout: Duration) -> ExitStatus {
-        let t0 = Instant::now();
-        loop {
-            if let Some(s) = self.child.try_wait().expect("try_wait") {
-                return s;
-            }
-            if t0.elapsed() > timeout {
-                self.signal_group("-INT");
-                std::thread::sleep(Duration::from_secs(3));
-                self.signal_group("-KILL");
-                let _ = self.child.wait();
-                panic!("{} did not finish within {timeout:?}", self.what);
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    }
-}
-
-impl Drop for Group {
-    fn drop(&mut self) {
-        if let Ok(None) = self.child.try_wait() {
-            self.signal_group("-INT");
-            std::thread::sleep(Duration::from_secs(2));
-            self.signal_group("-KILL");
-            let _ = self.child.wait();
-        }
-    }
-}
+/// How the suite stops a child still running at the end: SIGINT to its process group, SIGKILL after
+/// this grace.
+pub const GRACE: Duration = Duration::from_secs(3);
 
 /// launch_scripts/team.sh for `params` (relative to the workspace root).
-pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -> Group {
+pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -> Proc {
     let root = workspace_root();
     let mut cmd = Command::new("bash");
     cmd.current_dir(&root)
@@ -119,12 +67,13 @@ pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -
         .arg("--log-dir")
         .arg(logs)
         .args(["--timeout", "240"])
-        .env("COOP_BIN_DIR", bin_dir())
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(logs.join("team.sh.log")).expect("log"));
+        .env("COOP_BIN_DIR", bin_dir());
     ros_env(&mut cmd, domain);
-    Group::spawn(cmd, &format!("team.sh --params {params} (domain {domain})"))
+    Proc::builder(cmd)
+        .what(format!("team.sh --params {params} (domain {domain})"))
+        .log_file(logs.join("team.sh.log"))
+        .interrupt_first(GRACE)
+        .spawn()
 }
 
 /// Every log of a run, for failure messages.
@@ -192,7 +141,7 @@ pub struct TeamNode {
     pub name: String,
     pub args: Vec<String>,
     pub bin: PathBuf,
-    pub child: Option<Group>,
+    pub child: Option<Proc>,
     pub starts: u32,
 }
 
@@ -322,15 +271,16 @@ impl Team {
         } else {
             logs.join(format!("{}.{}.log", n.name, n.starts))
         };
-        let f = std::fs::File::create(&log).expect("log file");
         let mut cmd = Command::new(&n.bin);
-        cmd.current_dir(workspace_root())
-            .args(&n.args)
-            .stdin(Stdio::null())
-            .stdout(f.try_clone().expect("log"))
-            .stderr(f);
+        cmd.current_dir(workspace_root()).args(&n.args);
         ros_env(&mut cmd, domain);
-        n.child = Some(Group::spawn(cmd, &format!("{} (domain {domain})", n.name)));
+        let p = Proc::builder(cmd)
+            .what(format!("{} (domain {domain})", n.name))
+            .log_file(log)
+            .stdout_to_log()
+            .interrupt_first(GRACE)
+            .spawn();
+        n.child = Some(p);
     }
 
     /// SIGKILL of one node (no chance to say goodbye).
@@ -411,7 +361,7 @@ impl Team {
                 }
             }
         }
-        // Group's drop kills whatever is left
+        // Proc's drop stops whatever is left
         for n in &mut self.nodes {
             n.child = None;
         }
@@ -437,7 +387,7 @@ impl Drop for Team {
 }
 
 /// recorder_node (next to the node binaries) recording `topics` to `bag` on `domain`.
-pub fn recorder(bag: &Path, topics: &[&str], domain: u16, log: &Path) -> Group {
+pub fn recorder(bag: &Path, topics: &[&str], domain: u16, log: &Path) -> Proc {
     let bin = bin_dir().join("recorder_node");
     assert!(
         bin.is_file(),
@@ -449,12 +399,13 @@ pub fn recorder(bag: &Path, topics: &[&str], domain: u16, log: &Path) -> Group {
     let mut cmd = Command::new(bin);
     cmd.args(["--ros-args", "-p"])
         .arg(format!("output:={}", bag.display()))
-        .args(["-p", &format!("topics:={list}")])
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(log).expect("log"));
+        .args(["-p", &format!("topics:={list}")]);
     ros_env(&mut cmd, domain);
-    Group::spawn(cmd, "recorder_node")
+    Proc::builder(cmd)
+        .what("recorder_node")
+        .log_file(log)
+        .interrupt_first(GRACE)
+        .spawn()
 }
 
 /// Runs a python script of tests/python with the venv; (exit status, stdout, stderr).
