@@ -5,11 +5,11 @@
 //! the stop (true grasp wrenches, the sim bridge's `fault.internal_forces`). Lockstep in the team shape:
 //! deterministic, one process. ROS domain 176.
 
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
-use crate::common::{bin_dir, log_dir, logs_text, read_json, Group};
-use coop_test_support::{ros_env, workspace_root};
+use crate::common::{bin_dir, log_dir, logs_text, read_json, GRACE};
+use coop_test_support::{ros_env, workspace_root, Proc};
 
 /// Largest rise of an arm's |f_int| after the stop over its value at the stop, N: a step of the world's
 /// motion at the stop (the world's true wrenches carry no sensor noise).
@@ -34,13 +34,14 @@ fn a_force_limit_stop_decelerates_to_rest_without_raising_the_internal_force() {
             "-p",
             "fault_hold_time:=0.5",
         ])
-        .env("COOP_BIN_DIR", bin_dir())
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(std::fs::File::create(logs.join("team.sh.log")).expect("log"));
+        .env("COOP_BIN_DIR", bin_dir());
     ros_env(&mut cmd, 176);
-    let _ =
-        Group::spawn(cmd, "team.sh --shape team (controlled stop)").wait(Duration::from_secs(240));
+    let _ = Proc::builder(cmd)
+        .what("team.sh --shape team (controlled stop)")
+        .log_file(logs.join("team.sh.log"))
+        .interrupt_first(GRACE)
+        .spawn()
+        .wait(Duration::from_secs(240));
     let sum = read_json(&logs.join("sim_summary.json"));
     let f = &sum["fault"];
     let reason = f["reason"].as_str().unwrap_or("");
