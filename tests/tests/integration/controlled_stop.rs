@@ -8,8 +8,8 @@
 use std::process::Command;
 use std::time::Duration;
 
-use crate::common::{bin_dir, log_dir, logs_text, read_json, GRACE};
-use coop_test_support::{ros_env, workspace_root, Proc};
+use crate::common::{bin_dir, log_dir, logged, logs_text, read_json};
+use coop_test_support::{ros_env, workspace_root};
 
 /// Largest rise of an arm's |f_int| after the stop over its value at the stop, N: a step of the world's
 /// motion at the stop (the world's true wrenches carry no sensor noise).
@@ -36,12 +36,12 @@ fn a_force_limit_stop_decelerates_to_rest_without_raising_the_internal_force() {
         ])
         .env("COOP_BIN_DIR", bin_dir());
     ros_env(&mut cmd, 176);
-    let _ = Proc::builder(cmd)
-        .what("team.sh --shape team (controlled stop)")
-        .log_file(logs.join("team.sh.log"))
-        .interrupt_first(GRACE)
-        .spawn()
-        .wait(Duration::from_secs(240));
+    let _ = logged(
+        cmd,
+        "team.sh --shape team (controlled stop)",
+        &logs.join("team.sh.log"),
+    )
+    .wait(Duration::from_secs(240));
     let sum = read_json(&logs.join("sim_summary.json"));
     let f = &sum["fault"];
     let reason = f["reason"].as_str().unwrap_or("");

@@ -75,11 +75,7 @@ fn robot_shape_realtime_run_over_a_lossy_delayed_link() {
         .arg(format!("output:={}", bag.display()))
         .args(["-p", "all:=true", "-p", "reliability:=best_effort"]);
     ros_env(&mut rec, DOMAIN);
-    let mut rec = Proc::builder(rec)
-        .what("recorder_node")
-        .log_file(logs.join("recorder.log"))
-        .interrupt_first(GRACE)
-        .spawn();
+    let mut rec = logged(rec, "recorder_node", &logs.join("recorder.log"));
     std::thread::sleep(Duration::from_secs(1));
 
     let root = workspace_root();
@@ -107,12 +103,12 @@ fn robot_shape_realtime_run_over_a_lossy_delayed_link() {
         .env("COOP_LINK_FAULTS_SEED", "1")
         .env("COOP_LINK_FAULTS_REPORT", &logs);
     ros_env(&mut cmd, DOMAIN);
-    let status = Proc::builder(cmd)
-        .what("team.sh --shape robot (faulty link)")
-        .log_file(logs.join("team.sh.log"))
-        .interrupt_first(GRACE)
-        .spawn()
-        .wait(Duration::from_secs(180));
+    let status = logged(
+        cmd,
+        "team.sh --shape robot (faulty link)",
+        &logs.join("team.sh.log"),
+    )
+    .wait(Duration::from_secs(180));
     let _ = Command::new("kill")
         .args(["-INT", &rec.child.id().to_string()])
         .status();

@@ -56,6 +56,15 @@ pub fn log_dir(name: &str) -> PathBuf {
 /// this grace.
 pub const GRACE: Duration = Duration::from_secs(3);
 
+/// `cmd` started as `what`: its own process group, stderr into `log`, stopped with [`GRACE`].
+pub fn logged(cmd: Command, what: &str, log: &Path) -> Proc {
+    Proc::builder(cmd)
+        .what(what)
+        .log_file(log)
+        .interrupt_first(GRACE)
+        .spawn()
+}
+
 /// launch_scripts/team.sh for `params` (relative to the workspace root).
 pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -> Proc {
     let root = workspace_root();
@@ -69,11 +78,11 @@ pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -
         .args(["--timeout", "240"])
         .env("COOP_BIN_DIR", bin_dir());
     ros_env(&mut cmd, domain);
-    Proc::builder(cmd)
-        .what(format!("team.sh --params {params} (domain {domain})"))
-        .log_file(logs.join("team.sh.log"))
-        .interrupt_first(GRACE)
-        .spawn()
+    logged(
+        cmd,
+        &format!("team.sh --params {params} (domain {domain})"),
+        &logs.join("team.sh.log"),
+    )
 }
 
 /// Every log of a run, for failure messages.
@@ -401,11 +410,7 @@ pub fn recorder(bag: &Path, topics: &[&str], domain: u16, log: &Path) -> Proc {
         .arg(format!("output:={}", bag.display()))
         .args(["-p", &format!("topics:={list}")]);
     ros_env(&mut cmd, domain);
-    Proc::builder(cmd)
-        .what("recorder_node")
-        .log_file(log)
-        .interrupt_first(GRACE)
-        .spawn()
+    logged(cmd, "recorder_node", log)
 }
 
 /// Runs a python script of tests/python with the venv; (exit status, stdout, stderr).
