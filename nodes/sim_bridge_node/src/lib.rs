@@ -39,11 +39,14 @@
 //! `trace_file` (CSV of the object and platform poses every `trace_every` steps).
 
 pub mod errors;
+mod inputs;
 pub mod outputs;
+pub mod parameters;
 pub mod safety;
 pub mod setup;
 pub mod start_gate;
 pub mod stepping;
+mod stop;
 pub mod summary;
 mod turn;
 
@@ -58,21 +61,18 @@ use coop_msgs::sensor_msgs::JointState;
 use coop_msgs::std_msgs::String as StringMsg;
 use coop_msgs::tf2_msgs::TFMessage;
 use coop_msgs::trajectory_msgs::JointTrajectory;
-use coop_runtime::params::{Param, ParamValue, ParamView};
-use coop_runtime::{
-    log_error, log_info, log_throttle, qos, LogLevel, NodeBuilder, NodeHandle, Publisher,
-    Subscription,
-};
+use coop_runtime::{log_error, log_info, qos, NodeHandle, Publisher, Subscription};
 use coop_world::{JointReference, World};
 use crossbeam_channel::{Receiver, Select};
-use nalgebra::Vector3;
 use std::sync::Arc;
 
 use coop_lockstep::Mode;
 use coop_lockstep::{diagnostics, DropTable, StepClock};
 pub use errors::NodeError;
 use outputs::Outputs;
-use safety::{FaultRecord, ForceMonitor, SourceKind, Watchdog};
+pub use parameters::declare;
+use parameters::{f64_array, string_array};
+use safety::{FaultRecord, ForceMonitor, Watchdog};
 use setup::WorldOverrides;
 use stepping::Stepping;
 pub use stepping::{Spin, Turn};
@@ -86,106 +86,6 @@ pub const RING_DEPTH: usize = 4;
 
 /// Room in the drop counters for (topic, reason) pairs per input source (arm, platform, other).
 const DROP_PAIRS_PER_SOURCE: usize = 16;
-
-fn validate(v: &ParamView) -> Result<(), String> {
-    Mode::parse(v.str("mode").unwrap_or(""))?;
-    let arms = match v.get("team.arms") {
-        Some(ParamValue::StringArray(a)) => a.len(),
-        _ => 0,
-    };
-    if arms == 0 {
-        return Err("team.arms must name at least one arm".into());
-    }
-    Ok(())
-}
-
-/// Declares every parameter of the sim bridge.
-pub fn declare(b: NodeBuilder) -> NodeBuilder {
-    b.declare(Param::string("mode", "lockstep").description("lockstep | realtime"))
-        .declare(Param::f64("ts", 0.001).range(1e-5, 0.1, 0.0).description("Step Ts, s (same in every node)"))
-        .declare(
-            Param::f64("duration", 0.0)
-                .range(0.0, 1e7, 0.0)
-                .description("Trajectory time after the start t_s at which the run ends (STOPPED 'duration reached', exit 0), s; 0 = forever"),
-        )
-        .declare(Param::f64("settle_time", 0.5).range(0.0, 60.0, 0.0).description("Warm-up of the world holding its initial configuration before step 0, s"))
-        .declare(
-            Param::f64("start_delay", 0.05)
-                .range(0.0, 3600.0, 0.0)
-                .description("Start time t_s of the trajectory after the first RUNNING step, s (at least 20 steps)"),
-        )
-        .declare(Param::i64("tf_every", 10).int_range(0, 1_000_000, 0).description("Publish /tf every N steps (0: never)"))
-        .declare(Param::f64("resend_timeout", 0.2).range(0.001, 60.0, 0.0).description("Lockstep: resend step k's outputs after this wall time without all inputs, s"))
-        .declare(Param::string_array("team.arms", &["arm1", "arm2", "arm3", "arm4"]).read_only().description("Arm namespaces, in arm_id order (= the world file's arms)"))
-        .declare(Param::string_array("team.platforms", &["platform1", "platform2"]).read_only().description("Platform namespaces (= the world file's platforms)"))
-        .declare(Param::string_array("team.robots", &["robot1", "robot2"]).read_only().description("Robot description names, one per platform: /{robot}/robot_description"))
-        .declare(Param::string("world_file", "params/world_paper.yaml").read_only().description("coop_world::WorldConfig YAML (relative paths: to the working directory; its urdf_dir: to the file)"))
-        .declare(Param::f64_array("world.grasp_rho", &[]).read_only().description("TRUE grasp points, 3 per arm, object frame, m (empty: world file)"))
-        .declare(Param::f64_array("world.grasp_eta", &[]).read_only().description("TRUE grasp orientations, 4 per arm (w, x, y, z) (empty: world file)"))
-        .declare(Param::f64("world.object_mass", 0.0).read_only().description("Object mass, kg (0: world file; inertia scaled alike)"))
-        .declare(Param::i64("world.seed", -1).read_only().description("Seed of the sensor noise (-1: world file)"))
-        .declare(Param::f64_array("world.sensor_noise", &[]).read_only().description("(force N, torque N m) noise std of every F/T sensor (empty: world file)"))
-        .declare(Param::f64_array("world.sensor_bias", &[]).read_only().description("F/T sensor bias, 6 per arm, sensor frame (empty: world file)"))
-        .declare(Param::f64_array("world.grip_closing_wrench", &[]).read_only().description("Gripper squeeze, 6 per arm, ee frame (empty: world file)"))
-        .declare(Param::f64_array("world.platform_delay", &[]).read_only().description("Wheel actuation delay per platform, s (empty: world file)"))
-        .declare(Param::f64_array("world.platform_lag", &[]).read_only().description("Wheel actuation lag per platform, s (empty: world file)"))
-        .declare(Param::f64_array("uncertainty.encoder_offsets", &[]).read_only().description("Encoder offsets, one per joint of every arm (7 N), rad (empty: world file)"))
-        .declare(Param::f64_array("uncertainty.arm_length_scale", &[]).read_only().description("Controller-side link-length scale per arm (empty: world file)"))
-        .declare(Param::string("summary_file", "").description("JSON summary written at exit (empty: none)"))
-        .declare(Param::string("trace_file", "").description("CSV trace of object/platform poses (empty: none)"))
-        .declare(Param::i64("trace_every", 10).int_range(1, 1_000_000, 0).description("Trace every N steps"))
-        .declare(
-            Param::f64("stale_stop_timeout", 5.0)
-                .range(0.01, 3600.0, 0.0)
-                .description("After RUNNING: stop the team (STOPPED, arms held, platforms zero velocity) when a step's inputs are not all there for this wall time (lockstep) / a source is silent this long (realtime), s"),
-        )
-        .declare(
-            Param::f64("internal_force_limit", 40.0)
-                .range(0.0, 1e6, 0.0)
-                .description("Stop the team when |f_int| (24) of the true grasp wrenches exceeds this at any arm, N (0: off)"),
-        )
-        .declare(
-            Param::f64("internal_torque_limit", 15.0)
-                .range(0.0, 1e6, 0.0)
-                .description("Stop the team when |mu_int| (24) exceeds this at any arm, N m (0: off)"),
-        )
-        .declare(
-            Param::f64("fault_hold_time", 3.0)
-                .range(0.0, 1e6, 0.0)
-                .description("After a fault stop: hold (waiting for /team/resume) this wall time, then end the run (exit 3), s"),
-        )
-        .declare(
-            Param::f64("start_settling_time", 0.5)
-                .range(0.0, 60.0, 0.0)
-                .read_only()
-                .description("Realtime: the team starts (RUNNING) only after a window this long in which start_min_on_time_share of the cycles had every arm's reference on time, s (0: at the first references)"),
-        )
-        .declare(
-            Param::f64("start_min_on_time_share", 0.9)
-                .range(0.0, 1.0, 0.0)
-                .read_only()
-                .description("Realtime: share of a settling window's cycles with every reference on time that starts the team"),
-        )
-        .declare(
-            Param::f64("start_timeout", 20.0)
-                .range(0.0, 3600.0, 0.0)
-                .read_only()
-                .description("Realtime: no settling window good enough within this wall time from the first references: refuse to start (STOPPED, exit 4), s"),
-        )
-        .declare(Param::f64("linger", 0.5).range(0.0, 10.0, 0.0).description("Wait before exit so reliable readers get the last messages, s"))
-        .validator(validate)
-}
-
-fn string_array(node: &NodeHandle, name: &str) -> Vec<String> {
-    match node.params().get(name) {
-        Some(ParamValue::StringArray(v)) => v,
-        _ => vec![],
-    }
-}
-
-fn f64_array(node: &NodeHandle, name: &str) -> Vec<f64> {
-    node.params().get_f64_array(name).unwrap_or_default()
-}
 
 /// Per-arm reference slot.
 #[derive(Debug, Clone, Default)]
@@ -597,61 +497,6 @@ impl SimBridge {
         self.last_diag + Duration::from_secs(1)
     }
 
-    /// Counts and reports (throttled) a refused input.
-    fn refuse(&mut self, topic: &str, reason: &'static str, detail: &str) {
-        self.drops.count(topic, reason);
-        self.outputs.summary.bad_inputs += 1;
-        log_throttle!(
-            self.node.logger(),
-            LogLevel::Warn,
-            Duration::from_secs(1),
-            "{topic}: dropped ({reason}): {detail}; {} inputs dropped so far",
-            self.drops.total()
-        );
-    }
-
-    /// The safe stop: STOPPED with the reason, the faulty arms flagged; the loops then hold.
-    fn safe_stop(
-        &mut self,
-        k: u64,
-        reason: String,
-        arms: &[usize],
-        detect_wall: f64,
-        detect_sim: f64,
-    ) {
-        for &i in arms {
-            if let Some(f) = self.arm_fault.get_mut(i) {
-                *f = true;
-            }
-        }
-        if self.fault.reason.is_empty() {
-            self.fault.reason = reason.clone();
-            self.fault.step = k;
-            self.fault.detect_wall_s = detect_wall;
-            self.fault.detect_sim_s = detect_sim;
-        }
-        self.fault.faulty_arms = self
-            .arms
-            .iter()
-            .zip(&self.arm_fault)
-            .filter(|(_, f)| **f)
-            .map(|(a, _)| a.clone())
-            .collect();
-        self.monitor.mark_stop();
-        let text = format!(
-            "fault: {reason}; controlled stop: the object decelerates to rest, then every arm holds; send {} to resume",
-            safety::TEAM_RESUME
-        );
-        coop_runtime::log_error!(
-            self.node.logger(),
-            "STOPPED at step {k} (t = {:.3} s): {text}",
-            k as f64 * self.ts
-        );
-        self.publish_status(TeamStatus::STOPPED, &text, k, k);
-        // a resume sent before the fault does not count
-        while self.sub_resume.try_recv().is_some() {}
-    }
-
     fn publish_status(&mut self, state: u8, reason: &str, k: u64, stamp_step: u64) {
         self.state_text = match state {
             TeamStatus::WAITING => "WAITING".to_string(),
@@ -708,87 +553,6 @@ impl SimBridge {
         Ok(())
     }
 
-    /// Copies a joint reference message into `slot` (world joint order). Err: (reason class, text to log).
-    fn fill_reference(
-        names: &[String],
-        m: &JointTrajectory,
-        slot: &mut JointReference,
-    ) -> Result<(), (&'static str, String)> {
-        Self::fill_reference_unchecked(names, m, slot)?;
-        if slot
-            .positions
-            .iter()
-            .chain(&slot.velocities)
-            .chain(&slot.accelerations)
-            .any(|x| !x.is_finite())
-        {
-            return Err((
-                "non-finite",
-                "joint_reference has a NaN or infinite value".into(),
-            ));
-        }
-        Ok(())
-    }
-
-    fn fill_reference_unchecked(
-        names: &[String],
-        m: &JointTrajectory,
-        slot: &mut JointReference,
-    ) -> Result<(), (&'static str, String)> {
-        let Some(pt) = m.points.first() else {
-            return Err(("no point", "joint_reference without a point".into()));
-        };
-        let n = names.len();
-        if pt.positions.len() != n
-            || !(pt.velocities.is_empty() || pt.velocities.len() == n)
-            || !(pt.accelerations.is_empty() || pt.accelerations.len() == n)
-        {
-            return Err((
-                "wrong length",
-                format!(
-                "joint_reference has {} positions, {} velocities, {} accelerations for {n} joints",
-                pt.positions.len(),
-                pt.velocities.len(),
-                pt.accelerations.len()
-            ),
-            ));
-        }
-        let same_order =
-            m.joint_names.is_empty() || m.joint_names.iter().zip(names).all(|(a, b)| a == b);
-        let copy = |dst: &mut Vec<f64>, src: &[f64]| {
-            dst.clear();
-            if src.is_empty() {
-                dst.resize(n, 0.0);
-            } else if same_order {
-                dst.extend_from_slice(src);
-            } else {
-                for name in names {
-                    let j = m
-                        .joint_names
-                        .iter()
-                        .position(|x| x == name)
-                        .unwrap_or(usize::MAX);
-                    dst.push(src.get(j).copied().unwrap_or(f64::NAN));
-                }
-            }
-        };
-        if !same_order
-            && (m.joint_names.len() != n || names.iter().any(|x| !m.joint_names.contains(x)))
-        {
-            return Err((
-                "unknown joint names",
-                format!(
-                    "joint_reference joint_names {:?} are not the arm's joints {names:?}",
-                    m.joint_names
-                ),
-            ));
-        }
-        copy(&mut slot.positions, &pt.positions);
-        copy(&mut slot.velocities, &pt.velocities);
-        copy(&mut slot.accelerations, &pt.accelerations);
-        Ok(())
-    }
-
     fn start_step(&self) -> u64 {
         1 + self.start_delay_steps
     }
@@ -800,86 +564,5 @@ impl SimBridge {
             }
             _ => false,
         }
-    }
-
-    /// Handles a desired twist of the object trajectory (watchdog only).
-    fn on_twist(&mut self, m: &TwistStamped) {
-        let step = self
-            .clock
-            .step_of(m.header.stamp.sec, m.header.stamp.nanosec);
-        self.watchdog.heard(SourceKind::Trajectory, step);
-        let (v, w) = (&m.twist.linear, &m.twist.angular);
-        self.desired_at_rest = [v.x, v.y, v.z, w.x, w.y, w.z].iter().all(|x| *x == 0.0);
-    }
-
-    /// Whether a controlled stop that began at the fault's step may hold the references at step `k`:
-    /// the desired object twist is zero and every platform is at rest, or [`safety::MAX_STOP_TIME`]
-    /// has passed. Records the hold step.
-    fn ready_to_hold(&mut self, k: u64) -> bool {
-        let at_rest = self.desired_at_rest
-            && (0..self.world.num_platforms()).all(|j| {
-                let v = self.world.platform_velocity(j);
-                v.xy().norm() < safety::REST_LINEAR_SPEED && v.z.abs() < safety::REST_ANGULAR_SPEED
-            });
-        let late = (k.saturating_sub(self.fault.step)) as f64 * self.ts >= safety::MAX_STOP_TIME;
-        if at_rest || late {
-            self.fault.hold_step = Some(k);
-            log_info!(
-                self.node.logger(),
-                "controlled stop: {} at step {k}, {:.3} s after the stop: every arm holds its reference",
-                if at_rest { "at rest" } else { "not at rest (MAX_STOP_TIME)" },
-                k.saturating_sub(self.fault.step) as f64 * self.ts
-            );
-        }
-        at_rest || late
-    }
-
-    /// A cmd_vel message: Some((step, v)) if usable, else counted and None.
-    fn cmd_of(&mut self, j: usize, m: &TwistStamped) -> Option<(i64, Vector3<f64>)> {
-        let step = self
-            .clock
-            .step_of(m.header.stamp.sec, m.header.stamp.nanosec);
-        let v = Vector3::new(m.twist.linear.x, m.twist.linear.y, m.twist.angular.z);
-        let all_finite = v.iter().all(|x| x.is_finite())
-            && m.twist.linear.z.is_finite()
-            && m.twist.angular.x.is_finite()
-            && m.twist.angular.y.is_finite();
-        if !all_finite {
-            let topic = coop_graph::topics::cmd_vel(&self.platforms[j]);
-            self.refuse(&topic, "non-finite", &format!("cmd_vel of step {step}"));
-            return None;
-        }
-        self.watchdog.heard(SourceKind::Platform(j), step);
-        Some((step, v))
-    }
-
-    /// Reason of a stale stop in lockstep at step `k` (`waited` since the step was first sent).
-    fn lockstep_stale_reason(
-        &self,
-        k: u64,
-        waited: Duration,
-        missing: &[String],
-        now: Instant,
-    ) -> (String, Vec<usize>, f64, f64) {
-        let (text, kinds) = match self.watchdog.reason(now) {
-            Some((t, kinds)) => (t, kinds),
-            None => (String::new(), vec![]),
-        };
-        let silent_arms = safety::arms_of(&kinds);
-        let (wall, sim) = self
-            .watchdog
-            .longest_silence(k, self.ts, now)
-            .unwrap_or((waited.as_secs_f64(), 0.0));
-        let reason = format!(
-            "step {k} incomplete for {:.3} s (wall): waiting for {} {}",
-            waited.as_secs_f64(),
-            missing.join(", "),
-            if text.is_empty() {
-                String::new()
-            } else {
-                format!("; {text}")
-            }
-        );
-        (reason, silent_arms, wall, sim)
     }
 }
