@@ -54,7 +54,10 @@ fn every_reliable_sample_crosses_in_order_both_ways() {
     }
     assert!(matched, "the two containers did not match within 120 s");
 
-    // The echo: a thread in b republishes every ping.
+    // The echo: a thread in b republishes every ping. It returns its writer with its results, so the
+    // writer lives until the join, after the last pong was received: a writer dropped right after its
+    // last sample can never repair that sample's lost datagram (the test lost its last pong so, 1 run
+    // in a few, for 120 s).
     let echo = std::thread::spawn(move || {
         let mut got = vec![];
         let end = Instant::now() + Duration::from_secs(120);
@@ -66,7 +69,7 @@ fn every_reliable_sample_crosses_in_order_both_ways() {
                 }
             }
         }
-        got
+        (got, pong)
     });
     for k in 0..N {
         ping.publish(stamp(k)).unwrap();
@@ -81,7 +84,7 @@ fn every_reliable_sample_crosses_in_order_both_ways() {
             }
         }
     }
-    let got = echo.join().unwrap();
+    let (got, _pong) = echo.join().unwrap();
     let want: Vec<i32> = (0..N).collect();
     assert_eq!(got, want, "pings lost or out of order");
     assert_eq!(back, want, "pongs lost or out of order");
