@@ -655,11 +655,11 @@ impl SimBridge {
                 }
                 self.safe_stop(k, reason, &arms, wall, sim);
                 st.stopped = Some(now);
-                for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
-                    dst.clone_from(src);
-                }
                 if kinds.contains(&SourceKind::Trajectory) {
                     // nobody decelerates the desired motion: hold at once
+                    for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
+                        dst.clone_from(src);
+                    }
                     st.holding = true;
                     self.fault.hold_step = Some(k);
                 }
@@ -688,19 +688,19 @@ impl SimBridge {
         rt.max_lateness_us = rt.max_lateness_us.max(lateness.as_secs_f64() * 1e6);
         if st.stopped.is_some() {
             self.fault.held_steps += 1;
-            if !st.holding {
-                // the controlled stop: every arm's impedance keeps running on its live references
-                // (a silent arm's is its last), until the team is at rest
+            // the controlled stop: every arm's impedance keeps running on its live references (a
+            // silent arm's is its last) until the team is at rest; then the references are frozen
+            if !st.holding && self.ready_to_hold(k) {
                 for (dst, src) in st.frozen.iter_mut().zip(&st.held) {
                     dst.clone_from(src);
                 }
-                st.holding = self.ready_to_hold(k);
+                st.holding = true;
             }
         }
-        match (st.stopped.is_some(), st.holding) {
-            (true, true) => self.step_world(k, &st.frozen, &st.zero_cmd)?,
-            (true, false) => self.step_world(k, &st.frozen, &st.held_cmd)?,
-            _ => self.step_world(k, &st.held, &st.held_cmd)?,
+        if st.holding {
+            self.step_world(k, &st.frozen, &st.zero_cmd)?;
+        } else {
+            self.step_world(k, &st.held, &st.held_cmd)?;
         }
         let k = k + 1;
         st.k = k;
