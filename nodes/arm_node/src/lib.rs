@@ -51,6 +51,8 @@ pub mod options;
 pub mod options_runtime;
 mod outputs;
 pub mod params;
+#[rustfmt::skip]
+pub mod parameters_generated;
 pub mod protocol;
 pub mod topics;
 mod tuning;

@@ -22,7 +22,7 @@ use crate::inputs::{parse_joint_state, parse_twist, parse_wrench};
 use crate::kinematics::{ModelKinematics, ARM_DOF};
 use crate::options_runtime::{OptionsRuntime, TeamInput};
 use crate::outputs::Outputs;
-use crate::params::{validate, Tunables};
+use crate::params::{validate, Params, Tunables};
 use crate::protocol::{drop, Arrival, Steps};
 use crate::topics::own_topic;
 use crate::{tuning, NodeError};
@@ -56,18 +56,22 @@ impl ArmNode {
             param: param.to_string(),
             reason,
         };
-        let s = |n: &str| store.value::<String>(n);
-        let mode = Mode::parse(&s("mode")?).map_err(|r| bad("mode", r))?;
-        let ts = store.value::<f64>("ts")?;
-        let t = validate(&*store).map_err(|r| bad("(validation)", r))?;
-        let urdf = s("urdf")?;
+        let p = Params::from_store(&store)?;
+        let mode = Mode::parse(&p.mode).map_err(|r| bad("mode", r))?;
+        let ts = p.ts;
+        let t = validate(&p).map_err(|r| bad("(validation)", r))?;
+        let urdf = p.urdf.clone();
         if urdf.is_empty() {
             return Err(bad(
                 "urdf",
                 "no robot description given (-p urdf:=path/robotN.urdf)".into(),
             ));
         }
-        let (root, tip, sensor) = (s("root_link")?, s("tip_link")?, s("sensor_link")?);
+        let (root, tip, sensor) = (
+            p.root_link.clone(),
+            p.tip_link.clone(),
+            p.sensor_link.clone(),
+        );
         let chain =
             Model::from_urdf_chain(&urdf, &root, &tip).map_err(|e| bad("urdf", e.to_string()))?;
         let gravity_base = chain.gravity();
@@ -107,10 +111,10 @@ impl ArmNode {
         params
             .validate()
             .map_err(|e| bad("(arm parameters)", e.to_string()))?;
-        let opts = OptionsRuntime::new(&node, &*store, &t, ts)?;
+        let opts = OptionsRuntime::new(&node, &p, &t, ts)?;
         let mut params = params;
         params.object_mass = opts.options.compensation_mass(t.object_mass);
-        let platform = s("platform")?;
+        let platform = p.platform.clone();
         let rel = qos::reliable_state();
         let js_sub =
             node.subscription::<JointState>(&own_topic(topics::joint_states), rel.clone())?;

@@ -63,7 +63,7 @@ use coop_control::load_distribution::gravity_load_share;
 use coop_control::team::{normalised_shares, object_wrench, TeamModel};
 use nalgebra::{Isometry3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
-use crate::params::{ParamSource, Tunables};
+use crate::params::{Params, Tunables};
 
 /// The validated options of one arm.
 #[derive(Debug, Clone, PartialEq)]
@@ -106,15 +106,9 @@ impl Options {
     }
 
     /// Reads and validates the options. `Err((parameter, reason))`.
-    pub fn from_params(
-        s: &dyn ParamSource,
-        t: &Tunables,
-        arm_id: i64,
-        ts: f64,
-    ) -> Result<Options, (String, String)> {
+    pub fn from_params(s: &Params, t: &Tunables, ts: f64) -> Result<Options, (String, String)> {
         let bad = |p: &str, r: String| (p.to_string(), r);
-        let b = |n: &str| s.bool(n).unwrap_or(false);
-        let f = |n: &str| s.f64(n).unwrap_or(0.0);
+        let arm_id = s.arm_id;
         let n = t.n_arms;
         let index = (arm_id - 1).max(0) as usize;
         if index >= n {
@@ -123,7 +117,7 @@ impl Options {
                 format!("arm_id {arm_id} is outside the team of n_arms = {n}"),
             ));
         }
-        let shares = s.f64s("load_share").unwrap_or_default();
+        let shares = &s.load_share;
         let shares_given = !shares.is_empty();
         let share = if shares_given {
             if shares.len() != n {
@@ -136,17 +130,17 @@ impl Options {
                 ));
             }
             let mut c = vec![0.0; n];
-            normalised_shares(&shares, &mut c).map_err(|e| bad("load_share", e.to_string()))?;
+            normalised_shares(shares, &mut c).map_err(|e| bad("load_share", e.to_string()))?;
             c[index]
         } else {
             1.0 / n as f64
         };
-        let fb_on = b("internal_force_feedback.enabled");
-        let est_on = b("grasp_estimation.enabled");
+        let fb_on = s.internal_force_feedback.enabled;
+        let est_on = s.grasp_estimation.enabled;
         let mut team_rho = Vec::new();
         let mut split_block = Matrix6::zeros();
         if fb_on || est_on {
-            let rho = s.f64s("team.rho").unwrap_or_default();
+            let rho = &s.team.rho;
             if rho.len() != 3 * n || rho.iter().any(|x| !x.is_finite()) {
                 return Err(bad("team.rho", format!("internal_force_feedback / grasp_estimation need the team's grasp points: 3 x n_arms = {} finite values, got {}", 3 * n, rho.len())));
             }
@@ -169,10 +163,10 @@ impl Options {
             Some(
                 InternalForceFeedbackParams::new(
                     ts,
-                    f("internal_force_feedback.gain"),
+                    s.internal_force_feedback.gain,
                     t.impedance.gains.k,
-                    f("internal_force_feedback.max_translation"),
-                    f("internal_force_feedback.max_rotation"),
+                    s.internal_force_feedback.max_translation,
+                    s.internal_force_feedback.max_rotation,
                 )
                 .map_err(|e| bad("internal_force_feedback", e.to_string()))?,
             )
@@ -180,23 +174,25 @@ impl Options {
             None
         };
         // the team's reference arm (0: not named), read once for the check and the warning
-        let rid = s.i64("grasp_estimation.reference_arm_id").unwrap_or(0);
+        let rid = s.grasp_estimation.reference_arm_id;
         let estimation = if est_on {
             let mut p = GraspEstimationParams::new(ts, t.grasp);
-            p.estimate_orientation = b("grasp_estimation.orientation");
-            p.estimate_position = b("grasp_estimation.position");
-            p.gain_orientation = f("grasp_estimation.gain_orientation");
-            p.gain_position = f("grasp_estimation.gain_position");
-            p.dead_zone_force = f("grasp_estimation.dead_zone_force");
-            p.dead_zone_torque = f("grasp_estimation.dead_zone_torque");
-            p.max_angle = f("grasp_estimation.max_angle").to_radians();
-            p.max_distance = f("grasp_estimation.max_distance");
-            p.reference_arm = b("grasp_estimation.reference_arm");
-            p.converged_time = f("grasp_estimation.converged_time");
-            p.washout_time_constant = f("grasp_estimation.washout_time_constant");
-            p.converged_tolerance_orientation =
-                f("grasp_estimation.converged_tolerance_orientation").to_radians();
-            p.converged_tolerance_position = f("grasp_estimation.converged_tolerance_position");
+            p.estimate_orientation = s.grasp_estimation.orientation;
+            p.estimate_position = s.grasp_estimation.position;
+            p.gain_orientation = s.grasp_estimation.gain_orientation;
+            p.gain_position = s.grasp_estimation.gain_position;
+            p.dead_zone_force = s.grasp_estimation.dead_zone_force;
+            p.dead_zone_torque = s.grasp_estimation.dead_zone_torque;
+            p.max_angle = s.grasp_estimation.max_angle.to_radians();
+            p.max_distance = s.grasp_estimation.max_distance;
+            p.reference_arm = s.grasp_estimation.reference_arm;
+            p.converged_time = s.grasp_estimation.converged_time;
+            p.washout_time_constant = s.grasp_estimation.washout_time_constant;
+            p.converged_tolerance_orientation = s
+                .grasp_estimation
+                .converged_tolerance_orientation
+                .to_radians();
+            p.converged_tolerance_position = s.grasp_estimation.converged_tolerance_position;
             // the stiffness that turns a grasp drift into internal force: this arm's translational one
             p.stiffness = t.impedance.gains.k[(0, 0)];
             p.validate()
@@ -241,7 +237,7 @@ impl Options {
             shares_given,
             feedback,
             estimation,
-            publish_every: s.i64("grasp_estimation.publish_every").unwrap_or(10).max(1) as u64,
+            publish_every: s.grasp_estimation.publish_every.max(1) as u64,
             team_rho,
             split_block,
             damping: t.impedance.gains.d,
@@ -463,84 +459,22 @@ mod tests {
         assert!(st.last_error[2] < 0.0 && x_d.translation.z < 0.0);
     }
 
-    /// A parameter map for `Options::from_params` (the arm.yaml defaults that matter).
-    struct Map(
-        std::collections::HashMap<&'static str, Vec<f64>>,
-        std::collections::HashMap<&'static str, bool>,
-    );
-
-    impl ParamSource for Map {
-        fn f64(&self, n: &str) -> Option<f64> {
-            self.0.get(n).map(|v| v[0])
-        }
-        fn f64s(&self, n: &str) -> Option<Vec<f64>> {
-            self.0.get(n).cloned()
-        }
-        fn i64(&self, n: &str) -> Option<i64> {
-            self.0.get(n).map(|v| v[0] as i64)
-        }
-        fn bool(&self, n: &str) -> Option<bool> {
-            self.1.get(n).copied()
-        }
-        fn string(&self, n: &str) -> Option<String> {
-            (n == "mode").then(|| "lockstep".to_string())
-        }
-    }
-
-    fn map(arm_id: f64, reference_arm: bool, reference_arm_id: f64) -> Map {
-        let mut f = std::collections::HashMap::new();
-        f.insert("ts", vec![0.001]);
-        f.insert("arm_id", vec![arm_id]);
-        f.insert("grasp.rho", vec![0.39, -0.24, 0.0]);
-        f.insert("grasp.eta", vec![1.0, 0.0, 0.0, 0.0]);
-        f.insert("n_arms", vec![4.0]);
-        f.insert("object.mass", vec![3.2]);
-        f.insert("impedance.mass", vec![6.0, 6.0, 6.0, 0.5, 0.5, 0.5]);
-        f.insert(
-            "impedance.damping",
-            vec![200.0, 200.0, 200.0, 10.0, 10.0, 10.0],
-        );
-        f.insert(
-            "impedance.stiffness",
-            vec![200.0, 200.0, 200.0, 10.0, 10.0, 10.0],
-        );
-        f.insert(
-            "team.rho",
-            paper_rho().iter().flat_map(|r| [r.x, r.y, r.z]).collect(),
-        );
-        f.insert("grasp_estimation.reference_arm_id", vec![reference_arm_id]);
-        for (k, v) in [
-            ("ik.gain", 50.0),
-            ("ik.damping_max", 0.05),
-            ("ik.sigma_threshold", 0.05),
-            ("ik.nullspace_gain", 0.5),
-            ("stale_timeout", 0.1),
-            ("tool.mass", 0.0),
-        ] {
-            f.insert(k, vec![v]);
-        }
-        f.insert("tool.com", vec![0.0, 0.0, 0.0]);
-        for (k, v) in [
-            ("grasp_estimation.gain_orientation", 3.0),
-            ("grasp_estimation.gain_position", 3.0),
-            ("grasp_estimation.dead_zone_force", 0.3),
-            ("grasp_estimation.dead_zone_torque", 0.03),
-            ("grasp_estimation.max_angle", 10.0),
-            ("grasp_estimation.max_distance", 0.15),
-            ("grasp_estimation.converged_time", 2.0),
-            ("grasp_estimation.washout_time_constant", 10.0),
-            ("grasp_estimation.converged_tolerance_orientation", 0.5),
-            ("grasp_estimation.converged_tolerance_position", 0.01),
-        ] {
-            f.insert(k, vec![v]);
-        }
-        let mut b = std::collections::HashMap::new();
-        b.insert("gravity_compensation", true);
-        b.insert("grasp_estimation.enabled", true);
-        b.insert("grasp_estimation.orientation", true);
-        b.insert("grasp_estimation.position", false);
-        b.insert("grasp_estimation.reference_arm", reference_arm);
-        Map(f, b)
+    /// The schema's defaults with arm `arm_id` estimating its grasp orientation (washout 10 s).
+    fn map(arm_id: i64, reference_arm: bool, reference_arm_id: i64) -> Params {
+        let mut p = Params {
+            arm_id,
+            ..Params::default()
+        };
+        p.grasp.eta = vec![1.0, 0.0, 0.0, 0.0];
+        p.team.rho = paper_rho().iter().flat_map(|r| [r.x, r.y, r.z]).collect();
+        let e = &mut p.grasp_estimation;
+        e.enabled = true;
+        e.orientation = true;
+        e.position = false;
+        e.reference_arm = reference_arm;
+        e.reference_arm_id = reference_arm_id;
+        e.washout_time_constant = 10.0;
+        p
     }
 
     #[test]
@@ -548,30 +482,30 @@ mod tests {
         let opts = |arm_id, reference, id| {
             let m = map(arm_id, reference, id);
             let t = crate::params::validate(&m).unwrap();
-            Options::from_params(&m, &t, arm_id as i64, 0.001)
+            Options::from_params(&m, &t, 0.001)
         };
         // arm 4 estimating, arm 1 named as the reference: no warning; the washout and tolerances read
-        let o = opts(4.0, false, 1.0).unwrap();
+        let o = opts(4, false, 1).unwrap();
         let p = o.estimation.unwrap();
         assert!(o.common_mode_warning.is_none());
         assert_eq!(p.washout_time_constant, 10.0);
         assert!((p.converged_tolerance_orientation - 0.5f64.to_radians()).abs() < 1e-15);
         assert_eq!(p.stiffness, 200.0);
         // arm 1, the named reference, frozen: fine
-        assert!(opts(1.0, true, 1.0).unwrap().common_mode_warning.is_none());
+        assert!(opts(1, true, 1).unwrap().common_mode_warning.is_none());
         // no reference named and this arm estimating: the reason is given
-        let w = opts(4.0, false, 0.0).unwrap().common_mode_warning.unwrap();
+        let w = opts(4, false, 0).unwrap().common_mode_warning.unwrap();
         assert!(
             w.contains("diverge") && w.contains("reference_arm_id"),
             "{w}"
         );
         // other arms may be frozen too (the scenarios estimate arm 4 only)
-        assert!(opts(3.0, true, 1.0).unwrap().common_mode_warning.is_none());
+        assert!(opts(3, true, 1).unwrap().common_mode_warning.is_none());
         // inconsistent: arm 1 named but not frozen; an id outside the team
-        let (param, why) = opts(1.0, false, 1.0).unwrap_err();
+        let (param, why) = opts(1, false, 1).unwrap_err();
         assert_eq!(param, "grasp_estimation.reference_arm");
         assert!(why.contains("names this arm (1)"), "{why}");
-        let (param, _) = opts(4.0, false, 5.0).unwrap_err();
+        let (param, _) = opts(4, false, 5).unwrap_err();
         assert_eq!(param, "grasp_estimation.reference_arm_id");
     }
 }

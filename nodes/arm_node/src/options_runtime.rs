@@ -18,7 +18,7 @@ use coop_runtime::{never, qos, NodeHandle, Publisher, Receiver, Subscription};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
 
 use crate::options::{Options, OptionsState};
-use crate::params::{ParamSource, Tunables};
+use crate::params::{Params, Tunables};
 use crate::topics::own_topic;
 use crate::NodeError;
 use coop_lockstep::{StepClock, StepRing};
@@ -62,12 +62,11 @@ impl OptionsRuntime {
     /// Reads the options and creates the subscription / publisher they need (none when all are off).
     pub fn new(
         node: &NodeHandle,
-        s: &dyn ParamSource,
+        s: &Params,
         t: &Tunables,
         ts: f64,
     ) -> Result<OptionsRuntime, NodeError> {
-        let arm_id = s.i64("arm_id").unwrap_or(1);
-        let options = Options::from_params(s, t, arm_id, ts)
+        let options = Options::from_params(s, t, ts)
             .map_err(|(param, reason)| NodeError::Config { param, reason })?;
         if let Some(w) = &options.common_mode_warning {
             coop_runtime::log_warn!(node.logger(), "{w}");

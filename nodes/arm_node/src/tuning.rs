@@ -12,7 +12,7 @@ use nalgebra::Vector6;
 
 use crate::kinematics::ARM_DOF;
 use crate::options_runtime::OptionsRuntime;
-use crate::params::{validate, Tunables};
+use crate::params::{validate, Params, Tunables};
 use crate::NodeError;
 
 /// Starts the parameter thread (`arm_tuner`); the loop takes the new tunables from the receiver (at most
@@ -45,7 +45,7 @@ fn tuner(
             recv(changes) -> c => {
                 if c.is_err() { return; }
                 while changes.try_recv().is_ok() {}
-                match validate(&*store) {
+                match Params::from_store(&store).map_err(|e| e.to_string()).and_then(|p| validate(&p)) {
                     Ok(t) => {
                         log_info!(
                             node.logger(),

@@ -217,25 +217,32 @@ fn whole_turns(options: bool, domain: u16) {
         .replace("left_iiwa_", "left_lwr_");
     // the issue-9 options on: internal-force feedback and grasp estimation (this arm estimating, arm 2
     // the named reference), fed by /object/internal_wrench
-    let yaml = if options {
-        yaml + "    team:\n      rho: [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]\n    \
-                internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}\n    \
-                grasp_estimation: {enabled: true, reference_arm: false, reference_arm_id: 2, \
-                dead_zone_force: 0.3, washout_time_constant: 10.0, publish_every: 10}\n"
-    } else {
-        yaml
-    };
     let dir = std::env::temp_dir().join(format!("arm_alloc_turn_{}_{options}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let params = dir.join("arm.yaml");
     std::fs::write(&params, yaml).unwrap();
-    let args = [
+    let mut args = vec![
         "--ros-args".to_string(),
         "-r".into(),
         "__ns:=/arm1".into(),
         "--params-file".into(),
         params.to_str().unwrap().to_string(),
     ];
+    if options {
+        // the issue-9 options on, in a file of their own after the role defaults: internal-force
+        // feedback and grasp estimation (this arm estimating, arm 2 the named reference), fed by
+        // /object/internal_wrench
+        let extra = dir.join("options.yaml");
+        std::fs::write(
+            &extra,
+            "/arm1/arm:\n  ros__parameters:\n    team:\n      rho: [0.39, -0.24, 0.0, 0.39, 0.24, 0.0, -0.39, -0.28, 0.0, -0.39, 0.28, 0.0]\n    \
+             internal_force_feedback: {enabled: true, gain: 2.0, max_translation: 0.1, max_rotation: 0.0}\n    \
+             grasp_estimation: {enabled: true, reference_arm: false, reference_arm_id: 2, \
+             dead_zone_force: 0.3, washout_time_constant: 10.0, publish_every: 10}\n",
+        )
+        .unwrap();
+        args.extend(["--params-file".into(), extra.to_str().unwrap().to_string()]);
+    }
     let argv: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
     // Fixed ROS domain (one container, in-memory delivery; no peers expected).
     let c = coop_test_support::runtime::loopback(domain)

@@ -18,6 +18,8 @@
 //! on by wall time, so the platform is commanded to rest even when the arms or the hardware are gone.
 
 pub mod parameters;
+#[rustfmt::skip]
+pub mod parameters_generated;
 pub mod stop;
 
 use std::time::{Duration, Instant};
@@ -171,13 +173,11 @@ impl Spin for BaseCoordinatorNode {
 
 impl BaseCoordinatorNode {
     pub fn new(node: NodeHandle) -> Result<Self, NodeError> {
-        let st = node.params().clone();
-        let ts = st.value::<f64>("ts")?;
-        let platform = st.value::<String>("platform")?;
-        let arms = match st.get("arms") {
-            Some(coop_runtime::params::ParamValue::StringArray(a)) if a.len() == 2 => {
-                [a[0].clone(), a[1].clone()]
-            }
+        let st = parameters::Params::from_store(node.params())?;
+        let ts = st.ts;
+        let platform = st.platform.clone();
+        let arms = match st.arms.as_slice() {
+            [l, r] => [l.clone(), r.clone()],
             o => {
                 return Err(NodeError::Config {
                     param: "arms".into(),
@@ -209,16 +209,12 @@ impl BaseCoordinatorNode {
         let diag_pub =
             node.publisher::<coop_msgs::diagnostic_msgs::DiagnosticArray>(DIAGNOSTICS, rel)?;
         let status = node.subscription::<TeamStatus>(topics::TEAM_STATUS, qos::latched())?;
-        let mode =
-            Mode::parse(&st.value::<String>("mode")?).map_err(|reason| NodeError::Config {
-                param: "mode".into(),
-                reason,
-            })?;
-        let bound = silence_timeout(mode, st.value::<f64>("silence_timeout")?);
-        let stop_deceleration = (
-            st.value::<f64>("stop.linear_deceleration")?,
-            st.value::<f64>("stop.angular_deceleration")?,
-        );
+        let mode = Mode::parse(&st.mode).map_err(|reason| NodeError::Config {
+            param: "mode".into(),
+            reason,
+        })?;
+        let bound = silence_timeout(mode, st.silence_timeout);
+        let stop_deceleration = (st.stop.linear_deceleration, st.stop.angular_deceleration);
         log_info!(
             node.logger(),
             "{} up: {} + {} -> {}, {}",

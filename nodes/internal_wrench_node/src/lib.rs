@@ -17,6 +17,8 @@
 //! used for the summary statistics), `summary_file` (JSON at exit: per arm max and standard deviation of
 //! |f_int| force, raw and smoothed).
 
+#[rustfmt::skip]
+pub mod parameters_generated;
 pub mod analysis;
 pub mod collect;
 
@@ -30,7 +32,6 @@ use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::geometry_msgs::{Wrench, WrenchStamped};
 use coop_msgs::msg::{InternalWrench, InternalWrenchArray};
 use coop_msgs::std_msgs::Header;
-use coop_runtime::params::Param;
 use coop_runtime::{log_info, qos, NodeBuilder, NodeHandle, Publisher, Subscription};
 use nalgebra::{Isometry3, Quaternion, SVector, UnitQuaternion, Vector3, Vector6};
 
@@ -73,62 +74,9 @@ impl NodeError {
     }
 }
 
-/// Declares every parameter.
+/// Declares every parameter (the schema `nodes/internal_wrench_node/parameters.yaml`).
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
-    b.declare(
-        Param::string("mode", "lockstep")
-            .read_only()
-            .description("lockstep | realtime (both: compute each complete step)"),
-    )
-    .declare(
-        Param::f64("ts", 0.001)
-            .range(1e-5, 0.1, 0.0)
-            .description("Step Ts, s"),
-    )
-    .declare(
-        Param::string_array("arms", &["arm1", "arm2", "arm3", "arm4"])
-            .read_only()
-            .description("Arm namespaces in arm_id order"),
-    )
-    .declare(
-        Param::f64_array("grasp.rho", &[])
-            .read_only()
-            .description("ESTIMATED grasp points, 3 per arm, object frame, m"),
-    )
-    .declare(
-        Param::f64_array("grasp.eta", &[])
-            .read_only()
-            .description("ESTIMATED grasp orientations, 4 per arm (w, x, y, z)"),
-    )
-    .declare(
-        Param::string_array("urdfs", &[])
-            .read_only()
-            .description("URDF per arm (for the sensor -> end-effector transform)"),
-    )
-    .declare(
-        Param::string_array("root_links", &[])
-            .read_only()
-            .description("Chain root link per arm"),
-    )
-    .declare(
-        Param::string_array("tip_links", &[])
-            .read_only()
-            .description("End-effector (grasp) link per arm"),
-    )
-    .declare(
-        Param::string_array("sensor_links", &[])
-            .read_only()
-            .description("F/T sensor link per arm"),
-    )
-    .declare(
-        Param::f64("filter_window", 0.3)
-            .range(0.0, 60.0, 0.0)
-            .description("Moving-average window of the summary statistics, s (paper: 0.3)"),
-    )
-    .declare(
-        Param::string("summary_file", "")
-            .description("JSON statistics written at exit (empty: none)"),
-    )
+    parameters_generated::declare_parameters(b)
 }
 
 fn bad(param: &str, reason: impl Into<String>) -> NodeError {
@@ -228,17 +176,16 @@ impl Spin for InternalWrenchNode {
 
 impl InternalWrenchNode {
     pub fn new(node: NodeHandle) -> Result<InternalWrenchNode, NodeError> {
-        let p = node.params();
+        let p = parameters_generated::Params::from_store(node.params())?;
         // both modes compute each complete step; the value is still checked as every node checks it
-        coop_lockstep::Mode::parse(&p.value::<String>("mode")?).map_err(|e| bad("mode", e))?;
-        let ts = p.value::<f64>("ts")?;
-        let arms = p.value::<Vec<String>>("arms")?;
+        coop_lockstep::Mode::parse(&p.mode).map_err(|e| bad("mode", e))?;
+        let ts = p.ts;
+        let arms = p.arms.clone();
         let n = arms.len();
         if n == 0 || n > MAX_ARMS {
             return Err(bad("arms", format!("{n} arms; 1..={MAX_ARMS} supported")));
         }
-        let rho = p.value::<Vec<f64>>("grasp.rho")?;
-        let eta = p.value::<Vec<f64>>("grasp.eta")?;
+        let (rho, eta) = (&p.grasp.rho, &p.grasp.eta);
         if rho.len() != 3 * n {
             return Err(bad(
                 "grasp.rho",
@@ -251,10 +198,12 @@ impl InternalWrenchNode {
                 format!("{} values, expected 4 per arm ({})", eta.len(), 4 * n),
             ));
         }
-        let mut lists = vec![];
-        for name in ["urdfs", "root_links", "tip_links", "sensor_links"] {
-            lists.push((name, p.value::<Vec<String>>(name)?));
-        }
+        let lists = [
+            ("urdfs", &p.urdfs),
+            ("root_links", &p.root_links),
+            ("tip_links", &p.tip_links),
+            ("sensor_links", &p.sensor_links),
+        ];
         for (name, v) in &lists {
             if v.len() != n {
                 return Err(bad(
@@ -303,7 +252,7 @@ impl InternalWrenchNode {
             coop_graph::topics::OBJECT_INTERNAL_WRENCH,
             qos::reliable_state(),
         )?;
-        let window = ((p.value::<f64>("filter_window")? / ts).round() as usize).max(1);
+        let window = ((p.filter_window / ts).round() as usize).max(1);
         let stats = vec![
             Stats {
                 n: 0,
@@ -343,7 +292,7 @@ impl InternalWrenchNode {
             counts: Counts::default(),
             finished: false,
             clock: StepClock::from_secs(ts),
-            summary_file: p.value::<String>("summary_file")?,
+            summary_file: p.summary_file.clone(),
             arms,
             geometry,
             subs,

@@ -13,13 +13,15 @@
 
 pub mod node;
 pub mod parameters;
+#[rustfmt::skip]
+pub mod parameters_generated;
 pub mod schedule;
 pub mod trajectory_params;
 
 pub use node::ObjectTrajectoryNode;
 pub use parameters::declare;
 pub use schedule::{Desired, Schedule};
-pub use trajectory_params::{build_trajectory, Source};
+pub use trajectory_params::build_trajectory;
 
 pub const DEFAULT_NAME: &str = "object_trajectory";
 

@@ -9,9 +9,9 @@ use coop_msgs::geometry_msgs::{
 };
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::rosgraph_msgs::Clock;
-use coop_runtime::params::ParamValue;
 use coop_runtime::{log_info, log_warn, qos, NodeHandle, Publisher, Spin, Subscription, Turn};
 
+use crate::parameters::Params;
 use crate::schedule::Schedule;
 use crate::trajectory_params::build_trajectory;
 use crate::NodeError;
@@ -89,37 +89,30 @@ impl Spin for ObjectTrajectoryNode {
 
 impl ObjectTrajectoryNode {
     pub fn new(node: NodeHandle) -> Result<Self, NodeError> {
-        let st = node.params().clone();
-        let ts = st.value::<f64>("ts")?;
-        let traj = build_trajectory(&*st).map_err(|r| NodeError::Config {
+        let st = Params::from_store(node.params())?;
+        let ts = st.ts;
+        let traj = build_trajectory(&st).map_err(|r| NodeError::Config {
             param: "(trajectory)".into(),
             reason: r,
         })?;
-        let arms = match st.get("arms") {
-            Some(ParamValue::StringArray(a)) => a,
-            _ => vec![],
-        };
+        let arms = st.arms.clone();
         let rel = qos::reliable_state();
         let clock = node.subscription::<Clock>(topics::CLOCK, qos::clock())?;
         let status = node.subscription::<TeamStatus>(topics::TEAM_STATUS, qos::latched())?;
         let pose_pub = node.publisher::<PoseStamped>(topics::OBJECT_DESIRED_POSE, rel.clone())?;
         let twist_pub = node.publisher::<TwistStamped>(topics::OBJECT_DESIRED_TWIST, rel)?;
-        let stop = (
-            st.value::<f64>("stop.linear_deceleration")?,
-            st.value::<f64>("stop.angular_deceleration")?,
-        );
+        let stop = (st.stop.linear_deceleration, st.stop.angular_deceleration);
         let schedule = Schedule::new(traj, StepClock::from_secs(ts).ts_ns(), stop);
-        let mode =
-            Mode::parse(&st.value::<String>("mode")?).map_err(|reason| NodeError::Config {
-                param: "mode".into(),
-                reason,
-            })?;
-        let bound = silence_timeout(mode, st.value::<f64>("silence_timeout")?);
+        let mode = Mode::parse(&st.mode).map_err(|reason| NodeError::Config {
+            param: "mode".into(),
+            reason,
+        })?;
+        let bound = silence_timeout(mode, st.silence_timeout);
         log_info!(
             node.logger(),
             "{} up: kind {}, {:.3} s long, holding the start pose until {} is RUNNING",
             node.fully_qualified_name(),
-            st.value::<String>("kind")?,
+            st.kind,
             schedule.duration(),
             topics::TEAM_STATUS
         );

@@ -5,77 +5,52 @@
 use coop_control::trajectory::{
     FigureEight, Hold, RotatingArc, StraightLine, Trajectory, WaypointPath,
 };
-use coop_runtime::params::{ParamStore, ParamValue, ParamView};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-/// Parameter values from the validator's view or the committed store.
-pub trait Source {
-    fn value(&self, n: &str) -> Option<ParamValue>;
-}
-impl Source for ParamView<'_> {
-    fn value(&self, n: &str) -> Option<ParamValue> {
-        self.get(n).cloned()
-    }
-}
-impl Source for ParamStore {
-    fn value(&self, n: &str) -> Option<ParamValue> {
-        self.get(n)
+use crate::parameters::Params;
+
+fn num(n: &str, x: f64) -> Result<f64, String> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("parameter '{n}' must be a finite double, got {x}"))
     }
 }
 
-fn num(s: &dyn Source, n: &str) -> Result<f64, String> {
-    match s.value(n) {
-        Some(ParamValue::Double(x)) if x.is_finite() => Ok(x),
-        o => Err(format!(
-            "parameter '{n}' must be a finite double, got {o:?}"
-        )),
-    }
-}
-
-fn nums(s: &dyn Source, n: &str, len: Option<usize>) -> Result<Vec<f64>, String> {
-    match s.value(n) {
-        Some(ParamValue::DoubleArray(v))
-            if v.iter().all(|x| x.is_finite()) && len.is_none_or(|l| v.len() == l) =>
-        {
-            Ok(v)
-        }
-        o => Err(format!(
-            "parameter '{n}' must be {} finite doubles, got {o:?}",
+fn nums(n: &str, v: &[f64], len: Option<usize>) -> Result<Vec<f64>, String> {
+    if v.iter().all(|x| x.is_finite()) && len.is_none_or(|l| v.len() == l) {
+        Ok(v.to_vec())
+    } else {
+        Err(format!(
+            "parameter '{n}' must be {} finite doubles, got {v:?}",
             len.map_or("a list of".to_string(), |l| l.to_string())
-        )),
-    }
-}
-
-fn string(s: &dyn Source, n: &str) -> String {
-    match s.value(n) {
-        Some(ParamValue::String(v)) => v,
-        _ => String::new(),
+        ))
     }
 }
 
 /// The trajectory the parameters describe (errors name the parameter and the reason).
-pub fn build_trajectory(s: &dyn Source) -> Result<Box<dyn Trajectory + Send>, String> {
-    let p0 = nums(s, "start.position", Some(3))?;
+pub fn build_trajectory(s: &Params) -> Result<Box<dyn Trajectory + Send>, String> {
+    let p0 = nums("start.position", &s.start.position, Some(3))?;
     let start = Isometry3::from_parts(
         Translation3::new(p0[0], p0[1], p0[2]),
         UnitQuaternion::identity(),
     );
-    let kind = string(s, "kind");
+    let kind = &s.kind;
     let e = |k: &str, r: coop_control::ControlError| format!("kind '{k}': {r}");
     match kind.as_str() {
         "figure_eight" => {
             let t = FigureEight::new(
                 start,
-                num(s, "figure_eight.diameter")?,
-                num(s, "figure_eight.period")?,
-                num(s, "figure_eight.ramp")?,
+                num("figure_eight.diameter", s.figure_eight.diameter)?,
+                num("figure_eight.period", s.figure_eight.period)?,
+                num("figure_eight.ramp", s.figure_eight.ramp)?,
             )
             .map_err(|r| e("figure_eight", r))?;
             Ok(Box::new(t))
         }
         "line" => {
-            let d = Vector3::from_vec(nums(s, "line.direction", Some(3))?);
-            let len = num(s, "line.length")?;
+            let d = Vector3::from_vec(nums("line.direction", &s.line.direction, Some(3))?);
+            let len = num("line.length", s.line.length)?;
             if d.norm() < 1e-9 {
                 return Err("parameter 'line.direction' must not be zero".into());
             }
@@ -89,8 +64,8 @@ pub fn build_trajectory(s: &dyn Source) -> Result<Box<dyn Trajectory + Send>, St
             let t = StraightLine::new(
                 start,
                 goal,
-                num(s, "line.speed")?,
-                num(s, "line.accel")?,
+                num("line.speed", s.line.speed)?,
+                num("line.accel", s.line.accel)?,
                 1.0,
                 1.0,
             )
@@ -98,11 +73,11 @@ pub fn build_trajectory(s: &dyn Source) -> Result<Box<dyn Trajectory + Send>, St
             Ok(Box::new(t))
         }
         "waypoints" => {
-            let pts = nums(s, "waypoints.points", None)?;
+            let pts = nums("waypoints.points", &s.waypoints.points, None)?;
             if pts.is_empty() || pts.len() % 3 != 0 {
                 return Err(format!("parameter 'waypoints.points' must hold x y z triples (a multiple of 3 values, at least 3), got {}", pts.len()));
             }
-            let v = num(s, "waypoints.speed")?;
+            let v = num("waypoints.speed", s.waypoints.speed)?;
             if v <= 0.0 {
                 return Err(format!("parameter 'waypoints.speed' must be > 0, got {v}"));
             }
@@ -131,19 +106,20 @@ pub fn build_trajectory(s: &dyn Source) -> Result<Box<dyn Trajectory + Send>, St
             // a rotating arc (issue 9): the object turns about a vertical axis with its path
             let t = RotatingArc::new(
                 start,
-                num(s, "arc.radius")?,
-                num(s, "arc.angle")?,
-                num(s, "arc.speed")?,
-                num(s, "arc.accel")?,
-                num(s, "arc.angular_speed")?,
-                num(s, "arc.angular_accel")?,
+                num("arc.radius", s.arc.radius)?,
+                num("arc.angle", s.arc.angle)?,
+                num("arc.speed", s.arc.speed)?,
+                num("arc.accel", s.arc.accel)?,
+                num("arc.angular_speed", s.arc.angular_speed)?,
+                num("arc.angular_accel", s.arc.angular_accel)?,
             )
             .map_err(|r| e("arc", r))?;
             Ok(Box::new(t))
         }
         "hold" => {
             // the object at rest (issue 9: pushes on the held object)
-            let t = Hold::new(start, num(s, "hold.duration")?).map_err(|r| e("hold", r))?;
+            let t = Hold::new(start, num("hold.duration", s.hold.duration)?)
+                .map_err(|r| e("hold", r))?;
             Ok(Box::new(t))
         }
         o => Err(format!(

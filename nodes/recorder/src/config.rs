@@ -33,57 +33,9 @@ pub mod names {
     pub const QUEUE_FULL: &str = "queue_full";
 }
 
-/// Every parameter of the recorder node, with defaults and descriptions.
+/// Every parameter of the recorder node (its schema `nodes/recorder/parameters.yaml`).
 pub fn declarations() -> Vec<Param> {
-    use names::*;
-    vec![
-        Param::string(OUTPUT, "")
-            .read_only()
-            .description("Bag folder to create (must not exist or be empty); default rosbag2_YYYY_MM_DD-HH_MM_SS"),
-        Param::string_array(TOPICS, &[])
-            .read_only()
-            .description("Topics to record (absolute, or relative to /)"),
-        Param::bool(ALL, false)
-            .read_only()
-            .description("Record every topic that appears (known types)"),
-        Param::string(REGEX, "")
-            .read_only()
-            .description("Also record topics whose full name matches this regex (whole name)"),
-        Param::string(EXCLUDE, "")
-            .read_only()
-            .description("Do not record topics matching this regex (with all/regex)"),
-        Param::string(COMPRESSION, "zstd")
-            .read_only()
-            .description("Chunk compression: zstd, lz4 or none"),
-        Param::i64(CHUNK_SIZE, 768 * 1024)
-            .read_only()
-            .int_range(4096, 1 << 30, 1)
-            .description("Target uncompressed chunk size [bytes]"),
-        Param::f64(FLUSH_INTERVAL, 1.0)
-            .read_only()
-            .range(0.01, 1.0, 0.0)
-            .description("Finish and flush the current chunk at least this often [s] (what a SIGKILL can lose)"),
-        Param::i64(QUEUE_DEPTH, 1000)
-            .read_only()
-            .int_range(1, 100_000, 1)
-            .description("History depth of each DDS reader (samples held between takes); in a container, the messages each topic's batch holds between two takes of the recorder"),
-        Param::f64(DISCOVERY_PERIOD, 0.1)
-            .read_only()
-            .range(0.01, 10.0, 0.0)
-            .description("How often to look for new topics [s]"),
-        Param::string(RELIABILITY, "auto")
-            .read_only()
-            .description("auto: reliable when every publisher offers reliable (loses nothing, as rosbag2; a reliable reader acknowledges, so a recorder starved of CPU can slow reliable publishers); best_effort: never back-pressures publishers, may miss samples (counted from sequence gaps)"),
-        Param::string(SUMMARY_FILE, "")
-            .read_only()
-            .description("Write the recording's per-topic counts (published, in the bag, missing) as JSON to this file at the end (empty: none)"),
-        Param::string(QUEUE_FULL, "wait")
-            .read_only()
-            .description("In a container (the recorder as a component): what a publish does when its topic's batch is full: wait (lockstep: the bag loses nothing, the step waits for the recorder) or drop (realtime: the control path never waits; the drops are counted)"),
-        Param::string_array(MSG_PATHS, &[])
-            .read_only()
-            .description("Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know (searched before AMENT_PREFIX_PATH/share)"),
-    ]
+    crate::parameters_generated::declarations()
 }
 
 /// Which topics to record.
@@ -186,15 +138,15 @@ impl RecorderConfig {
     /// Reads and checks the parameters.
     pub fn from_params(p: &ParamStore) -> Result<RecorderConfig, RecorderError> {
         use names::*;
-        let s = |n: &str| p.value::<String>(n);
-        let strings = |n: &str| p.value::<Vec<String>>(n);
-        let all = p.value::<bool>(ALL)?;
-        let topics = strings(TOPICS)?
+        let p = crate::parameters_generated::Params::from_store(p)?;
+        let all = p.all;
+        let topics = p
+            .topics
             .iter()
             .map(|t| absolute(t))
             .collect::<Result<Vec<_>, _>>()?;
-        let regex = whole(REGEX, &s(REGEX)?)?;
-        let exclude = whole(EXCLUDE, &s(EXCLUDE)?)?;
+        let regex = whole(REGEX, &p.regex)?;
+        let exclude = whole(EXCLUDE, &p.exclude)?;
         if all && (!topics.is_empty() || regex.is_some()) {
             return Err(RecorderError::config(
                 ALL,
@@ -207,7 +159,7 @@ impl RecorderConfig {
                 "nothing to record: give topics:=[/a,/b], regex:='/arm.*' or all:=true",
             ));
         }
-        let compression = match s(COMPRESSION)?.as_str() {
+        let compression = match p.compression.as_str() {
             "zstd" => Compression::Zstd,
             "lz4" => Compression::Lz4,
             "none" | "" => Compression::None,
@@ -218,7 +170,7 @@ impl RecorderConfig {
                 ))
             }
         };
-        let best_effort = match s(RELIABILITY)?.as_str() {
+        let best_effort = match p.reliability.as_str() {
             "auto" | "" => false,
             "best_effort" => true,
             other => {
@@ -228,17 +180,17 @@ impl RecorderConfig {
                 ))
             }
         };
-        let when_full = s(QUEUE_FULL)?;
-        let queue_full = WhenFull::parse(&when_full).ok_or_else(|| {
+        let when_full = &p.queue_full;
+        let queue_full = WhenFull::parse(when_full).ok_or_else(|| {
             RecorderError::config(
                 QUEUE_FULL,
                 format!("'{when_full}' is not one of wait, drop"),
             )
         })?;
-        let summary_file = Some(s(SUMMARY_FILE)?)
+        let summary_file = Some(p.summary_file.clone())
             .filter(|f| !f.is_empty())
             .map(PathBuf::from);
-        let output = match s(OUTPUT)? {
+        let output = match p.output.clone() {
             o if o.is_empty() => PathBuf::from(default_bag_name(SystemTime::now())),
             o => PathBuf::from(o),
         };
@@ -252,12 +204,12 @@ impl RecorderConfig {
             },
             bag: BagOptions {
                 compression,
-                chunk_size: p.value::<i64>(CHUNK_SIZE)? as u64,
-                flush_interval: Duration::from_secs_f64(p.value::<f64>(FLUSH_INTERVAL)?),
+                chunk_size: p.chunk_size as u64,
+                flush_interval: Duration::from_secs_f64(p.flush_interval),
             },
-            queue_depth: p.value::<i64>(QUEUE_DEPTH)? as i32,
-            discovery_period: Duration::from_secs_f64(p.value::<f64>(DISCOVERY_PERIOD)?),
-            msg_paths: strings(MSG_PATHS)?.into_iter().map(PathBuf::from).collect(),
+            queue_depth: p.queue_depth as i32,
+            discovery_period: Duration::from_secs_f64(p.discovery_period),
+            msg_paths: p.msg_paths.iter().map(PathBuf::from).collect(),
             best_effort,
             summary_file,
             queue_full,

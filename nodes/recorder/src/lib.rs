@@ -17,6 +17,8 @@
 //!
 //! Topics of types neither coop_msgs nor `msg_paths` define are reported and skipped.
 
+#[rustfmt::skip]
+pub mod parameters_generated;
 pub mod component;
 pub mod config;
 pub mod definitions;

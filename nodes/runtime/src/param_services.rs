@@ -77,7 +77,16 @@ fn descriptor_to_raw(d: ParamDescriptor) -> raw::ParameterDescriptor {
         name: d.name,
         r#type: d.ty as u8,
         description: d.description,
-        additional_constraints: d.additional_constraints,
+        // the accepted values of a string, as generate_parameter_library writes them there
+        additional_constraints: match (d.one_of.is_empty(), d.additional_constraints.is_empty()) {
+            (true, _) => d.additional_constraints,
+            (false, true) => format!("one of [{}]", d.one_of.join(", ")),
+            (false, false) => format!(
+                "one of [{}]; {}",
+                d.one_of.join(", "),
+                d.additional_constraints
+            ),
+        },
         read_only: d.read_only,
         dynamic_typing: false,
         floating_point_range,

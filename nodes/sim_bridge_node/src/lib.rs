@@ -41,6 +41,8 @@ mod inputs;
 mod lockstep;
 pub mod outputs;
 pub mod parameters;
+#[rustfmt::skip]
+pub mod parameters_generated;
 mod realtime;
 pub mod safety;
 pub mod setup;
@@ -152,32 +154,32 @@ impl SimBridge {
     /// Reads and validates the parameters, builds the world (errors name the file/parameter/reason), creates
     /// publishers and subscriptions and publishes the robot descriptions (latched).
     pub fn new(node: NodeHandle) -> Result<SimBridge, NodeError> {
-        let p = node.params();
-        let mode = Mode::parse(&p.value::<String>("mode")?).map_err(|r| NodeError::Param {
+        let p = parameters::Params::from_store(node.params())?;
+        let mode = Mode::parse(&p.mode).map_err(|r| NodeError::Param {
             param: "mode".into(),
             reason: r,
         })?;
-        let ts = p.value::<f64>("ts")?;
+        let ts = p.ts;
         let clock = StepClock::from_secs(ts);
-        let arms = p.value::<Vec<String>>("team.arms")?;
-        let platforms = p.value::<Vec<String>>("team.platforms")?;
-        let robots = p.value::<Vec<String>>("team.robots")?;
-        let world_file = p.value::<String>("world_file")?;
+        let arms = p.team.arms.clone();
+        let platforms = p.team.platforms.clone();
+        let robots = p.team.robots.clone();
+        let world_file = p.world_file.clone();
         let mut cfg = setup::load_world_file(std::path::Path::new(&world_file))?;
         let o = WorldOverrides {
-            grasp_rho: p.value::<Vec<f64>>("world.grasp_rho")?,
-            grasp_eta: p.value::<Vec<f64>>("world.grasp_eta")?,
-            object_mass: p.value::<f64>("world.object_mass")?,
-            seed: p.value::<i64>("world.seed")?,
-            ideal: p.value::<Vec<String>>("world.ideal")?,
-            sensor_noise: p.value::<Vec<f64>>("world.sensor_noise")?,
-            sensor_bias: p.value::<Vec<f64>>("world.sensor_bias")?,
-            grip_closing_wrench: p.value::<Vec<f64>>("world.grip_closing_wrench")?,
-            platform_delay: p.value::<Vec<f64>>("world.platform_delay")?,
-            platform_lag: p.value::<Vec<f64>>("world.platform_lag")?,
-            encoder_offsets: p.value::<Vec<f64>>("uncertainty.encoder_offsets")?,
-            arm_length_scale: p.value::<Vec<f64>>("uncertainty.arm_length_scale")?,
-            settle_time: p.value::<f64>("settle_time")?,
+            grasp_rho: p.world.grasp_rho.clone(),
+            grasp_eta: p.world.grasp_eta.clone(),
+            object_mass: p.world.object_mass,
+            seed: p.world.seed,
+            ideal: p.world.ideal.clone(),
+            sensor_noise: p.world.sensor_noise.clone(),
+            sensor_bias: p.world.sensor_bias.clone(),
+            grip_closing_wrench: p.world.grip_closing_wrench.clone(),
+            platform_delay: p.world.platform_delay.clone(),
+            platform_lag: p.world.platform_lag.clone(),
+            encoder_offsets: p.uncertainty.encoder_offsets.clone(),
+            arm_length_scale: p.uncertainty.arm_length_scale.clone(),
+            settle_time: p.settle_time,
             ts,
         };
         setup::apply(&mut cfg, &arms, &platforms, &robots, &o)?;
@@ -231,8 +233,8 @@ impl SimBridge {
         let joint_names = (0..world.num_arms())
             .map(|i| world.joint_names(i).to_vec())
             .collect();
-        let summary_file = p.value::<String>("summary_file")?;
-        let trace_file = p.value::<String>("trace_file")?;
+        let summary_file = p.summary_file.clone();
+        let trace_file = p.trace_file.clone();
         let tracer = if trace_file.is_empty() {
             None
         } else {
@@ -255,8 +257,8 @@ impl SimBridge {
             .collect::<Result<Vec<u64>, _>>()?;
         let pub_diag = node.publisher::<DiagnosticArray>(safety::DIAGNOSTICS, rel.clone())?;
         Ok(SimBridge {
-            fault_hold_time: Duration::from_secs_f64(p.value::<f64>("fault_hold_time")?),
-            cmd_vel_timeout: Duration::from_secs_f64(p.value::<f64>("cmd_vel_timeout")?),
+            fault_hold_time: Duration::from_secs_f64(p.fault_hold_time),
+            cmd_vel_timeout: Duration::from_secs_f64(p.cmd_vel_timeout),
             monitor,
             fault: FaultRecord::default(),
             arm_fault: vec![false; arms.len()],
@@ -278,11 +280,11 @@ impl SimBridge {
             mode,
             ts,
             clock,
-            duration: p.value::<f64>("duration")?,
-            tf_every: p.value::<i64>("tf_every")?.max(0) as u64,
-            resend_timeout: Duration::from_secs_f64(p.value::<f64>("resend_timeout")?),
-            linger: Duration::from_secs_f64(p.value::<f64>("linger")?),
-            trace_every: p.value::<i64>("trace_every")?.max(1) as u64,
+            duration: p.duration,
+            tf_every: p.tf_every.max(0) as u64,
+            resend_timeout: Duration::from_secs_f64(p.resend_timeout),
+            linger: Duration::from_secs_f64(p.linger),
+            trace_every: p.trace_every.max(1) as u64,
             arms,
             platforms,
             world,

@@ -24,6 +24,8 @@
 pub mod force_limit;
 pub mod node;
 pub mod parameters;
+#[rustfmt::skip]
+pub mod parameters_generated;
 pub mod start_gate;
 pub mod watchdog;
 

@@ -4,6 +4,7 @@
 
 use std::time::{Duration, Instant};
 
+use crate::parameters::Params;
 use coop_graph::topics;
 use coop_lockstep::liveness::{silence_timeout, STATUS_PERIOD};
 use coop_lockstep::status::DURATION_REACHED;
@@ -13,7 +14,6 @@ use coop_msgs::msg::{InternalWrenchArray, TeamStatus};
 use coop_msgs::rosgraph_msgs::Clock;
 use coop_msgs::std_msgs::{Header, String as StringMsg};
 use coop_msgs::trajectory_msgs::JointTrajectory;
-use coop_runtime::params::ParamValue;
 use coop_runtime::{
     log_error, log_info, log_throttle, log_warn, qos, LogLevel, NodeHandle, Publisher, Spin,
     Subscription, Turn,
@@ -123,18 +123,13 @@ impl Spin for Supervisor {
 
 impl Supervisor {
     pub fn new(node: NodeHandle) -> Result<Supervisor, NodeError> {
-        let p = node.params().clone();
-        let bad = |param: &str, reason: String| NodeError::Config {
-            param: param.into(),
+        let p = Params::from_store(node.params())?;
+        let mode = Mode::parse(&p.mode).map_err(|reason| NodeError::Config {
+            param: "mode".into(),
             reason,
-        };
-        let mode = Mode::parse(&p.value::<String>("mode")?).map_err(|r| bad("mode", r))?;
-        let ts = p.value::<f64>("ts")?;
-        let list = |n: &str| match p.get(n) {
-            Some(ParamValue::StringArray(a)) => a,
-            _ => vec![],
-        };
-        let (arms, platforms) = (list("team.arms"), list("team.platforms"));
+        })?;
+        let ts = p.ts;
+        let (arms, platforms) = (p.team.arms, p.team.platforms);
         let rel = qos::reliable_state();
         let mut sub_refs = vec![];
         for a in &arms {
@@ -149,8 +144,8 @@ impl Supervisor {
         let sub_internal = node.subscription(topics::OBJECT_INTERNAL_WRENCH, rel.clone())?;
         let sub_resume = node.subscription(topics::TEAM_RESUME, rel)?;
         let pub_status = node.publisher(topics::TEAM_STATUS, qos::latched())?;
-        let bound = silence_timeout(mode, p.value::<f64>("stale_stop_timeout")?);
-        let start_delay = p.value::<f64>("start_delay")?;
+        let bound = silence_timeout(mode, p.stale_stop_timeout);
+        let start_delay = p.start_delay;
         let n = arms.len();
         let now = Instant::now();
         let status = TeamStatus {
@@ -179,21 +174,17 @@ impl Supervisor {
             ts,
             watchdog: Watchdog::new(&arms, &platforms, bound),
             gate: StartGate::new(
-                (p.value::<f64>("start_settling_time")? / ts).round() as u64,
-                p.value::<f64>("start_min_on_time_share")?,
-                Duration::from_secs_f64(p.value::<f64>("start_timeout")?),
+                (p.start_settling_time / ts).round() as u64,
+                p.start_min_on_time_share,
+                Duration::from_secs_f64(p.start_timeout),
             ),
-            force: ForceLimit::new(
-                p.value::<f64>("internal_force_limit")?,
-                p.value::<f64>("internal_torque_limit")?,
-                n,
-            ),
+            force: ForceLimit::new(p.internal_force_limit, p.internal_torque_limit, n),
             magnitudes: Vec::with_capacity(n),
             over: Vec::with_capacity(n),
             ref_step: vec![-1; n],
             hw_step: -1,
             start_delay_steps: ((start_delay / ts).round() as i64).max(20),
-            duration_steps: (p.value::<f64>("duration")? / ts).round() as i64,
+            duration_steps: (p.duration / ts).round() as i64,
             ks: None,
             status,
             last_sent: now,
@@ -202,7 +193,7 @@ impl Supervisor {
             resumes: 0,
             refused_resumes: vec![],
             changes: vec![],
-            summary_file: p.value::<String>("summary_file")?,
+            summary_file: p.summary_file,
             t0: now,
             internal_heard: false,
             refs_complete_at: None,

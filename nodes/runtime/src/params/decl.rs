@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 
+use super::store::DeclaredValue;
 use super::{type_name, type_of, ParamType, ParamValue};
 
 /// Numeric range of a parameter (rcl_interfaces FloatingPointRange / IntegerRange).
@@ -31,6 +32,8 @@ pub struct ParamDescriptor {
     pub additional_constraints: String,
     pub read_only: bool,
     pub range: NumericRange,
+    /// The accepted values of a string parameter (empty: any), as the schema's `one_of<>`.
+    pub one_of: Vec<String>,
 }
 
 /// A parameter declaration (builder).
@@ -50,6 +53,7 @@ impl Param {
                 additional_constraints: String::new(),
                 read_only: false,
                 range: NumericRange::None,
+                one_of: vec![],
             },
             default,
         }
@@ -103,6 +107,11 @@ impl Param {
         self.descriptor.range = NumericRange::Integer { from, to, step };
         self
     }
+    /// The accepted values of a string parameter (`one_of<>`).
+    pub fn one_of(mut self, values: &[&str]) -> Param {
+        self.descriptor.one_of = values.iter().map(|s| s.to_string()).collect();
+        self
+    }
     pub fn name(&self) -> &str {
         &self.descriptor.name
     }
@@ -148,6 +157,19 @@ pub fn check_value(d: &ParamDescriptor, value: &ParamValue) -> Result<(), String
             }
         }
         _ => {}
+    }
+    if let (false, ParamValue::String(s)) = (d.one_of.is_empty(), value) {
+        if !d.one_of.contains(s) {
+            return Err(format!(
+                "{} must be one of {}, got '{s}'",
+                d.name,
+                d.one_of
+                    .iter()
+                    .map(|v| format!("'{v}'"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
     }
     Ok(())
 }
@@ -196,6 +218,18 @@ impl<'a> ParamView<'a> {
             _ => None,
         }
     }
+    /// The value after the change, typed as declared; the reason when it is not a `T`.
+    pub fn value<T: DeclaredValue>(&self, name: &str) -> Result<T, String> {
+        self.get(name)
+            .cloned()
+            .and_then(T::from_param)
+            .ok_or_else(|| {
+                format!(
+                    "parameter '{name}' is not a declared {}",
+                    type_name(T::TYPE)
+                )
+            })
+    }
     pub fn f64_array(&self, name: &str) -> Option<&'a [f64]> {
         match self.get(name)? {
             ParamValue::DoubleArray(v) => Some(v.as_slice()),
@@ -230,6 +264,12 @@ mod tests {
         assert!(check_value(&i.descriptor, &ParamValue::Integer(4)).is_ok());
         assert!(check_value(&i.descriptor, &ParamValue::Integer(5)).is_err());
         assert!(check_value(&i.descriptor, &ParamValue::Integer(-2)).is_err());
+        let m = Param::string("mode", "lockstep").one_of(&["lockstep", "realtime"]);
+        assert!(check_value(&m.descriptor, &ParamValue::String("realtime".into())).is_ok());
+        assert_eq!(
+            check_value(&m.descriptor, &ParamValue::String("fast".into())).unwrap_err(),
+            "mode must be one of 'lockstep', 'realtime', got 'fast'"
+        );
     }
 
     #[test]

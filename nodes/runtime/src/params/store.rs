@@ -422,6 +422,7 @@ impl ParamStore {
                     ty: ParamType::NotSet,
                     description: String::new(),
                     additional_constraints: String::new(),
+                    one_of: vec![],
                     read_only: false,
                     range: super::NumericRange::None,
                 })
