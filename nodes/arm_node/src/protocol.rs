@@ -384,7 +384,7 @@ impl Steps {
                 ));
             }
             if self.mode == Mode::Lockstep && !missing.is_empty() {
-                log_throttle!(
+                coop_runtime::log_throttle_wall!(
                     node.logger(),
                     LogLevel::Info,
                     Duration::from_secs(2),

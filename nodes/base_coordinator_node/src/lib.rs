@@ -81,6 +81,9 @@ pub struct BaseCoordinatorNode {
     /// Per-step poses of each arm (left, right).
     rings: [StepRing<Vector3<f64>, RING>; 2],
     last: Option<(i64, TwistStamped, TwistStamped)>,
+    /// The outputs of the step before `last` (resent with it: the sim bridge waits for cmd_vel(k-1) at
+    /// step k, and the arms use ee_compensation(k-1)); its buffers are reused for the next step.
+    previous: Option<(i64, TwistStamped, TwistStamped)>,
     /// Per arm side: non-finite poses (in the total), poses of a step older than the computed one
     /// (aside); indices [`Self::non_finite`], [`Self::past_step`].
     drops: DropTable,
@@ -240,6 +243,7 @@ impl BaseCoordinatorNode {
             comp_pub,
             rings: [StepRing::default(), StepRing::default()],
             last: None,
+            previous: None,
             drops,
             diag_pub,
             last_diag: std::time::Instant::now(),
@@ -325,8 +329,13 @@ impl BaseCoordinatorNode {
             StepClass::of(k, self.last.as_ref().map(|c| c.0)),
             &self.last,
         ) {
-            (StepClass::Duplicate, Some((_, cmd, comp))) => {
-                // a resend of the computed step: the cached outputs again
+            (StepClass::Duplicate, Some((k, cmd, comp))) => {
+                // a resend of the computed step k: the outputs of k-1 and k again. The sim bridge's
+                // step k waits for cmd_vel(k-1): a lost one would otherwise never come again
+                if let Some((_, pc, pcomp)) = self.previous.as_ref().filter(|p| p.0 == k - 1) {
+                    self.cmd_pub.publish_from(pc)?;
+                    self.comp_pub.publish_from(pcomp)?;
+                }
                 self.cmd_pub.publish_from(cmd)?;
                 self.comp_pub.publish_from(comp)?;
                 return Ok(());
@@ -456,8 +465,11 @@ impl BaseCoordinatorNode {
     /// Publishes `u` (vx, vy, wz) as cmd_vel and its compensation (33) for step `k`, and caches them.
     fn publish_velocity(&mut self, k: i64, u: &Vector3<f64>) -> Result<(), NodeError> {
         let stamp = self.clock.stamp_of(k);
-        // the cached outputs are rebuilt in place and published as loaned copies
-        let (_, mut cmd, mut comp) = self.last.take().unwrap_or_default();
+        // the outputs of the step before become `previous`; the older buffers are rebuilt in place
+        // for this step and published as loaned copies
+        let before = self.last.take();
+        let (_, mut cmd, mut comp) = self.previous.take().unwrap_or_default();
+        self.previous = before;
         fill_twist(
             &mut cmd,
             stamp.clone(),

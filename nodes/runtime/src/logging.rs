@@ -124,10 +124,44 @@ impl Logger {
         line: u32,
         msg: impl FnOnce() -> String,
     ) {
+        let now = self.inner.clock.now_nanos();
+        self.log_throttle_at(now, level, period, last, file, line, msg);
+    }
+
+    /// As [`Logger::log_throttle`], on the wall clock (monotonic): for what a node reports while it
+    /// waits, when sim time stands still (a lockstep node waiting for an input stops the clock, and a
+    /// sim-time throttle would never let the report through again). `log_throttle_wall!`.
+    pub fn log_throttle_wall(
+        &self,
+        level: LogLevel,
+        period: Duration,
+        last: &AtomicI64,
+        file: &str,
+        line: u32,
+        msg: impl FnOnce() -> String,
+    ) {
+        static ORIGIN: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+        let now = ORIGIN
+            .get_or_init(std::time::Instant::now)
+            .elapsed()
+            .as_nanos() as i64;
+        self.log_throttle_at(now, level, period, last, file, line, msg);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn log_throttle_at(
+        &self,
+        now: i64,
+        level: LogLevel,
+        period: Duration,
+        last: &AtomicI64,
+        file: &str,
+        line: u32,
+        msg: impl FnOnce() -> String,
+    ) {
         if !self.enabled(level) {
             return;
         }
-        let now = self.inner.clock.now_nanos();
         let prev = last.load(Ordering::Relaxed);
         let due = prev == i64::MIN || now.saturating_sub(prev) >= period.as_nanos() as i64;
         if due
@@ -172,6 +206,17 @@ macro_rules! log_throttle {
             ::std::sync::atomic::AtomicI64::new($crate::logging::THROTTLE_INIT);
         let l: &$crate::Logger = &$logger;
         l.log_throttle($lvl, $period, &LAST, file!(), line!(), || format!($($arg)+));
+    }};
+}
+
+/// As `log_throttle!`, throttled on the wall clock ([`Logger::log_throttle_wall`]).
+#[macro_export]
+macro_rules! log_throttle_wall {
+    ($logger:expr, $lvl:expr, $period:expr, $($arg:tt)+) => {{
+        static LAST: ::std::sync::atomic::AtomicI64 =
+            ::std::sync::atomic::AtomicI64::new($crate::logging::THROTTLE_INIT);
+        let l: &$crate::Logger = &$logger;
+        l.log_throttle_wall($lvl, $period, &LAST, file!(), line!(), || format!($($arg)+));
     }};
 }
 

@@ -5,7 +5,7 @@
 use std::time::{Duration, Instant};
 
 use coop_lockstep::status::DURATION_REACHED;
-use coop_runtime::{log_info, log_throttle, LogLevel};
+use coop_runtime::{log_info, log_throttle_wall, LogLevel};
 use coop_world::JointReference;
 use nalgebra::Vector3;
 
@@ -203,7 +203,7 @@ impl SimBridge {
             self.outputs.summary.resends += 1;
             if st.stopped.is_none() {
                 let missing = missing.get_or_insert_with(|| self.lockstep_missing(st));
-                log_throttle!(
+                log_throttle_wall!(
                     self.node.logger(),
                     LogLevel::Info,
                     Duration::from_secs(2),

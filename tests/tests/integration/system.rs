@@ -147,6 +147,41 @@ fn lockstep_is_deterministic() {
     let ta = std::fs::read_to_string(a.join("object_trace.csv")).unwrap();
     let tb = std::fs::read_to_string(b.join("object_trace.csv")).unwrap();
     assert_eq!(ta, tb, "object traces differ");
+
+    // The same run with samples lost past DDS's repair (link faults where each node takes the topic):
+    // the platforms' cmd_vel and ee_compensation, which step k needs from step k-1. The sim bridge's
+    // resend brings every one back (the coordinator resends k-1 with k), and the result is the same.
+    let c = log_dir("det_lossy");
+    let mut g = team_with_env(
+        "params/paper_unbiased.yaml",
+        "lockstep",
+        0.5,
+        173,
+        &c,
+        &[
+            (
+                "COOP_LINK_FAULTS",
+                "/platform*/cmd_vel:loss=0.005;/platform*/ee_compensation:loss=0.005",
+            ),
+            ("COOP_LINK_FAULTS_SEED", "3"),
+        ],
+    );
+    let status = g.wait(Duration::from_secs(300));
+    assert!(status.success(), "lossy run: {status}\n{}", logs_text(&c));
+    let sc = read_json(&c.join("sim_summary.json"));
+    assert!(
+        sc["resends"].as_u64().unwrap() > 1,
+        "no loss was repaired by a resend: {:#}",
+        sc["resends"]
+    );
+    for key in [
+        "steps",
+        "final_object_pose",
+        "last_reference_hash",
+        "state_hash",
+    ] {
+        assert_eq!(sa[key], sc[key], "{key} differs with lost samples");
+    }
 }
 
 /// (3) A real rclpy peer sees the node graph and topic types and echoes a wrench and a joint reference.

@@ -68,6 +68,18 @@ pub fn logged(cmd: Command, what: &str, log: &Path) -> Proc {
 
 /// launch_scripts/team.sh for `params` (relative to the workspace root).
 pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -> Proc {
+    team_with_env(params, mode, duration, domain, logs, &[])
+}
+
+/// As [`team`], with extra environment variables for every node (e.g. `COOP_LINK_FAULTS`).
+pub fn team_with_env(
+    params: &str,
+    mode: &str,
+    duration: f64,
+    domain: u16,
+    logs: &Path,
+    env: &[(&str, &str)],
+) -> Proc {
     let root = workspace_root();
     let mut cmd = Command::new("bash");
     cmd.current_dir(&root)
@@ -77,7 +89,8 @@ pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -
         .arg("--log-dir")
         .arg(logs)
         .args(["--timeout", "240"])
-        .env("COOP_BIN_DIR", bin_dir());
+        .env("COOP_BIN_DIR", bin_dir())
+        .envs(env.iter().copied());
     ros_env(&mut cmd, domain);
     logged(
         cmd,
