@@ -6,7 +6,7 @@
 // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)
 #![allow(clippy::approx_constant)]
 
-use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::params::{Param, ParamRead, ParamStore, ParamView};
 use coop_runtime::{NodeBuilder, RuntimeError};
 
 /// Every parameter of the schema, declared (type, default, bounds, read-only, description).
@@ -318,153 +318,89 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Reads every parameter from a node's store (after its files and overrides).
-    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+    /// Reads every parameter from a node's store (after its files and overrides) or from the
+    /// state a validator is asked to accept.
+    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {
         Ok(Params {
-            mode: s.value("mode")?,
-            ts: s.value("ts")?,
-            arm_id: s.value("arm_id")?,
-            platform: s.value("platform")?,
-            urdf: s.value("urdf")?,
-            root_link: s.value("root_link")?,
-            tip_link: s.value("tip_link")?,
-            sensor_link: s.value("sensor_link")?,
+            mode: r.read("mode")?,
+            ts: r.read("ts")?,
+            arm_id: r.read("arm_id")?,
+            platform: r.read("platform")?,
+            urdf: r.read("urdf")?,
+            root_link: r.read("root_link")?,
+            tip_link: r.read("tip_link")?,
+            sensor_link: r.read("sensor_link")?,
             grasp: Grasp {
-                rho: s.value("grasp.rho")?,
-                eta: s.value("grasp.eta")?,
+                rho: r.read("grasp.rho")?,
+                eta: r.read("grasp.eta")?,
             },
-            n_arms: s.value("n_arms")?,
+            n_arms: r.read("n_arms")?,
             object: Object {
-                mass: s.value("object.mass")?,
+                mass: r.read("object.mass")?,
             },
-            gravity_compensation: s.value("gravity_compensation")?,
+            gravity_compensation: r.read("gravity_compensation")?,
             impedance: Impedance {
-                mass: s.value("impedance.mass")?,
-                damping: s.value("impedance.damping")?,
-                stiffness: s.value("impedance.stiffness")?,
+                mass: r.read("impedance.mass")?,
+                damping: r.read("impedance.damping")?,
+                stiffness: r.read("impedance.stiffness")?,
             },
             ik: Ik {
-                gain: s.value("ik.gain")?,
-                damping_max: s.value("ik.damping_max")?,
-                sigma_threshold: s.value("ik.sigma_threshold")?,
-                nullspace_gain: s.value("ik.nullspace_gain")?,
+                gain: r.read("ik.gain")?,
+                damping_max: r.read("ik.damping_max")?,
+                sigma_threshold: r.read("ik.sigma_threshold")?,
+                nullspace_gain: r.read("ik.nullspace_gain")?,
             },
-            stale_timeout: s.value("stale_timeout")?,
+            stale_timeout: r.read("stale_timeout")?,
             tool: Tool {
-                mass: s.value("tool.mass")?,
-                com: s.value("tool.com")?,
+                mass: r.read("tool.mass")?,
+                com: r.read("tool.com")?,
             },
             object_impedance: ObjectImpedance {
-                enabled: s.value("object_impedance.enabled")?,
-                mass: s.value("object_impedance.mass")?,
-                damping: s.value("object_impedance.damping")?,
-                stiffness: s.value("object_impedance.stiffness")?,
-                object_orientation: s.value("object_impedance.object_orientation")?,
-                coupling_tolerance: s.value("object_impedance.coupling_tolerance")?,
+                enabled: r.read("object_impedance.enabled")?,
+                mass: r.read("object_impedance.mass")?,
+                damping: r.read("object_impedance.damping")?,
+                stiffness: r.read("object_impedance.stiffness")?,
+                object_orientation: r.read("object_impedance.object_orientation")?,
+                coupling_tolerance: r.read("object_impedance.coupling_tolerance")?,
             },
             internal_force_feedback: InternalForceFeedback {
-                enabled: s.value("internal_force_feedback.enabled")?,
-                gain: s.value("internal_force_feedback.gain")?,
-                max_translation: s.value("internal_force_feedback.max_translation")?,
-                max_rotation: s.value("internal_force_feedback.max_rotation")?,
+                enabled: r.read("internal_force_feedback.enabled")?,
+                gain: r.read("internal_force_feedback.gain")?,
+                max_translation: r.read("internal_force_feedback.max_translation")?,
+                max_rotation: r.read("internal_force_feedback.max_rotation")?,
             },
             grasp_estimation: GraspEstimation {
-                enabled: s.value("grasp_estimation.enabled")?,
-                orientation: s.value("grasp_estimation.orientation")?,
-                position: s.value("grasp_estimation.position")?,
-                gain_orientation: s.value("grasp_estimation.gain_orientation")?,
-                gain_position: s.value("grasp_estimation.gain_position")?,
-                dead_zone_force: s.value("grasp_estimation.dead_zone_force")?,
-                dead_zone_torque: s.value("grasp_estimation.dead_zone_torque")?,
-                washout_time_constant: s.value("grasp_estimation.washout_time_constant")?,
-                converged_tolerance_orientation: s.value("grasp_estimation.converged_tolerance_orientation")?,
-                converged_tolerance_position: s.value("grasp_estimation.converged_tolerance_position")?,
-                max_angle: s.value("grasp_estimation.max_angle")?,
-                max_distance: s.value("grasp_estimation.max_distance")?,
-                reference_arm: s.value("grasp_estimation.reference_arm")?,
-                reference_arm_id: s.value("grasp_estimation.reference_arm_id")?,
-                converged_time: s.value("grasp_estimation.converged_time")?,
-                publish_every: s.value("grasp_estimation.publish_every")?,
+                enabled: r.read("grasp_estimation.enabled")?,
+                orientation: r.read("grasp_estimation.orientation")?,
+                position: r.read("grasp_estimation.position")?,
+                gain_orientation: r.read("grasp_estimation.gain_orientation")?,
+                gain_position: r.read("grasp_estimation.gain_position")?,
+                dead_zone_force: r.read("grasp_estimation.dead_zone_force")?,
+                dead_zone_torque: r.read("grasp_estimation.dead_zone_torque")?,
+                washout_time_constant: r.read("grasp_estimation.washout_time_constant")?,
+                converged_tolerance_orientation: r.read("grasp_estimation.converged_tolerance_orientation")?,
+                converged_tolerance_position: r.read("grasp_estimation.converged_tolerance_position")?,
+                max_angle: r.read("grasp_estimation.max_angle")?,
+                max_distance: r.read("grasp_estimation.max_distance")?,
+                reference_arm: r.read("grasp_estimation.reference_arm")?,
+                reference_arm_id: r.read("grasp_estimation.reference_arm_id")?,
+                converged_time: r.read("grasp_estimation.converged_time")?,
+                publish_every: r.read("grasp_estimation.publish_every")?,
             },
             team: Team {
-                rho: s.value("team.rho")?,
+                rho: r.read("team.rho")?,
             },
-            load_share: s.value("load_share")?,
+            load_share: r.read("load_share")?,
         })
+    }
+
+    /// Reads every parameter from a node's store.
+    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+        Params::read(s)
     }
 
     /// Reads every parameter of the state a validator is asked to accept.
     pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {
-        Ok(Params {
-            mode: v.value("mode")?,
-            ts: v.value("ts")?,
-            arm_id: v.value("arm_id")?,
-            platform: v.value("platform")?,
-            urdf: v.value("urdf")?,
-            root_link: v.value("root_link")?,
-            tip_link: v.value("tip_link")?,
-            sensor_link: v.value("sensor_link")?,
-            grasp: Grasp {
-                rho: v.value("grasp.rho")?,
-                eta: v.value("grasp.eta")?,
-            },
-            n_arms: v.value("n_arms")?,
-            object: Object {
-                mass: v.value("object.mass")?,
-            },
-            gravity_compensation: v.value("gravity_compensation")?,
-            impedance: Impedance {
-                mass: v.value("impedance.mass")?,
-                damping: v.value("impedance.damping")?,
-                stiffness: v.value("impedance.stiffness")?,
-            },
-            ik: Ik {
-                gain: v.value("ik.gain")?,
-                damping_max: v.value("ik.damping_max")?,
-                sigma_threshold: v.value("ik.sigma_threshold")?,
-                nullspace_gain: v.value("ik.nullspace_gain")?,
-            },
-            stale_timeout: v.value("stale_timeout")?,
-            tool: Tool {
-                mass: v.value("tool.mass")?,
-                com: v.value("tool.com")?,
-            },
-            object_impedance: ObjectImpedance {
-                enabled: v.value("object_impedance.enabled")?,
-                mass: v.value("object_impedance.mass")?,
-                damping: v.value("object_impedance.damping")?,
-                stiffness: v.value("object_impedance.stiffness")?,
-                object_orientation: v.value("object_impedance.object_orientation")?,
-                coupling_tolerance: v.value("object_impedance.coupling_tolerance")?,
-            },
-            internal_force_feedback: InternalForceFeedback {
-                enabled: v.value("internal_force_feedback.enabled")?,
-                gain: v.value("internal_force_feedback.gain")?,
-                max_translation: v.value("internal_force_feedback.max_translation")?,
-                max_rotation: v.value("internal_force_feedback.max_rotation")?,
-            },
-            grasp_estimation: GraspEstimation {
-                enabled: v.value("grasp_estimation.enabled")?,
-                orientation: v.value("grasp_estimation.orientation")?,
-                position: v.value("grasp_estimation.position")?,
-                gain_orientation: v.value("grasp_estimation.gain_orientation")?,
-                gain_position: v.value("grasp_estimation.gain_position")?,
-                dead_zone_force: v.value("grasp_estimation.dead_zone_force")?,
-                dead_zone_torque: v.value("grasp_estimation.dead_zone_torque")?,
-                washout_time_constant: v.value("grasp_estimation.washout_time_constant")?,
-                converged_tolerance_orientation: v.value("grasp_estimation.converged_tolerance_orientation")?,
-                converged_tolerance_position: v.value("grasp_estimation.converged_tolerance_position")?,
-                max_angle: v.value("grasp_estimation.max_angle")?,
-                max_distance: v.value("grasp_estimation.max_distance")?,
-                reference_arm: v.value("grasp_estimation.reference_arm")?,
-                reference_arm_id: v.value("grasp_estimation.reference_arm_id")?,
-                converged_time: v.value("grasp_estimation.converged_time")?,
-                publish_every: v.value("grasp_estimation.publish_every")?,
-            },
-            team: Team {
-                rho: v.value("team.rho")?,
-            },
-            load_share: v.value("load_share")?,
-        })
+        Params::read(v)
     }
 }

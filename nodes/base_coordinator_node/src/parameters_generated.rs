@@ -6,7 +6,7 @@
 // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)
 #![allow(clippy::approx_constant)]
 
-use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::params::{Param, ParamRead, ParamStore, ParamView};
 use coop_runtime::{NodeBuilder, RuntimeError};
 
 /// Every parameter of the schema, declared (type, default, bounds, read-only, description).
@@ -102,49 +102,37 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Reads every parameter from a node's store (after its files and overrides).
-    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+    /// Reads every parameter from a node's store (after its files and overrides) or from the
+    /// state a validator is asked to accept.
+    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {
         Ok(Params {
-            mode: s.value("mode")?,
-            ts: s.value("ts")?,
-            platform: s.value("platform")?,
-            arms: s.value("arms")?,
-            c_x: s.value("c_x")?,
-            c_y: s.value("c_y")?,
-            c_phi: s.value("c_phi")?,
-            d_x: s.value("d_x")?,
-            d_y: s.value("d_y")?,
-            d_phi: s.value("d_phi")?,
-            max_linear_speed: s.value("max_linear_speed")?,
-            max_angular_speed: s.value("max_angular_speed")?,
+            mode: r.read("mode")?,
+            ts: r.read("ts")?,
+            platform: r.read("platform")?,
+            arms: r.read("arms")?,
+            c_x: r.read("c_x")?,
+            c_y: r.read("c_y")?,
+            c_phi: r.read("c_phi")?,
+            d_x: r.read("d_x")?,
+            d_y: r.read("d_y")?,
+            d_phi: r.read("d_phi")?,
+            max_linear_speed: r.read("max_linear_speed")?,
+            max_angular_speed: r.read("max_angular_speed")?,
             stop: Stop {
-                linear_deceleration: s.value("stop.linear_deceleration")?,
-                angular_deceleration: s.value("stop.angular_deceleration")?,
+                linear_deceleration: r.read("stop.linear_deceleration")?,
+                angular_deceleration: r.read("stop.angular_deceleration")?,
             },
-            silence_timeout: s.value("silence_timeout")?,
+            silence_timeout: r.read("silence_timeout")?,
         })
+    }
+
+    /// Reads every parameter from a node's store.
+    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+        Params::read(s)
     }
 
     /// Reads every parameter of the state a validator is asked to accept.
     pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {
-        Ok(Params {
-            mode: v.value("mode")?,
-            ts: v.value("ts")?,
-            platform: v.value("platform")?,
-            arms: v.value("arms")?,
-            c_x: v.value("c_x")?,
-            c_y: v.value("c_y")?,
-            c_phi: v.value("c_phi")?,
-            d_x: v.value("d_x")?,
-            d_y: v.value("d_y")?,
-            d_phi: v.value("d_phi")?,
-            max_linear_speed: v.value("max_linear_speed")?,
-            max_angular_speed: v.value("max_angular_speed")?,
-            stop: Stop {
-                linear_deceleration: v.value("stop.linear_deceleration")?,
-                angular_deceleration: v.value("stop.angular_deceleration")?,
-            },
-            silence_timeout: v.value("silence_timeout")?,
-        })
+        Params::read(v)
     }
 }

@@ -6,7 +6,7 @@
 // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)
 #![allow(clippy::approx_constant)]
 
-use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::params::{Param, ParamRead, ParamStore, ParamView};
 use coop_runtime::{NodeBuilder, RuntimeError};
 
 /// Every parameter of the schema, declared (type, default, bounds, read-only, description).
@@ -86,41 +86,33 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Reads every parameter from a node's store (after its files and overrides).
-    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+    /// Reads every parameter from a node's store (after its files and overrides) or from the
+    /// state a validator is asked to accept.
+    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {
         Ok(Params {
-            mode: s.value("mode")?,
-            ts: s.value("ts")?,
-            arms: s.value("arms")?,
+            mode: r.read("mode")?,
+            ts: r.read("ts")?,
+            arms: r.read("arms")?,
             grasp: Grasp {
-                rho: s.value("grasp.rho")?,
-                eta: s.value("grasp.eta")?,
+                rho: r.read("grasp.rho")?,
+                eta: r.read("grasp.eta")?,
             },
-            urdfs: s.value("urdfs")?,
-            root_links: s.value("root_links")?,
-            tip_links: s.value("tip_links")?,
-            sensor_links: s.value("sensor_links")?,
-            filter_window: s.value("filter_window")?,
-            summary_file: s.value("summary_file")?,
+            urdfs: r.read("urdfs")?,
+            root_links: r.read("root_links")?,
+            tip_links: r.read("tip_links")?,
+            sensor_links: r.read("sensor_links")?,
+            filter_window: r.read("filter_window")?,
+            summary_file: r.read("summary_file")?,
         })
+    }
+
+    /// Reads every parameter from a node's store.
+    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+        Params::read(s)
     }
 
     /// Reads every parameter of the state a validator is asked to accept.
     pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {
-        Ok(Params {
-            mode: v.value("mode")?,
-            ts: v.value("ts")?,
-            arms: v.value("arms")?,
-            grasp: Grasp {
-                rho: v.value("grasp.rho")?,
-                eta: v.value("grasp.eta")?,
-            },
-            urdfs: v.value("urdfs")?,
-            root_links: v.value("root_links")?,
-            tip_links: v.value("tip_links")?,
-            sensor_links: v.value("sensor_links")?,
-            filter_window: v.value("filter_window")?,
-            summary_file: v.value("summary_file")?,
-        })
+        Params::read(v)
     }
 }

@@ -6,7 +6,7 @@
 // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)
 #![allow(clippy::approx_constant)]
 
-use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::params::{Param, ParamRead, ParamStore, ParamView};
 use coop_runtime::{NodeBuilder, RuntimeError};
 
 /// Every parameter of the schema, declared (type, default, bounds, read-only, description).
@@ -192,91 +192,58 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Reads every parameter from a node's store (after its files and overrides).
-    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+    /// Reads every parameter from a node's store (after its files and overrides) or from the
+    /// state a validator is asked to accept.
+    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {
         Ok(Params {
-            mode: s.value("mode")?,
-            ts: s.value("ts")?,
-            kind: s.value("kind")?,
+            mode: r.read("mode")?,
+            ts: r.read("ts")?,
+            kind: r.read("kind")?,
             figure_eight: FigureEight {
-                diameter: s.value("figure_eight.diameter")?,
-                period: s.value("figure_eight.period")?,
-                ramp: s.value("figure_eight.ramp")?,
+                diameter: r.read("figure_eight.diameter")?,
+                period: r.read("figure_eight.period")?,
+                ramp: r.read("figure_eight.ramp")?,
             },
             line: Line {
-                direction: s.value("line.direction")?,
-                length: s.value("line.length")?,
-                speed: s.value("line.speed")?,
-                accel: s.value("line.accel")?,
+                direction: r.read("line.direction")?,
+                length: r.read("line.length")?,
+                speed: r.read("line.speed")?,
+                accel: r.read("line.accel")?,
             },
             waypoints: Waypoints {
-                points: s.value("waypoints.points")?,
-                speed: s.value("waypoints.speed")?,
+                points: r.read("waypoints.points")?,
+                speed: r.read("waypoints.speed")?,
             },
             arc: Arc {
-                radius: s.value("arc.radius")?,
-                angle: s.value("arc.angle")?,
-                speed: s.value("arc.speed")?,
-                accel: s.value("arc.accel")?,
-                angular_speed: s.value("arc.angular_speed")?,
-                angular_accel: s.value("arc.angular_accel")?,
+                radius: r.read("arc.radius")?,
+                angle: r.read("arc.angle")?,
+                speed: r.read("arc.speed")?,
+                accel: r.read("arc.accel")?,
+                angular_speed: r.read("arc.angular_speed")?,
+                angular_accel: r.read("arc.angular_accel")?,
             },
             hold: Hold {
-                duration: s.value("hold.duration")?,
+                duration: r.read("hold.duration")?,
             },
             start: Start {
-                position: s.value("start.position")?,
+                position: r.read("start.position")?,
             },
             stop: Stop {
-                linear_deceleration: s.value("stop.linear_deceleration")?,
-                angular_deceleration: s.value("stop.angular_deceleration")?,
+                linear_deceleration: r.read("stop.linear_deceleration")?,
+                angular_deceleration: r.read("stop.angular_deceleration")?,
             },
-            silence_timeout: s.value("silence_timeout")?,
-            arms: s.value("arms")?,
+            silence_timeout: r.read("silence_timeout")?,
+            arms: r.read("arms")?,
         })
+    }
+
+    /// Reads every parameter from a node's store.
+    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+        Params::read(s)
     }
 
     /// Reads every parameter of the state a validator is asked to accept.
     pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {
-        Ok(Params {
-            mode: v.value("mode")?,
-            ts: v.value("ts")?,
-            kind: v.value("kind")?,
-            figure_eight: FigureEight {
-                diameter: v.value("figure_eight.diameter")?,
-                period: v.value("figure_eight.period")?,
-                ramp: v.value("figure_eight.ramp")?,
-            },
-            line: Line {
-                direction: v.value("line.direction")?,
-                length: v.value("line.length")?,
-                speed: v.value("line.speed")?,
-                accel: v.value("line.accel")?,
-            },
-            waypoints: Waypoints {
-                points: v.value("waypoints.points")?,
-                speed: v.value("waypoints.speed")?,
-            },
-            arc: Arc {
-                radius: v.value("arc.radius")?,
-                angle: v.value("arc.angle")?,
-                speed: v.value("arc.speed")?,
-                accel: v.value("arc.accel")?,
-                angular_speed: v.value("arc.angular_speed")?,
-                angular_accel: v.value("arc.angular_accel")?,
-            },
-            hold: Hold {
-                duration: v.value("hold.duration")?,
-            },
-            start: Start {
-                position: v.value("start.position")?,
-            },
-            stop: Stop {
-                linear_deceleration: v.value("stop.linear_deceleration")?,
-                angular_deceleration: v.value("stop.angular_deceleration")?,
-            },
-            silence_timeout: v.value("silence_timeout")?,
-            arms: v.value("arms")?,
-        })
+        Params::read(v)
     }
 }

@@ -253,7 +253,7 @@ pub fn module(schema: &Schema, schema_path: &str) -> String {
          //! parameter table and the role-default file are generated from the same schema.\n\n\
          // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)\n\
          #![allow(clippy::approx_constant)]\n\n\
-         use coop_runtime::params::{{Param, ParamStore, ParamView}};\n\
+         use coop_runtime::params::{{Param, ParamRead, ParamStore, ParamView}};\n\
          use coop_runtime::{{NodeBuilder, RuntimeError}};\n\n",
         node = schema.node
     );
@@ -269,13 +269,11 @@ pub fn module(schema: &Schema, schema_path: &str) -> String {
         literal(&root, "Params", &|p| value_expr(&p.default), 8)
     );
     out += &format!(
-        "impl Params {{\n    /// Reads every parameter from a node's store (after its files and overrides).\n    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {{\n        Ok({})\n    }}\n\n",
-        literal(&root, "Params", &|p| format!("s.value({:?})?", p.name), 8)
+        "impl Params {{\n    /// Reads every parameter from a node's store (after its files and overrides) or from the\n    /// state a validator is asked to accept.\n    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {{\n        Ok({})\n    }}\n\n",
+        literal(&root, "Params", &|p| format!("r.read({:?})?", p.name), 8)
     );
-    out += &format!(
-        "    /// Reads every parameter of the state a validator is asked to accept.\n    pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {{\n        Ok({})\n    }}\n}}\n",
-        literal(&root, "Params", &|p| format!("v.value({:?})?", p.name), 8)
-    );
+    out += "    /// Reads every parameter from a node's store.\n    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {\n        Params::read(s)\n    }\n\n";
+    out += "    /// Reads every parameter of the state a validator is asked to accept.\n    pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {\n        Params::read(v)\n    }\n}\n";
     out
 }
 
@@ -307,7 +305,7 @@ mod tests {
         );
         assert!(m.contains("pub r#loop: Vec<String>,"), "{m}");
         assert!(m.contains("pub g: G,"), "{m}");
-        assert!(m.contains("r#loop: v.value(\"g.loop\")?,"), "{m}");
+        assert!(m.contains("r#loop: r.read(\"g.loop\")?,"), "{m}");
         assert!(m.contains("r#loop: vec![\"a\".to_string()],"), "{m}");
     }
 }

@@ -6,7 +6,7 @@
 // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)
 #![allow(clippy::approx_constant)]
 
-use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::params::{Param, ParamRead, ParamStore, ParamView};
 use coop_runtime::{NodeBuilder, RuntimeError};
 
 /// Every parameter of the schema, declared (type, default, bounds, read-only, description).
@@ -89,43 +89,34 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Reads every parameter from a node's store (after its files and overrides).
-    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+    /// Reads every parameter from a node's store (after its files and overrides) or from the
+    /// state a validator is asked to accept.
+    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {
         Ok(Params {
-            output: s.value("output")?,
-            topics: s.value("topics")?,
-            all: s.value("all")?,
-            regex: s.value("regex")?,
-            exclude: s.value("exclude")?,
-            compression: s.value("compression")?,
-            chunk_size: s.value("chunk_size")?,
-            flush_interval: s.value("flush_interval")?,
-            queue_depth: s.value("queue_depth")?,
-            discovery_period: s.value("discovery_period")?,
-            reliability: s.value("reliability")?,
-            summary_file: s.value("summary_file")?,
-            queue_full: s.value("queue_full")?,
-            msg_paths: s.value("msg_paths")?,
+            output: r.read("output")?,
+            topics: r.read("topics")?,
+            all: r.read("all")?,
+            regex: r.read("regex")?,
+            exclude: r.read("exclude")?,
+            compression: r.read("compression")?,
+            chunk_size: r.read("chunk_size")?,
+            flush_interval: r.read("flush_interval")?,
+            queue_depth: r.read("queue_depth")?,
+            discovery_period: r.read("discovery_period")?,
+            reliability: r.read("reliability")?,
+            summary_file: r.read("summary_file")?,
+            queue_full: r.read("queue_full")?,
+            msg_paths: r.read("msg_paths")?,
         })
+    }
+
+    /// Reads every parameter from a node's store.
+    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+        Params::read(s)
     }
 
     /// Reads every parameter of the state a validator is asked to accept.
     pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {
-        Ok(Params {
-            output: v.value("output")?,
-            topics: v.value("topics")?,
-            all: v.value("all")?,
-            regex: v.value("regex")?,
-            exclude: v.value("exclude")?,
-            compression: v.value("compression")?,
-            chunk_size: v.value("chunk_size")?,
-            flush_interval: v.value("flush_interval")?,
-            queue_depth: v.value("queue_depth")?,
-            discovery_period: v.value("discovery_period")?,
-            reliability: v.value("reliability")?,
-            summary_file: v.value("summary_file")?,
-            queue_full: v.value("queue_full")?,
-            msg_paths: v.value("msg_paths")?,
-        })
+        Params::read(v)
     }
 }

@@ -6,7 +6,7 @@
 // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)
 #![allow(clippy::approx_constant)]
 
-use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::params::{Param, ParamRead, ParamStore, ParamView};
 use coop_runtime::{NodeBuilder, RuntimeError};
 
 /// Every parameter of the schema, declared (type, default, bounds, read-only, description).
@@ -172,83 +172,54 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Reads every parameter from a node's store (after its files and overrides).
-    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+    /// Reads every parameter from a node's store (after its files and overrides) or from the
+    /// state a validator is asked to accept.
+    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {
         Ok(Params {
-            mode: s.value("mode")?,
-            ts: s.value("ts")?,
-            duration: s.value("duration")?,
-            settle_time: s.value("settle_time")?,
-            tf_every: s.value("tf_every")?,
-            resend_timeout: s.value("resend_timeout")?,
+            mode: r.read("mode")?,
+            ts: r.read("ts")?,
+            duration: r.read("duration")?,
+            settle_time: r.read("settle_time")?,
+            tf_every: r.read("tf_every")?,
+            resend_timeout: r.read("resend_timeout")?,
             team: Team {
-                arms: s.value("team.arms")?,
-                platforms: s.value("team.platforms")?,
-                robots: s.value("team.robots")?,
+                arms: r.read("team.arms")?,
+                platforms: r.read("team.platforms")?,
+                robots: r.read("team.robots")?,
             },
-            world_file: s.value("world_file")?,
+            world_file: r.read("world_file")?,
             world: World {
-                grasp_rho: s.value("world.grasp_rho")?,
-                grasp_eta: s.value("world.grasp_eta")?,
-                object_mass: s.value("world.object_mass")?,
-                seed: s.value("world.seed")?,
-                sensor_noise: s.value("world.sensor_noise")?,
-                sensor_bias: s.value("world.sensor_bias")?,
-                grip_closing_wrench: s.value("world.grip_closing_wrench")?,
-                platform_delay: s.value("world.platform_delay")?,
-                platform_lag: s.value("world.platform_lag")?,
-                ideal: s.value("world.ideal")?,
+                grasp_rho: r.read("world.grasp_rho")?,
+                grasp_eta: r.read("world.grasp_eta")?,
+                object_mass: r.read("world.object_mass")?,
+                seed: r.read("world.seed")?,
+                sensor_noise: r.read("world.sensor_noise")?,
+                sensor_bias: r.read("world.sensor_bias")?,
+                grip_closing_wrench: r.read("world.grip_closing_wrench")?,
+                platform_delay: r.read("world.platform_delay")?,
+                platform_lag: r.read("world.platform_lag")?,
+                ideal: r.read("world.ideal")?,
             },
             uncertainty: Uncertainty {
-                encoder_offsets: s.value("uncertainty.encoder_offsets")?,
-                arm_length_scale: s.value("uncertainty.arm_length_scale")?,
+                encoder_offsets: r.read("uncertainty.encoder_offsets")?,
+                arm_length_scale: r.read("uncertainty.arm_length_scale")?,
             },
-            summary_file: s.value("summary_file")?,
-            trace_file: s.value("trace_file")?,
-            trace_every: s.value("trace_every")?,
-            fault_hold_time: s.value("fault_hold_time")?,
-            cmd_vel_timeout: s.value("cmd_vel_timeout")?,
-            linger: s.value("linger")?,
+            summary_file: r.read("summary_file")?,
+            trace_file: r.read("trace_file")?,
+            trace_every: r.read("trace_every")?,
+            fault_hold_time: r.read("fault_hold_time")?,
+            cmd_vel_timeout: r.read("cmd_vel_timeout")?,
+            linger: r.read("linger")?,
         })
+    }
+
+    /// Reads every parameter from a node's store.
+    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+        Params::read(s)
     }
 
     /// Reads every parameter of the state a validator is asked to accept.
     pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {
-        Ok(Params {
-            mode: v.value("mode")?,
-            ts: v.value("ts")?,
-            duration: v.value("duration")?,
-            settle_time: v.value("settle_time")?,
-            tf_every: v.value("tf_every")?,
-            resend_timeout: v.value("resend_timeout")?,
-            team: Team {
-                arms: v.value("team.arms")?,
-                platforms: v.value("team.platforms")?,
-                robots: v.value("team.robots")?,
-            },
-            world_file: v.value("world_file")?,
-            world: World {
-                grasp_rho: v.value("world.grasp_rho")?,
-                grasp_eta: v.value("world.grasp_eta")?,
-                object_mass: v.value("world.object_mass")?,
-                seed: v.value("world.seed")?,
-                sensor_noise: v.value("world.sensor_noise")?,
-                sensor_bias: v.value("world.sensor_bias")?,
-                grip_closing_wrench: v.value("world.grip_closing_wrench")?,
-                platform_delay: v.value("world.platform_delay")?,
-                platform_lag: v.value("world.platform_lag")?,
-                ideal: v.value("world.ideal")?,
-            },
-            uncertainty: Uncertainty {
-                encoder_offsets: v.value("uncertainty.encoder_offsets")?,
-                arm_length_scale: v.value("uncertainty.arm_length_scale")?,
-            },
-            summary_file: v.value("summary_file")?,
-            trace_file: v.value("trace_file")?,
-            trace_every: v.value("trace_every")?,
-            fault_hold_time: v.value("fault_hold_time")?,
-            cmd_vel_timeout: v.value("cmd_vel_timeout")?,
-            linger: v.value("linger")?,
-        })
+        Params::read(v)
     }
 }

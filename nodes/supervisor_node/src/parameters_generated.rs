@@ -6,7 +6,7 @@
 // a schema's default is its number as written (1.5707963267948966, not FRAC_PI_2)
 #![allow(clippy::approx_constant)]
 
-use coop_runtime::params::{Param, ParamStore, ParamView};
+use coop_runtime::params::{Param, ParamRead, ParamStore, ParamView};
 use coop_runtime::{NodeBuilder, RuntimeError};
 
 /// Every parameter of the schema, declared (type, default, bounds, read-only, description).
@@ -94,45 +94,35 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Reads every parameter from a node's store (after its files and overrides).
-    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+    /// Reads every parameter from a node's store (after its files and overrides) or from the
+    /// state a validator is asked to accept.
+    pub fn read<R: ParamRead>(r: &R) -> Result<Params, R::Error> {
         Ok(Params {
-            mode: s.value("mode")?,
-            ts: s.value("ts")?,
+            mode: r.read("mode")?,
+            ts: r.read("ts")?,
             team: Team {
-                arms: s.value("team.arms")?,
-                platforms: s.value("team.platforms")?,
+                arms: r.read("team.arms")?,
+                platforms: r.read("team.platforms")?,
             },
-            duration: s.value("duration")?,
-            start_delay: s.value("start_delay")?,
-            stale_stop_timeout: s.value("stale_stop_timeout")?,
-            internal_force_limit: s.value("internal_force_limit")?,
-            internal_torque_limit: s.value("internal_torque_limit")?,
-            start_settling_time: s.value("start_settling_time")?,
-            start_min_on_time_share: s.value("start_min_on_time_share")?,
-            start_timeout: s.value("start_timeout")?,
-            summary_file: s.value("summary_file")?,
+            duration: r.read("duration")?,
+            start_delay: r.read("start_delay")?,
+            stale_stop_timeout: r.read("stale_stop_timeout")?,
+            internal_force_limit: r.read("internal_force_limit")?,
+            internal_torque_limit: r.read("internal_torque_limit")?,
+            start_settling_time: r.read("start_settling_time")?,
+            start_min_on_time_share: r.read("start_min_on_time_share")?,
+            start_timeout: r.read("start_timeout")?,
+            summary_file: r.read("summary_file")?,
         })
+    }
+
+    /// Reads every parameter from a node's store.
+    pub fn from_store(s: &ParamStore) -> Result<Params, RuntimeError> {
+        Params::read(s)
     }
 
     /// Reads every parameter of the state a validator is asked to accept.
     pub fn from_view(v: &ParamView<'_>) -> Result<Params, String> {
-        Ok(Params {
-            mode: v.value("mode")?,
-            ts: v.value("ts")?,
-            team: Team {
-                arms: v.value("team.arms")?,
-                platforms: v.value("team.platforms")?,
-            },
-            duration: v.value("duration")?,
-            start_delay: v.value("start_delay")?,
-            stale_stop_timeout: v.value("stale_stop_timeout")?,
-            internal_force_limit: v.value("internal_force_limit")?,
-            internal_torque_limit: v.value("internal_torque_limit")?,
-            start_settling_time: v.value("start_settling_time")?,
-            start_min_on_time_share: v.value("start_min_on_time_share")?,
-            start_timeout: v.value("start_timeout")?,
-            summary_file: v.value("summary_file")?,
-        })
+        Params::read(v)
     }
 }

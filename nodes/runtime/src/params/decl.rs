@@ -238,6 +238,21 @@ impl<'a> ParamView<'a> {
     }
 }
 
+/// Where a node's typed parameters (the generated `Params` of its schema) are read from: its store
+/// (start-up) or the state a validator is asked to accept.
+pub trait ParamRead {
+    type Error;
+    /// The parameter's value, typed as declared.
+    fn read<T: DeclaredValue>(&self, name: &str) -> Result<T, Self::Error>;
+}
+
+impl ParamRead for ParamView<'_> {
+    type Error = String;
+    fn read<T: DeclaredValue>(&self, name: &str) -> Result<T, String> {
+        self.value(name)
+    }
+}
+
 /// Node-level validation (cross-parameter checks). Gets the proposed state, returns the
 /// reason for a refusal.
 pub type Validator = dyn Fn(&ParamView<'_>) -> Result<(), String> + Send + Sync;

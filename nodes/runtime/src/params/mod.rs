@@ -5,7 +5,7 @@ pub mod decl;
 pub mod store;
 pub mod yaml;
 
-pub use decl::{NumericRange, Param, ParamDescriptor, ParamView, Validator};
+pub use decl::{NumericRange, Param, ParamDescriptor, ParamRead, ParamView, Validator};
 pub use ros2_client::parameters::ParameterType as ParamType;
 /// Parameter value (re-exported from ros2-client: NotSet, Boolean, Integer, Double, String,
 /// ByteArray, BooleanArray, IntegerArray, DoubleArray, StringArray).

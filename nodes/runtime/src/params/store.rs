@@ -537,6 +537,13 @@ fn undeclared_reason(d: &BTreeMap<String, ParamDescriptor>) -> String {
     )
 }
 
+impl super::decl::ParamRead for ParamStore {
+    type Error = crate::RuntimeError;
+    fn read<T: DeclaredValue>(&self, name: &str) -> Result<T, crate::RuntimeError> {
+        self.value(name)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
