@@ -27,6 +27,7 @@ pub mod errors;
 pub mod node;
 pub mod raw;
 pub mod recorder;
+pub mod summary;
 
 pub use component::ContainerRecorder;
 pub use config::{declarations, RecorderConfig, Selection, DEFAULT_NAME};

@@ -1,0 +1,180 @@
+//! What a recording says of itself at the end: per topic the messages in the bag, those each writer
+//! published (from its sequence numbers or the container's counts), those it published before the
+//! recorder joined, and those lost after; the topics it skipped, and why. Written as JSON
+//! (`summary_file`) and into `metadata.yaml`'s `custom_data`.
+
+use std::time::Duration;
+
+use coop_msgs::bag::BagMetadata;
+
+use crate::errors::RecorderError;
+
+/// One recorded topic at the end.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicSummary {
+    pub topic: String,
+    pub type_name: String,
+    /// Samples taken from DDS.
+    pub received: u64,
+    /// Messages in the bag.
+    pub written: u64,
+    /// Payload bytes taken from DDS.
+    pub bytes: u64,
+    /// Samples that could not be taken (unsupported representation).
+    pub errors: u64,
+    /// Samples the publishers sent that never reached the recorder: from DDS, the gaps in each
+    /// writer's sequence numbers, those before the first sample taken included (best effort
+    /// losses, a keep-last publisher that overwrote them before they were delivered, samples
+    /// written before the recorder's reader matched); in a container, the messages dropped at a
+    /// full queue.
+    pub missed: u64,
+    /// Of `missed`, the samples each writer wrote before the first one the recorder took (from DDS:
+    /// written before the recorder's reader matched, as a late-joining `ros2 bag record` misses them); the
+    /// rest of `missed` was lost after the recorder had joined. 0 in a container (it joins first).
+    pub before_join: u64,
+    /// Reader QoS used.
+    pub reader_qos: String,
+    /// Messages the publishers published: counted by the publishers themselves in a container
+    /// ([`crate::component`]); from DDS, the sum over the writers of the newest sequence number
+    /// seen (each writer numbers its samples from 1), a lower bound when the last samples were
+    /// lost too.
+    pub published: u64,
+}
+
+impl TopicSummary {
+    /// Published messages that are not in the bag.
+    pub fn missing(&self) -> u64 {
+        self.published.saturating_sub(self.written)
+    }
+}
+
+/// A selected topic that was not recorded, and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SkippedTopic {
+    pub topic: String,
+    pub type_name: String,
+    pub reason: String,
+}
+
+/// What a recording did.
+#[derive(Debug, Clone)]
+pub struct RecordSummary {
+    pub metadata: BagMetadata,
+    pub topics: Vec<TopicSummary>,
+    pub skipped: Vec<SkippedTopic>,
+    /// Requested topics that never appeared.
+    pub never_seen: Vec<String>,
+    /// Largest number of messages waiting for the writer thread.
+    pub max_backlog: usize,
+    pub elapsed: Duration,
+}
+
+impl RecordSummary {
+    /// Human-readable report (one line per topic).
+    pub fn report(&self, dir: &std::path::Path) -> String {
+        let mut s = format!(
+            "recorded {} messages on {} topics in {:.2} s into {} (max writer backlog {} messages)\n",
+            self.metadata.message_count,
+            self.topics.len(),
+            self.elapsed.as_secs_f64(),
+            dir.display(),
+            self.max_backlog
+        );
+        for t in &self.topics {
+            s.push_str(&format!(
+                "  {} [{}]: {} messages of {} published, {} missing ({} received, {} bytes, {} errors, {} missed; reader {})\n",
+                t.topic,
+                t.type_name,
+                t.written,
+                t.published,
+                t.missing(),
+                t.received,
+                t.bytes,
+                t.errors,
+                t.missed,
+                t.reader_qos
+            ));
+        }
+        for t in &self.skipped {
+            s.push_str(&format!(
+                "  skipped {} [{}]: {}\n",
+                t.topic, t.type_name, t.reason
+            ));
+        }
+        for t in &self.never_seen {
+            s.push_str(&format!("  {t}: no publisher appeared, nothing recorded\n"));
+        }
+        s
+    }
+}
+
+impl RecordSummary {
+    /// Messages missing from the bag over every topic.
+    pub fn missing(&self) -> u64 {
+        self.topics.iter().map(|t| t.missing()).sum()
+    }
+
+    /// The per-topic counts as JSON (the `summary_file`): what a run's analysis checks the bag
+    /// against.
+    pub fn to_json(&self, dir: &std::path::Path, source: &str) -> serde_json::Value {
+        let topics: Vec<serde_json::Value> = self
+            .topics
+            .iter()
+            .map(|t| {
+                serde_json::json!({
+                    "topic": t.topic,
+                    "type": t.type_name,
+                    "published": t.published,
+                    "in_bag": t.written,
+                    "missing": t.missing(),
+                    "received": t.received,
+                    "dropped": t.missed,
+                    "before_join": t.before_join,
+                    "lost_after_join": t.missed - t.before_join,
+                    "errors": t.errors,
+                    "reader": t.reader_qos,
+                })
+            })
+            .collect();
+        let skipped: Vec<serde_json::Value> = self
+            .skipped
+            .iter()
+            .map(|t| serde_json::json!({"topic": t.topic, "type": t.type_name, "reason": t.reason}))
+            .collect();
+        serde_json::json!({
+            "bag": dir.display().to_string(),
+            "source": source,
+            "messages": self.metadata.message_count,
+            "missing": self.missing(),
+            "elapsed_s": self.elapsed.as_secs_f64(),
+            "max_backlog": self.max_backlog,
+            "topics": topics,
+            "skipped": skipped,
+            "never_seen": self.never_seen,
+        })
+    }
+
+    /// Writes [`Self::to_json`] to `file` (when given).
+    pub fn write_json(
+        &self,
+        file: Option<&std::path::Path>,
+        dir: &std::path::Path,
+        source: &str,
+    ) -> Result<(), RecorderError> {
+        let Some(file) = file else { return Ok(()) };
+        let text = serde_json::to_string_pretty(&self.to_json(dir, source)).unwrap_or_default();
+        std::fs::write(file, text + "\n").map_err(|e| RecorderError::SummaryFile {
+            path: file.to_path_buf(),
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// The `custom_data` entries of `metadata.yaml` that say what a topic's bag lacks:
+/// `published:TOPIC` and `missing:TOPIC` (rosbag2's metadata has message counts only).
+pub fn loss_entries(topic: &str, published: u64, missing: u64) -> [(String, String); 2] {
+    [
+        (format!("published:{topic}"), published.to_string()),
+        (format!("missing:{topic}"), missing.to_string()),
+    ]
+}
