@@ -1,0 +1,129 @@
+//! A straight line between two poses with a trapezoidal speed profile (the issue-9 straight transport),
+//! and the straight-segment sample it shares with the waypoint path.
+
+use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
+
+use super::{Trajectory, TrajectorySample};
+use crate::errors::ControlError;
+
+/// Sample of a straight segment `p = p0 + s dp`, `R = R0 exp(s theta)` for a path parameter `s(t)`.
+pub(super) fn segment(
+    p0: &Isometry3<f64>,
+    dp: &Vector3<f64>,
+    theta_body: &Vector3<f64>,
+    s: f64,
+    sd: f64,
+    sdd: f64,
+) -> TrajectorySample {
+    let rot = p0.rotation * UnitQuaternion::from_scaled_axis(theta_body * s);
+    let w_axis = p0.rotation * theta_body; // world-axes axis * angle (invariant along the segment)
+    let pos = p0.translation.vector + dp * s;
+    let v = dp * sd;
+    let w = w_axis * sd;
+    let a = dp * sdd;
+    let al = w_axis * sdd;
+    TrajectorySample {
+        pose: Isometry3::from_parts(pos.into(), rot),
+        twist: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
+        acceleration: Vector6::new(a.x, a.y, a.z, al.x, al.y, al.z),
+    }
+}
+
+/// Straight line between two poses (translation along the segment, rotation about the fixed axis of
+/// `R0^T R1`) with a trapezoidal speed profile: constant acceleration ramps up to the cruise speed and
+/// down to rest (triangular if the segment is too short to reach it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StraightLine {
+    pub start: Isometry3<f64>,
+    dp: Vector3<f64>,
+    theta: Vector3<f64>,
+    sd_max: f64,
+    sdd_max: f64,
+    pub(super) t_acc: f64,
+    t_total: f64,
+}
+
+impl StraightLine {
+    /// `v_max, a_max` bound the linear speed/acceleration, `w_max, alpha_max` the angular ones.
+    pub fn new(
+        start: Isometry3<f64>,
+        goal: Isometry3<f64>,
+        v_max: f64,
+        a_max: f64,
+        w_max: f64,
+        alpha_max: f64,
+    ) -> Result<Self, ControlError> {
+        for (n, x) in [
+            ("v_max", v_max),
+            ("a_max", a_max),
+            ("w_max", w_max),
+            ("alpha_max", alpha_max),
+        ] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(ControlError::InvalidTrajectory {
+                    reason: format!("straight line: {n} must be > 0, got {x}"),
+                });
+            }
+        }
+        let dp = goal.translation.vector - start.translation.vector;
+        let theta = (start.rotation.inverse() * goal.rotation).scaled_axis();
+        let (l, a) = (dp.norm(), theta.norm());
+        if l < 1e-12 && a < 1e-12 {
+            return Ok(StraightLine {
+                start,
+                dp,
+                theta,
+                sd_max: 0.0,
+                sdd_max: 0.0,
+                t_acc: 0.0,
+                t_total: 0.0,
+            });
+        }
+        let sd_max = (v_max / l.max(1e-300)).min(w_max / a.max(1e-300));
+        let sdd_max = (a_max / l.max(1e-300)).min(alpha_max / a.max(1e-300));
+        let (sd_max, t_acc, t_total) = if sd_max * sd_max / sdd_max >= 1.0 {
+            let t_acc = (1.0 / sdd_max).sqrt();
+            (sdd_max * t_acc, t_acc, 2.0 * t_acc)
+        } else {
+            let t_acc = sd_max / sdd_max;
+            (sd_max, t_acc, 1.0 / sd_max + t_acc)
+        };
+        Ok(StraightLine {
+            start,
+            dp,
+            theta,
+            sd_max,
+            sdd_max,
+            t_acc,
+            t_total,
+        })
+    }
+    fn s(&self, t: f64) -> (f64, f64, f64) {
+        if self.t_total <= 0.0 {
+            return (1.0, 0.0, 0.0);
+        }
+        let t = t.clamp(0.0, self.t_total);
+        let (a, ta, tt) = (self.sdd_max, self.t_acc, self.t_total);
+        if t < ta {
+            (0.5 * a * t * t, a * t, a)
+        } else if t > tt - ta {
+            let u = tt - t;
+            (1.0 - 0.5 * a * u * u, a * u, if t < tt { -a } else { 0.0 })
+        } else {
+            (0.5 * a * ta * ta + self.sd_max * (t - ta), self.sd_max, 0.0)
+        }
+    }
+}
+
+impl Trajectory for StraightLine {
+    fn duration(&self) -> f64 {
+        self.t_total
+    }
+    fn sample(&self, t: f64) -> TrajectorySample {
+        let (s, sd, sdd) = self.s(t);
+        segment(&self.start, &self.dp, &self.theta, s, sd, sdd)
+    }
+}
+
+/// One waypoint segment: start pose, translation, body rotation vector, start time, duration.
+pub(super) type Segment = (Isometry3<f64>, Vector3<f64>, Vector3<f64>, f64, f64);
