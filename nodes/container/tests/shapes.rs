@@ -11,6 +11,8 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::{Mutex, MutexGuard, Once};
 use std::time::{Duration, Instant};
 
+use coop_test_support::{logs_text, ros_env, venv_python};
+
 const NODE_BINS: &[(&str, &str)] = &[
     ("coop_arm_node", "arm_node"),
     ("coop_base_coordinator_node", "base_coordinator_node"),
@@ -27,10 +29,7 @@ fn serial() -> MutexGuard<'static, ()> {
 }
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .unwrap()
+    coop_test_support::workspace_root()
 }
 
 fn bin_dir() -> PathBuf {
@@ -64,31 +63,8 @@ fn ensure_bins() -> PathBuf {
     dir
 }
 
-fn venv_python() -> PathBuf {
-    let venv = std::env::var_os("COOP_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join(".venv"));
-    let py = venv.join("bin/python");
-    assert!(
-        py.exists(),
-        "the Python venv with rclpy is missing at {} (set COOP_VENV or run .ci/setup_venv.sh)",
-        py.display()
-    );
-    py
-}
-
-fn ros_env(cmd: &mut Command, domain: u16) {
-    cmd.env("ROS_DOMAIN_ID", domain.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY");
-}
-
 fn log_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("coop_composition_{}_{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    coop_test_support::run_dir("coop_composition", tag)
 }
 
 fn launcher(shape: &str, domain: u16, duration: &str, logs: &Path, timeout_s: u32) -> Command {
@@ -130,34 +106,6 @@ fn wait_child(child: &mut Child, timeout: Duration) -> Option<ExitStatus> {
     let _ = child.kill();
     let _ = child.wait();
     None
-}
-
-fn logs_text(dir: &Path) -> String {
-    let mut s = String::new();
-    if let Ok(rd) = std::fs::read_dir(dir) {
-        for e in rd.flatten() {
-            // the node logs' tails, and whole what the launcher wrote of every thread at a timeout
-            let ext = e
-                .path()
-                .extension()
-                .map(|x| x.to_string_lossy().into_owned());
-            let keep = match ext.as_deref() {
-                Some("log") => 8,
-                Some("threads") => usize::MAX,
-                _ => continue,
-            };
-            {
-                let t = std::fs::read_to_string(e.path()).unwrap_or_default();
-                let tail: Vec<&str> = t.lines().rev().take(keep).collect();
-                s += &format!("--- {}:\n", e.path().display());
-                for l in tail.iter().rev() {
-                    s += l;
-                    s += "\n";
-                }
-            }
-        }
-    }
-    s
 }
 
 fn summary(dir: &Path) -> serde_json::Value {

@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-pub use coop_test_support::{ros_env, venv_python, workspace_root, Proc};
+pub use coop_test_support::{logs_text, ros_env, venv_python, workspace_root, Proc};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 use std::sync::Mutex;
@@ -47,10 +47,7 @@ pub fn bin_dir() -> PathBuf {
 
 /// A fresh log directory for one run.
 pub fn log_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("coop_system_{name}_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("log dir");
-    d
+    coop_test_support::run_dir("coop_system", name)
 }
 
 /// How the suite stops a child still running at the end: SIGINT to its process group, SIGKILL after
@@ -97,27 +94,6 @@ pub fn team_with_env(
         &format!("team.sh --params {params} (domain {domain})"),
         &logs.join("team.sh.log"),
     )
-}
-
-/// Every log of a run, for failure messages.
-pub fn logs_text(dir: &Path) -> String {
-    let mut out = String::new();
-    let mut entries: Vec<_> = std::fs::read_dir(dir)
-        .map(|r| r.filter_map(Result::ok).map(|e| e.path()).collect())
-        .unwrap_or_default();
-    entries.sort();
-    for p in entries {
-        if p.extension().is_some_and(|e| e == "log") {
-            let t = std::fs::read_to_string(&p).unwrap_or_default();
-            let tail: Vec<&str> = t.lines().rev().take(8).collect();
-            out.push_str(&format!("== {}\n", p.display()));
-            for l in tail.into_iter().rev() {
-                out.push_str(l);
-                out.push('\n');
-            }
-        }
-    }
-    out
 }
 
 pub fn read_json(path: &Path) -> serde_json::Value {
