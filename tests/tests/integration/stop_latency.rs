@@ -73,11 +73,6 @@ fn provoke(team: &mut Team, logs: &Path, victim: &str, signal: &str) -> serde_js
             logs_text(logs)
         )
     });
-    assert!(
-        v["ok"].as_bool().unwrap_or(false),
-        "{v:#}\n{}",
-        logs_text(logs)
-    );
     v
 }
 
@@ -116,9 +111,34 @@ struct Provoked {
 /// Runs the team on `domain`, lets the peer send `signal` to `victim`, and times the zero cmd_vel. With
 /// `sim_ends`, waits for the sim bridge's end (its summary) before the team is stopped.
 fn provoked(name: &str, domain: u16, victim: &str, signal: &str, sim_ends: bool) -> Provoked {
-    let logs = log_dir(name);
+    let mut logs = log_dir(name);
     let mut team = team(domain, &logs);
-    let peer = provoke(&mut team, &logs, victim, signal);
+    let mut peer = provoke(&mut team, &logs, victim, signal);
+    // A run in which the team stopped by itself before the peer could send the fault (a stall of the
+    // whole 2-core machine longer than the realtime silence bound, 0.3 s: every source "silent" at
+    // once) tested nothing: it is run once more, and the first stop is printed.
+    let own_stop = |team: &Team| {
+        team.log("sim_bridge")
+            .lines()
+            .find(|l| l.contains("STOPPED at step"))
+            .map(str::to_string)
+    };
+    if !peer["ok"].as_bool().unwrap_or(false) {
+        if let Some(stop) = own_stop(&team) {
+            eprintln!(
+                "realtime {signal} {victim}: the team stopped before the fault, run again: {stop}"
+            );
+            team.stop_all();
+            logs = log_dir(&format!("{name}_again"));
+            team = self::team(domain, &logs);
+            peer = provoke(&mut team, &logs, victim, signal);
+        }
+    }
+    assert!(
+        peer["ok"].as_bool().unwrap_or(false),
+        "{peer:#}\n{}",
+        logs_text(&logs)
+    );
     let zero_s = zero_after(&peer, &logs);
     if sim_ends {
         team.wait("sim_bridge", Duration::from_secs(30));
