@@ -18,6 +18,7 @@ mod rotating_arc;
 mod straight_line;
 #[cfg(test)]
 mod tests;
+mod trapezoid;
 mod waypoints;
 
 pub use figure_eight::FigureEight;

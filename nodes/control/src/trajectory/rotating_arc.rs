@@ -5,52 +5,9 @@ use std::f64::consts::TAU;
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
 
+use super::trapezoid::Trapezoid;
 use super::{Trajectory, TrajectorySample};
 use crate::errors::ControlError;
-
-/// Trapezoidal profile of a path parameter `s` from 0 to 1: constant acceleration `sdd_max` up to
-/// `sd_max`, cruise, and down to rest (triangular when 1 is too short to reach the cruise rate).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Trapezoid {
-    sd_max: f64,
-    sdd_max: f64,
-    t_acc: f64,
-    t_total: f64,
-}
-
-impl Trapezoid {
-    fn new(sd_max: f64, sdd_max: f64) -> Self {
-        if sd_max * sd_max / sdd_max >= 1.0 {
-            let t_acc = (1.0 / sdd_max).sqrt();
-            Trapezoid {
-                sd_max: sdd_max * t_acc,
-                sdd_max,
-                t_acc,
-                t_total: 2.0 * t_acc,
-            }
-        } else {
-            let t_acc = sd_max / sdd_max;
-            Trapezoid {
-                sd_max,
-                sdd_max,
-                t_acc,
-                t_total: 1.0 / sd_max + t_acc,
-            }
-        }
-    }
-    fn s(&self, t: f64) -> (f64, f64, f64) {
-        let t = t.clamp(0.0, self.t_total);
-        let (a, ta, tt) = (self.sdd_max, self.t_acc, self.t_total);
-        if t < ta {
-            (0.5 * a * t * t, a * t, a)
-        } else if t > tt - ta {
-            let u = tt - t;
-            (1.0 - 0.5 * a * u * u, a * u, if t < tt { -a } else { 0.0 })
-        } else {
-            (0.5 * a * ta * ta + self.sd_max * (t - ta), self.sd_max, 0.0)
-        }
-    }
-}
 
 /// A rotating arc: the object turns by `angle` about the vertical (world z) axis through a centre
 /// `radius` to its left (`angle > 0`, counter-clockwise seen from above) or right (`angle < 0`) in its

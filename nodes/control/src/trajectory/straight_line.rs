@@ -3,6 +3,7 @@
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
 
+use super::trapezoid::Trapezoid;
 use super::{Trajectory, TrajectorySample};
 use crate::errors::ControlError;
 
@@ -37,10 +38,7 @@ pub struct StraightLine {
     pub start: Isometry3<f64>,
     dp: Vector3<f64>,
     theta: Vector3<f64>,
-    sd_max: f64,
-    sdd_max: f64,
-    pub(super) t_acc: f64,
-    t_total: f64,
+    pub(super) profile: Trapezoid,
 }
 
 impl StraightLine {
@@ -73,51 +71,29 @@ impl StraightLine {
                 start,
                 dp,
                 theta,
-                sd_max: 0.0,
-                sdd_max: 0.0,
-                t_acc: 0.0,
-                t_total: 0.0,
+                profile: Trapezoid::default(),
             });
         }
         let sd_max = (v_max / l.max(1e-300)).min(w_max / a.max(1e-300));
         let sdd_max = (a_max / l.max(1e-300)).min(alpha_max / a.max(1e-300));
-        let (sd_max, t_acc, t_total) = if sd_max * sd_max / sdd_max >= 1.0 {
-            let t_acc = (1.0 / sdd_max).sqrt();
-            (sdd_max * t_acc, t_acc, 2.0 * t_acc)
-        } else {
-            let t_acc = sd_max / sdd_max;
-            (sd_max, t_acc, 1.0 / sd_max + t_acc)
-        };
         Ok(StraightLine {
             start,
             dp,
             theta,
-            sd_max,
-            sdd_max,
-            t_acc,
-            t_total,
+            profile: Trapezoid::new(sd_max, sdd_max),
         })
     }
     fn s(&self, t: f64) -> (f64, f64, f64) {
-        if self.t_total <= 0.0 {
+        if self.profile.t_total <= 0.0 {
             return (1.0, 0.0, 0.0);
         }
-        let t = t.clamp(0.0, self.t_total);
-        let (a, ta, tt) = (self.sdd_max, self.t_acc, self.t_total);
-        if t < ta {
-            (0.5 * a * t * t, a * t, a)
-        } else if t > tt - ta {
-            let u = tt - t;
-            (1.0 - 0.5 * a * u * u, a * u, if t < tt { -a } else { 0.0 })
-        } else {
-            (0.5 * a * ta * ta + self.sd_max * (t - ta), self.sd_max, 0.0)
-        }
+        self.profile.s(t)
     }
 }
 
 impl Trajectory for StraightLine {
     fn duration(&self) -> f64 {
-        self.t_total
+        self.profile.t_total
     }
     fn sample(&self, t: f64) -> TrajectorySample {
         let (s, sd, sdd) = self.s(t);

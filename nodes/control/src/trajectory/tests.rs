@@ -105,7 +105,7 @@ fn straight_line_profile() {
         assert!(s.twist.fixed_rows::<3>(3).norm() <= 0.3 + 1e-12);
     }
     assert!((vmax - 0.2).abs() < 1e-9);
-    let ta = l.t_acc;
+    let ta = l.profile.t_acc;
     check_derivatives(&l, &[ta, l.duration() - ta]);
     // triangular profile for a short move
     let c = Isometry3::translation(0.01, 0.0, 0.0);
