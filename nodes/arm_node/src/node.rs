@@ -186,6 +186,12 @@ impl ArmNode {
         if self.old_step(k)? {
             return Ok(());
         }
+        if self.steps.has_joint_state(k) {
+            // the sim bridge resends the step this arm waits for: what the wait may lack is the
+            // coordinator's ee_compensation(k-1), which needs this arm's ee_pose(k-1); its outputs of the
+            // last computed step go again (a lost ee_pose(k-1) would otherwise stall the team for good)
+            self.outputs.republish()?;
+        }
         self.steps.insert_joint_state(k, q);
         // x_i is FK of the measured q: published at once, so the coordinator need not wait for the step
         let x = self.control.ee_pose(&q);

@@ -242,6 +242,12 @@ impl Steps {
         }
     }
 
+    /// Whether the joint state of step `k` is buffered already: a second one is the sim bridge's resend
+    /// of the step this arm waits for.
+    pub fn has_joint_state(&self, k: i64) -> bool {
+        self.js.contains(k)
+    }
+
     /// Buffers the joint positions of a new step.
     pub fn insert_joint_state(&mut self, k: i64, q: [f64; ARM_DOF]) {
         self.js.insert(k, q);

@@ -496,6 +496,12 @@ impl BaseCoordinatorNode {
             Some(k) => k,
             None => return Ok(false),
         };
+        // lockstep: every step in turn (the sim bridge's step k+1 waits for this step's cmd_vel): a step
+        // whose pose was lost waits for the arms' resend instead of being skipped by a newer one;
+        // realtime: the newest complete step supersedes an incomplete older one
+        if self.mode == Mode::Lockstep && last.is_some_and(|l| k != l + 1) {
+            return Ok(false);
+        }
         let (pl, pr) = (
             self.rings[0].get(k).expect("checked"),
             self.rings[1].get(k).expect("checked"),

@@ -149,8 +149,10 @@ fn lockstep_is_deterministic() {
     assert_eq!(ta, tb, "object traces differ");
 
     // The same run with samples lost past DDS's repair (link faults where each node takes the topic):
-    // the platforms' cmd_vel and ee_compensation, which step k needs from step k-1. The sim bridge's
-    // resend brings every one back (the coordinator resends k-1 with k), and the result is the same.
+    // the platforms' cmd_vel and ee_compensation, which step k needs from step k-1, and the arms' ee_pose
+    // they are computed from. The sim bridge's resend brings every one back (the coordinator resends
+    // k-1 with k; an arm resent the step it waits for resends its last step's outputs), and the result
+    // is the same.
     let c = log_dir("det_lossy");
     let mut g = team_with_env(
         "params/paper_unbiased.yaml",
@@ -161,7 +163,7 @@ fn lockstep_is_deterministic() {
         &[
             (
                 "COOP_LINK_FAULTS",
-                "/platform*/cmd_vel:loss=0.005;/platform*/ee_compensation:loss=0.005",
+                "/platform*/cmd_vel:loss=0.005;/platform*/ee_compensation:loss=0.005;/arm*/ee_pose:loss=0.005",
             ),
             ("COOP_LINK_FAULTS_SEED", "3"),
         ],
