@@ -2,15 +2,14 @@
 //! `nodes/base_coordinator_node/parameters.yaml` ([`crate::parameters_generated`]); the cross-parameter
 //! rules are the validator below.
 
-use coop_lockstep::Mode;
 use coop_runtime::params::ParamView;
 use coop_runtime::NodeBuilder;
 
 pub use crate::parameters_generated::Params;
 
 fn check(v: &ParamView<'_>) -> Result<(), String> {
+    // `mode` is the schema's one_of<>: the runtime refuses another value before this runs
     let p = Params::from_view(v)?;
-    Mode::parse(&p.mode)?;
     let a = &p.arms;
     if !(a.len() == 2 && a.iter().all(|s| !s.is_empty()) && a[0] != a[1]) {
         return Err(format!(

@@ -2,7 +2,6 @@
 //! `nodes/object_trajectory_node/parameters.yaml` ([`crate::parameters_generated`]); the validator
 //! builds the whole trajectory to check a change.
 
-use coop_lockstep::Mode;
 use coop_runtime::params::ParamView;
 use coop_runtime::NodeBuilder;
 
@@ -10,8 +9,8 @@ pub use crate::parameters_generated::Params;
 use crate::trajectory_params::build_trajectory;
 
 fn check(v: &ParamView<'_>) -> Result<(), String> {
+    // `mode` is the schema's one_of<>: the runtime refuses another value before this runs
     let p = Params::from_view(v)?;
-    Mode::parse(&p.mode)?;
     build_trajectory(&p).map(|_| ())
 }
 

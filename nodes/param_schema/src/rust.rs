@@ -24,7 +24,7 @@ fn tree(schema: &Schema) -> Group<'_> {
     for p in &schema.params {
         let parts: Vec<&str> = p.name.split('.').collect();
         let mut g = &mut root;
-        for (i, part) in parts[..parts.len() - 1].iter().enumerate() {
+        for i in 0..parts.len() - 1 {
             let path = parts[..=i].join(".");
             let pos = g
                 .items
@@ -33,7 +33,6 @@ fn tree(schema: &Schema) -> Group<'_> {
             let pos = match pos {
                 Some(pos) => pos,
                 None => {
-                    let _ = part;
                     g.items.push(Item::Group(Group {
                         path,
                         items: vec![],

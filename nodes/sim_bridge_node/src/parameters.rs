@@ -2,15 +2,14 @@
 //! `nodes/sim_bridge_node/parameters.yaml` ([`crate::parameters_generated`]); the cross-parameter rules
 //! are the validator below.
 
-use coop_lockstep::Mode;
 use coop_runtime::params::ParamView;
 use coop_runtime::NodeBuilder;
 
 pub use crate::parameters_generated::Params;
 
 fn validate(v: &ParamView) -> Result<(), String> {
+    // `mode` is the schema's one_of<>: the runtime refuses another value before this runs
     let p = Params::from_view(v)?;
-    Mode::parse(&p.mode)?;
     if p.team.arms.is_empty() {
         return Err("team.arms must name at least one arm".into());
     }
