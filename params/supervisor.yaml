@@ -10,6 +10,11 @@
     ts: 0.001
     # team.arms: [] (string_array): Arm namespaces, in arm_id order (the team the supervisor watches)
     # team.platforms: [] (string_array): Platform namespaces (their base coordinators' cmd_vel are watched)
+    recorder:
+      # Lockstep: a recorder process over DDS to wait for (its fully qualified name, /recorder): the hardware holds step 0 until its <node>/status holds every step topic of the team from the first message; empty: wait for none
+      node: ""
+      # Lockstep: wait at most this long (wall) for recorder.node, then start with a warning (its summary counts what the bag lacks), s
+      timeout: 10.0
     # Task time after the start t_s at which the team is STOPPED with 'duration reached' (the hardware's /clock decides), s; 0 = forever
     duration: 0.0
     # Start time t_s of the trajectory after the RUNNING step, s (at least 20 steps)

@@ -28,6 +28,19 @@ supervisor:
       default_value: []
       read_only: true
       description: "Platform namespaces (their base coordinators' cmd_vel are watched)"
+  recorder:
+    node:
+      type: string
+      default_value: ""
+      read_only: true
+      description: "Lockstep: a recorder process over DDS to wait for (its fully qualified name, /recorder): the hardware holds step 0 until its <node>/status holds every step topic of the team from the first message; empty: wait for none"
+    timeout:
+      type: double
+      default_value: 10.0
+      read_only: true
+      description: "Lockstep: wait at most this long (wall) for recorder.node, then start with a warning (its summary counts what the bag lacks), s"
+      validation:
+        bounds<>: [0.0, 3600.0]
   duration:
     type: double
     default_value: 0.0

@@ -146,13 +146,19 @@ fn run_shape_recorded(
         String::from_utf8_lossy(&out.stderr),
         logs_text(&logs)
     );
-    let counts = record.then(|| {
-        let p = logs.join("record_summary.json");
+    let read = |name: &str| -> serde_json::Value {
+        let p = logs.join(name);
         serde_json::from_str(
             &std::fs::read_to_string(&p)
                 .unwrap_or_else(|e| panic!("{}: {e}\n{}", p.display(), logs_text(&logs))),
         )
         .unwrap()
+    };
+    // the recorder's counts, with the supervisor's wait for it
+    let counts = record.then(|| {
+        let mut c = read("record_summary.json");
+        c["recorder_wait"] = read("supervisor_summary.json")["recorder_wait"].clone();
+        c
     });
     (summary(&logs), counts)
 }
@@ -279,44 +285,37 @@ fn lockstep_results_are_bit_identical_in_every_shape() {
             if *shape == "team" { "container" } else { "dds" }
         );
         // In memory nothing can be lost. A recorder process over DDS is a late joiner, as `ros2 bag record`
-        // is: it subscribes to a topic once it has discovered it, and what a writer wrote before the
-        // recorder's reader matched is not delivered (volatile). Those are counted apart (before_join,
-        // from each writer's sequence numbers); after it joined, nothing may be lost, and the bag holds
-        // every step from the first one it has on (a gap is a loss).
+        // is: it subscribes to a topic once it has discovered it. The supervisor holds the hardware at
+        // step 0 until the recorder holds every step topic from its first message (recorder.node, set
+        // by the launchers), the writers' transient-local history bringing what they wrote before it
+        // matched: so nothing may be missing in any shape, and the bag holds every step from step 0.
         let missing = c["missing"].as_u64().unwrap();
+        assert_eq!(
+            missing, 0,
+            "shape {shape}: messages missing from the bag: {c}"
+        );
         if *shape == "team" {
-            assert_eq!(
-                missing, 0,
-                "shape {shape}: messages missing from the bag: {c}"
-            );
             continue;
         }
         let bag = bag_steps(&c["bag"]);
-        let mut late = vec![];
         for t in c["topics"].as_array().unwrap() {
             let name = t["topic"].as_str().unwrap();
-            assert_eq!(
-                t["lost_after_join"], 0,
-                "shape {shape}: {name} lost messages after the recorder joined: {t}"
-            );
-            assert_eq!(t["missing"], t["before_join"], "shape {shape}: {name}: {t}");
+            assert_eq!(t["missing"], 0, "shape {shape}: {name}: {t}");
             if STEP_TOPICS.iter().any(|r| name.ends_with(r)) {
                 let held = bag.get(name).cloned().unwrap_or_default();
-                let first = *held
-                    .first()
-                    .unwrap_or_else(|| panic!("shape {shape}: {name} not in the bag"));
-                let lacking: Vec<u64> = (first..*steps).filter(|k| !held.contains(k)).collect();
+                let lacking: Vec<u64> = (0..*steps).filter(|k| !held.contains(k)).collect();
                 assert!(
                     lacking.is_empty(),
                     "shape {shape}: {name}: steps {lacking:?} are not in the bag ({steps} steps): {t}"
                 );
-                late.push(format!("{name} from step {first}"));
             }
         }
-        eprintln!(
-            "shape {shape}: every message after the recorder joined is in the bag; {}",
-            late.join(", ")
+        assert_eq!(
+            c["recorder_wait"]["outcome"], "held every step topic from the first message",
+            "shape {shape}: {}",
+            c["recorder_wait"]
         );
+        eprintln!("shape {shape}: every step of every step topic is in the bag, from step 0");
     }
     let reference = fingerprint(&runs[0].1);
     assert_eq!(reference["stop_reason"], "duration reached");

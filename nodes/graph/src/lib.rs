@@ -6,6 +6,7 @@
 //! types in the integration tests of the node crates.
 
 pub mod frames;
+pub mod recorder_status;
 pub mod topics;
 
 pub use topics::{Qos, TopicSpec, TOPICS};

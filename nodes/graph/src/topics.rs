@@ -16,7 +16,9 @@ impl Qos {
     pub fn as_str(self) -> &'static str {
         match self {
             Qos::SensorData => "sensor data (best effort, depth 5)",
-            Qos::Reliable => "reliable (depth 10)",
+            Qos::Reliable => {
+                "reliable (depth 10; the writer keeps a history for late joiners that ask for it)"
+            }
             Qos::Latched => "latched (reliable, transient local, depth 1)",
         }
     }
@@ -45,6 +47,8 @@ pub const TEAM_STATUS: &str = "/team/status";
 pub const TEAM_RESUME: &str = "/team/resume";
 pub const DIAGNOSTICS: &str = "/diagnostics";
 pub const TF: &str = "/tf";
+/// The default recorder node's status ([`crate::recorder_status::status_topic`] of `/recorder`).
+pub const RECORDER_STATUS: &str = "/recorder/status";
 
 /// `/{arm}/joint_states`
 pub fn joint_states(arm: &str) -> String {
@@ -228,6 +232,14 @@ pub const TOPICS: &[TopicSpec] = &[
         subscribers: "anyone (rqt_runtime_monitor, Foxglove)",
         qos: Qos::Reliable,
         content: "1 Hz: dropped inputs per topic and reason, holding / fault state",
+    },
+    TopicSpec {
+        name: RECORDER_STATUS,
+        type_name: "diagnostic_msgs/msg/DiagnosticArray",
+        publisher: "recorder_node (a recorder process over DDS)",
+        subscribers: "supervisor (`recorder.node` set)",
+        qos: Qos::Latched,
+        content: "per recorded topic: no message yet, from the first message, or how many are missing (`coop_graph::recorder_status`)",
     },
 ];
 

@@ -14,6 +14,8 @@
 //!   memory from the container's recording tap, counted, lossless in lockstep.
 //! - [`recorder`]: the poll/discovery loop and the writer thread (the DDS side never waits on
 //!   the disk).
+//! - [`status`]: `<node>/status`, what the bag holds of each topic (a lockstep team's supervisor
+//!   can wait for it before the hardware leaves step 0).
 //!
 //! Topics of types neither coop_msgs nor `msg_paths` define are reported and skipped.
 
@@ -27,6 +29,7 @@ pub mod errors;
 pub mod node;
 pub mod raw;
 pub mod recorder;
+pub mod status;
 pub mod summary;
 
 pub use component::ContainerRecorder;

@@ -13,6 +13,8 @@ use ros2_client::{Context, NodeName, NodeOptions};
 use crate::config::{declarations, short_form_rules, RecorderConfig, DEFAULT_NAME};
 use crate::errors::RecorderError;
 use crate::recorder::{LogFn, RecordSummary, Recorder};
+use crate::status::StatusPublisher;
+use coop_msgs::diagnostic_msgs::DiagnosticArray;
 
 /// A stderr logger in the rcutils console format `[LEVEL] [secs.nanos] [logger]: text`.
 pub fn stderr_logger(logger: String) -> LogFn {
@@ -70,7 +72,7 @@ pub fn run_node(args: RosArgs) -> Result<RecordSummary, RecorderError> {
     let ctx = Context::from_domain_participant(dp.clone()).map_err(RecorderError::dds)?;
     let node_name = NodeName::new(&ns, &name).map_err(RecorderError::dds)?;
     // the node makes the recorder visible in the ROS graph (`ros2 node list`)
-    let _node = ctx
+    let mut node = ctx
         .new_node(
             node_name,
             NodeOptions::new()
@@ -78,11 +80,34 @@ pub fn run_node(args: RosArgs) -> Result<RecordSummary, RecorderError> {
                 .start_parameter_services(false),
         )
         .map_err(RecorderError::dds)?;
+    let status = status_publisher(&mut node, &names::fully_qualified(&ns, &name))?;
     let dir = config.output.clone();
     let summary_file = config.summary_file.clone();
-    let recorder = Recorder::new(config, dp, shutdown.clone(), Arc::clone(&log))?;
+    let recorder =
+        Recorder::new(config, dp, shutdown.clone(), Arc::clone(&log))?.with_status(status);
     let summary = recorder.run(&shutdown)?;
     log("INFO", summary.report(&dir).trim_end());
     summary.write_json(summary_file.as_deref(), &dir, "dds")?;
     Ok(summary)
+}
+
+/// The latched `<node>/status` publisher ([`crate::status`]).
+fn status_publisher(
+    node: &mut ros2_client::Node,
+    fqn: &str,
+) -> Result<StatusPublisher, RecorderError> {
+    let topic = coop_graph::recorder_status::status_topic(fqn);
+    let name = ros2_client::Name::parse(&topic).map_err(RecorderError::dds)?;
+    let qos = coop_runtime::qos::latched();
+    let t = node
+        .create_topic(
+            &name,
+            ros2_client::MessageTypeName::new("diagnostic_msgs", "DiagnosticArray"),
+            &qos,
+        )
+        .map_err(RecorderError::dds)?;
+    let p = node
+        .create_publisher::<DiagnosticArray>(&t, Some(qos))
+        .map_err(RecorderError::dds)?;
+    Ok(StatusPublisher::new(p, fqn))
 }

@@ -31,7 +31,9 @@ use crate::definitions::Definitions;
 use crate::discovery::{dds_topic_name, offered_profile, ros_topic_name, ros_type_name, ReaderQos};
 use crate::errors::RecorderError;
 use crate::raw::{RawAdapter, RawSample};
+use crate::status::StatusPublisher;
 pub use crate::summary::{loss_entries, RecordSummary, SkippedTopic, TopicSummary};
+use coop_graph::recorder_status::Held;
 
 /// A line of the recorder's log (level, text). The node binary prints them on stderr.
 pub type LogFn = Arc<dyn Fn(&str, &str) + Send + Sync>;
@@ -72,6 +74,17 @@ struct ReaderSlot {
     missed_before_first: u64,
 }
 
+impl ReaderSlot {
+    /// What the bag holds of this topic so far.
+    fn held(&self) -> Held {
+        match (self.received, self.missed + self.missed_before_first) {
+            (0, _) => Held::NoMessageYet,
+            (_, 0) => Held::FromFirst,
+            (_, n) => Held::Missing(n),
+        }
+    }
+}
+
 /// What discovery shows of one topic: DDS type names, (writer, offered QoS) pairs.
 type SeenTopic = (Vec<String>, Vec<(GUID, QosProfile)>);
 
@@ -98,6 +111,7 @@ pub struct Recorder {
     warned: HashSet<String>,
     log: LogFn,
     max_backlog: usize,
+    status: Option<StatusPublisher>,
 }
 
 fn writer_loop(
@@ -204,7 +218,21 @@ impl Recorder {
             warned: HashSet::new(),
             log,
             max_backlog: 0,
+            status: None,
         })
+    }
+
+    /// Publishes what the recorder holds of each topic on `status` when it changes
+    /// ([`crate::status`]).
+    pub fn with_status(mut self, status: StatusPublisher) -> Recorder {
+        self.status = Some(status);
+        self
+    }
+
+    fn publish_status(&mut self) {
+        if let Some(s) = self.status.as_mut() {
+            s.publish_if_due(self.readers.iter().map(|r| (r.topic.as_str(), r.held())));
+        }
     }
 
     fn info(&self, msg: &str) {
@@ -250,6 +278,7 @@ impl Recorder {
                     self.drain(i);
                 }
             }
+            self.publish_status();
         }
         // last samples already in the readers' caches
         for i in 0..self.readers.len() {
@@ -326,6 +355,7 @@ impl Recorder {
         let r = &mut self.readers[i];
         r.reader.drain_read_notifications();
         let mut errors = 0;
+        let mut status_changed = false;
         loop {
             match r.reader.try_take_one() {
                 Ok(Some(dcc)) => {
@@ -337,9 +367,15 @@ impl Recorder {
                         .unwrap_or(log_ns);
                     let sn = i64::from(dcc.sequence_number);
                     match r.last_sn.insert(dcc.writer_guid, sn) {
-                        Some(last) if sn > last + 1 => r.missed += (sn - last - 1) as u64,
+                        Some(last) if sn > last + 1 => {
+                            r.missed += (sn - last - 1) as u64;
+                            status_changed = true;
+                        }
                         Some(_) => {}
-                        None => r.missed_before_first += (sn - 1).max(0) as u64,
+                        None => {
+                            r.missed_before_first += (sn - 1).max(0) as u64;
+                            status_changed = true;
+                        }
                     }
                     let data = dcc.into_value().0;
                     r.received += 1;
@@ -371,6 +407,11 @@ impl Recorder {
             }
         }
         self.max_backlog = self.max_backlog.max(tx.len());
+        if status_changed {
+            if let Some(s) = self.status.as_mut() {
+                s.mark();
+            }
+        }
     }
 
     /// Looks at the discovered writers: subscribes to new selected topics, warns about
@@ -464,6 +505,9 @@ impl Recorder {
                 writers.len(),
                 def.source
             ));
+            if let Some(s) = self.status.as_mut() {
+                s.mark();
+            }
             self.readers.push(ReaderSlot {
                 topic: name,
                 type_name,

@@ -403,7 +403,7 @@ impl NodeHandle {
         let t = self.dds_topic::<T>(&mut rn, &resolved, &qos)?;
         let transient_local = qos.durability == ros2_client::qos::Durability::TransientLocal;
         let dds = rn
-            .create_publisher::<T>(&t, Some(qos))
+            .create_publisher::<T>(&t, Some(crate::qos::offered(&qos)))
             .map_err(RuntimeError::dds)?;
         let remote = self
             .inner

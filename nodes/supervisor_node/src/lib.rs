@@ -26,6 +26,7 @@ pub mod node;
 pub mod parameters;
 #[rustfmt::skip]
 pub mod parameters_generated;
+pub mod recorder_wait;
 pub mod start_gate;
 pub mod watchdog;
 

@@ -15,11 +15,12 @@ use coop_msgs::rosgraph_msgs::Clock;
 use coop_msgs::std_msgs::{Header, String as StringMsg};
 use coop_msgs::trajectory_msgs::JointTrajectory;
 use coop_runtime::{
-    log_error, log_info, log_throttle, log_warn, qos, LogLevel, NodeHandle, Publisher, Spin,
-    Subscription, Turn,
+    log_error, log_info, log_throttle, log_throttle_wall, log_warn, qos, LogLevel, NodeHandle,
+    Publisher, Spin, Subscription, Turn,
 };
 
 use crate::force_limit::{ForceLimit, Magnitudes};
+use crate::recorder_wait::{step_topics, RecorderWait, Verdict};
 use crate::start_gate::{Gate, StartGate};
 use crate::watchdog::{arms_of, SourceKind, Watchdog};
 use crate::NodeError;
@@ -93,6 +94,9 @@ pub struct Supervisor {
     refs_complete_at: Option<Instant>,
     /// Internal wrench messages dropped for a non-finite value.
     non_finite_internal: u64,
+    /// Lockstep: the recorder the start waits for (`recorder.node`).
+    recorder: RecorderWait,
+    platforms: Vec<String>,
 }
 
 impl Spin for Supervisor {
@@ -144,6 +148,11 @@ impl Supervisor {
         let sub_internal = node.subscription(topics::OBJECT_INTERNAL_WRENCH, rel.clone())?;
         let sub_resume = node.subscription(topics::TEAM_RESUME, rel)?;
         let pub_status = node.publisher(topics::TEAM_STATUS, qos::latched())?;
+        let recorder = RecorderWait::new(
+            &node,
+            &p.recorder.node,
+            Duration::from_secs_f64(p.recorder.timeout),
+        )?;
         let bound = silence_timeout(mode, p.stale_stop_timeout);
         let start_delay = p.start_delay;
         let n = arms.len();
@@ -198,6 +207,8 @@ impl Supervisor {
             internal_heard: false,
             refs_complete_at: None,
             non_finite_internal: 0,
+            recorder,
+            platforms,
             arms,
             sub_refs,
             sub_cmds,
@@ -252,6 +263,7 @@ impl Supervisor {
                 "best_share": self.gate.best_share,
             },
             "internal_wrench_heard": self.internal_heard,
+            "recorder_wait": self.recorder.summary(),
             "internal_wrench_non_finite_dropped": self.non_finite_internal,
             "peak_live_internal_force": self.force.peak_force,
             "internal_force_limit": self.force.force_limit,
@@ -269,7 +281,7 @@ impl Supervisor {
 
     /// Takes every queued input; true if anything arrived.
     fn drain(&mut self, now: Instant) -> Result<bool, NodeError> {
-        let mut any = false;
+        let mut any = self.recorder.drain();
         for i in 0..self.sub_refs.len() {
             while let Some(m) = self.sub_refs[i].try_recv() {
                 let k = self.clock.step_of_time(&m.header.stamp);
@@ -390,7 +402,7 @@ impl Supervisor {
                 let since = *self.refs_complete_at.get_or_insert(now);
                 let force_check = self.force.force_limit > 0.0 || self.force.torque_limit > 0.0;
                 let waited = now.saturating_duration_since(since) >= INTERNAL_WRENCH_WAIT;
-                if self.internal_heard || !force_check || waited {
+                if (self.internal_heard || !force_check || waited) && self.recorder_allows(now) {
                     if force_check && !self.internal_heard {
                         log_warn!(
                             self.node.logger(),
@@ -423,6 +435,28 @@ impl Supervisor {
             _ => {}
         }
         Ok(())
+    }
+
+    /// Lockstep: whether the recorder the start waits for holds every step topic (or is waited for no
+    /// longer: a warning says why).
+    fn recorder_allows(&mut self, now: Instant) -> bool {
+        let required = step_topics(&self.arms, &self.platforms, self.internal_heard);
+        match self.recorder.verdict(&required, now) {
+            Verdict::Wait => {
+                log_throttle_wall!(
+                    self.node.logger(),
+                    LogLevel::Info,
+                    Duration::from_secs(1),
+                    "holding step 0 for the recorder: it does not hold every step topic from the first message yet"
+                );
+                false
+            }
+            Verdict::Start => true,
+            Verdict::StartWithout(why) => {
+                log_warn!(self.node.logger(), "{why}; the team starts");
+                true
+            }
+        }
     }
 
     /// RUNNING with the trajectory starting at step `s`.

@@ -16,6 +16,8 @@ pub fn declarations() -> Vec<Param> {
         Param::f64("ts", 0.001).range(1e-5, 0.1, 0.0).read_only().description("Step Ts, s (same in every node)"),
         Param::string_array("team.arms", &[]).read_only().description("Arm namespaces, in arm_id order (the team the supervisor watches)"),
         Param::string_array("team.platforms", &[]).read_only().description("Platform namespaces (their base coordinators' cmd_vel are watched)"),
+        Param::string("recorder.node", "").read_only().description("Lockstep: a recorder process over DDS to wait for (its fully qualified name, /recorder): the hardware holds step 0 until its <node>/status holds every step topic of the team from the first message; empty: wait for none"),
+        Param::f64("recorder.timeout", 10.0).range(0.0, 3600.0, 0.0).read_only().description("Lockstep: wait at most this long (wall) for recorder.node, then start with a warning (its summary counts what the bag lacks), s"),
         Param::f64("duration", 0.0).range(0.0, 10000000.0, 0.0).read_only().description("Task time after the start t_s at which the team is STOPPED with 'duration reached' (the hardware's /clock decides), s; 0 = forever"),
         Param::f64("start_delay", 0.05).range(0.0, 3600.0, 0.0).read_only().description("Start time t_s of the trajectory after the RUNNING step, s (at least 20 steps)"),
         Param::f64("stale_stop_timeout", 0.0).range(0.0, 3600.0, 0.0).description("Stop the team (controlled stop) when a node (an arm's references, a coordinator's cmd_vel, the trajectory, the hardware's /clock) is silent this long (wall), s; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)"),
@@ -42,6 +44,8 @@ pub struct Params {
     pub ts: f64,
     /// The group `team`.
     pub team: Team,
+    /// The group `recorder`.
+    pub recorder: Recorder,
     /// `duration` (double, read-only): Task time after the start t_s at which the team is STOPPED with 'duration reached' (the hardware's /clock decides), s; 0 = forever
     pub duration: f64,
     /// `start_delay` (double, read-only): Start time t_s of the trajectory after the RUNNING step, s (at least 20 steps)
@@ -71,6 +75,15 @@ pub struct Team {
     pub platforms: Vec<String>,
 }
 
+/// The parameters `recorder.*`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recorder {
+    /// `recorder.node` (string, read-only): Lockstep: a recorder process over DDS to wait for (its fully qualified name, /recorder): the hardware holds step 0 until its <node>/status holds every step topic of the team from the first message; empty: wait for none
+    pub node: String,
+    /// `recorder.timeout` (double, read-only): Lockstep: wait at most this long (wall) for recorder.node, then start with a warning (its summary counts what the bag lacks), s
+    pub timeout: f64,
+}
+
 impl Default for Params {
     fn default() -> Params {
         Params {
@@ -79,6 +92,10 @@ impl Default for Params {
             team: Team {
                 arms: vec![],
                 platforms: vec![],
+            },
+            recorder: Recorder {
+                node: "".to_string(),
+                timeout: 10.0,
             },
             duration: 0.0,
             start_delay: 0.05,
@@ -103,6 +120,10 @@ impl Params {
             team: Team {
                 arms: r.read("team.arms")?,
                 platforms: r.read("team.platforms")?,
+            },
+            recorder: Recorder {
+                node: r.read("recorder.node")?,
+                timeout: r.read("recorder.timeout")?,
             },
             duration: r.read("duration")?,
             start_delay: r.read("start_delay")?,

@@ -137,7 +137,7 @@ fn round_trip_with_coop_runtime_publishers() {
         rec.wait_for_logs(
             &[
                 "subscribed to /team/status [coop_msgs/msg/TeamStatus] (reliable, transient local",
-                "subscribed to /arm1/wrench [geometry_msgs/msg/WrenchStamped] (reliable, volatile",
+                "subscribed to /arm1/wrench [geometry_msgs/msg/WrenchStamped] (reliable, transient local",
                 "subscribed to /arm1/joint_reference",
                 "subscribed to /tf [tf2_msgs/msg/TFMessage]",
                 "subscribed to /clock [rosgraph_msgs/msg/Clock] (best effort",
@@ -174,7 +174,7 @@ fn round_trip_with_coop_runtime_publishers() {
     assert!(
         log.contains(&format!(
             "/arm1/wrench [geometry_msgs/msg/WrenchStamped]: {n} messages of {n} published, 0 missing ({n} received"
-        )) && log.contains("0 errors, 0 missed; reader reliable, volatile"),
+        )) && log.contains("0 errors, 0 missed; reader reliable, transient local"),
         "per-topic counts at the end: {log}"
     );
     // the same counts in the summary file (publishers counted by their DDS sequence numbers) and
@@ -212,9 +212,9 @@ fn round_trip_with_coop_runtime_publishers() {
     let expected = json!({
         "topics": {
             "/team/status": topic_spec(&[st], "exact", "reliable", "transient_local"),
-            "/arm1/wrench": topic_spec(&ws, "exact", "reliable", "volatile"),
-            "/arm1/joint_reference": topic_spec(&js, "exact", "reliable", "volatile"),
-            "/tf": topic_spec(&tfs, "exact", "reliable", "volatile"),
+            "/arm1/wrench": topic_spec(&ws, "exact", "reliable", "transient_local"),
+            "/arm1/joint_reference": topic_spec(&js, "exact", "reliable", "transient_local"),
+            "/tf": topic_spec(&tfs, "exact", "reliable", "transient_local"),
             "/clock": topic_spec(&clocks, "subset", "best_effort", "volatile"),
         },
         "absent": ["/never/published"],
@@ -393,7 +393,7 @@ fn sigterm_mid_run_leaves_a_valid_bag() {
     let res = check_bag(
         "full",
         &bag,
-        &json!({"topics": {"/arm2/wrench": topic_spec(&sent, "prefix", "reliable", "volatile")}}),
+        &json!({"topics": {"/arm2/wrench": topic_spec(&sent, "prefix", "reliable", "transient_local")}}),
     );
     assert_ok(&res, &log);
     let n = res["counts"]["/arm2/wrench"].as_u64().unwrap();
@@ -429,7 +429,7 @@ fn sigkill_leaves_flushed_chunks_readable() {
         bag.file_name().unwrap().to_str().unwrap()
     ));
     let want =
-        json!({"topics": {"/arm3/wrench": topic_spec(&sent, "exact", "reliable", "volatile")}});
+        json!({"topics": {"/arm3/wrench": topic_spec(&sent, "exact", "reliable", "transient_local")}});
     // kill once the flushed chunks hold every message (the flush interval is 1 s; a loaded
     // machine may take longer to deliver and flush them: wait for it, not for a fixed time)
     let deadline = Instant::now() + Duration::from_secs(60);
