@@ -52,3 +52,13 @@
     cmd_vel_timeout: 0.5
     # Wait before exit so reliable readers get the last messages, s
     linger: 0.5
+    fault_injection:
+      wrench_spike:
+        # Test fault: the arm (one of team.arms) whose measured wrench gets a force spike, as a struck or glitching F/T sensor gives one; the world's true forces are untouched; empty: none
+        arm: ""
+        # Test fault: the spike begins this long after the trajectory start t_s (simulated time), s
+        start: 1.0
+        # Test fault: how long the spike lasts (simulated time), s
+        duration: 0.02
+        # Test fault: the force [fx, fy, fz] added to the arm's measured force during the spike (sensor frame), N
+        force: [100.0, 0.0, 0.0]

@@ -154,3 +154,29 @@ sim_bridge:
     description: "Wait before exit so reliable readers get the last messages, s"
     validation:
       bounds<>: [0.0, 10.0]
+  fault_injection:
+    wrench_spike:
+      arm:
+        type: string
+        default_value: ""
+        read_only: true
+        description: "Test fault: the arm (one of team.arms) whose measured wrench gets a force spike, as a struck or glitching F/T sensor gives one; the world's true forces are untouched; empty: none"
+      start:
+        type: double
+        default_value: 1.0
+        read_only: true
+        description: "Test fault: the spike begins this long after the trajectory start t_s (simulated time), s"
+        validation:
+          bounds<>: [0.0, 1000000.0]
+      duration:
+        type: double
+        default_value: 0.02
+        read_only: true
+        description: "Test fault: how long the spike lasts (simulated time), s"
+        validation:
+          bounds<>: [0.001, 60.0]
+      force:
+        type: double_array
+        default_value: [100.0, 0.0, 0.0]
+        read_only: true
+        description: "Test fault: the force [fx, fy, fz] added to the arm's measured force during the spike (sensor frame), N"

@@ -46,6 +46,7 @@ pub mod parameters_generated;
 mod realtime;
 pub mod safety;
 pub mod setup;
+pub mod spike;
 pub mod stepping;
 mod stop;
 pub mod summary;
@@ -229,7 +230,11 @@ impl SimBridge {
             pub_descriptions.push(publ);
         }
         let mut world = world;
-        let outputs = Outputs::new(&mut world, &arms, &platforms, &robots);
+        let mut outputs = Outputs::new(&mut world, &arms, &platforms, &robots);
+        outputs.spike = spike::WrenchSpike::from_params(&p).map_err(|reason| NodeError::Param {
+            param: "fault_injection.wrench_spike".into(),
+            reason,
+        })?;
         let joint_names = (0..world.num_arms())
             .map(|i| world.joint_names(i).to_vec())
             .collect();

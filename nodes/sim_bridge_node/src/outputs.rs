@@ -32,6 +32,8 @@ enum TfSource {
 
 /// Every message the bridge publishes per step, plus the run summary.
 pub struct Outputs {
+    /// A test's force spike on one arm's measured wrench ([`crate::spike`]), added in [`Outputs::fill`].
+    pub spike: Option<crate::spike::WrenchSpike>,
     pub clock: Clock,
     pub joint_states: Vec<JointState>,
     pub wrenches: Vec<WrenchStamped>,
@@ -172,6 +174,7 @@ impl Outputs {
             src.push(TfSource::Grasp(i));
         }
         Outputs {
+            spike: None,
             clock: Clock::default(),
             joint_states,
             wrenches,
@@ -212,6 +215,11 @@ impl Outputs {
             w.wrench.torque.x = h[3];
             w.wrench.torque.y = h[4];
             w.wrench.torque.z = h[5];
+            if let Some(f) = self.spike.as_ref().and_then(|s| s.force_at(i, k)) {
+                w.wrench.force.x += f[0];
+                w.wrench.force.y += f[1];
+                w.wrench.force.z += f[2];
+            }
         }
         for (kk, o) in self.odoms.iter_mut().enumerate() {
             o.header.stamp = stamp.clone();

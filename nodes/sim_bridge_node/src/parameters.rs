@@ -13,6 +13,7 @@ fn validate(v: &ParamView) -> Result<(), String> {
     if p.team.arms.is_empty() {
         return Err("team.arms must name at least one arm".into());
     }
+    crate::spike::WrenchSpike::from_params(&p)?;
     Ok(())
 }
 

@@ -40,6 +40,10 @@ pub fn declarations() -> Vec<Param> {
         Param::f64("fault_hold_time", 3.0).range(0.0, 1000000.0, 0.0).description("After a fault stop, once the controlled stop holds the references: wait this wall time for the supervisor to resume (RUNNING), then end the run (exit 3), s"),
         Param::f64("cmd_vel_timeout", 0.5).range(0.001, 60.0, 0.0).description("Realtime: a platform whose newest cmd_vel is older than this (wall) is commanded zero, as ros2_control's mobile-base controllers do (their default cmd_vel_timeout: 0.5 s), s"),
         Param::f64("linger", 0.5).range(0.0, 10.0, 0.0).description("Wait before exit so reliable readers get the last messages, s"),
+        Param::string("fault_injection.wrench_spike.arm", "").read_only().description("Test fault: the arm (one of team.arms) whose measured wrench gets a force spike, as a struck or glitching F/T sensor gives one; the world's true forces are untouched; empty: none"),
+        Param::f64("fault_injection.wrench_spike.start", 1.0).range(0.0, 1000000.0, 0.0).read_only().description("Test fault: the spike begins this long after the trajectory start t_s (simulated time), s"),
+        Param::f64("fault_injection.wrench_spike.duration", 0.02).range(0.001, 60.0, 0.0).read_only().description("Test fault: how long the spike lasts (simulated time), s"),
+        Param::f64_array("fault_injection.wrench_spike.force", &[100.0, 0.0, 0.0]).read_only().description("Test fault: the force [fx, fy, fz] added to the arm's measured force during the spike (sensor frame), N"),
     ]
 }
 
@@ -83,6 +87,8 @@ pub struct Params {
     pub cmd_vel_timeout: f64,
     /// `linger` (double): Wait before exit so reliable readers get the last messages, s
     pub linger: f64,
+    /// The group `fault_injection`.
+    pub fault_injection: FaultInjection,
 }
 
 /// The parameters `team.*`.
@@ -130,6 +136,26 @@ pub struct Uncertainty {
     pub arm_length_scale: Vec<f64>,
 }
 
+/// The parameters `fault_injection.*`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultInjection {
+    /// The group `fault_injection.wrench_spike`.
+    pub wrench_spike: FaultInjectionWrenchSpike,
+}
+
+/// The parameters `fault_injection.wrench_spike.*`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultInjectionWrenchSpike {
+    /// `fault_injection.wrench_spike.arm` (string, read-only): Test fault: the arm (one of team.arms) whose measured wrench gets a force spike, as a struck or glitching F/T sensor gives one; the world's true forces are untouched; empty: none
+    pub arm: String,
+    /// `fault_injection.wrench_spike.start` (double, read-only): Test fault: the spike begins this long after the trajectory start t_s (simulated time), s
+    pub start: f64,
+    /// `fault_injection.wrench_spike.duration` (double, read-only): Test fault: how long the spike lasts (simulated time), s
+    pub duration: f64,
+    /// `fault_injection.wrench_spike.force` (double_array, read-only): Test fault: the force [fx, fy, fz] added to the arm's measured force during the spike (sensor frame), N
+    pub force: Vec<f64>,
+}
+
 impl Default for Params {
     fn default() -> Params {
         Params {
@@ -167,6 +193,14 @@ impl Default for Params {
             fault_hold_time: 3.0,
             cmd_vel_timeout: 0.5,
             linger: 0.5,
+            fault_injection: FaultInjection {
+                wrench_spike: FaultInjectionWrenchSpike {
+                    arm: "".to_string(),
+                    start: 1.0,
+                    duration: 0.02,
+                    force: vec![100.0, 0.0, 0.0],
+                },
+            },
         }
     }
 }
@@ -210,6 +244,14 @@ impl Params {
             fault_hold_time: r.read("fault_hold_time")?,
             cmd_vel_timeout: r.read("cmd_vel_timeout")?,
             linger: r.read("linger")?,
+            fault_injection: FaultInjection {
+                wrench_spike: FaultInjectionWrenchSpike {
+                    arm: r.read("fault_injection.wrench_spike.arm")?,
+                    start: r.read("fault_injection.wrench_spike.start")?,
+                    duration: r.read("fault_injection.wrench_spike.duration")?,
+                    force: r.read("fault_injection.wrench_spike.force")?,
+                },
+            },
         })
     }
 

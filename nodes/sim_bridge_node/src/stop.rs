@@ -45,6 +45,17 @@ impl SimBridge {
                 let s = self.clock.step_of_time(&m.header.stamp).max(0) as u64;
                 *ks = Some(s);
                 self.outputs.summary.start_step = s;
+                if let Some(spike) = self.outputs.spike.as_mut() {
+                    spike.on_start(s, self.ts);
+                    log_info!(
+                        self.node.logger(),
+                        "fault injection: a spike of {:?} N on {}'s measured force {:.3} s after t_s for {:.3} s",
+                        spike.force,
+                        self.arms[spike.arm],
+                        spike.start,
+                        spike.duration
+                    );
+                }
                 log_info!(
                     self.node.logger(),
                     "RUNNING at step {k}: trajectory starts at t_s = {:.3} s",

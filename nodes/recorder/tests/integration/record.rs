@@ -428,8 +428,7 @@ fn sigkill_leaves_flushed_chunks_readable() {
         "{}_0.mcap",
         bag.file_name().unwrap().to_str().unwrap()
     ));
-    let want =
-        json!({"topics": {"/arm3/wrench": topic_spec(&sent, "exact", "reliable", "transient_local")}});
+    let want = json!({"topics": {"/arm3/wrench": topic_spec(&sent, "exact", "reliable", "transient_local")}});
     // kill once the flushed chunks hold every message (the flush interval is 1 s; a loaded
     // machine may take longer to deliver and flush them: wait for it, not for a fixed time)
     let deadline = Instant::now() + Duration::from_secs(60);
