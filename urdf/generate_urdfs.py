@@ -75,10 +75,50 @@ def combine(parts):
     return m, c, inertia
 
 
+# ---- visual geometry ----------------------------------------------------------------------------------
+# Primitives, so that RViz, Foxglove and Lichtblick draw the robots without meshes. Sizes: the links are the
+# cylinders of the inertia estimates below (the arms' radii, the DH offsets as lengths), the platform, torso,
+# sensor and gripper the boxes and disks of their inertias; these are the generator's estimates from the
+# manufacturers' published outer dimensions (LWR 4+ and iiwa 7 R800 link diameters about 0.12-0.15 m, JR3
+# disk 0.08 m x 0.03 m, PG70 about 0.09 x 0.09 x 0.10 m), not CAD. Collision geometry: the same primitives.
+MATERIALS = {
+    "kuka_orange": "1.0 0.4 0.0 1.0",
+    "light_grey": "0.8 0.8 0.82 1.0",
+    "dark_grey": "0.25 0.25 0.28 1.0",
+    "black": "0.05 0.05 0.05 1.0",
+    "aluminium": "0.75 0.77 0.8 1.0",
+}
+
+
+def geom_cylinder(r, length):
+    return f'<cylinder radius="{fmt(r)}" length="{fmt(length)}"/>'
+
+
+def geom_box(sx, sy, sz):
+    return f'<box size="{v3((sx, sy, sz))}"/>'
+
+
+def geom_sphere(r):
+    return f'<sphere radius="{fmt(r)}"/>'
+
+
+def visual(geometry, xyz=(0, 0, 0), rpy=(0, 0, 0), material="light_grey", collision=True):
+    """One <visual> (and the same <collision> unless collision=False) of a link."""
+    origin = f'<origin xyz="{v3(xyz)}" rpy="{v3(rpy)}"/>'
+    s = (f'    <visual>\n      {origin}\n      <geometry>{geometry}</geometry>\n'
+         f'      <material name="{material}"><color rgba="{MATERIALS[material]}"/></material>\n    </visual>\n')
+    if collision:
+        s += f'    <collision>\n      {origin}\n      <geometry>{geometry}</geometry>\n    </collision>\n'
+    return s
+
+
 # ---- XML writers --------------------------------------------------------------------------------------
-def link_xml(name, mass=None, com=(0, 0, 0), inertia=None, rpy=(0, 0, 0)):
+def link_xml(name, mass=None, com=(0, 0, 0), inertia=None, rpy=(0, 0, 0), visuals=()):
+    vis = "".join(visuals)
     if mass is None:
-        return f'  <link name="{name}"/>\n'
+        if not vis:
+            return f'  <link name="{name}"/>\n'
+        return f'  <link name="{name}">\n{vis}  </link>\n'
     i = inertia
     return (
         f'  <link name="{name}">\n'
@@ -88,6 +128,7 @@ def link_xml(name, mass=None, com=(0, 0, 0), inertia=None, rpy=(0, 0, 0)):
         f'      <inertia ixx="{fmt(i[0][0])}" ixy="{fmt(i[0][1])}" ixz="{fmt(i[0][2])}" '
         f'iyy="{fmt(i[1][1])}" iyz="{fmt(i[1][2])}" izz="{fmt(i[2][2])}"/>\n'
         f'    </inertial>\n'
+        f'{vis}'
         f'  </link>\n'
     )
 
@@ -152,40 +193,56 @@ def arm_body(kind, prefix=""):
     out = []
     base = f"{p}base_link"
     out.append(link_xml(base, a["base_mass"], (0, 0, 0.05),
-                        cylinder(a["base_mass"], 0.08, 0.10, "z")))
+                        cylinder(a["base_mass"], 0.08, 0.10, "z"),
+                        visuals=[visual(geom_cylinder(0.08, 0.10), (0, 0, 0.05), material="dark_grey")]))
     prev = base
     prev_xyz, prev_rpy = (0, 0, 0), (0, 0, 0)
     for i in range(7):
         m, r = a["masses"][i], a["radius"][i]
         name = f"{p}link_{i + 1}"
         dz, al = a["d"][i], a["alpha"][i]
+        colour = "kuka_orange" if i % 2 == 0 else "light_grey"
+        # every link: a sphere at its joint, and its body (below)
+        vis = [visual(geom_sphere(r), material=colour)]
         if i == 6:
             flange = dz
             parts = [(m, [0.0, 0.0, 0.6 * flange], cylinder(m, r, flange, "z"))] + tool_parts(flange)
             mass, com, inertia = combine(parts)
             rpy = (0, 0, 0)
+            vis.append(visual(geom_cylinder(r, flange), (0, 0, 0.5 * flange), material="dark_grey"))
         elif dz > 0:
             # link along its own z axis up to the next joint
             mass, com = m, [0.0, 0.008 * (1 if i % 4 == 0 else -1), 0.62 * dz]
             inertia, rpy = cylinder(m, r, 0.55 * dz, "z"), TILTS[i]
+            vis.append(visual(geom_cylinder(r, dz), (0, 0, 0.5 * dz), material=colour))
         else:
             # d = 0: the link bends toward the next joint's z axis, which is (0, -sin(alpha), 0) here
             s = -math.sin(al)
             reach = 0.12 if i < 5 else 0.03
             mass, com = m, [0.004, s * reach, -0.01]
             inertia, rpy = cylinder(m, r, 2 * reach + 0.05, "y"), TILTS[i]
-        out.append(link_xml(name, mass, com, inertia, rpy))
+            vis.append(visual(geom_cylinder(r, reach + 0.05), (0, s * 0.5 * reach, 0), (PI / 2, 0, 0),
+                              material=colour))
+        out.append(link_xml(name, mass, com, inertia, rpy, visuals=vis))
         lim = deg(a["limits"][i])
         out.append(joint_xml(f"{p}joint_{i + 1}", "revolute", prev, name, prev_xyz, prev_rpy, (0, 0, 1),
                              (-lim, lim, a["effort"][i], deg(a["speed"][i]))))
         prev = name
         prev_xyz, prev_rpy = (0, 0, dz), (al, 0, 0)
     # flange (DH frame 7), sensor frame, grasp / tool centre point
-    out.append(link_xml(f"{p}flange"))
+    # the tool's mass is link 7's (tool_parts); its shape is drawn on the frames: the flange plate, the JR3
+    # disk about the sensor frame, the PG70 body and its two fingers, a small sphere at the grasp point
+    out.append(link_xml(f"{p}flange", visuals=[
+        visual(geom_cylinder(0.045, 0.006), (0, 0, 0.003), material="dark_grey")]))
     out.append(joint_xml(f"{p}flange_joint", "fixed", prev, f"{p}flange", prev_xyz, prev_rpy))
-    out.append(link_xml(f"{p}ft_sensor"))
+    out.append(link_xml(f"{p}ft_sensor", visuals=[
+        visual(geom_cylinder(0.04, 0.03), material="black"),
+        visual(geom_box(0.09, 0.09, 0.10), (0, 0, 0.065), material="light_grey"),
+        visual(geom_box(0.02, 0.015, 0.05), (0, 0.03, 0.14), material="dark_grey"),
+        visual(geom_box(0.02, 0.015, 0.05), (0, -0.03, 0.14), material="dark_grey"),
+    ]))
     out.append(joint_xml(f"{p}ft_sensor_joint", "fixed", f"{p}flange", f"{p}ft_sensor", (0, 0, 0.015)))
-    out.append(link_xml(f"{p}ee"))
+    out.append(link_xml(f"{p}ee", visuals=[visual(geom_sphere(0.012), material="kuka_orange", collision=False)]))
     # ee x axis = flange z axis (x points out of the gripper): R = Ry(-pi/2)
     out.append(joint_xml(f"{p}ee_joint", "fixed", f"{p}flange", f"{p}ee", (0, 0, 0.15), (0, -PI / 2, 0)))
     return base, "".join(out)
@@ -210,8 +267,14 @@ MOUNT_X = {"lwr": -0.35, "iiwa": -0.45}
 def robot_urdf(name, kind, title):
     s = f'<?xml version="1.0"?>\n<!-- {title}. Generated by urdf/generate_urdfs.py. -->\n<robot name="{name}">\n'
     # omnidirectional platform: origin on the floor at the platform centre, x forward, z up
-    s += link_xml("base_link", 60.0, (0, 0, 0.15), box(60.0, 0.80, 0.60, 0.30))
-    s += link_xml("torso_link", 15.0, (-0.35, 0, 0.65), box(15.0, 0.30, 0.40, 0.70))
+    # the platform's body and its four omni wheels (0.15 m diameter) at the corners
+    wheels = [visual(geom_cylinder(0.075, 0.06), (x, y, 0.075), (PI / 2, 0, 0), material="black")
+              for x in (0.30, -0.30) for y in (0.27, -0.27)]
+    s += link_xml("base_link", 60.0, (0, 0, 0.15), box(60.0, 0.80, 0.60, 0.30),
+                  visuals=[visual(geom_box(0.80, 0.60, 0.22), (0, 0, 0.19), material="dark_grey")] + wheels)
+    s += link_xml("torso_link", 15.0, (-0.35, 0, 0.65), box(15.0, 0.30, 0.40, 0.70),
+                  visuals=[visual(geom_box(0.30, 0.40, 0.70), (-0.35, 0, 0.65), material="light_grey"),
+                           visual(geom_box(0.12, 0.70, 0.10), (-0.35 + 0.0, 0, 1.00), material="dark_grey")])
     s += joint_xml("torso_joint", "fixed", "base_link", "torso_link", (0, 0, 0.0))
     for side, y in (("left", 0.26), ("right", -0.26)):
         base, body = arm_body(kind, f"{side}_")

@@ -7,6 +7,15 @@
       <mass value="5.0"/>
       <inertia ixx="0.012166666666666666" ixy="0.0" ixz="0.0" iyy="0.012166666666666666" iyz="0.0" izz="0.016"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.05" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.08" length="0.1"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.05" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.08" length="0.1"/></geometry>
+    </collision>
   </link>
   <link name="iiwa_link_1">
     <inertial>
@@ -14,6 +23,24 @@
       <mass value="3.45"/>
       <inertia ixx="0.01490515" ixy="0.0" ixz="0.0" iyy="0.01490515" iyz="0.0" izz="0.009703124999999998"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.17" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.34"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.17" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.34"/></geometry>
+    </collision>
   </link>
   <joint name="iiwa_joint_1" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
@@ -28,6 +55,24 @@
       <mass value="3.48"/>
       <inertia ixx="0.029282749999999996" ixy="0.0" ixz="0.0" iyy="0.0097875" iyz="0.0" izz="0.029282749999999996"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.075"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 -0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.16999999999999998"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 -0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.16999999999999998"/></geometry>
+    </collision>
   </link>
   <joint name="iiwa_joint_2" type="revolute">
     <origin xyz="0.0 0.0 0.34" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -42,6 +87,24 @@
       <mass value="4.06"/>
       <inertia ixx="0.021348833333333334" ixy="0.0" ixz="0.0" iyy="0.021348833333333334" iyz="0.0" izz="0.009947000000000001"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.4"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.4"/></geometry>
+    </collision>
   </link>
   <joint name="iiwa_joint_3" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
@@ -56,6 +119,24 @@
       <mass value="3.48"/>
       <inertia ixx="0.028652" ixy="0.0" ixz="0.0" iyy="0.008526" iyz="0.0" izz="0.028652"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.16999999999999998"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.16999999999999998"/></geometry>
+    </collision>
   </link>
   <joint name="iiwa_joint_4" type="revolute">
     <origin xyz="0.0 0.0 0.4" rpy="1.5707963267948966 0.0 0.0"/>
@@ -70,6 +151,24 @@
       <mass value="2.16"/>
       <inertia ixx="0.010993500000000003" ixy="0.0" ixz="0.0" iyy="0.010993500000000003" iyz="0.0" izz="0.004563000000000001"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.4"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.4"/></geometry>
+    </collision>
   </link>
   <joint name="iiwa_joint_5" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -84,6 +183,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.004484583333333333" ixy="0.0" ixz="0.0" iyy="0.004229999999999999" iyz="0.0" izz="0.004484583333333333"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 -0.015 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.06" length="0.08"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 -0.015 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.06" length="0.08"/></geometry>
+    </collision>
   </link>
   <joint name="iiwa_joint_6" type="revolute">
     <origin xyz="0.0 0.0 0.4" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -98,6 +215,24 @@
       <mass value="4.83"/>
       <inertia ixx="0.024977282931677024" ixy="0.0" ixz="-0.00024791420289855073" iyy="0.024981259743271228" iyz="0.0" izz="0.006046476811594203"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.063" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.05" length="0.126"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.063" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.05" length="0.126"/></geometry>
+    </collision>
   </link>
   <joint name="iiwa_joint_7" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
@@ -106,19 +241,72 @@
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-3.0543261909900763" upper="3.0543261909900763" effort="40.0" velocity="3.141592653589793"/>
   </joint>
-  <link name="iiwa_flange"/>
+  <link name="iiwa_flange">
+    <visual>
+      <origin xyz="0.0 0.0 0.003" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.045" length="0.006"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.003" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.045" length="0.006"/></geometry>
+    </collision>
+  </link>
   <joint name="iiwa_flange_joint" type="fixed">
     <origin xyz="0.0 0.0 0.126" rpy="0.0 0.0 0.0"/>
     <parent link="iiwa_link_7"/>
     <child link="iiwa_flange"/>
   </joint>
-  <link name="iiwa_ft_sensor"/>
+  <link name="iiwa_ft_sensor">
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.03"/></geometry>
+      <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.03"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.065" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.09 0.09 0.1"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.065" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.09 0.09 0.1"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 -0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 -0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+    </collision>
+  </link>
   <joint name="iiwa_ft_sensor_joint" type="fixed">
     <origin xyz="0.0 0.0 0.015" rpy="0.0 0.0 0.0"/>
     <parent link="iiwa_flange"/>
     <child link="iiwa_ft_sensor"/>
   </joint>
-  <link name="iiwa_ee"/>
+  <link name="iiwa_ee">
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.012"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+  </link>
   <joint name="iiwa_ee_joint" type="fixed">
     <origin xyz="0.0 0.0 0.15" rpy="0.0 -1.5707963267948966 0.0"/>
     <parent link="iiwa_flange"/>

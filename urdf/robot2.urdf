@@ -7,6 +7,51 @@
       <mass value="60.0"/>
       <inertia ixx="2.2499999999999996" ixy="0.0" ixz="0.0" iyy="3.6500000000000004" iyz="0.0" izz="5.0"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.19" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.8 0.6 0.22"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.19" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.8 0.6 0.22"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.3 0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+      <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.3 0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.3 -0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+      <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.3 -0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="-0.3 0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+      <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="-0.3 0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="-0.3 -0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+      <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="-0.3 -0.27 0.075" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.06"/></geometry>
+    </collision>
   </link>
   <link name="torso_link">
     <inertial>
@@ -14,6 +59,24 @@
       <mass value="15.0"/>
       <inertia ixx="0.8124999999999999" ixy="0.0" ixz="0.0" iyy="0.725" iyz="0.0" izz="0.3125"/>
     </inertial>
+    <visual>
+      <origin xyz="-0.35 0.0 0.65" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.3 0.4 0.7"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="-0.35 0.0 0.65" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.3 0.4 0.7"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="-0.35 0.0 1.0" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.12 0.7 0.1"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="-0.35 0.0 1.0" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.12 0.7 0.1"/></geometry>
+    </collision>
   </link>
   <joint name="torso_joint" type="fixed">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
@@ -26,6 +89,15 @@
       <mass value="2.0"/>
       <inertia ixx="0.004866666666666667" ixy="0.0" ixz="0.0" iyy="0.004866666666666667" iyz="0.0" izz="0.0064"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.05" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.08" length="0.1"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.05" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.08" length="0.1"/></geometry>
+    </collision>
   </link>
   <link name="left_lwr_link_1">
     <inertial>
@@ -33,6 +105,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.008590053039062502" ixy="0.0" ixz="0.0" iyy="0.008590053039062502" iyz="0.0" izz="0.005757500000000002"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.15525" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.3105"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.15525" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.3105"/></geometry>
+    </collision>
   </link>
   <joint name="left_lwr_joint_1" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
@@ -47,6 +137,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.019348333333333332" ixy="0.0" ixz="0.0" iyy="0.005757500000000002" iyz="0.0" izz="0.019348333333333332"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.16999999999999998"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.16999999999999998"/></geometry>
+    </collision>
   </link>
   <joint name="left_lwr_joint_2" type="revolute">
     <origin xyz="0.0 0.0 0.3105" rpy="1.5707963267948966 0.0 0.0"/>
@@ -61,6 +169,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.011960520833333335" ixy="0.0" ixz="0.0" iyy="0.011960520833333335" iyz="0.0" izz="0.004964375000000001"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.4"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.4"/></geometry>
+    </collision>
   </link>
   <joint name="left_lwr_joint_3" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -75,6 +201,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.018951770833333336" ixy="0.0" ixz="0.0" iyy="0.004964375000000001" iyz="0.0" izz="0.018951770833333336"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 -0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.16999999999999998"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 -0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.16999999999999998"/></geometry>
+    </collision>
   </link>
   <joint name="left_lwr_joint_4" type="revolute">
     <origin xyz="0.0 0.0 0.4" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -89,6 +233,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.011125340625" ixy="0.0" ixz="0.0" iyy="0.011125340625" iyz="0.0" izz="0.004229999999999999"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.195" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.06" length="0.39"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.195" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.06" length="0.39"/></geometry>
+    </collision>
   </link>
   <joint name="left_lwr_joint_5" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
@@ -103,6 +265,24 @@
       <mass value="1.1"/>
       <inertia ixx="0.001796666666666667" ixy="0.0" ixz="0.0" iyy="0.0013750000000000004" iyz="0.0" izz="0.001796666666666667"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.015 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.05" length="0.08"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.015 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.05" length="0.08"/></geometry>
+    </collision>
   </link>
   <joint name="left_lwr_joint_6" type="revolute">
     <origin xyz="0.0 0.0 0.39" rpy="1.5707963267948966 0.0 0.0"/>
@@ -117,6 +297,24 @@
       <mass value="1.95"/>
       <inertia ixx="0.005692448461538461" ixy="0.0" ixz="-6.791794871794872e-05" iyy="0.005694027948717948" iyz="0.0" izz="0.002331579487179487"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.039" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.078"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.039" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.078"/></geometry>
+    </collision>
   </link>
   <joint name="left_lwr_joint_7" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -125,19 +323,72 @@
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.9670597283903604" upper="2.9670597283903604" effort="38.0" velocity="3.211405823669566"/>
   </joint>
-  <link name="left_lwr_flange"/>
+  <link name="left_lwr_flange">
+    <visual>
+      <origin xyz="0.0 0.0 0.003" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.045" length="0.006"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.003" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.045" length="0.006"/></geometry>
+    </collision>
+  </link>
   <joint name="left_lwr_flange_joint" type="fixed">
     <origin xyz="0.0 0.0 0.078" rpy="0.0 0.0 0.0"/>
     <parent link="left_lwr_link_7"/>
     <child link="left_lwr_flange"/>
   </joint>
-  <link name="left_lwr_ft_sensor"/>
+  <link name="left_lwr_ft_sensor">
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.03"/></geometry>
+      <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.03"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.065" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.09 0.09 0.1"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.065" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.09 0.09 0.1"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 -0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 -0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+    </collision>
+  </link>
   <joint name="left_lwr_ft_sensor_joint" type="fixed">
     <origin xyz="0.0 0.0 0.015" rpy="0.0 0.0 0.0"/>
     <parent link="left_lwr_flange"/>
     <child link="left_lwr_ft_sensor"/>
   </joint>
-  <link name="left_lwr_ee"/>
+  <link name="left_lwr_ee">
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.012"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+  </link>
   <joint name="left_lwr_ee_joint" type="fixed">
     <origin xyz="0.0 0.0 0.15" rpy="0.0 -1.5707963267948966 0.0"/>
     <parent link="left_lwr_flange"/>
@@ -154,6 +405,15 @@
       <mass value="2.0"/>
       <inertia ixx="0.004866666666666667" ixy="0.0" ixz="0.0" iyy="0.004866666666666667" iyz="0.0" izz="0.0064"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.05" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.08" length="0.1"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.05" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.08" length="0.1"/></geometry>
+    </collision>
   </link>
   <link name="right_lwr_link_1">
     <inertial>
@@ -161,6 +421,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.008590053039062502" ixy="0.0" ixz="0.0" iyy="0.008590053039062502" iyz="0.0" izz="0.005757500000000002"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.15525" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.3105"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.15525" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.3105"/></geometry>
+    </collision>
   </link>
   <joint name="right_lwr_joint_1" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
@@ -175,6 +453,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.019348333333333332" ixy="0.0" ixz="0.0" iyy="0.005757500000000002" iyz="0.0" izz="0.019348333333333332"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.07"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.16999999999999998"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.07" length="0.16999999999999998"/></geometry>
+    </collision>
   </link>
   <joint name="right_lwr_joint_2" type="revolute">
     <origin xyz="0.0 0.0 0.3105" rpy="1.5707963267948966 0.0 0.0"/>
@@ -189,6 +485,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.011960520833333335" ixy="0.0" ixz="0.0" iyy="0.011960520833333335" iyz="0.0" izz="0.004964375000000001"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.4"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.2" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.4"/></geometry>
+    </collision>
   </link>
   <joint name="right_lwr_joint_3" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -203,6 +517,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.018951770833333336" ixy="0.0" ixz="0.0" iyy="0.004964375000000001" iyz="0.0" izz="0.018951770833333336"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.065"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 -0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.16999999999999998"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 -0.06 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.065" length="0.16999999999999998"/></geometry>
+    </collision>
   </link>
   <joint name="right_lwr_joint_4" type="revolute">
     <origin xyz="0.0 0.0 0.4" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -217,6 +549,24 @@
       <mass value="2.35"/>
       <inertia ixx="0.011125340625" ixy="0.0" ixz="0.0" iyy="0.011125340625" iyz="0.0" izz="0.004229999999999999"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.195" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.06" length="0.39"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.195" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.06" length="0.39"/></geometry>
+    </collision>
   </link>
   <joint name="right_lwr_joint_5" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
@@ -231,6 +581,24 @@
       <mass value="1.1"/>
       <inertia ixx="0.001796666666666667" ixy="0.0" ixz="0.0" iyy="0.0013750000000000004" iyz="0.0" izz="0.001796666666666667"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.015 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.05" length="0.08"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.015 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.05" length="0.08"/></geometry>
+    </collision>
   </link>
   <joint name="right_lwr_joint_6" type="revolute">
     <origin xyz="0.0 0.0 0.39" rpy="1.5707963267948966 0.0 0.0"/>
@@ -245,6 +613,24 @@
       <mass value="1.95"/>
       <inertia ixx="0.005692448461538461" ixy="0.0" ixz="-6.791794871794872e-05" iyy="0.005694027948717948" iyz="0.0" izz="0.002331579487179487"/>
     </inertial>
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.04"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.039" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.078"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.039" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.078"/></geometry>
+    </collision>
   </link>
   <joint name="right_lwr_joint_7" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
@@ -253,19 +639,72 @@
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.9670597283903604" upper="2.9670597283903604" effort="38.0" velocity="3.211405823669566"/>
   </joint>
-  <link name="right_lwr_flange"/>
+  <link name="right_lwr_flange">
+    <visual>
+      <origin xyz="0.0 0.0 0.003" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.045" length="0.006"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.003" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.045" length="0.006"/></geometry>
+    </collision>
+  </link>
   <joint name="right_lwr_flange_joint" type="fixed">
     <origin xyz="0.0 0.0 0.078" rpy="0.0 0.0 0.0"/>
     <parent link="right_lwr_link_7"/>
     <child link="right_lwr_flange"/>
   </joint>
-  <link name="right_lwr_ft_sensor"/>
+  <link name="right_lwr_ft_sensor">
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.03"/></geometry>
+      <material name="black"><color rgba="0.05 0.05 0.05 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.03"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.0 0.065" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.09 0.09 0.1"/></geometry>
+      <material name="light_grey"><color rgba="0.8 0.8 0.82 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.0 0.065" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.09 0.09 0.1"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.0 -0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+      <material name="dark_grey"><color rgba="0.25 0.25 0.28 1.0"/></material>
+    </visual>
+    <collision>
+      <origin xyz="0.0 -0.03 0.14" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.02 0.015 0.05"/></geometry>
+    </collision>
+  </link>
   <joint name="right_lwr_ft_sensor_joint" type="fixed">
     <origin xyz="0.0 0.0 0.015" rpy="0.0 0.0 0.0"/>
     <parent link="right_lwr_flange"/>
     <child link="right_lwr_ft_sensor"/>
   </joint>
-  <link name="right_lwr_ee"/>
+  <link name="right_lwr_ee">
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.012"/></geometry>
+      <material name="kuka_orange"><color rgba="1.0 0.4 0.0 1.0"/></material>
+    </visual>
+  </link>
   <joint name="right_lwr_ee_joint" type="fixed">
     <origin xyz="0.0 0.0 0.15" rpy="0.0 -1.5707963267948966 0.0"/>
     <parent link="right_lwr_flange"/>
