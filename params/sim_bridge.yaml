@@ -25,6 +25,8 @@
       robots: [robot1, robot2]
     # coop_world::WorldConfig YAML (relative paths: to the working directory; its urdf_dir: to the file)
     world_file: params/world_paper.yaml
+    # URDF of the object to draw, published latched on /object/robot_description (its link `object` is the object frame of /tf; relative: to the world file's urdf_dir, as the robots' URDFs); empty: none
+    object_description: object.urdf
     # world.grasp_rho: [] (double_array): TRUE grasp points, 3 per arm, object frame, m (empty: world file)
     # world.grasp_eta: [] (double_array): TRUE grasp orientations, 4 per arm (w, x, y, z) (empty: world file)
     world:

@@ -60,6 +60,11 @@ sim_bridge:
     default_value: "params/world_paper.yaml"
     read_only: true
     description: "coop_world::WorldConfig YAML (relative paths: to the working directory; its urdf_dir: to the file)"
+  object_description:
+    type: string
+    default_value: "object.urdf"
+    read_only: true
+    description: "URDF of the object to draw, published latched on /object/robot_description (its link `object` is the object frame of /tf; relative: to the world file's urdf_dir, as the robots' URDFs); empty: none"
   world:
     grasp_rho:
       type: double_array

@@ -43,6 +43,7 @@ pub const OBJECT_DESIRED_POSE: &str = "/object/desired_pose";
 pub const OBJECT_DESIRED_TWIST: &str = "/object/desired_twist";
 pub const OBJECT_POSE: &str = "/object/pose";
 pub const OBJECT_INTERNAL_WRENCH: &str = "/object/internal_wrench";
+pub const OBJECT_DESCRIPTION: &str = "/object/robot_description";
 pub const TEAM_STATUS: &str = "/team/status";
 pub const TEAM_RESUME: &str = "/team/resume";
 pub const DIAGNOSTICS: &str = "/diagnostics";
@@ -192,6 +193,14 @@ pub const TOPICS: &[TopicSpec] = &[
         subscribers: "Foxglove, RViz",
         qos: Qos::Latched,
         content: "URDF of each robot",
+    },
+    TopicSpec {
+        name: OBJECT_DESCRIPTION,
+        type_name: "std_msgs/msg/String",
+        publisher: "sim_bridge (object_description)",
+        subscribers: "RViz, Foxglove, Lichtblick",
+        qos: Qos::Latched,
+        content: "URDF of the object (the paper's 1.20 m x 0.80 m frame with its handholds), drawn in the object frame",
     },
     TopicSpec {
         name: OBJECT_INTERNAL_WRENCH,

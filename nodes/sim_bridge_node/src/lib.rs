@@ -229,6 +229,17 @@ impl SimBridge {
             publ.publish(StringMsg { data: xml })?;
             pub_descriptions.push(publ);
         }
+        if !p.object_description.is_empty() {
+            let file = cfg.resolve(std::path::Path::new(&p.object_description));
+            let xml = std::fs::read_to_string(&file).map_err(|e| NodeError::Urdf {
+                file: file.clone(),
+                reason: e.to_string(),
+            })?;
+            let publ = node
+                .publisher::<StringMsg>(coop_graph::topics::OBJECT_DESCRIPTION, qos::latched())?;
+            publ.publish(StringMsg { data: xml })?;
+            pub_descriptions.push(publ);
+        }
         let mut world = world;
         let mut outputs = Outputs::new(&mut world, &arms, &platforms, &robots);
         outputs.spike = spike::WrenchSpike::from_params(&p).map_err(|reason| NodeError::Param {

@@ -22,6 +22,7 @@ pub fn declarations() -> Vec<Param> {
         Param::string_array("team.platforms", &["platform1", "platform2"]).read_only().description("Platform namespaces (= the world file's platforms)"),
         Param::string_array("team.robots", &["robot1", "robot2"]).read_only().description("Robot description names, one per platform: /{robot}/robot_description"),
         Param::string("world_file", "params/world_paper.yaml").read_only().description("coop_world::WorldConfig YAML (relative paths: to the working directory; its urdf_dir: to the file)"),
+        Param::string("object_description", "object.urdf").read_only().description("URDF of the object to draw, published latched on /object/robot_description (its link `object` is the object frame of /tf; relative: to the world file's urdf_dir, as the robots' URDFs); empty: none"),
         Param::f64_array("world.grasp_rho", &[]).read_only().description("TRUE grasp points, 3 per arm, object frame, m (empty: world file)"),
         Param::f64_array("world.grasp_eta", &[]).read_only().description("TRUE grasp orientations, 4 per arm (w, x, y, z) (empty: world file)"),
         Param::f64("world.object_mass", 0.0).read_only().description("Object mass, kg (0: world file; inertia scaled alike)"),
@@ -71,6 +72,8 @@ pub struct Params {
     pub team: Team,
     /// `world_file` (string, read-only): coop_world::WorldConfig YAML (relative paths: to the working directory; its urdf_dir: to the file)
     pub world_file: String,
+    /// `object_description` (string, read-only): URDF of the object to draw, published latched on /object/robot_description (its link `object` is the object frame of /tf; relative: to the world file's urdf_dir, as the robots' URDFs); empty: none
+    pub object_description: String,
     /// The group `world`.
     pub world: World,
     /// The group `uncertainty`.
@@ -171,6 +174,7 @@ impl Default for Params {
                 robots: vec!["robot1".to_string(), "robot2".to_string()],
             },
             world_file: "params/world_paper.yaml".to_string(),
+            object_description: "object.urdf".to_string(),
             world: World {
                 grasp_rho: vec![],
                 grasp_eta: vec![],
@@ -222,6 +226,7 @@ impl Params {
                 robots: r.read("team.robots")?,
             },
             world_file: r.read("world_file")?,
+            object_description: r.read("object_description")?,
             world: World {
                 grasp_rho: r.read("world.grasp_rho")?,
                 grasp_eta: r.read("world.grasp_eta")?,
