@@ -65,7 +65,7 @@ pub fn run_node(args: RosArgs) -> Result<RecordSummary, RecorderError> {
         .map_err(RuntimeError::from)?;
     let domain = domain_from_env()?;
     let mut b = DomainParticipantBuilder::new(domain);
-    if localhost_from_env() {
+    if localhost_from_env()? {
         b = b.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);
     }
     let dp = b.build().map_err(RecorderError::dds)?;

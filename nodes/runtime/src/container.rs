@@ -56,11 +56,61 @@ pub fn domain_from_env() -> Result<u16, RuntimeError> {
     }
 }
 
-/// `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` or `ROS_LOCALHOST_ONLY=1`.
-pub fn localhost_from_env() -> bool {
-    let range = std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").unwrap_or_default();
-    let only = std::env::var("ROS_LOCALHOST_ONLY").unwrap_or_default();
-    range.eq_ignore_ascii_case("LOCALHOST") || only.trim() == "1"
+/// Whether discovery stays on 127.0.0.1, from the environment as ROS 2 Jazzy defines it
+/// ([`discovery_localhost`] of `ROS_AUTOMATIC_DISCOVERY_RANGE`, `ROS_LOCALHOST_ONLY`, `ROS_STATIC_PEERS`).
+pub fn localhost_from_env() -> Result<bool, RuntimeError> {
+    let var = |v: &str| std::env::var(v).unwrap_or_default();
+    discovery_localhost(
+        &var("ROS_AUTOMATIC_DISCOVERY_RANGE"),
+        &var("ROS_LOCALHOST_ONLY"),
+        &var("ROS_STATIC_PEERS"),
+    )
+}
+
+/// Whether discovery stays on 127.0.0.1 (`true`) or reaches the subnet by multicast (`false`), given the
+/// values of `ROS_AUTOMATIC_DISCOVERY_RANGE`, `ROS_LOCALHOST_ONLY` and `ROS_STATIC_PEERS` (empty: unset),
+/// with rmw_fastrtps's meaning in Jazzy: `LOCALHOST`; `SUBNET`, `SYSTEM_DEFAULT` or unset (the subnet);
+/// the deprecated `ROS_LOCALHOST_ONLY=1` when the range is unset. What RustDDS cannot do is refused, naming
+/// the variable: `OFF` (no automatic discovery, static peers only) and any `ROS_STATIC_PEERS` (RustDDS has
+/// no list of unicast initial peers), and a value ROS does not define.
+///
+/// ```
+/// use coop_runtime::container::discovery_localhost;
+/// assert_eq!(discovery_localhost("LOCALHOST", "", "").unwrap(), true);
+/// assert_eq!(discovery_localhost("", "", "").unwrap(), false);
+/// assert_eq!(discovery_localhost("", "1", "").unwrap(), true);
+/// assert_eq!(discovery_localhost("SUBNET", "1", "").unwrap(), false);
+/// assert!(discovery_localhost("OFF", "", "").is_err());
+/// assert!(discovery_localhost("", "", "192.168.1.7").is_err());
+/// assert!(discovery_localhost("LAN", "", "").is_err());
+/// ```
+pub fn discovery_localhost(
+    range: &str,
+    localhost_only: &str,
+    static_peers: &str,
+) -> Result<bool, RuntimeError> {
+    if !static_peers.trim().is_empty() {
+        return Err(RuntimeError::Env {
+            var: "ROS_STATIC_PEERS",
+            value: static_peers.to_string(),
+            reason: "static (unicast) peers are not supported by coop_runtime (RustDDS has no initial-peers list): unset it and use ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET (multicast) or LOCALHOST".into(),
+        });
+    }
+    match range.trim().to_ascii_uppercase().as_str() {
+        "LOCALHOST" => Ok(true),
+        "SUBNET" => Ok(false),
+        "" | "SYSTEM_DEFAULT" => Ok(localhost_only.trim() == "1"),
+        "OFF" => Err(RuntimeError::Env {
+            var: "ROS_AUTOMATIC_DISCOVERY_RANGE",
+            value: range.to_string(),
+            reason: "OFF (no automatic discovery, static peers only) is not supported by coop_runtime: use LOCALHOST or SUBNET".into(),
+        }),
+        _ => Err(RuntimeError::Env {
+            var: "ROS_AUTOMATIC_DISCOVERY_RANGE",
+            value: range.to_string(),
+            reason: "expected LOCALHOST, SUBNET, SYSTEM_DEFAULT or OFF".into(),
+        }),
+    }
 }
 
 /// Which published topics have a reader outside this participant (polled from the DDS
@@ -196,7 +246,10 @@ impl Container {
             Some(d) => d,
             None => domain_from_env()?,
         };
-        let localhost = opts.localhost_only.unwrap_or_else(localhost_from_env);
+        let localhost = match opts.localhost_only {
+            Some(l) => l,
+            None => localhost_from_env()?,
+        };
         let mut b = DomainParticipantBuilder::new(domain_id);
         if localhost {
             b = b.with_only_networks([std::net::Ipv4Addr::LOCALHOST]);

@@ -621,6 +621,23 @@ fn bad_urdf_yaml_and_command_lines_exit_2_naming_file_and_reason() {
     assert_eq!(c, Some(2), "{e}");
     assert!(e.contains("world_bad.yaml"), "{e}");
     eprintln!("bad world file: {}", e.lines().last().unwrap_or(""));
+    // discovery the runtime cannot do (ROS 2 Jazzy's variables): refused, naming the variable
+    for (var, value) in [
+        ("ROS_STATIC_PEERS", "192.168.1.7"),
+        ("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF"),
+        ("ROS_AUTOMATIC_DISCOVERY_RANGE", "LAN"),
+    ] {
+        let mut cmd = Command::new(bin_dir().join("object_trajectory_node"));
+        cmd.current_dir(workspace_root())
+            .args(["--ros-args", "--params-file", PARAMS])
+            .stdin(Stdio::null());
+        ros_env(&mut cmd, 196);
+        let out = cmd.env(var, value).output().expect("node");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{var}={value}: {e}");
+        assert!(e.contains(&format!("{var}='{value}'")), "{e}");
+        eprintln!("{var}={value}: {}", e.lines().last().unwrap_or(""));
+    }
 }
 
 /// (7) SIGKILL of the object trajectory in lockstep: the arms cannot compute the next step (no desired
