@@ -161,8 +161,10 @@ team_node_args() {
 # Sets `recargs`: the recorder's ROS arguments for `--record DIR` (every topic, or those --record-topics REGEX
 # matches, into the bag folder DIR; its per-topic counts into $logdir/record_summary.json; lockstep: a full
 # queue waits, realtime: it drops and counts). Nothing without --record. Outside the team shape the recorder
-# is a process over DDS, a late joiner: the supervisor waits for it (recorder.node; lockstep: the hardware
-# holds step 0 until the recorder holds every step topic from its first message). Call after team_node_args.
+# is a process over DDS, a late joiner: when it records every topic the supervisor waits for it (recorder.node;
+# lockstep: the hardware holds step 0 until the recorder holds every step topic from its first message; with
+# --record-topics it does not wait, and what a topic's writer wrote before the recorder joined is counted
+# missing). Call after team_node_args.
 team_record_args() {
   recargs=()
   [ -n "$record" ] || return 0
@@ -171,7 +173,8 @@ team_record_args() {
   local full=wait; [ "$mode" = realtime ] && full=drop
   local which=(-p all:=true); [ -n "$record_topics" ] && which=(-p "regex:=$record_topics")
   recargs=(-p "output:=$record" "${which[@]}" -p "summary_file:=$logdir/record_summary.json" -p "queue_full:=$full")
-  [ "${shape:-process}" = team ] || supargs+=(-p "recorder.node:=/recorder")
+  # (every topic only: with --record-topics the step topics the supervisor waits for may not be selected)
+  [ "${shape:-process}" = team ] || [ -n "$record_topics" ] || supargs+=(-p "recorder.node:=/recorder")
 }
 
 # On a timeout: what every thread of every process is waiting in (a stuck start leaves evidence): per
