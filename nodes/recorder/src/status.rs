@@ -55,16 +55,16 @@ pub fn status_message<'a>(
     node: &str,
     topics: impl Iterator<Item = (&'a str, Held)>,
 ) -> DiagnosticArray {
+    let mut missing = 0;
     let values: Vec<KeyValue> = topics
-        .map(|(topic, held)| KeyValue {
-            key: topic.to_string(),
-            value: held.as_value(),
+        .map(|(topic, held)| {
+            missing += usize::from(matches!(held, Held::Missing(_)));
+            KeyValue {
+                key: topic.to_string(),
+                value: held.as_value(),
+            }
         })
         .collect();
-    let missing = values
-        .iter()
-        .filter(|v| matches!(Held::parse(&v.value), Some(Held::Missing(_))))
-        .count();
     let now = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .unwrap_or_default();

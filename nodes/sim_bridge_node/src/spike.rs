@@ -47,13 +47,7 @@ impl WrenchSpike {
         if force.iter().any(|f| !f.is_finite()) {
             return Err("fault_injection.wrench_spike.force must be finite".into());
         }
-        Ok(Some(WrenchSpike {
-            arm,
-            start: s.start,
-            duration: s.duration,
-            force,
-            window: None,
-        }))
+        Ok(Some(WrenchSpike::new(arm, s.start, s.duration, force)))
     }
 
     /// The trajectory starts at step `ks` (steps of `ts` seconds): the spike's window is fixed.

@@ -106,10 +106,11 @@ fn a_force_spike_on_one_sensor_in_realtime_stops_the_team_and_the_true_force_sta
         );
         team.start_all();
         let s = team.wait("sim_bridge", Duration::from_secs(120));
+        let sim_log = team.log("sim_bridge");
         team.stop_all();
-        (logs, s)
+        (logs, s, sim_log)
     };
-    let (mut logs, mut s) = run("faults_spike");
+    let (mut logs, mut s, mut sim_log) = run("faults_spike");
     let reason_of = |logs: &Path| {
         read_json(&logs.join("sim_summary.json"))["fault"]["reason"]
             .as_str()
@@ -121,7 +122,7 @@ fn a_force_spike_on_one_sensor_in_realtime_stops_the_team_and_the_true_force_sta
             "force spike: the team stopped otherwise ({}), run again",
             reason_of(&logs)
         );
-        (logs, s) = run("faults_spike_again");
+        (logs, s, sim_log) = run("faults_spike_again");
     }
     assert_eq!(code(s), Some(3), "sim bridge {s}\n{}", logs_text(&logs));
     let sum = read_json(&logs.join("sim_summary.json"));
@@ -130,7 +131,7 @@ fn a_force_spike_on_one_sensor_in_realtime_stops_the_team_and_the_true_force_sta
     let reason = f["reason"].as_str().unwrap();
     assert!(reason.starts_with("internal force limit at arm1"), "{f:#}");
     assert!(
-        team_log_contains(&logs, "sim_bridge", "fault injection: a spike"),
+        sim_log.contains("fault injection: a spike"),
         "{}",
         logs_text(&logs)
     );
@@ -160,9 +161,4 @@ fn a_force_spike_on_one_sensor_in_realtime_stops_the_team_and_the_true_force_sta
         at < limit && after < limit,
         "true |f_int| {at} N at the stop, {after} N after it"
     );
-}
-
-/// Whether the log of `name` in `logs` contains `text`.
-fn team_log_contains(logs: &Path, name: &str, text: &str) -> bool {
-    std::fs::read_to_string(logs.join(format!("{name}.log"))).is_ok_and(|l| l.contains(text))
 }
