@@ -11,8 +11,16 @@ cargo build --release --workspace --bins
 # unit and integration tests. Left out: the examples (clippy --all-targets compiles them in CI) and
 # the binaries as test harnesses (a main.rs holds no tests, tests/tests/integration/architecture.rs
 # checks it); the doc tests run on their own below
-echo "[test.sh $(date +%T)] cargo test --release --workspace --lib --test '*'"
-cargo test --release --workspace --lib --test '*'
+# With cargo-nextest (on the CI machine), scheduled by .config/nextest.toml: each test its own process,
+# two at a time, what judges wall-clock time alone at the end; without it, cargo test (one binary after
+# another, the team tests one at a time: slower, same tests)
+if cargo nextest --version > /dev/null 2>&1; then
+  echo "[test.sh $(date +%T)] cargo nextest run --release --workspace --lib --test '*'"
+  cargo nextest run --release --workspace --lib --test '*'
+else
+  echo "[test.sh $(date +%T)] cargo test --release --workspace --lib --test '*' (no cargo-nextest)"
+  cargo test --release --workspace --lib --test '*'
+fi
 echo "[test.sh $(date +%T)] cargo test --release --workspace --doc"
 cargo test --release --workspace --doc
 if compgen -G "tests/python/test_*.py" > /dev/null; then

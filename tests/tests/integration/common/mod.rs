@@ -9,7 +9,9 @@ use std::process::{Command, ExitStatus, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// One team at a time on this 2-core machine (each test still has its own ROS domain).
+/// One team at a time under `cargo test` (threads of one process; each test still has its own ROS domain).
+/// `launch_scripts/test.sh` runs the tests with cargo-nextest, each in its own process, where this lock holds
+/// nothing: `.config/nextest.toml` schedules them instead.
 pub static SERIAL: Mutex<()> = Mutex::new(());
 
 pub const BINARIES: [&str; 6] = [
