@@ -16,7 +16,9 @@
 #            (every topic still on DDS for outside subscribers: recorder, rclpy, Foxglove).
 # --record DIR: a rosbag2/MCAP bag of every topic in DIR, per-topic counts (published, in the bag, missing) in
 # the log directory's record_summary.json. team shape: the recorder is a component of the team's container (in
-# memory, every message); the other shapes: a recorder_node process over DDS (losses counted from sequence numbers).
+# memory, every message); the other shapes: a recorder_node process over DDS, stopped after the team, its losses
+# counted from every process's own publish counts (COOP_PUBLISHED_REPORT; /rosout and /parameter_events from
+# sequence numbers).
 # An arm goes with the platform its /armI/arm section names (`platform:`). Other options as team.sh; --rt is
 # the containers' real-time policy (auto: SCHED_FIFO for sim/arm/coordinator threads in realtime mode; always: in
 # lockstep too, the fastest lockstep here, it needs root or CAP_SYS_NICE; batch: lockstep nodes on SCHED_BATCH).

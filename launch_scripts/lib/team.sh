@@ -117,17 +117,29 @@ start() { # name, command...
   pids+=($!)
   names+=("$name")
 }
-stop_all() {
-  stopping=1
+# SIGINT to the processes given, SIGKILL to those still running 5 s later.
+stop_pids() {
+  [ $# = 0 ] && return
   local p
-  for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null; done
+  for p in "$@"; do kill -INT "$p" 2>/dev/null; done
   for _ in $(seq 1 50); do
     local alive=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    for p in "$@"; do kill -0 "$p" 2>/dev/null && alive=1; done
     [ $alive = 0 ] && return
     sleep 0.1
   done
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  for p in "$@"; do kill -KILL "$p" 2>/dev/null; done
+}
+# Every process, a recorder process last: it takes the samples the others deliver as they close (and
+# reads the publish counts they write then, team_record_args).
+stop_all() {
+  stopping=1
+  local i team=() last=()
+  for i in "${!pids[@]}"; do
+    if [ "${names[$i]}" = recorder ]; then last+=("${pids[$i]}"); else team+=("${pids[$i]}"); fi
+  done
+  stop_pids "${team[@]}"
+  stop_pids "${last[@]}"
 }
 on_signal() { echo "$me: interrupted, stopping the team" >&2; stop_all; exit 130; }
 # Every process started is stopped on Ctrl-C, TERM and exit.
@@ -173,8 +185,15 @@ team_record_args() {
   local full=wait; [ "$mode" = realtime ] && full=drop
   local which=(-p all:=true); [ -n "$record_topics" ] && which=(-p "regex:=$record_topics")
   recargs=(-p "output:=$record" "${which[@]}" -p "summary_file:=$logdir/record_summary.json" -p "queue_full:=$full")
-  # (every topic only: with --record-topics the step topics the supervisor waits for may not be selected)
-  [ "${shape:-process}" = team ] || [ -n "$record_topics" ] || supargs+=(-p "recorder.node:=/recorder")
+  [ "${shape:-process}" = team ] && return 0
+  # a recorder process over DDS: (every topic only: with --record-topics the step topics the supervisor
+  # waits for may not be selected) the supervisor holds step 0 for it; every process counts what it
+  # publishes (COOP_PUBLISHED_REPORT, written as it closes; stop_all stops the recorder last), so the
+  # recorder counts what its bag lacks exactly, not from sequence numbers
+  [ -n "$record_topics" ] || supargs+=(-p "recorder.node:=/recorder")
+  rm -rf "$logdir/published"
+  export COOP_PUBLISHED_REPORT="$logdir/published"
+  recargs+=(-p "publisher_counts:=$logdir/published")
 }
 
 # On a timeout: what every thread of every process is waiting in (a stuck start leaves evidence): per

@@ -71,6 +71,11 @@ recorder:
     default_value: ""
     read_only: true
     description: "Write the recording's per-topic counts (published, in the bag, missing) as JSON to this file at the end (empty: none)"
+  publisher_counts:
+    type: string
+    default_value: ""
+    read_only: true
+    description: "Directory of the team processes' counts of what their writers put on DDS (COOP_PUBLISHED_REPORT, written as each closes); when set, a topic they count has its published messages from them, exact, instead of from the newest sequence numbers the recorder took (a lower bound when the last samples are lost). Stop the recorder after the team (empty: sequence numbers only)"
   queue_full:
     type: string
     default_value: "wait"

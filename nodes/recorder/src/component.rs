@@ -24,6 +24,7 @@ use crate::definitions::Definitions;
 use crate::discovery::profile_of_qos;
 use crate::errors::RecorderError;
 use crate::recorder::{loss_entries, open_bag, LogFn, RecordSummary, SkippedTopic, TopicSummary};
+use crate::summary::PublishedBy;
 
 /// A recorder running in a container.
 pub struct ContainerRecorder {
@@ -130,6 +131,7 @@ impl ContainerRecorder {
                     errors: s.failed(),
                     missed: c.dropped,
                     before_join: 0,
+                    published_by: PublishedBy::Container,
                     reader_qos: format!(
                         "in memory (container tap, {} when full; waited {} times)",
                         match self.config.queue_full {

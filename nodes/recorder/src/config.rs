@@ -78,6 +78,8 @@ pub struct RecorderConfig {
     pub summary_file: Option<PathBuf>,
     /// In a container: what a publish does when its topic's batch is full.
     pub queue_full: WhenFull,
+    /// The team's publish counts ([`coop_runtime::published`]), read at the end.
+    pub publisher_counts: Option<PathBuf>,
 }
 
 fn whole(param: &str, re: &str) -> Result<Option<Regex>, RecorderError> {
@@ -213,6 +215,9 @@ impl RecorderConfig {
             best_effort,
             summary_file,
             queue_full,
+            publisher_counts: Some(p.publisher_counts.clone())
+                .filter(|f| !f.is_empty())
+                .map(PathBuf::from),
         })
     }
 }

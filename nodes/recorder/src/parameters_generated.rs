@@ -24,6 +24,7 @@ pub fn declarations() -> Vec<Param> {
         Param::f64("discovery_period", 0.1).range(0.01, 10.0, 0.0).read_only().description("How often to look for new topics [s]"),
         Param::string("reliability", "auto").read_only().description("auto: reliable when every publisher offers reliable (loses nothing, as rosbag2; a reliable reader acknowledges, so a recorder starved of CPU can slow reliable publishers); best_effort: never back-pressures publishers, may miss samples (counted from sequence gaps)"),
         Param::string("summary_file", "").read_only().description("Write the recording's per-topic counts (published, in the bag, missing) as JSON to this file at the end (empty: none)"),
+        Param::string("publisher_counts", "").read_only().description("Directory of the team processes' counts of what their writers put on DDS (COOP_PUBLISHED_REPORT, written as each closes); when set, a topic they count has its published messages from them, exact, instead of from the newest sequence numbers the recorder took (a lower bound when the last samples are lost). Stop the recorder after the team (empty: sequence numbers only)"),
         Param::string("queue_full", "wait").read_only().description("In a container (the recorder as a component): what a publish does when its topic's batch is full: wait (lockstep: the bag loses nothing, the step waits for the recorder) or drop (realtime: the control path never waits; the drops are counted)"),
         Param::string_array("msg_paths", &[]).read_only().description("Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know (searched before AMENT_PREFIX_PATH/share)"),
     ]
@@ -61,6 +62,8 @@ pub struct Params {
     pub reliability: String,
     /// `summary_file` (string, read-only): Write the recording's per-topic counts (published, in the bag, missing) as JSON to this file at the end (empty: none)
     pub summary_file: String,
+    /// `publisher_counts` (string, read-only): Directory of the team processes' counts of what their writers put on DDS (COOP_PUBLISHED_REPORT, written as each closes); when set, a topic they count has its published messages from them, exact, instead of from the newest sequence numbers the recorder took (a lower bound when the last samples are lost). Stop the recorder after the team (empty: sequence numbers only)
+    pub publisher_counts: String,
     /// `queue_full` (string, read-only): In a container (the recorder as a component): what a publish does when its topic's batch is full: wait (lockstep: the bag loses nothing, the step waits for the recorder) or drop (realtime: the control path never waits; the drops are counted)
     pub queue_full: String,
     /// `msg_paths` (string_array, read-only): Share directories holding PKG/msg/TYPE.msg for types coop_msgs does not know (searched before AMENT_PREFIX_PATH/share)
@@ -82,6 +85,7 @@ impl Default for Params {
             discovery_period: 0.1,
             reliability: "auto".to_string(),
             summary_file: "".to_string(),
+            publisher_counts: "".to_string(),
             queue_full: "wait".to_string(),
             msg_paths: vec![],
         }
@@ -105,6 +109,7 @@ impl Params {
             discovery_period: r.read("discovery_period")?,
             reliability: r.read("reliability")?,
             summary_file: r.read("summary_file")?,
+            publisher_counts: r.read("publisher_counts")?,
             queue_full: r.read("queue_full")?,
             msg_paths: r.read("msg_paths")?,
         })

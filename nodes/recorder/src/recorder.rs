@@ -32,7 +32,7 @@ use crate::discovery::{dds_topic_name, offered_profile, ros_topic_name, ros_type
 use crate::errors::RecorderError;
 use crate::raw::{RawAdapter, RawSample};
 use crate::status::StatusPublisher;
-pub use crate::summary::{loss_entries, RecordSummary, SkippedTopic, TopicSummary};
+pub use crate::summary::{loss_entries, PublishedBy, RecordSummary, SkippedTopic, TopicSummary};
 use coop_graph::recorder_status::Held;
 
 /// A line of the recorder's log (level, text). The node binary prints them on stderr.
@@ -287,13 +287,56 @@ impl Recorder {
         self.finish(t0)
     }
 
+    /// Each reader's published count and who counted it: the team's reports
+    /// (`publisher_counts`) for a topic whose every writer heard is one of theirs, else the
+    /// writers' sequence numbers.
+    fn published_counts(&self) -> Vec<(u64, PublishedBy)> {
+        let reports = self.config.publisher_counts.as_deref().and_then(|dir| {
+            match coop_runtime::published::read_reports(dir) {
+                Ok(r) if r.files == 0 => {
+                    self.warn(&format!(
+                        "no publish counts in {}: published counted from sequence numbers",
+                        dir.display()
+                    ));
+                    None
+                }
+                Ok(r) => Some(r),
+                Err(e) => {
+                    self.warn(&format!(
+                        "publish counts unreadable ({e}): published counted from sequence numbers"
+                    ));
+                    None
+                }
+            }
+        });
+        self.readers
+            .iter()
+            .map(|r| {
+                let by_sn: u64 = r.last_sn.values().map(|&sn| sn.max(0) as u64).sum();
+                match reports.as_ref().and_then(|p| p.topics.get(&r.topic)) {
+                    Some(&(n, writers)) if r.last_sn.len() <= writers as usize && n >= by_sn => {
+                        (n, PublishedBy::Publishers)
+                    }
+                    Some(&(n, writers)) => {
+                        self.warn(&format!(
+                            "{}: {} writers heard, {writers} counted ({n} messages, sequence numbers say {by_sn}): published counted from sequence numbers",
+                            r.topic,
+                            r.last_sn.len()
+                        ));
+                        (by_sn, PublishedBy::SequenceNumbers)
+                    }
+                    None => (by_sn, PublishedBy::SequenceNumbers),
+                }
+            })
+            .collect()
+    }
+
     fn finish(mut self, t0: Instant) -> Result<RecordSummary, RecorderError> {
+        let published = self.published_counts();
         if let Some(tx) = &self.tx {
-            for r in &self.readers {
-                let published: u64 = r.last_sn.values().map(|&sn| sn.max(0) as u64).sum();
-                for (key, value) in
-                    loss_entries(&r.topic, published, r.missed + r.missed_before_first)
-                {
+            for (r, &(n, _)) in self.readers.iter().zip(&published) {
+                let in_bag = r.received; // the samples sent to the bag
+                for (key, value) in loss_entries(&r.topic, n, n.saturating_sub(in_bag)) {
                     let _ = tx.send(Cmd::Custom { key, value });
                 }
             }
@@ -317,7 +360,8 @@ impl Recorder {
         let topics = self
             .readers
             .iter()
-            .map(|r| TopicSummary {
+            .zip(&published)
+            .map(|(r, &(published, published_by))| TopicSummary {
                 topic: r.topic.clone(),
                 type_name: r.type_name.clone(),
                 received: r.received,
@@ -327,7 +371,8 @@ impl Recorder {
                 missed: r.missed + r.missed_before_first,
                 before_join: r.missed_before_first,
                 reader_qos: r.qos.describe(),
-                published: r.last_sn.values().map(|&sn| sn.max(0) as u64).sum(),
+                published,
+                published_by,
             })
             .collect();
         let seen: HashSet<&str> = self

@@ -35,10 +35,35 @@ pub struct TopicSummary {
     /// Reader QoS used.
     pub reader_qos: String,
     /// Messages the publishers published: counted by the publishers themselves in a container
-    /// ([`crate::component`]); from DDS, the sum over the writers of the newest sequence number
-    /// seen (each writer numbers its samples from 1), a lower bound when the last samples were
-    /// lost too.
+    /// ([`crate::component`]) or, from DDS, in their processes' reports ([`PublishedBy`]); else
+    /// the sum over the writers of the newest sequence number seen (each writer numbers its
+    /// samples from 1), a lower bound when the last samples were lost too.
     pub published: u64,
+    /// Who counted `published`.
+    pub published_by: PublishedBy,
+}
+
+/// Who counted a topic's published messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PublishedBy {
+    /// The publishers of the recorder's own container, in memory ([`crate::component`]): exact.
+    Container,
+    /// The team's processes, each counting its own publishes ([`coop_runtime::published`], the
+    /// recorder's `publisher_counts`): exact.
+    Publishers,
+    /// The sum over the writers of the newest DDS sequence number the recorder took: a lower
+    /// bound when the last samples were lost too.
+    SequenceNumbers,
+}
+
+impl PublishedBy {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PublishedBy::Container => "container",
+            PublishedBy::Publishers => "publishers",
+            PublishedBy::SequenceNumbers => "sequence numbers",
+        }
+    }
 }
 
 impl TopicSummary {
@@ -82,11 +107,12 @@ impl RecordSummary {
         );
         for t in &self.topics {
             s.push_str(&format!(
-                "  {} [{}]: {} messages of {} published, {} missing ({} received, {} bytes, {} errors, {} missed; reader {})\n",
+                "  {} [{}]: {} messages of {} published (counted by the {}), {} missing ({} received, {} bytes, {} errors, {} missed; reader {})\n",
                 t.topic,
                 t.type_name,
                 t.written,
                 t.published,
+                t.published_by.as_str(),
                 t.missing(),
                 t.received,
                 t.bytes,
@@ -125,6 +151,7 @@ impl RecordSummary {
                     "topic": t.topic,
                     "type": t.type_name,
                     "published": t.published,
+                    "published_by": t.published_by.as_str(),
                     "in_bag": t.written,
                     "missing": t.missing(),
                     "received": t.received,

@@ -14,6 +14,7 @@ use crate::errors::RuntimeError;
 use crate::link_faults::{LineReport, LinkFaultConfig, LinkFaults};
 use crate::node::NodeBuilder;
 use crate::params::yaml::{load_file, FileSection};
+use crate::published::PublishedCounts;
 use crate::pubsub::{prefix_of, LocalRegistry};
 use crate::pump::Pump;
 use crate::shutdown::Shutdown;
@@ -207,6 +208,10 @@ pub(crate) struct ContainerInner {
     closed: AtomicBool,
     /// Link-fault injection on what this container takes from DDS (`COOP_LINK_FAULTS`).
     pub(crate) link_faults: Option<LinkFaults>,
+    /// What its publishers published, per topic ([`crate::published`]).
+    pub(crate) published: PublishedCounts,
+    /// Where [`Container::close`] writes those counts (`COOP_PUBLISHED_REPORT`).
+    published_report: Option<PathBuf>,
     domain_id: u16,
     localhost: bool,
 }
@@ -278,6 +283,10 @@ impl Container {
                     Some(cfg) => LinkFaults::start(cfg)?,
                     None => None,
                 },
+                published: PublishedCounts::default(),
+                published_report: std::env::var_os(crate::published::ENV_REPORT)
+                    .filter(|d| !d.is_empty())
+                    .map(PathBuf::from),
                 domain_id,
                 localhost,
             }),
@@ -336,8 +345,24 @@ impl Container {
     /// the container itself each used to add their linger), and only while a reader of another
     /// participant is known (a team alone in its container has nobody to deliver to). Nodes and
     /// the participant go when the last handle is dropped.
+    ///
+    /// Every close also writes the publish counts so far to `COOP_PUBLISHED_REPORT`'s directory
+    /// ([`crate::published`]; a failure is printed, the close goes on): the last close of the
+    /// container, after its last node stopped publishing, leaves the final counts.
     pub fn close(&self, linger: Duration) {
         self.inner.pump.stop();
+        if let Some(dir) = &self.inner.published_report {
+            if let Err(e) = crate::published::write_report(
+                dir,
+                std::process::id(),
+                &self.inner.published.snapshot(),
+            ) {
+                eprintln!(
+                    "coop_runtime: publish counts not written to {}: {e}",
+                    dir.display()
+                );
+            }
+        }
         if self.inner.closed.swap(true, Ordering::AcqRel) {
             return;
         }
@@ -347,6 +372,11 @@ impl Container {
         if self.inner.gate.any_remote_reader(&self.inner.own_prefix) {
             std::thread::sleep(linger);
         }
+    }
+
+    /// What this container's publishers published so far, per topic ([`crate::published`]).
+    pub fn published_counts(&self) -> Vec<crate::published::TopicCount> {
+        self.inner.published.snapshot()
     }
 
     /// Link-fault counts so far, one entry per subscription a rule matched (empty without faults).

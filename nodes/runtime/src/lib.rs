@@ -20,6 +20,8 @@
 //!   DDS (`COOP_LINK_FAULTS`), for fault experiments.
 //! - [`record_tap`]: what a recorder running inside the container takes from its publishers
 //!   (in memory, counted, lossless in lockstep).
+//! - [`published`]: what each topic's publishers published, written at close
+//!   (`COOP_PUBLISHED_REPORT`), so a recorder over DDS counts what its bag lacks exactly.
 //!
 //! ```no_run
 //! use coop_msgs::geometry_msgs::WrenchStamped as Wrench;
@@ -60,6 +62,7 @@ pub mod message;
 pub mod names;
 pub mod node;
 pub mod params;
+pub mod published;
 pub mod pubsub;
 pub mod qos;
 pub mod realtime;

@@ -411,12 +411,19 @@ impl NodeHandle {
             .inner
             .gate
             .watch(&format!("rt{resolved}"));
+        let published = self
+            .inner
+            .container
+            .inner
+            .published
+            .counter(&resolved, T::type_name());
         Ok(Publisher {
             dds,
             bus,
             topic: resolved,
             transient_local,
             remote,
+            published,
         })
     }
 

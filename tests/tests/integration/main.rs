@@ -9,6 +9,7 @@ mod common;
 mod controlled_stop;
 mod faults;
 mod link_faults;
+mod recording;
 mod scenarios;
 mod stop_latency;
 mod system;

@@ -55,6 +55,7 @@ fn config(bag: &Path, depth: i32, queue_full: WhenFull) -> RecorderConfig {
         best_effort: false,
         summary_file: Some(bag.with_extension("summary.json")),
         queue_full,
+        publisher_counts: None,
     }
 }
 

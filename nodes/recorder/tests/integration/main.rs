@@ -6,4 +6,5 @@
 
 mod common;
 mod component;
+mod publisher_counts;
 mod record;

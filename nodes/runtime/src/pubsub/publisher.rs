@@ -1,7 +1,7 @@
 //! [`Publisher`]: one `publish` reaches the container's own subscriptions through the topic's
 //! [`LocalBus`] and everyone else through the DDS writer.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 
 use super::local_bus::LocalBus;
@@ -16,6 +16,8 @@ pub struct Publisher<T: Message> {
     pub(crate) transient_local: bool,
     /// True while a reader outside this container's participant exists on the topic.
     pub(crate) remote: Arc<AtomicBool>,
+    /// The topic's count of messages written to DDS in this container ([`crate::published`]).
+    pub(crate) published: Arc<AtomicU64>,
 }
 
 impl<T: Message> Publisher<T> {
@@ -38,10 +40,15 @@ impl<T: Message> Publisher<T> {
             return Ok(());
         }
         self.bus.deliver(&msg);
-        self.dds.publish(msg).map_err(|e| RuntimeError::Topic {
-            topic: self.topic.clone(),
-            reason: format!("DDS write failed: {e}"),
-        })
+        self.dds
+            .publish(msg)
+            .map(|()| {
+                self.published.fetch_add(1, Ordering::Relaxed);
+            })
+            .map_err(|e| RuntimeError::Topic {
+                topic: self.topic.clone(),
+                reason: format!("DDS write failed: {e}"),
+            })
     }
 
     /// A message to fill and [`Publisher::publish`]: one from the topic's pool

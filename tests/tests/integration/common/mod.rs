@@ -79,6 +79,19 @@ pub fn team_with_env(
     logs: &Path,
     env: &[(&str, &str)],
 ) -> Proc {
+    team_with(params, mode, duration, domain, logs, env, &[])
+}
+
+/// As [`team_with_env`], with extra team.sh options (e.g. `--record DIR`).
+pub fn team_with(
+    params: &str,
+    mode: &str,
+    duration: f64,
+    domain: u16,
+    logs: &Path,
+    env: &[(&str, &str)],
+    options: &[&str],
+) -> Proc {
     let root = workspace_root();
     let mut cmd = Command::new("bash");
     cmd.current_dir(&root)
@@ -88,6 +101,7 @@ pub fn team_with_env(
         .arg("--log-dir")
         .arg(logs)
         .args(["--timeout", "240"])
+        .args(options)
         .env("COOP_BIN_DIR", bin_dir())
         .envs(env.iter().copied());
     ros_env(&mut cmd, domain);
