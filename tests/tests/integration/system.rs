@@ -154,7 +154,7 @@ fn lockstep_is_deterministic() {
     // k-1 with k; an arm resent the step it waits for resends its last step's outputs), and the result
     // is the same.
     let c = log_dir("det_lossy");
-    let mut g = team_with_env(
+    let mut g = team_with(
         "params/paper_unbiased.yaml",
         "lockstep",
         0.5,
@@ -167,6 +167,7 @@ fn lockstep_is_deterministic() {
             ),
             ("COOP_LINK_FAULTS_SEED", "3"),
         ],
+        &[],
     );
     let status = g.wait(Duration::from_secs(300));
     assert!(status.success(), "lossy run: {status}\n{}", logs_text(&c));

@@ -67,22 +67,11 @@ pub fn logged(cmd: Command, what: &str, log: &Path) -> Proc {
 
 /// launch_scripts/team.sh for `params` (relative to the workspace root).
 pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -> Proc {
-    team_with_env(params, mode, duration, domain, logs, &[])
+    team_with(params, mode, duration, domain, logs, &[], &[])
 }
 
-/// As [`team`], with extra environment variables for every node (e.g. `COOP_LINK_FAULTS`).
-pub fn team_with_env(
-    params: &str,
-    mode: &str,
-    duration: f64,
-    domain: u16,
-    logs: &Path,
-    env: &[(&str, &str)],
-) -> Proc {
-    team_with(params, mode, duration, domain, logs, env, &[])
-}
-
-/// As [`team_with_env`], with extra team.sh options (e.g. `--record DIR`).
+/// As [`team`], with extra environment variables for every node (e.g. `COOP_LINK_FAULTS`) and extra
+/// team.sh options (e.g. `--record DIR`).
 pub fn team_with(
     params: &str,
     mode: &str,
