@@ -2,7 +2,8 @@
 # The paper's experiment (section IV), end to end: builds the suite, runs both runs (unbiased,
 # 5 degree bias on grasp 4) in each world profile through the real node suite in lockstep, each run on
 # its own ROS domain and several side by side, records each run as a rosbag2/MCAP bag (every message,
-# counted), analyses each, and writes report.md + report.json beside bags and plots.
+# counted; with the team drawn on /team/markers: team.sh --markers), analyses each, and writes report.md +
+# report.json beside bags and plots.
 #
 #   launch_scripts/paper_experiment.sh [--out DIR] [--duration S] [--runs unbiased,biased]
 #                                      [--profiles ideal,hardware] [--seeds N] [--[no-]sensitivity]
@@ -124,7 +125,7 @@ one_run() { # index
   local seed=${run_seeds[$1]} ideal=${run_ideal[$1]}
   mkdir -p "$rdir"
   local team_args=(--shape "$shape" --params "$params" --mode lockstep --log-dir "$rdir/logs" --timeout 1800
-                   --record "$rdir/bag")
+                   --record "$rdir/bag" --markers)
   [ -n "$duration" ] && team_args+=(--duration "$duration")
   local analyse_args=(--shape "$shape" --record-summary "$rdir/logs/record_summary.json")
   if [ -n "$world" ]; then

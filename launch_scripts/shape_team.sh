@@ -3,7 +3,7 @@
 # and stops every process it started on exit, Ctrl-C or failure.
 #
 #   launch_scripts/shape_team.sh [--shape process|robot|team] [--params FILE] [--mode lockstep|realtime]
-#                                [--duration S] [--log-dir DIR] [--timeout S] [--no-internal-wrench] [--record DIR [--record-topics REGEX]]
+#                                [--duration S] [--log-dir DIR] [--timeout S] [--no-internal-wrench] [--markers] [--record DIR [--record-topics REGEX]]
 #                                [--rt auto|off|always|batch] [--executor single|threads]
 #                                [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
@@ -59,7 +59,7 @@ section_platform() { # $1 file, $2 section (e.g. /arm1/arm)
   ' "$1"
 }
 team_layout
-team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node supervisor_node coop_container recorder_node
+team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node supervisor_node coop_container recorder_node $(markers_binaries)
 team_traps
 
 # --- nodes -> processes. node GROUP NAME KIND ROS_ARGS... : in the process shape it starts KIND's binary,
@@ -112,6 +112,11 @@ node "$traj_group" object_trajectory object_trajectory $(role object_trajectory)
 # The supervisor with the object trajectory (owner of /team/status, not the simulator: a component of any
 # container; on real robots the sim's container is replaced, the supervisor stays)
 node "$traj_group" supervisor supervisor "${supargs[@]}"
+# --markers: the markers node beside the object trajectory (team shape: in the team's container)
+if [ $markers = 1 ]; then
+  team_markers_args
+  node "$traj_group" markers markers "${markargs[@]}"
+fi
 if [ $internal = 1 ]; then
   node "$sim_group" internal_wrench internal_wrench $(role internal_wrench) --params-file "$params" "${common[@]}" \
     -p "summary_file:=$logdir/internal_wrench_summary.json"

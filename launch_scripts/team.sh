@@ -3,7 +3,7 @@
 # started on exit, Ctrl-C or failure.
 #
 #   launch_scripts/team.sh [--params FILE] [--mode lockstep|realtime] [--duration S] [--log-dir DIR]
-#                          [--timeout S] [--no-internal-wrench] [--record DIR [--record-topics REGEX]] [--shape process|robot|team] [--rt auto|off|always|batch]
+#                          [--timeout S] [--no-internal-wrench] [--markers] [--record DIR [--record-topics REGEX]] [--shape process|robot|team] [--rt auto|off|always|batch]
 #                          [--executor single|threads] [--supervisor-param NAME:=VALUE ...]
 #                          [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
@@ -18,6 +18,8 @@
 # bridge's (the simulated hardware's).
 # --record DIR: a rosbag2/MCAP bag of every topic (shape_team.sh explains where the recorder runs); per-topic
 # counts in the log directory's record_summary.json.
+# --markers: also the markers node (/team/markers, visualization_msgs/MarkerArray: the object, each arm's
+# internal force, the desired and actual paths, the team status, for RViz, Foxglove, Lichtblick and the bag).
 # The team layout comes from the file's /sim_bridge section (team.arms, team.platforms); every other node
 # finds its own section (/armI/arm, /platformK/base_coordinator, /object_trajectory, /internal_wrench).
 # Role defaults params/<role>.yaml are passed first when they exist, the variant file after them.
@@ -32,7 +34,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 me=team.sh
 . "$root/launch_scripts/lib/team.sh"
 team_defaults
-usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; }
 all_args=("$@")
 shape=process
 while [ $# -gt 0 ]; do
@@ -51,7 +53,7 @@ case "$shape" in
 esac
 team_prepare
 team_layout
-team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node supervisor_node recorder_node
+team_binaries sim_bridge_node arm_node base_coordinator_node object_trajectory_node internal_wrench_node supervisor_node recorder_node $(markers_binaries)
 team_traps
 team_node_args
 team_record_args
@@ -65,6 +67,10 @@ for p in $platforms; do
 done
 start object_trajectory "$bindir/object_trajectory_node" --ros-args $(role object_trajectory) --params-file "$params" "${common[@]}"
 start supervisor "$bindir/supervisor_node" --ros-args "${supargs[@]}"
+if [ $markers = 1 ]; then
+  team_markers_args
+  start markers "$bindir/markers_node" --ros-args "${markargs[@]}"
+fi
 if [ $internal = 1 ]; then
   start internal_wrench "$bindir/internal_wrench_node" --ros-args $(role internal_wrench) --params-file "$params" "${common[@]}" \
     -p "summary_file:=$logdir/internal_wrench_summary.json"

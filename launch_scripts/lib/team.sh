@@ -15,6 +15,7 @@ team_defaults() {
   logdir=""
   timeout=""
   internal=1
+  markers=0
   record=""
   record_topics=""
   extra=()
@@ -31,6 +32,7 @@ team_option() {
     --log-dir) logdir=${2:?--log-dir needs a directory}; shifted=2 ;;
     --timeout) timeout=${2:?--timeout needs seconds}; shifted=2 ;;
     --no-internal-wrench) internal=0; shifted=1 ;;
+    --markers) markers=1; shifted=1 ;;
     --record) record=${2:?--record needs a bag folder}; shifted=2 ;;
     --record-topics) record_topics=${2:?--record-topics needs a regex}; shifted=2 ;;
     --supervisor-param) supextra+=(-p "${2:?--supervisor-param needs NAME:=VALUE}"); shifted=2 ;;
@@ -106,6 +108,15 @@ team_binaries() {
 
 # The role defaults params/<role>.yaml as ROS arguments, when the file exists.
 role() { [ -f "params/$1.yaml" ] && printf -- '--params-file\nparams/%s.yaml\n' "$1"; }
+
+# The binaries --markers needs besides the others' (markers_node), or nothing without it.
+markers_binaries() { if [ "$markers" = 1 ]; then echo markers_node; fi; }
+
+# Sets `markargs`: the markers node's ROS arguments for --markers (its role defaults params/markers.yaml,
+# then the team's parameter file: use_sim_time, a /markers section if it has one). Call after team_prepare.
+team_markers_args() {
+  markargs=($(role markers) --params-file "$params")
+}
 
 # --- processes
 pids=()

@@ -9,6 +9,10 @@ std_msgs/Header header
 uint32 arm_id
 string arm_name
 
+# rho_i: the grasp point the wrenches below are reduced to, in the object frame, m; the ESTIMATED
+# grasp the split used (the internal wrench node's grasp.rho), not the true one
+geometry_msgs/Point grasp_point
+
 # f_int,i: the arm's block of f_int = (I - G^+ G) f, eq. (24); stresses the object, moves nothing
 geometry_msgs/Wrench internal
 

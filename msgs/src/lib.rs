@@ -29,6 +29,7 @@ pub mod sensor_msgs;
 pub mod std_msgs;
 pub mod tf2_msgs;
 pub mod trajectory_msgs;
+pub mod visualization_msgs;
 
 #[cfg(feature = "bag")]
 pub mod bag;
@@ -104,6 +105,7 @@ registry![
     builtin_interfaces::Duration,
     std_msgs::Header,
     std_msgs::String,
+    std_msgs::ColorRGBA,
     geometry_msgs::Vector3,
     geometry_msgs::Point,
     geometry_msgs::Quaternion,
@@ -120,6 +122,7 @@ registry![
     geometry_msgs::Accel,
     geometry_msgs::AccelStamped,
     sensor_msgs::JointState,
+    sensor_msgs::CompressedImage,
     trajectory_msgs::JointTrajectory,
     trajectory_msgs::JointTrajectoryPoint,
     nav_msgs::Odometry,
@@ -129,6 +132,10 @@ registry![
     diagnostic_msgs::DiagnosticStatus,
     diagnostic_msgs::DiagnosticArray,
     rcl_interfaces::Log,
+    visualization_msgs::UVCoordinate,
+    visualization_msgs::MeshFile,
+    visualization_msgs::Marker,
+    visualization_msgs::MarkerArray,
     msg::InternalWrench,
     msg::InternalWrenchArray,
     msg::GraspEstimate,

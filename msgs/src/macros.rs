@@ -7,6 +7,8 @@
 //! (for ROS default values such as `Quaternion.w = 1`, or arrays longer than 32).
 //! `Clone` is written out with a field-wise `clone_from` (capacity of strings and vectors
 //! reused: copying into a recycled message allocates nothing once it has the sizes).
+//! A field named by a Rust keyword is written as a raw identifier (`pub r#type: i32 = "int32"`,
+//! visualization_msgs/Marker's `type`): serde and [`crate::RosMessage::fields`] call it `type`.
 
 macro_rules! ros_message {
     (
@@ -20,7 +22,9 @@ macro_rules! ros_message {
             const TYPE_NAME: &'static str = $type_name;
             const MSG_TEXT: &'static str = $text;
             fn fields() -> &'static [(&'static str, &'static str)] {
-                &[ $( (stringify!($field), $ros) ),* ]
+                const FIELDS: &[(&str, &str)] =
+                    &[ $( ($crate::macros::ros_field_name(stringify!($field)), $ros) ),* ];
+                FIELDS
             }
         }
     };
@@ -54,3 +58,27 @@ macro_rules! ros_message {
 }
 
 pub(crate) use ros_message;
+
+/// A field's ROS name: its Rust identifier without the `r#` of a raw identifier (`r#type` -> `type`).
+pub(crate) const fn ros_field_name(rust: &'static str) -> &'static str {
+    let b = rust.as_bytes();
+    if b.len() > 2 && b[0] == b'r' && b[1] == b'#' {
+        let (_, rest) = b.split_at(2);
+        match std::str::from_utf8(rest) {
+            Ok(s) => s,
+            Err(_) => rust,
+        }
+    } else {
+        rust
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn raw_identifiers_lose_their_prefix() {
+        assert_eq!(super::ros_field_name("r#type"), "type");
+        assert_eq!(super::ros_field_name("rho"), "rho");
+        assert_eq!(super::ros_field_name("r"), "r");
+    }
+}

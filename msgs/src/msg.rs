@@ -6,12 +6,14 @@ use crate::std_msgs::Header;
 
 ros_message! {
     /// `coop_msgs/msg/InternalWrench`: one arm's internal wrench f_int,i (eq. 24), the
-    /// motion-inducing part f_ext,i and the measured wrench, all in the object frame.
+    /// motion-inducing part f_ext,i and the measured wrench, all in the object frame, reduced to
+    /// the (estimated) grasp point rho_i.
     pub struct InternalWrench ("coop_msgs/msg/InternalWrench",
         include_str!("../msg/InternalWrench.msg"), derive_default) {
         pub header: Header = "std_msgs/Header",
         pub arm_id: u32 = "uint32",
         pub arm_name: String = "string",
+        pub grasp_point: Point = "geometry_msgs/Point",
         pub internal: Wrench = "geometry_msgs/Wrench",
         pub external: Wrench = "geometry_msgs/Wrench",
         pub measured: Wrench = "geometry_msgs/Wrench",

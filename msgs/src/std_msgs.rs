@@ -1,4 +1,4 @@
-//! `std_msgs`: Header and String.
+//! `std_msgs`: Header, String and ColorRGBA.
 
 use crate::builtin_interfaces::Time;
 use crate::macros::ros_message;
@@ -17,6 +17,24 @@ ros_message! {
     pub struct String ("std_msgs/msg/String",
         include_str!("../interfaces/std_msgs/msg/String.msg"), derive_default) {
         pub data: std::string::String = "string",
+    }
+}
+
+ros_message! {
+    /// `std_msgs/msg/ColorRGBA`: red, green, blue and alpha, each in [0, 1].
+    pub struct ColorRGBA ("std_msgs/msg/ColorRGBA",
+        include_str!("../interfaces/std_msgs/msg/ColorRGBA.msg"), derive_default) {
+        pub r: f32 = "float32",
+        pub g: f32 = "float32",
+        pub b: f32 = "float32",
+        pub a: f32 = "float32",
+    }
+}
+
+impl ColorRGBA {
+    /// From components.
+    pub const fn new(r: f32, g: f32, b: f32, a: f32) -> Self {
+        Self { r, g, b, a }
     }
 }
 

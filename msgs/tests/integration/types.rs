@@ -40,7 +40,7 @@ fn embedded_texts_equal_the_official_files() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 28, "official types checked");
+    assert_eq!(checked, 34, "official types checked");
 }
 
 #[test]
@@ -68,10 +68,12 @@ fn declared_constants_match_the_msg_files() {
     use coop_msgs::diagnostic_msgs::DiagnosticStatus;
     use coop_msgs::msg::TeamStatus;
     use coop_msgs::rcl_interfaces::Log;
-    let cases: [(&str, &[(&str, i64)]); 3] = [
+    use coop_msgs::visualization_msgs::Marker;
+    let cases: [(&str, &[(&str, i64)]); 4] = [
         (DiagnosticStatus::TYPE_NAME, DiagnosticStatus::CONSTANTS),
         (Log::TYPE_NAME, Log::CONSTANTS),
         (TeamStatus::TYPE_NAME, TeamStatus::CONSTANTS),
+        (Marker::TYPE_NAME, Marker::CONSTANTS),
     ];
     for (name, consts) in cases {
         let t = find_type(name).unwrap();
@@ -85,7 +87,7 @@ fn declared_constants_match_the_msg_files() {
         let want: Vec<(String, i64)> = consts.iter().map(|(n, v)| (n.to_string(), *v)).collect();
         assert_eq!(got, want, "{name}");
     }
-    // every type with constants in its text has them declared in Rust (the three above)
+    // every type with constants in its text has them declared in Rust (the four above)
     for t in all_types() {
         let (p, n) = split_type_name(t.name).unwrap();
         let spec = parse_msg(p, n, t.msg_text).unwrap();
@@ -201,7 +203,7 @@ fn type_hashes_equal_rosidl_generated_ones() {
             n += 1;
         }
     }
-    assert_eq!(n, 28);
+    assert_eq!(n, 34);
 }
 
 #[test]
@@ -298,6 +300,7 @@ fn an_independent_decoder_agrees() {
             }
             "rcl_interfaces/msg/Log" => coop_msgs::rcl_interfaces::Log::CONSTANTS,
             "coop_msgs/msg/TeamStatus" => coop_msgs::msg::TeamStatus::CONSTANTS,
+            "visualization_msgs/msg/Marker" => coop_msgs::visualization_msgs::Marker::CONSTANTS,
             _ => &[],
         };
         assert_eq!(consts.len(), want.len(), "{}: constants", s.type_name);
@@ -327,8 +330,8 @@ fn an_independent_decoder_agrees() {
         }
     }
     // every official type the venv ships as a Python package (all but tf2_msgs)
-    assert_eq!(rclpy_checked, 28);
-    assert_eq!(hashes_checked, 33);
+    assert_eq!(rclpy_checked, 34);
+    assert_eq!(hashes_checked, 39);
     // tf2_msgs is not in the venv's share/: its field list and text come from rosbags' store
     let tf = res
         .iter()

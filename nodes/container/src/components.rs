@@ -15,6 +15,7 @@ pub const KINDS: &[&str] = &[
     coop_sim_bridge_node::DEFAULT_NAME,
     coop_internal_wrench_node::DEFAULT_NAME,
     coop_supervisor_node::DEFAULT_NAME,
+    coop_markers_node::DEFAULT_NAME,
     coop_recorder::DEFAULT_NAME,
 ];
 
@@ -158,6 +159,8 @@ pub enum Component {
     InternalWrench,
     /// The team supervisor ([`coop_supervisor_node::Supervisor`]): owns /team/status.
     Supervisor,
+    /// The team drawn for RViz, Foxglove, Lichtblick ([`coop_markers_node::MarkersNode`]): /team/markers.
+    Markers,
     /// The recorder as a component ([`coop_recorder::ContainerRecorder`]): built before the
     /// other nodes, finished after them.
     Recorder,
@@ -181,6 +184,7 @@ impl Component {
             coop_sim_bridge_node::DEFAULT_NAME => Component::SimBridge,
             coop_internal_wrench_node::DEFAULT_NAME => Component::InternalWrench,
             coop_supervisor_node::DEFAULT_NAME => Component::Supervisor,
+            coop_markers_node::DEFAULT_NAME => Component::Markers,
             coop_recorder::DEFAULT_NAME => Component::Recorder,
             _ => return None,
         })
@@ -194,6 +198,7 @@ impl Component {
             Component::SimBridge => coop_sim_bridge_node::DEFAULT_NAME,
             Component::InternalWrench => coop_internal_wrench_node::DEFAULT_NAME,
             Component::Supervisor => coop_supervisor_node::DEFAULT_NAME,
+            Component::Markers => coop_markers_node::DEFAULT_NAME,
             Component::Recorder => coop_recorder::DEFAULT_NAME,
         }
     }
@@ -209,7 +214,7 @@ impl Component {
             Component::BaseCoordinator | Component::ObjectTrajectory | Component::Supervisor => {
                 Some(priority::COORDINATION)
             }
-            Component::InternalWrench | Component::Recorder => None,
+            Component::InternalWrench | Component::Markers | Component::Recorder => None,
         }
     }
 
@@ -224,6 +229,7 @@ impl Component {
                 | Component::SimBridge
                 | Component::InternalWrench
                 | Component::Supervisor
+                | Component::Markers
         )
     }
 
@@ -236,6 +242,7 @@ impl Component {
             Component::SimBridge => coop_sim_bridge_node::declare(b),
             Component::InternalWrench => coop_internal_wrench_node::declare(b),
             Component::Supervisor => coop_supervisor_node::declare(b),
+            Component::Markers => coop_markers_node::declare(b),
             Component::Recorder => coop_recorder::declarations()
                 .into_iter()
                 .fold(b, |b, p| b.declare(p)),
@@ -274,6 +281,16 @@ impl Component {
             )),
             Component::Supervisor => Runner::Stepped(stepped_with(
                 coop_supervisor_node::Supervisor::new(node).map_err(|e| fail!(e))?,
+                |mut n, error| {
+                    let finished = n.finish().map_err(|e| fail!(e));
+                    match error {
+                        Some(e) => Err(fail!(e)),
+                        None => finished,
+                    }
+                },
+            )),
+            Component::Markers => Runner::Stepped(stepped_with(
+                coop_markers_node::MarkersNode::new(node).map_err(|e| fail!(e))?,
                 |mut n, error| {
                     let finished = n.finish().map_err(|e| fail!(e));
                     match error {

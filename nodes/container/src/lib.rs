@@ -8,7 +8,7 @@
 //! - [`spec`]: the command line `coop_container [--rt auto|off] --node KIND --ros-args ... --
 //!   --node KIND --ros-args ...` (each node's own `--ros-args` section, as `ros2 run` takes it).
 //! - [`components`]: the registry of component kinds (`arm`, `base_coordinator`,
-//!   `object_trajectory`, `sim_bridge`, `internal_wrench`).
+//!   `object_trajectory`, `sim_bridge`, `internal_wrench`, `supervisor`, `markers`, `recorder`).
 //! - [`run`]: builds every node on one `Container`, runs each on its own thread (real-time
 //!   priority for the 1 kHz path when allowed), stops all when one ends, exit code of the worst.
 //!

@@ -46,6 +46,7 @@ pub const OBJECT_INTERNAL_WRENCH: &str = "/object/internal_wrench";
 pub const OBJECT_DESCRIPTION: &str = "/object/robot_description";
 pub const TEAM_STATUS: &str = "/team/status";
 pub const TEAM_RESUME: &str = "/team/resume";
+pub const TEAM_MARKERS: &str = "/team/markers";
 pub const DIAGNOSTICS: &str = "/diagnostics";
 pub const TF: &str = "/tf";
 /// The default recorder node's status ([`crate::recorder_status::status_topic`] of `/recorder`).
@@ -233,6 +234,14 @@ pub const TOPICS: &[TopicSpec] = &[
         subscribers: "supervisor",
         qos: Qos::Reliable,
         content: "explicit resume after a safe stop (data: why); restarting a node never resumes",
+    },
+    TopicSpec {
+        name: TEAM_MARKERS,
+        type_name: "visualization_msgs/msg/MarkerArray",
+        publisher: "markers (launch_scripts/team.sh --markers)",
+        subscribers: "RViz, Foxglove, Lichtblick, recorder",
+        qos: Qos::Reliable,
+        content: "every `period` of the node clock: the object frame's outline, each arm's internal force f_int,i (24) as an arrow from its grasp point rho_i, the desired and actual object paths, the team status",
     },
     TopicSpec {
         name: DIAGNOSTICS,

@@ -4,8 +4,9 @@
 //! ESTIMATED grasp (see [`analysis`] for how and why no joint state is needed), splits the stacked wrench into
 //! its internal (24) and external (26) parts with the no-squeeze inverse (25) (`coop_control`), and publishes
 //! one `coop_msgs/msg/InternalWrenchArray` per step on `/object/internal_wrench` (stamp = the step's,
-//! frame_id `object`). A step is computed exactly once, when the wrenches of that step from every arm are
-//! in ([`collect`]: one slot per step, so no step is skipped when one arm's queue runs ahead); a full resend
+//! frame_id `object`; each arm's entry names the grasp point rho_i of `grasp.rho` its wrenches are reduced
+//! to). A step is computed exactly once, when the wrenches of that step from every arm are in
+//! ([`collect`]: one slot per step, so no step is skipped when one arm's queue runs ahead); a full resend
 //! of a computed step by the lockstep sim bridge republishes the results of that step and the one before;
 //! a newer complete step supersedes an incomplete older one (no waiting in realtime). The node is a
 //! sequence of non-blocking turns ([`InternalWrenchNode::spin_once`]); [`InternalWrenchNode::run`] turns
@@ -29,7 +30,7 @@ use coop_control::internal::MovingAverage;
 use coop_graph::frames;
 use coop_lockstep::StepClock;
 use coop_msgs::builtin_interfaces::Time;
-use coop_msgs::geometry_msgs::{Wrench, WrenchStamped};
+use coop_msgs::geometry_msgs::{Point, Wrench, WrenchStamped};
 use coop_msgs::msg::{InternalWrench, InternalWrenchArray};
 use coop_msgs::std_msgs::Header;
 use coop_runtime::{log_info, qos, NodeBuilder, NodeHandle, Publisher, Subscription};
@@ -279,6 +280,12 @@ impl InternalWrenchNode {
                     },
                     arm_id: i as u32 + 1,
                     arm_name: a.clone(),
+                    // rho_i of grasp.rho: the point the split reduced this arm's wrenches to
+                    grasp_point: Point {
+                        x: rho[3 * i],
+                        y: rho[3 * i + 1],
+                        z: rho[3 * i + 2],
+                    },
                     ..Default::default()
                 })
                 .collect(),

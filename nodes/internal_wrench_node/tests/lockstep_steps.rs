@@ -6,7 +6,8 @@
 //! step it then resends every arm's wrench of `k`, as the lockstep sim bridge does when it waits too long,
 //! and waits for the republished `k-1` and `k`. Checked: the first publications are steps 0..N in order,
 //! each once, with the measured/internal/external values of THAT step's wrenches ((24)-(26) via the
-//! crate's analysis); each republication is identical to the first one; the summary counts agree.
+//! crate's analysis) and each arm's grasp point (its `grasp.rho`); each republication is identical to the
+//! first one; the summary counts agree.
 //! No timing assert: every wait is for a message, with a generous deadline that only turns a hang into a
 //! failure.
 
@@ -194,6 +195,12 @@ fn every_lockstep_step_gets_exactly_one_internal_wrench_with_an_arm_ahead_and_re
         for (j, (e, w)) in m.arms.iter().zip(&want).enumerate() {
             assert_eq!(e.arm_id as usize, j + 1);
             assert_eq!(e.arm_name, ARMS[j]);
+            assert_eq!(
+                [e.grasp_point.x, e.grasp_point.y, e.grasp_point.z],
+                RHO[3 * j..3 * j + 3],
+                "arm {}: grasp_point is its grasp.rho",
+                j + 1
+            );
             assert_eq!(step_of(m), k);
             for (got, want, what) in [
                 (six(&e.measured), w.measured, "measured"),

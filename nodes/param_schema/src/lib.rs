@@ -69,6 +69,12 @@ pub const NODES: &[NodeSchema] = &[
         role_file: None,
     },
     NodeSchema {
+        title: "Markers (`/markers`)",
+        schema: "nodes/markers_node/parameters.yaml",
+        module: "nodes/markers_node/src/parameters_generated.rs",
+        role_file: Some("params/markers.yaml"),
+    },
+    NodeSchema {
         title: "Recorder (`/recorder`)",
         schema: "nodes/recorder/parameters.yaml",
         module: "nodes/recorder/src/parameters_generated.rs",

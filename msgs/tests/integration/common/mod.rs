@@ -11,10 +11,11 @@ use coop_msgs::msg::{GraspEstimate, InternalWrench, InternalWrenchArray, TeamSta
 use coop_msgs::nav_msgs::Odometry;
 use coop_msgs::rcl_interfaces::Log;
 use coop_msgs::rosgraph_msgs::Clock;
-use coop_msgs::sensor_msgs::JointState;
-use coop_msgs::std_msgs::{Header, String as RosString};
+use coop_msgs::sensor_msgs::{CompressedImage, JointState};
+use coop_msgs::std_msgs::{ColorRGBA, Header, String as RosString};
 use coop_msgs::tf2_msgs::TFMessage;
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use coop_msgs::visualization_msgs::{Marker, MarkerArray, MeshFile, UVCoordinate};
 use coop_msgs::{to_cdr, RosMessage};
 
 pub use coop_test_support::venv;
@@ -150,9 +151,81 @@ pub fn iw(i: u32) -> InternalWrench {
         header: header(40, "object"),
         arm_id: i,
         arm_name: format!("arm{i}"),
+        grasp_point: Point {
+            x: 0.39 * i as f64,
+            y: -0.24,
+            z: 0.0,
+        },
         internal: wrench(i as f64),
         external: wrench(-0.5 * i as f64),
         measured: wrench(0.25),
+    }
+}
+
+/// Colours exact in float32 (the JSON of every decoder then agrees digit for digit).
+pub fn color(k: f32) -> ColorRGBA {
+    ColorRGBA {
+        r: 0.25 * k,
+        g: 0.5,
+        b: 0.125 * k,
+        a: 1.0,
+    }
+}
+
+pub fn compressed_image() -> CompressedImage {
+    CompressedImage {
+        header: header(44, "camera"),
+        format: "png".into(),
+        data: vec![0x89, b'P', b'N', b'G', 0, 255],
+    }
+}
+
+pub fn mesh_file() -> MeshFile {
+    MeshFile {
+        filename: "frame.stl".into(),
+        data: b"solid frame".to_vec(),
+    }
+}
+
+/// A marker with every field set (arrays of two and more, nested types, a texture and a mesh).
+pub fn marker(id: i32) -> Marker {
+    Marker {
+        header: header(45, "object"),
+        ns: "internal_force".into(),
+        id,
+        r#type: Marker::ARROW,
+        action: Marker::ADD,
+        pose: pose(1.0),
+        scale: v3(0.015, 0.03, 0.04),
+        color: color(2.0),
+        lifetime: Duration {
+            sec: 0,
+            nanosec: 500_000_000,
+        },
+        frame_locked: true,
+        points: vec![
+            Point {
+                x: 0.39,
+                y: -0.24,
+                z: 0.0,
+            },
+            Point {
+                x: 0.41,
+                y: -0.25,
+                z: 0.01,
+            },
+        ],
+        colors: vec![color(1.0), color(3.0)],
+        texture_resource: "embedded://grid".into(),
+        texture: compressed_image(),
+        uv_coordinates: vec![
+            UVCoordinate { u: 0.0, v: 0.5 },
+            UVCoordinate { u: 1.0, v: 0.25 },
+        ],
+        text: "f_int,1".into(),
+        mesh_resource: "embedded://frame".into(),
+        mesh_file: mesh_file(),
+        mesh_use_embedded_materials: true,
     }
 }
 
@@ -168,6 +241,7 @@ pub fn samples() -> Vec<Sample> {
         sample(RosString {
             data: "héllo, wörld".into(),
         }),
+        sample(color(1.0)),
         sample(v3(1.0, -2.0, 3.5)),
         sample(Point {
             x: f64::MAX,
@@ -223,6 +297,7 @@ pub fn samples() -> Vec<Sample> {
             velocity: vec![0.0; 7],
             effort: vec![],
         }),
+        sample(compressed_image()),
         sample(JointTrajectory {
             header: header(9, "arm1_base"),
             joint_names: vec!["a".into(), "bb".into(), "ccc".into()],
@@ -298,6 +373,20 @@ pub fn samples() -> Vec<Sample> {
             file: "arm.rs".into(),
             function: "step".into(),
             line: 321,
+        }),
+        sample(UVCoordinate { u: 0.75, v: 0.125 }),
+        sample(mesh_file()),
+        sample(marker(3)),
+        sample(MarkerArray {
+            markers: vec![
+                marker(1),
+                Marker {
+                    header: header(46, "world"),
+                    ns: "actual_path".into(),
+                    r#type: Marker::LINE_STRIP,
+                    ..Default::default()
+                },
+            ],
         }),
         sample(iw(4)),
         sample(InternalWrenchArray {

@@ -316,6 +316,11 @@ pub(super) fn write_bag(dir: &Path) {
                 header: hdr(t, "object"),
                 arm_id: i as u32 + 1,
                 arm_name: format!("arm{}", i + 1),
+                grasp_point: Point {
+                    x: RHO[i][0],
+                    y: RHO[i][1],
+                    z: RHO[i][2],
+                },
                 internal: Wrench {
                     force: vec3m(fint),
                     torque: vec3m(fi[i].fixed_rows::<3>(3).into_owned()),
