@@ -1,12 +1,13 @@
 //! The scripted team of the tests: publishers of every input of the markers node, the inputs of one
 //! step, and a reader of /team/markers, on one container's node.
 
+use coop_markers_node::{declare, MarkersNode, DEFAULT_NAME};
 use coop_msgs::builtin_interfaces::Time;
 use coop_msgs::geometry_msgs::{Point, PoseStamped, Vector3};
 use coop_msgs::msg::{InternalWrench, InternalWrenchArray, TeamStatus};
 use coop_msgs::rosgraph_msgs::Clock;
 use coop_msgs::visualization_msgs::MarkerArray;
-use coop_runtime::{qos, Container, Publisher, Subscription};
+use coop_runtime::{qos, Container, Publisher, RosArgs, Subscription};
 
 /// The paper's estimated grasp points rho_i (rho3 with its sign corrected), object frame.
 pub const RHO: [[f64; 3]; 4] = [
@@ -113,4 +114,15 @@ impl Team {
         self.pose.publish(Team::pose_of(k, 0.01)).unwrap();
         self.clock.publish(Clock { clock: stamp(k) }).unwrap();
     }
+}
+
+/// The markers node in `c` with the ROS arguments `args` (after `--ros-args`).
+pub fn markers_node(c: &Container, args: &[&str]) -> MarkersNode {
+    let mut all = vec!["--ros-args"];
+    all.extend_from_slice(args);
+    let handle = declare(c.node(DEFAULT_NAME))
+        .with_args(RosArgs::parse(&all).unwrap())
+        .build()
+        .expect("markers node");
+    MarkersNode::new(handle).expect("node")
 }

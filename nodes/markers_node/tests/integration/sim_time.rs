@@ -12,13 +12,13 @@ use std::time::Instant;
 
 use coop_markers_node::color;
 use coop_markers_node::scene::Counts;
-use coop_markers_node::{declare, MarkersNode, DEFAULT_NAME};
+use coop_markers_node::MarkersNode;
 use coop_msgs::msg::TeamStatus;
 use coop_msgs::rosgraph_msgs::Clock;
 use coop_msgs::visualization_msgs::{Marker, MarkerArray};
-use coop_runtime::{RosArgs, Turn};
+use coop_runtime::Turn;
 
-use crate::common::{desired_x, force, stamp, Team, RHO};
+use crate::common::{desired_x, force, markers_node, stamp, Team, RHO};
 
 const DOMAIN: u16 = 35;
 const MAX_POINTS: usize = 20;
@@ -93,12 +93,7 @@ fn check_arrows(a: &MarkerArray, k: i64) {
 fn on_sim_time_one_marker_array_per_period_while_news_comes_with_exact_markers() {
     let c = coop_test_support::runtime::loopback_container(DOMAIN);
     let max = format!("path.max_points:={MAX_POINTS}");
-    let args = RosArgs::parse(&["--ros-args", "-p", "use_sim_time:=true", "-p", &max]).unwrap();
-    let handle = declare(c.node(DEFAULT_NAME))
-        .with_args(args)
-        .build()
-        .expect("markers node");
-    let mut node = MarkersNode::new(handle).expect("node");
+    let mut node = markers_node(&c, &["-p", "use_sim_time:=true", "-p", &max]);
     let team = Team::new(&c);
     team.status
         .publish(Team::status_of(TeamStatus::RUNNING, ""))

@@ -7,23 +7,17 @@
 
 use std::time::{Duration, Instant};
 
-use coop_markers_node::{declare, MarkersNode, DEFAULT_NAME};
 use coop_msgs::msg::TeamStatus;
-use coop_runtime::{RosArgs, Turn};
+use coop_runtime::Turn;
 
-use crate::common::Team;
+use crate::common::{markers_node, Team};
 
 const DOMAIN: u16 = 38;
 
 #[test]
 fn on_the_wall_clock_news_waits_for_the_period_then_is_published() {
     let c = coop_test_support::runtime::loopback_container(DOMAIN);
-    let args = RosArgs::parse(&["--ros-args", "-p", "period:=0.2"]).unwrap();
-    let handle = declare(c.node(DEFAULT_NAME))
-        .with_args(args)
-        .build()
-        .expect("markers node");
-    let mut node = MarkersNode::new(handle).expect("node");
+    let mut node = markers_node(&c, &["-p", "period:=0.2"]);
     let team = Team::new(&c);
 
     team.status
