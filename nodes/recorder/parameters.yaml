@@ -75,7 +75,7 @@ recorder:
     type: string
     default_value: ""
     read_only: true
-    description: "Directory of the team processes' counts of what their writers put on DDS (COOP_PUBLISHED_REPORT, written as each closes); when set, a topic they count has its published messages from them, exact, instead of from the newest sequence numbers the recorder took (a lower bound when the last samples are lost). Stop the recorder after the team (empty: sequence numbers only)"
+    description: "Directory of the team processes' publish counts (COOP_PUBLISHED_REPORT, written as each closes: published, and of those written to DDS); when set, a topic they count has its published messages from them, exact, instead of from the newest sequence numbers the recorder took (a lower bound when the last samples are lost), and those never sent (no reader outside the publisher yet) apart from the missing. Stop the recorder after the team (empty: sequence numbers only)"
   queue_full:
     type: string
     default_value: "wait"

@@ -18,12 +18,17 @@ pub struct TopicCompleteness {
     pub topic: String,
     #[serde(rename = "type")]
     pub type_name: String,
-    /// Messages the publishers published (counted by them in a container; from DDS sequence
-    /// numbers for a recorder in another process).
+    /// Messages the publishers published (counted by them in a container or in their processes'
+    /// reports; else from DDS sequence numbers, for a recorder in another process).
     pub published: u64,
+    /// Of those, published before any reader outside the publisher existed (no process could have
+    /// them; the recorder's `never_sent`, 0 in a container).
+    #[serde(default)]
+    pub never_sent: u64,
     /// Messages the bag holds (the bag's own summary, as the analysis read it).
     pub in_bag: u64,
-    /// published - in_bag.
+    /// published - never_sent - in_bag, as the recorder counts it (`TopicSummary::missing`) but
+    /// against the bag the analysis read.
     pub missing: u64,
 }
 
@@ -52,6 +57,8 @@ struct RecorderTopic {
     #[serde(rename = "type")]
     type_name: String,
     published: u64,
+    #[serde(default)]
+    never_sent: u64,
     in_bag: u64,
 }
 
@@ -82,7 +89,10 @@ impl Completeness {
                     t.topic, t.in_bag, in_bag
                 ));
             }
-            let missing = t.published.saturating_sub(in_bag);
+            let missing = t
+                .published
+                .saturating_sub(t.never_sent)
+                .saturating_sub(in_bag);
             if missing > 0 {
                 warnings.push(format!(
                     "{}: {missing} of {} published messages are not in the bag",
@@ -93,6 +103,7 @@ impl Completeness {
                 topic: t.topic.clone(),
                 type_name: t.type_name.clone(),
                 published: t.published,
+                never_sent: t.never_sent,
                 in_bag,
                 missing,
             });

@@ -132,6 +132,7 @@ impl ContainerRecorder {
                     missed: c.dropped,
                     before_join: 0,
                     published_by: PublishedBy::Container,
+                    never_sent: 0,
                     reader_qos: format!(
                         "in memory (container tap, {} when full; waited {} times)",
                         match self.config.queue_full {

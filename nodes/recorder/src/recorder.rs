@@ -287,10 +287,10 @@ impl Recorder {
         self.finish(t0)
     }
 
-    /// Each reader's published count and who counted it: the team's reports
-    /// (`publisher_counts`) for a topic whose every writer heard is one of theirs, else the
-    /// writers' sequence numbers.
-    fn published_counts(&self) -> Vec<(u64, PublishedBy)> {
+    /// Each reader's published count, who counted it, and how many of them were never on DDS: the
+    /// team's reports (`publisher_counts`) for a topic whose every writer heard is one of theirs, else
+    /// the writers' sequence numbers.
+    fn published_counts(&self) -> Vec<(u64, PublishedBy, u64)> {
         let reports = self.config.publisher_counts.as_deref().and_then(|dir| {
             match coop_runtime::published::read_reports(dir) {
                 Ok(r) if r.files == 0 => {
@@ -314,18 +314,22 @@ impl Recorder {
             .map(|r| {
                 let by_sn: u64 = r.last_sn.values().map(|&sn| sn.max(0) as u64).sum();
                 match reports.as_ref().and_then(|p| p.topics.get(&r.topic)) {
-                    Some(&(n, writers)) if r.last_sn.len() <= writers as usize && n >= by_sn => {
-                        (n, PublishedBy::Publishers)
-                    }
-                    Some(&(n, writers)) => {
+                    Some(c) if r.last_sn.len() <= c.writers as usize && c.on_dds >= by_sn => (
+                        c.published,
+                        PublishedBy::Publishers,
+                        c.published.saturating_sub(c.on_dds),
+                    ),
+                    Some(c) => {
                         self.warn(&format!(
-                            "{}: {} writers heard, {writers} counted ({n} messages, sequence numbers say {by_sn}): published counted from sequence numbers",
+                            "{}: {} writers heard, {} counted ({} messages on DDS, sequence numbers say {by_sn}): published counted from sequence numbers",
                             r.topic,
-                            r.last_sn.len()
+                            r.last_sn.len(),
+                            c.writers,
+                            c.on_dds
                         ));
-                        (by_sn, PublishedBy::SequenceNumbers)
+                        (by_sn, PublishedBy::SequenceNumbers, 0)
                     }
-                    None => (by_sn, PublishedBy::SequenceNumbers),
+                    None => (by_sn, PublishedBy::SequenceNumbers, 0),
                 }
             })
             .collect()
@@ -334,9 +338,10 @@ impl Recorder {
     fn finish(mut self, t0: Instant) -> Result<RecordSummary, RecorderError> {
         let published = self.published_counts();
         if let Some(tx) = &self.tx {
-            for (r, &(n, _)) in self.readers.iter().zip(&published) {
+            for (r, &(n, _, never_sent)) in self.readers.iter().zip(&published) {
                 let in_bag = r.received; // the samples sent to the bag
-                for (key, value) in loss_entries(&r.topic, n, n.saturating_sub(in_bag)) {
+                let missing = n.saturating_sub(never_sent).saturating_sub(in_bag);
+                for (key, value) in loss_entries(&r.topic, n, missing) {
                     let _ = tx.send(Cmd::Custom { key, value });
                 }
             }
@@ -361,7 +366,7 @@ impl Recorder {
             .readers
             .iter()
             .zip(&published)
-            .map(|(r, &(published, published_by))| TopicSummary {
+            .map(|(r, &(published, published_by, never_sent))| TopicSummary {
                 topic: r.topic.clone(),
                 type_name: r.type_name.clone(),
                 received: r.received,
@@ -373,6 +378,7 @@ impl Recorder {
                 reader_qos: r.qos.describe(),
                 published,
                 published_by,
+                never_sent,
             })
             .collect();
         let seen: HashSet<&str> = self

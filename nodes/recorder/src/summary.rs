@@ -41,6 +41,10 @@ pub struct TopicSummary {
     pub published: u64,
     /// Who counted `published`.
     pub published_by: PublishedBy,
+    /// Of `published`, the messages that were never on DDS: published while no reader outside the
+    /// publisher's process existed (counted by the publishers; 0 otherwise). Not in the bag, not lost
+    /// by it: no process could have received them.
+    pub never_sent: u64,
 }
 
 /// Who counted a topic's published messages.
@@ -67,9 +71,11 @@ impl PublishedBy {
 }
 
 impl TopicSummary {
-    /// Published messages that are not in the bag.
+    /// Messages sent that are not in the bag (published, less those never sent).
     pub fn missing(&self) -> u64 {
-        self.published.saturating_sub(self.written)
+        self.published
+            .saturating_sub(self.never_sent)
+            .saturating_sub(self.written)
     }
 }
 
@@ -107,12 +113,13 @@ impl RecordSummary {
         );
         for t in &self.topics {
             s.push_str(&format!(
-                "  {} [{}]: {} messages of {} published (counted by the {}), {} missing ({} received, {} bytes, {} errors, {} missed; reader {})\n",
+                "  {} [{}]: {} messages of {} published (counted by the {}; {} never sent), {} missing ({} received, {} bytes, {} errors, {} missed; reader {})\n",
                 t.topic,
                 t.type_name,
                 t.written,
                 t.published,
                 t.published_by.as_str(),
+                t.never_sent,
                 t.missing(),
                 t.received,
                 t.bytes,
@@ -152,6 +159,7 @@ impl RecordSummary {
                     "type": t.type_name,
                     "published": t.published,
                     "published_by": t.published_by.as_str(),
+                    "never_sent": t.never_sent,
                     "in_bag": t.written,
                     "missing": t.missing(),
                     "received": t.received,
@@ -198,7 +206,8 @@ impl RecordSummary {
 }
 
 /// The `custom_data` entries of `metadata.yaml` that say what a topic's bag lacks:
-/// `published:TOPIC` and `missing:TOPIC` (rosbag2's metadata has message counts only).
+/// `published:TOPIC` and `missing:TOPIC` (rosbag2's metadata has message counts only); `missing` is
+/// what was sent and is not in the bag ([`TopicSummary::missing`]).
 pub fn loss_entries(topic: &str, published: u64, missing: u64) -> [(String, String); 2] {
     [
         (format!("published:{topic}"), published.to_string()),

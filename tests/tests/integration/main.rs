@@ -8,6 +8,7 @@ mod architecture;
 mod common;
 mod controlled_stop;
 mod faults;
+mod layouts;
 mod link_faults;
 mod recording;
 mod scenarios;

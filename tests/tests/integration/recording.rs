@@ -1,8 +1,9 @@
 //! A bag recorded from outside the team, over DDS, says exactly what it lacks (issue 20): the process shape
 //! in realtime (`team.sh --record`: a recorder_node process, stopped after the team), the recorder frozen by
 //! SIGSTOP for 2 s mid-run so that samples are lost for real. Checked against references the recorder
-//! does not compute: the team's processes count what their writers put on DDS (`COOP_PUBLISHED_REPORT`),
-//! the bag's messages are counted by the Python mcap reader, and the sim bridge's summary counts its steps.
+//! does not compute: the team's processes count their publishes and what of them went on DDS
+//! (`COOP_PUBLISHED_REPORT`), the bag's messages are counted by the Python mcap reader, and the sim
+//! bridge's summary counts its steps.
 //! ROS domain 184, one team at a time (common::SERIAL).
 
 use crate::common::*;
@@ -111,13 +112,14 @@ fn a_realtime_process_shape_bag_counts_what_it_lacks_exactly() {
             n(t, "in_bag"),
             "{name}: the mcap reader's count"
         );
+        let sent = n(t, "published") - n(t, "never_sent");
         assert_eq!(
             n(t, "missing"),
-            n(t, "published").saturating_sub(n(t, "in_bag")),
+            sent.saturating_sub(n(t, "in_bag")),
             "{name}: {t}"
         );
         if t["published_by"] == "publishers" {
-            assert!(n(t, "in_bag") <= n(t, "published"), "{name}: {t}");
+            assert!(n(t, "in_bag") <= sent, "{name}: {t}");
             missing += n(t, "missing");
         }
     }
@@ -138,15 +140,13 @@ fn a_realtime_process_shape_bag_counts_what_it_lacks_exactly() {
             "{name}: {summary:#}"
         );
     }
-    // the sim bridge publishes /object/pose once at step 0 and once per step (realtime: no resends), on
-    // DDS from the step its writer knew of a reader outside its process: at most steps + 1, and the
-    // recorder matched early in the run
+    // the sim bridge publishes /object/pose once per step (its `steps` counts step 0) and once per
+    // resend (none in realtime)
     assert_eq!(n(&sim, "resends"), 0);
-    let pose = n(topic("/object/pose"), "published");
-    let steps = n(&sim, "steps");
-    assert!(
-        pose <= steps + 1 && pose >= steps / 2,
-        "/object/pose: {pose} written to DDS in {steps} steps: {sim:#}"
+    assert_eq!(
+        n(topic("/object/pose"), "published"),
+        n(&sim, "steps"),
+        "/object/pose published against the sim's steps: {sim:#}"
     );
     assert!(
         missing > 0,

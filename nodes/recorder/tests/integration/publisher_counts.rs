@@ -1,7 +1,7 @@
-//! The recorder over DDS with the writers' own counts (`publisher_counts`, [`coop_runtime::published`]): a
-//! recorder frozen (SIGSTOP) while a best-effort publisher goes on, then stopped as soon as it thaws, has
-//! not taken the last samples, so its sequence numbers cannot count them; the writers' count does. ROS
-//! domain 209.
+//! The recorder over DDS with the publishers' own counts (`publisher_counts`, [`coop_runtime::published`]):
+//! a recorder frozen (SIGSTOP) while a best-effort publisher goes on, then stopped as soon as it thaws, has
+//! not taken the last samples, so its sequence numbers cannot count them; the publishers' count does, and
+//! tells apart the messages published before any reader existed (never sent). ROS domain 209.
 
 use crate::common;
 
@@ -23,12 +23,16 @@ fn clock(k: u32) -> Clock {
     }
 }
 
-/// Records /clock: `before` messages once the recorder's reader matched, `frozen` more while the
-/// recorder is stopped, then thaws and stops it at once; the summary's entry of /clock.
-fn record(domain: u16, name: &str, before: u32, frozen: u32, counts: bool) -> Value {
+/// Records /clock: `early` messages published before the recorder exists, `before` once its reader
+/// matched, `frozen` more while the recorder is stopped, then thaws and stops it at once; the summary's
+/// entry of /clock.
+fn record(domain: u16, name: &str, early: u32, before: u32, frozen: u32, counts: bool) -> Value {
     let c = loopback_container(domain);
     let node = c.node("clock_pub").build().unwrap();
     let p = node.publisher::<Clock>("/clock", qos::clock()).unwrap();
+    for k in 0..early {
+        p.publish(clock(k)).unwrap(); // no reader outside the container: in memory only
+    }
     let bag = bag_path(name);
     let reports = bag.with_extension("published");
     let out = format!("output:={}", bag.display());
@@ -82,18 +86,27 @@ fn record(domain: u16, name: &str, before: u32, frozen: u32, counts: bool) -> Va
 }
 
 #[test]
-fn the_writers_count_the_samples_a_stopped_recorder_never_took() {
-    let (before, frozen) = (100, 2000);
-    let n = u64::from(before + frozen);
-    let t = record(209, "coop_publisher_counts", before, frozen, true);
+fn the_publishers_count_the_samples_a_stopped_recorder_never_took() {
+    let (early, before, frozen) = (40, 100, 2000);
+    let sent = u64::from(before + frozen);
+    let t = record(209, "coop_publisher_counts", early, before, frozen, true);
     assert_eq!(t["published_by"], "publishers", "{t}");
-    assert_eq!(t["published"], n, "{t}");
+    assert_eq!(t["published"], sent + u64::from(early), "{t}");
+    assert_eq!(t["never_sent"], early, "{t}");
     let in_bag = t["in_bag"].as_u64().unwrap();
-    assert!(in_bag <= n, "{t}");
-    assert_eq!(t["missing"].as_u64().unwrap(), n - in_bag, "{t}");
+    assert!(in_bag <= sent, "{t}");
+    assert_eq!(t["missing"].as_u64().unwrap(), sent - in_bag, "{t}");
 
-    // without the counts: the newest sequence number taken, at most what was written
-    let t = record(209, "coop_publisher_counts_sn", before, frozen, false);
+    // without the counts: the newest sequence number taken, at most what was written to DDS
+    let n = sent;
+    let t = record(
+        209,
+        "coop_publisher_counts_sn",
+        early,
+        before,
+        frozen,
+        false,
+    );
     assert_eq!(t["published_by"], "sequence numbers", "{t}");
     assert!(t["published"].as_u64().unwrap() <= n, "{t}");
     eprintln!(

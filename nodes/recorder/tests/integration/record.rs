@@ -173,7 +173,7 @@ fn round_trip_with_coop_runtime_publishers() {
     assert_eq!(code.and_then(|s| s.code()), Some(0), "exit: {log}");
     assert!(
         log.contains(&format!(
-            "/arm1/wrench [geometry_msgs/msg/WrenchStamped]: {n} messages of {n} published (counted by the sequence numbers), 0 missing ({n} received"
+            "/arm1/wrench [geometry_msgs/msg/WrenchStamped]: {n} messages of {n} published (counted by the sequence numbers; 0 never sent), 0 missing ({n} received"
         )) && log.contains("0 errors, 0 missed; reader reliable, transient local"),
         "per-topic counts at the end: {log}"
     );

@@ -1,7 +1,7 @@
 //! [`Publisher`]: one `publish` reaches the container's own subscriptions through the topic's
 //! [`LocalBus`] and everyone else through the DDS writer.
 
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use super::local_bus::LocalBus;
@@ -16,8 +16,8 @@ pub struct Publisher<T: Message> {
     pub(crate) transient_local: bool,
     /// True while a reader outside this container's participant exists on the topic.
     pub(crate) remote: Arc<AtomicBool>,
-    /// The topic's count of messages written to DDS in this container ([`crate::published`]).
-    pub(crate) published: Arc<AtomicU64>,
+    /// The topic's publish counts in this container ([`crate::published`]).
+    pub(crate) published: Arc<crate::published::TopicCounter>,
 }
 
 impl<T: Message> Publisher<T> {
@@ -25,6 +25,7 @@ impl<T: Message> Publisher<T> {
     /// the original when a reader outside the container exists (always for transient-local
     /// publishers, whose history late joiners need).
     pub fn publish(&self, msg: T) -> Result<(), RuntimeError> {
+        self.published.published.fetch_add(1, Ordering::Relaxed);
         if let Some(tap) = self.bus.record.get() {
             tap.push(&msg);
         }
@@ -43,7 +44,7 @@ impl<T: Message> Publisher<T> {
         self.dds
             .publish(msg)
             .map(|()| {
-                self.published.fetch_add(1, Ordering::Relaxed);
+                self.published.on_dds.fetch_add(1, Ordering::Relaxed);
             })
             .map_err(|e| RuntimeError::Topic {
                 topic: self.topic.clone(),
