@@ -49,23 +49,6 @@ pub struct Style {
     pub status_offset: f64,
 }
 
-impl Default for Style {
-    /// The schema's defaults.
-    fn default() -> Style {
-        Style {
-            object_size: [1.2, 0.8],
-            line_width: 0.01,
-            force_scale: 0.01,
-            force_color_max: 40.0,
-            shaft_diameter: 0.015,
-            head_diameter: 0.03,
-            head_length: 0.04,
-            status_height: 0.08,
-            status_offset: 0.35,
-        }
-    }
-}
-
 fn set(s: &mut String, v: &str) {
     s.clear();
     s.push_str(v);

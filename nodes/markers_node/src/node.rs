@@ -48,17 +48,7 @@ impl Spin for MarkersNode {
 impl MarkersNode {
     pub fn new(node: NodeHandle) -> Result<MarkersNode, NodeError> {
         let p = Params::from_store(node.params())?;
-        let style = Style {
-            object_size: [p.object.size[0], p.object.size[1]],
-            line_width: p.line_width,
-            force_scale: p.force_scale,
-            force_color_max: p.force_color_max,
-            shaft_diameter: p.arrow.shaft_diameter,
-            head_diameter: p.arrow.head_diameter,
-            head_length: p.arrow.head_length,
-            status_height: p.status.height,
-            status_offset: p.status.offset,
-        };
+        let style = Style::from(&p);
         let scene = Scene::new(style, p.path.min_spacing, p.path.max_points as usize);
         let state = qos::reliable_state();
         Ok(MarkersNode {

@@ -6,7 +6,32 @@
 use coop_runtime::params::ParamView;
 use coop_runtime::NodeBuilder;
 
+use crate::markers::Style;
 pub use crate::parameters_generated::Params;
+
+impl From<&Params> for Style {
+    /// The drawing's sizes and scales from the parameters (`object.size` validated: two values).
+    fn from(p: &Params) -> Style {
+        Style {
+            object_size: [p.object.size[0], p.object.size[1]],
+            line_width: p.line_width,
+            force_scale: p.force_scale,
+            force_color_max: p.force_color_max,
+            shaft_diameter: p.arrow.shaft_diameter,
+            head_diameter: p.arrow.head_diameter,
+            head_length: p.arrow.head_length,
+            status_height: p.status.height,
+            status_offset: p.status.offset,
+        }
+    }
+}
+
+impl Default for Style {
+    /// The schema's defaults (its one home: `nodes/markers_node/parameters.yaml`).
+    fn default() -> Style {
+        Style::from(&Params::default())
+    }
+}
 
 fn validate(v: &ParamView) -> Result<(), String> {
     let p = Params::from_view(v)?;

@@ -227,7 +227,12 @@ mod tests {
     }
 
     fn scene() -> Scene {
-        Scene::new(Style::default(), 0.005, 2000)
+        let p = crate::parameters::Params::default();
+        Scene::new(
+            Style::default(),
+            p.path.min_spacing,
+            p.path.max_points as usize,
+        )
     }
 
     #[test]
