@@ -7,25 +7,24 @@
     use_sim_time: true
 /sim_bridge:
   ros__parameters:
+    # team facts (from the team description)
+    team.arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8, arm9, arm10, arm11, arm12, arm13, arm14, arm15, arm16]
+    team.platforms: [platform1, platform2, platform3, platform4, platform5, platform6, platform7, platform8]
+    team.robots: [robot1, robot2, robot3, robot4, robot5, robot6, robot7, robot8]
     world_file: params/scale/world_16arms.yaml
-    team:
-      arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8, arm9, arm10, arm11, arm12, arm13, arm14, arm15, arm16]
-      platforms: [platform1, platform2, platform3, platform4, platform5, platform6, platform7, platform8]
-      robots: [robot1, robot2, robot3, robot4, robot5, robot6, robot7, robot8]
 /arm1/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 1
     platform: platform1
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [-1.329261279903, -0.28, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0]
+    grasp.rho: [-1.329261279903, -0.28, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -36,18 +35,17 @@
       com: [0.0, 0.0, 0.0]
 /arm2/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 2
     platform: platform1
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [-1.329261279903, 0.28, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0]
+    grasp.rho: [-1.329261279903, 0.28, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -58,18 +56,17 @@
       com: [0.0, 0.0, 0.0]
 /arm3/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 3
     platform: platform2
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [-0.741939766256, -1.13791956372, 0.0]
-      eta: [0.923879532511, 0.0, 0.0, 0.382683432365]
+    grasp.rho: [-0.741939766256, -1.13791956372, 0.0]
+    grasp.eta: [0.923879532511, 0.0, 0.0, 0.382683432365]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -80,18 +77,17 @@
       com: [0.0, 0.0, 0.0]
 /arm4/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 4
     platform: platform2
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [-1.13791956372, -0.741939766256, 0.0]
-      eta: [0.923879532511, 0.0, 0.0, 0.382683432365]
+    grasp.rho: [-1.13791956372, -0.741939766256, 0.0]
+    grasp.eta: [0.923879532511, 0.0, 0.0, 0.382683432365]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -102,18 +98,17 @@
       com: [0.0, 0.0, 0.0]
 /arm5/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 5
     platform: platform3
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [0.28, -1.329261279903, 0.0]
-      eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [0.28, -1.329261279903, 0.0]
+    grasp.eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -124,18 +119,17 @@
       com: [0.0, 0.0, 0.0]
 /arm6/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 6
     platform: platform3
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [-0.28, -1.329261279903, 0.0]
-      eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [-0.28, -1.329261279903, 0.0]
+    grasp.eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -146,18 +140,17 @@
       com: [0.0, 0.0, 0.0]
 /arm7/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 7
     platform: platform4
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [1.13791956372, -0.741939766256, 0.0]
-      eta: [0.382683432365, 0.0, 0.0, 0.923879532511]
+    grasp.rho: [1.13791956372, -0.741939766256, 0.0]
+    grasp.eta: [0.382683432365, 0.0, 0.0, 0.923879532511]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -168,18 +161,17 @@
       com: [0.0, 0.0, 0.0]
 /arm8/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 8
     platform: platform4
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [0.741939766256, -1.13791956372, 0.0]
-      eta: [0.382683432365, 0.0, 0.0, 0.923879532511]
+    grasp.rho: [0.741939766256, -1.13791956372, 0.0]
+    grasp.eta: [0.382683432365, 0.0, 0.0, 0.923879532511]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -190,18 +182,17 @@
       com: [0.0, 0.0, 0.0]
 /arm9/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 9
     platform: platform5
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [1.329261279903, 0.28, 0.0]
-      eta: [0.0, 0.0, 0.0, 1.0]
+    grasp.rho: [1.329261279903, 0.28, 0.0]
+    grasp.eta: [0.0, 0.0, 0.0, 1.0]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -212,18 +203,17 @@
       com: [0.0, 0.0, 0.0]
 /arm10/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 10
     platform: platform5
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [1.329261279903, -0.28, 0.0]
-      eta: [0.0, 0.0, 0.0, 1.0]
+    grasp.rho: [1.329261279903, -0.28, 0.0]
+    grasp.eta: [0.0, 0.0, 0.0, 1.0]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -234,18 +224,17 @@
       com: [0.0, 0.0, 0.0]
 /arm11/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 11
     platform: platform6
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [0.741939766256, 1.13791956372, 0.0]
-      eta: [-0.382683432365, 0.0, 0.0, 0.923879532511]
+    grasp.rho: [0.741939766256, 1.13791956372, 0.0]
+    grasp.eta: [-0.382683432365, 0.0, 0.0, 0.923879532511]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -256,18 +245,17 @@
       com: [0.0, 0.0, 0.0]
 /arm12/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 12
     platform: platform6
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [1.13791956372, 0.741939766256, 0.0]
-      eta: [-0.382683432365, 0.0, 0.0, 0.923879532511]
+    grasp.rho: [1.13791956372, 0.741939766256, 0.0]
+    grasp.eta: [-0.382683432365, 0.0, 0.0, 0.923879532511]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -278,18 +266,17 @@
       com: [0.0, 0.0, 0.0]
 /arm13/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 13
     platform: platform7
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [-0.28, 1.329261279903, 0.0]
-      eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [-0.28, 1.329261279903, 0.0]
+    grasp.eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -300,18 +287,17 @@
       com: [0.0, 0.0, 0.0]
 /arm14/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 14
     platform: platform7
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [0.28, 1.329261279903, 0.0]
-      eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [0.28, 1.329261279903, 0.0]
+    grasp.eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -322,18 +308,17 @@
       com: [0.0, 0.0, 0.0]
 /arm15/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 15
     platform: platform8
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [-1.13791956372, 0.741939766256, 0.0]
-      eta: [-0.923879532511, 0.0, 0.0, 0.382683432365]
+    grasp.rho: [-1.13791956372, 0.741939766256, 0.0]
+    grasp.eta: [-0.923879532511, 0.0, 0.0, 0.382683432365]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -344,18 +329,17 @@
       com: [0.0, 0.0, 0.0]
 /arm16/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 16
     platform: platform8
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [-0.741939766256, 1.13791956372, 0.0]
-      eta: [-0.923879532511, 0.0, 0.0, 0.382683432365]
+    grasp.rho: [-0.741939766256, 1.13791956372, 0.0]
+    grasp.eta: [-0.923879532511, 0.0, 0.0, 0.382683432365]
     n_arms: 16
-    object:
-      mass: 12.0
+    object.mass: 12.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -366,8 +350,9 @@
       com: [0.0, 0.0, 0.0]
 /platform1/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform1
-    arms: [arm2, arm1]      # left, right
+    arms: [arm2, arm1]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -376,8 +361,9 @@
     d_phi: 0.0
 /platform2/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform2
-    arms: [arm4, arm3]      # left, right
+    arms: [arm4, arm3]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -386,8 +372,9 @@
     d_phi: 0.0
 /platform3/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform3
-    arms: [arm6, arm5]      # left, right
+    arms: [arm6, arm5]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -396,8 +383,9 @@
     d_phi: 0.0
 /platform4/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform4
-    arms: [arm8, arm7]      # left, right
+    arms: [arm8, arm7]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -406,8 +394,9 @@
     d_phi: 0.0
 /platform5/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform5
-    arms: [arm10, arm9]      # left, right
+    arms: [arm10, arm9]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -416,8 +405,9 @@
     d_phi: 0.0
 /platform6/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform6
-    arms: [arm12, arm11]      # left, right
+    arms: [arm12, arm11]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -426,8 +416,9 @@
     d_phi: 0.0
 /platform7/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform7
-    arms: [arm14, arm13]      # left, right
+    arms: [arm14, arm13]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -436,8 +427,9 @@
     d_phi: 0.0
 /platform8/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform8
-    arms: [arm16, arm15]      # left, right
+    arms: [arm16, arm15]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -446,6 +438,8 @@
     d_phi: 0.0
 /object_trajectory:
   ros__parameters:
+    # team facts (from the team description)
+    arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8, arm9, arm10, arm11, arm12, arm13, arm14, arm15, arm16]
     kind: figure_eight
     figure_eight:
       diameter: 0.5
@@ -453,15 +447,19 @@
       ramp: 1.0
     start:
       position: [0.0, 0.0, 0.9]
-    arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8, arm9, arm10, arm11, arm12, arm13, arm14, arm15, arm16]
 /internal_wrench:
   ros__parameters:
+    # team facts (from the team description)
     arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8, arm9, arm10, arm11, arm12, arm13, arm14, arm15, arm16]
-    grasp:
-      rho: [-1.329261279903, -0.28, 0.0, -1.329261279903, 0.28, 0.0, -0.741939766256, -1.13791956372, 0.0, -1.13791956372, -0.741939766256, 0.0, 0.28, -1.329261279903, 0.0, -0.28, -1.329261279903, 0.0, 1.13791956372, -0.741939766256, 0.0, 0.741939766256, -1.13791956372, 0.0, 1.329261279903, 0.28, 0.0, 1.329261279903, -0.28, 0.0, 0.741939766256, 1.13791956372, 0.0, 1.13791956372, 0.741939766256, 0.0, -0.28, 1.329261279903, 0.0, 0.28, 1.329261279903, 0.0, -1.13791956372, 0.741939766256, 0.0, -0.741939766256, 1.13791956372, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.923879532511, 0.0, 0.0, 0.382683432365, 0.923879532511, 0.0, 0.0, 0.382683432365, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.382683432365, 0.0, 0.0, 0.923879532511, 0.382683432365, 0.0, 0.0, 0.923879532511, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -0.382683432365, 0.0, 0.0, 0.923879532511, -0.382683432365, 0.0, 0.0, 0.923879532511, -0.707106781187, 0.0, 0.0, 0.707106781187, -0.707106781187, 0.0, 0.0, 0.707106781187, -0.923879532511, 0.0, 0.0, 0.382683432365, -0.923879532511, 0.0, 0.0, 0.382683432365]
+    grasp.rho: [-1.329261279903, -0.28, 0.0, -1.329261279903, 0.28, 0.0, -0.741939766256, -1.13791956372, 0.0, -1.13791956372, -0.741939766256, 0.0, 0.28, -1.329261279903, 0.0, -0.28, -1.329261279903, 0.0, 1.13791956372, -0.741939766256, 0.0, 0.741939766256, -1.13791956372, 0.0, 1.329261279903, 0.28, 0.0, 1.329261279903, -0.28, 0.0, 0.741939766256, 1.13791956372, 0.0, 1.13791956372, 0.741939766256, 0.0, -0.28, 1.329261279903, 0.0, 0.28, 1.329261279903, 0.0, -1.13791956372, 0.741939766256, 0.0, -0.741939766256, 1.13791956372, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.923879532511, 0.0, 0.0, 0.382683432365, 0.923879532511, 0.0, 0.0, 0.382683432365, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.382683432365, 0.0, 0.0, 0.923879532511, 0.382683432365, 0.0, 0.0, 0.923879532511, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -0.382683432365, 0.0, 0.0, 0.923879532511, -0.382683432365, 0.0, 0.0, 0.923879532511, -0.707106781187, 0.0, 0.0, 0.707106781187, -0.707106781187, 0.0, 0.0, 0.707106781187, -0.923879532511, 0.0, 0.0, 0.382683432365, -0.923879532511, 0.0, 0.0, 0.382683432365]
     urdfs: [urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf]
     root_links: [base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link]
     tip_links: [right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee]
     sensor_links: [right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor]
     filter_window: 0.3
+/supervisor:
+  ros__parameters:
+    # team facts (from the team description)
+    team.arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8, arm9, arm10, arm11, arm12, arm13, arm14, arm15, arm16]
+    team.platforms: [platform1, platform2, platform3, platform4, platform5, platform6, platform7, platform8]

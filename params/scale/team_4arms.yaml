@@ -7,25 +7,24 @@
     use_sim_time: true
 /sim_bridge:
   ros__parameters:
+    # team facts (from the team description)
+    team.arms: [arm1, arm2, arm3, arm4]
+    team.platforms: [platform1, platform2]
+    team.robots: [robot1, robot2]
     world_file: params/scale/world_4arms.yaml
-    team:
-      arms: [arm1, arm2, arm3, arm4]
-      platforms: [platform1, platform2]
-      robots: [robot1, robot2]
 /arm1/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 1
     platform: platform1
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [-0.39, -0.28, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0]
+    grasp.rho: [-0.39, -0.28, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0]
     n_arms: 4
-    object:
-      mass: 3.0
+    object.mass: 3.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -36,18 +35,17 @@
       com: [0.0, 0.0, 0.0]
 /arm2/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 2
     platform: platform1
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [-0.39, 0.28, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0]
+    grasp.rho: [-0.39, 0.28, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0]
     n_arms: 4
-    object:
-      mass: 3.0
+    object.mass: 3.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -58,18 +56,17 @@
       com: [0.0, 0.0, 0.0]
 /arm3/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 3
     platform: platform2
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [0.39, 0.28, 0.0]
-      eta: [0.0, 0.0, 0.0, 1.0]
+    grasp.rho: [0.39, 0.28, 0.0]
+    grasp.eta: [0.0, 0.0, 0.0, 1.0]
     n_arms: 4
-    object:
-      mass: 3.0
+    object.mass: 3.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -80,18 +77,17 @@
       com: [0.0, 0.0, 0.0]
 /arm4/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 4
     platform: platform2
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [0.39, -0.28, 0.0]
-      eta: [0.0, 0.0, 0.0, 1.0]
+    grasp.rho: [0.39, -0.28, 0.0]
+    grasp.eta: [0.0, 0.0, 0.0, 1.0]
     n_arms: 4
-    object:
-      mass: 3.0
+    object.mass: 3.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -102,8 +98,9 @@
       com: [0.0, 0.0, 0.0]
 /platform1/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform1
-    arms: [arm2, arm1]      # left, right
+    arms: [arm2, arm1]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -112,8 +109,9 @@
     d_phi: 0.0
 /platform2/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform2
-    arms: [arm4, arm3]      # left, right
+    arms: [arm4, arm3]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -122,6 +120,8 @@
     d_phi: 0.0
 /object_trajectory:
   ros__parameters:
+    # team facts (from the team description)
+    arms: [arm1, arm2, arm3, arm4]
     kind: figure_eight
     figure_eight:
       diameter: 0.5
@@ -129,15 +129,19 @@
       ramp: 1.0
     start:
       position: [0.0, 0.0, 0.9]
-    arms: [arm1, arm2, arm3, arm4]
 /internal_wrench:
   ros__parameters:
+    # team facts (from the team description)
     arms: [arm1, arm2, arm3, arm4]
-    grasp:
-      rho: [-0.39, -0.28, 0.0, -0.39, 0.28, 0.0, 0.39, 0.28, 0.0, 0.39, -0.28, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    grasp.rho: [-0.39, -0.28, 0.0, -0.39, 0.28, 0.0, 0.39, 0.28, 0.0, 0.39, -0.28, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
     urdfs: [urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf]
     root_links: [base_link, base_link, base_link, base_link]
     tip_links: [right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee]
     sensor_links: [right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor]
     filter_window: 0.3
+/supervisor:
+  ros__parameters:
+    # team facts (from the team description)
+    team.arms: [arm1, arm2, arm3, arm4]
+    team.platforms: [platform1, platform2]

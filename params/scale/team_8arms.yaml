@@ -7,25 +7,24 @@
     use_sim_time: true
 /sim_bridge:
   ros__parameters:
+    # team facts (from the team description)
+    team.arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8]
+    team.platforms: [platform1, platform2, platform3, platform4]
+    team.robots: [robot1, robot2, robot3, robot4]
     world_file: params/scale/world_8arms.yaml
-    team:
-      arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8]
-      platforms: [platform1, platform2, platform3, platform4]
-      robots: [robot1, robot2, robot3, robot4]
 /arm1/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 1
     platform: platform1
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [-0.633553390593, -0.28, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0]
+    grasp.rho: [-0.633553390593, -0.28, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -36,18 +35,17 @@
       com: [0.0, 0.0, 0.0]
 /arm2/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 2
     platform: platform1
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [-0.633553390593, 0.28, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0]
+    grasp.rho: [-0.633553390593, 0.28, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -58,18 +56,17 @@
       com: [0.0, 0.0, 0.0]
 /arm3/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 3
     platform: platform2
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [0.28, -0.633553390593, 0.0]
-      eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [0.28, -0.633553390593, 0.0]
+    grasp.eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -80,18 +77,17 @@
       com: [0.0, 0.0, 0.0]
 /arm4/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 4
     platform: platform2
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [-0.28, -0.633553390593, 0.0]
-      eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [-0.28, -0.633553390593, 0.0]
+    grasp.eta: [0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -102,18 +98,17 @@
       com: [0.0, 0.0, 0.0]
 /arm5/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 5
     platform: platform3
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [0.633553390593, 0.28, 0.0]
-      eta: [0.0, 0.0, 0.0, 1.0]
+    grasp.rho: [0.633553390593, 0.28, 0.0]
+    grasp.eta: [0.0, 0.0, 0.0, 1.0]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -124,18 +119,17 @@
       com: [0.0, 0.0, 0.0]
 /arm6/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 6
     platform: platform3
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [0.633553390593, -0.28, 0.0]
-      eta: [0.0, 0.0, 0.0, 1.0]
+    grasp.rho: [0.633553390593, -0.28, 0.0]
+    grasp.eta: [0.0, 0.0, 0.0, 1.0]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -146,18 +140,17 @@
       com: [0.0, 0.0, 0.0]
 /arm7/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 7
     platform: platform4
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: right_lwr_ee
     sensor_link: right_lwr_ft_sensor
-    grasp:
-      rho: [-0.28, 0.633553390593, 0.0]
-      eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [-0.28, 0.633553390593, 0.0]
+    grasp.eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -168,18 +161,17 @@
       com: [0.0, 0.0, 0.0]
 /arm8/arm:
   ros__parameters:
+    # team facts (from the team description)
     arm_id: 8
     platform: platform4
     urdf: urdf/robot2.urdf
     root_link: base_link
     tip_link: left_lwr_ee
     sensor_link: left_lwr_ft_sensor
-    grasp:
-      rho: [0.28, 0.633553390593, 0.0]
-      eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [0.28, 0.633553390593, 0.0]
+    grasp.eta: [-0.707106781187, 0.0, 0.0, 0.707106781187]
     n_arms: 8
-    object:
-      mass: 6.0
+    object.mass: 6.0
     gravity_compensation: true
     impedance:
       mass: [6.0, 6.0, 6.0, 0.5, 0.5, 0.5]
@@ -190,8 +182,9 @@
       com: [0.0, 0.0, 0.0]
 /platform1/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform1
-    arms: [arm2, arm1]      # left, right
+    arms: [arm2, arm1]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -200,8 +193,9 @@
     d_phi: 0.0
 /platform2/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform2
-    arms: [arm4, arm3]      # left, right
+    arms: [arm4, arm3]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -210,8 +204,9 @@
     d_phi: 0.0
 /platform3/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform3
-    arms: [arm6, arm5]      # left, right
+    arms: [arm6, arm5]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -220,8 +215,9 @@
     d_phi: 0.0
 /platform4/base_coordinator:
   ros__parameters:
+    # team facts (from the team description)
     platform: platform4
-    arms: [arm8, arm7]      # left, right
+    arms: [arm8, arm7]
     c_x: 0.5
     c_y: 0.5
     c_phi: 0.5
@@ -230,6 +226,8 @@
     d_phi: 0.0
 /object_trajectory:
   ros__parameters:
+    # team facts (from the team description)
+    arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8]
     kind: figure_eight
     figure_eight:
       diameter: 0.5
@@ -237,15 +235,19 @@
       ramp: 1.0
     start:
       position: [0.0, 0.0, 0.9]
-    arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8]
 /internal_wrench:
   ros__parameters:
+    # team facts (from the team description)
     arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8]
-    grasp:
-      rho: [-0.633553390593, -0.28, 0.0, -0.633553390593, 0.28, 0.0, 0.28, -0.633553390593, 0.0, -0.28, -0.633553390593, 0.0, 0.633553390593, 0.28, 0.0, 0.633553390593, -0.28, 0.0, -0.28, 0.633553390593, 0.0, 0.28, 0.633553390593, 0.0]
-      eta: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -0.707106781187, 0.0, 0.0, 0.707106781187, -0.707106781187, 0.0, 0.0, 0.707106781187]
+    grasp.rho: [-0.633553390593, -0.28, 0.0, -0.633553390593, 0.28, 0.0, 0.28, -0.633553390593, 0.0, -0.28, -0.633553390593, 0.0, 0.633553390593, 0.28, 0.0, 0.633553390593, -0.28, 0.0, -0.28, 0.633553390593, 0.0, 0.28, 0.633553390593, 0.0]
+    grasp.eta: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.707106781187, 0.0, 0.0, 0.707106781187, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -0.707106781187, 0.0, 0.0, 0.707106781187, -0.707106781187, 0.0, 0.0, 0.707106781187]
     urdfs: [urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf, urdf/robot2.urdf]
     root_links: [base_link, base_link, base_link, base_link, base_link, base_link, base_link, base_link]
     tip_links: [right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee, right_lwr_ee, left_lwr_ee]
     sensor_links: [right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor, right_lwr_ft_sensor, left_lwr_ft_sensor]
     filter_window: 0.3
+/supervisor:
+  ros__parameters:
+    # team facts (from the team description)
+    team.arms: [arm1, arm2, arm3, arm4, arm5, arm6, arm7, arm8]
+    team.platforms: [platform1, platform2, platform3, platform4]

@@ -181,15 +181,21 @@ pub struct RunConfig {
 /// discovery completes; the benchmark measures those runs instead of aborting them).
 pub const BENCH_STALE_STOP_TIMEOUT_S: f64 = 30.0;
 
-/// The case's parameter file with the benchmark's additions (written into the case's log dir): a
-/// /supervisor section with `stale_stop_timeout` (see [`BENCH_STALE_STOP_TIMEOUT_S`]).
+/// The case's parameter file with the benchmark's additions (written into the case's log dir): the
+/// /supervisor section's `stale_stop_timeout` (see [`BENCH_STALE_STOP_TIMEOUT_S`]), in the file's /supervisor
+/// section (the team's expansion writes one) or in one of its own.
 pub fn bench_params(root: &Path, params: &str, logs: &Path) -> Result<PathBuf, BenchError> {
     let src = root.join(params);
     let text = std::fs::read_to_string(&src).map_err(|e| BenchError::io(&src, e))?;
-    let out = format!(
-        "{}\n/supervisor:\n  ros__parameters:\n    stale_stop_timeout: {BENCH_STALE_STOP_TIMEOUT_S:?}  # coop-bench\n",
-        text.trim_end()
-    );
+    let line = format!("    stale_stop_timeout: {BENCH_STALE_STOP_TIMEOUT_S:?}  # coop-bench\n");
+    let section = "\n/supervisor:\n  ros__parameters:\n";
+    let out = match text.find(section) {
+        Some(i) => {
+            let at = i + section.len();
+            format!("{}{line}{}", &text[..at], &text[at..])
+        }
+        None => format!("{}{section}{line}", text.trim_end()),
+    };
     let dst = logs.join("params.yaml");
     std::fs::write(&dst, out).map_err(|e| BenchError::io(&dst, e))?;
     Ok(dst)
@@ -491,4 +497,34 @@ pub fn run_case(
         v["error"] = json!(errors.join("; "));
     }
     Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bench_timeout_goes_into_the_files_supervisor_section_or_one_of_its_own() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let logs = std::env::temp_dir().join(format!("coop_bench_params_{}", std::process::id()));
+        std::fs::create_dir_all(&logs).unwrap();
+        // the paper's file has a /supervisor section (its team facts); a hand-written one may not
+        std::fs::write(
+            logs.join("plain.yaml"),
+            "/sim_bridge:\n  ros__parameters:\n    duration: 1.0\n",
+        )
+        .unwrap();
+        let plain = logs.join("plain.yaml").display().to_string();
+        for params in ["params/paper_unbiased.yaml", plain.as_str()] {
+            let out = bench_params(&root, params, &logs).unwrap();
+            let v: Value = serde_yaml::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
+            let sup = &v["/supervisor"]["ros__parameters"];
+            assert_eq!(
+                sup["stale_stop_timeout"].as_f64(),
+                Some(BENCH_STALE_STOP_TIMEOUT_S),
+                "{params}"
+            );
+        }
+        std::fs::remove_dir_all(&logs).unwrap();
+    }
 }

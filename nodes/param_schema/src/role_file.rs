@@ -27,7 +27,7 @@ fn yaml_string(s: &str) -> String {
 }
 
 /// The value as YAML; `None` for an empty list (an empty YAML list has no type in a ROS 2 file).
-fn yaml_value(d: &DefaultValue) -> Option<String> {
+pub(crate) fn yaml_value(d: &DefaultValue) -> Option<String> {
     let join = |v: Vec<String>| {
         if v.is_empty() {
             None

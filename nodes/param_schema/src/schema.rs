@@ -85,6 +85,22 @@ pub enum DefaultValue {
     StringArray(Vec<String>),
 }
 
+impl DefaultValue {
+    /// The value's type.
+    pub fn kind(&self) -> ParamKind {
+        match self {
+            DefaultValue::Bool(_) => ParamKind::Bool,
+            DefaultValue::Int(_) => ParamKind::Int,
+            DefaultValue::Double(_) => ParamKind::Double,
+            DefaultValue::String(_) => ParamKind::String,
+            DefaultValue::BoolArray(_) => ParamKind::BoolArray,
+            DefaultValue::IntArray(_) => ParamKind::IntArray,
+            DefaultValue::DoubleArray(_) => ParamKind::DoubleArray,
+            DefaultValue::StringArray(_) => ParamKind::StringArray,
+        }
+    }
+}
+
 /// One parameter of a schema.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamSpec {
