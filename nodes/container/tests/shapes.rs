@@ -28,9 +28,7 @@ fn serial() -> MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-fn root() -> PathBuf {
-    coop_test_support::workspace_root()
-}
+use coop_test_support::workspace_root as root;
 
 fn bin_dir() -> PathBuf {
     Path::new(env!("CARGO_BIN_EXE_coop_container"))

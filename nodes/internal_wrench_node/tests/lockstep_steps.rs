@@ -49,9 +49,7 @@ const SENSORS: [&str; 4] = [
     "left_lwr_ft_sensor",
 ];
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use coop_test_support::workspace_root as root;
 
 fn urdf(i: usize) -> PathBuf {
     root().join(format!("urdf/{}.urdf", URDFS[i]))

@@ -30,7 +30,7 @@ pub const REST_LINEAR_SPEED: f64 = 0.005;
 /// ... and turns slower than this (rad/s), with the desired object twist zero.
 pub const REST_ANGULAR_SPEED: f64 = 0.01;
 /// A controlled stop holds the references at the latest this long after the stop (simulated s), at
-/// rest or not (the paper's figure eight stops in 0.20 s at the default 0.4 m/s^2).
+/// rest or not (the paper's figure eight stops in 0.10 s at the default 0.8 m/s^2).
 pub const MAX_STOP_TIME: f64 = 3.0;
 
 /// A gap between two turns of the sim bridge's loop longer than this means the sim bridge itself was not
@@ -99,12 +99,8 @@ impl ForceMonitor {
         if n == 0 {
             return;
         }
-        let r_o = world.object_pose().rotation;
         for i in 0..n {
-            let w = world.coupling_wrench_world(i);
-            let f = r_o.inverse_transform_vector(&Vector3::new(w[0], w[1], w[2]));
-            let mu = r_o.inverse_transform_vector(&Vector3::new(w[3], w[4], w[5]));
-            self.f[i] = Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z);
+            self.f[i] = world.coupling_wrench_object(i);
         }
         if internal_wrench(&self.rho, &self.f, &mut self.internal).is_err() {
             return;

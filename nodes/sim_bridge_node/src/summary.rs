@@ -223,12 +223,8 @@ impl InternalForces {
             self.peak_force = vec![0.0; n];
             self.last_force = vec![0.0; n];
         }
-        let r_o = world.object_pose().rotation;
         for i in 0..n {
-            let w = world.coupling_wrench_world(i);
-            let f = r_o.inverse_transform_vector(&Vector3::new(w[0], w[1], w[2]));
-            let mu = r_o.inverse_transform_vector(&Vector3::new(w[3], w[4], w[5]));
-            self.f[i] = Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z);
+            self.f[i] = world.coupling_wrench_object(i);
         }
         // sizes match by construction (buffers sized above); a zero-arm world has nothing to track
         let _ = coop_control::team::internal_wrench(&self.rho, &self.f, &mut self.out);

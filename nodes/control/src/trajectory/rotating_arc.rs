@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
 
-use super::trapezoid::Trapezoid;
+use super::trapezoid::{check_limits, Trapezoid};
 use super::{Trajectory, TrajectorySample};
 use crate::errors::ControlError;
 
@@ -46,16 +46,15 @@ impl RotatingArc {
                 "rotating arc: angle must be non-zero and at most 4 pi in size, got {angle}"
             )));
         }
-        for (n, x) in [
-            ("v_max", v_max),
-            ("a_max", a_max),
-            ("w_max", w_max),
-            ("alpha_max", alpha_max),
-        ] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(bad(format!("rotating arc: {n} must be > 0, got {x}")));
-            }
-        }
+        check_limits(
+            "rotating arc",
+            [
+                ("v_max", v_max),
+                ("a_max", a_max),
+                ("w_max", w_max),
+                ("alpha_max", alpha_max),
+            ],
+        )?;
         // the centre lies along the start frame's horizontal left (y) axis, on the turning side
         let left = start.rotation * Vector3::y();
         let left = Vector3::new(left.x, left.y, 0.0);

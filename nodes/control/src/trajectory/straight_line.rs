@@ -3,7 +3,7 @@
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3, Vector6};
 
-use super::trapezoid::Trapezoid;
+use super::trapezoid::{check_limits, Trapezoid};
 use super::{Trajectory, TrajectorySample};
 use crate::errors::ControlError;
 
@@ -51,18 +51,15 @@ impl StraightLine {
         w_max: f64,
         alpha_max: f64,
     ) -> Result<Self, ControlError> {
-        for (n, x) in [
-            ("v_max", v_max),
-            ("a_max", a_max),
-            ("w_max", w_max),
-            ("alpha_max", alpha_max),
-        ] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(ControlError::InvalidTrajectory {
-                    reason: format!("straight line: {n} must be > 0, got {x}"),
-                });
-            }
-        }
+        check_limits(
+            "straight line",
+            [
+                ("v_max", v_max),
+                ("a_max", a_max),
+                ("w_max", w_max),
+                ("alpha_max", alpha_max),
+            ],
+        )?;
         let dp = goal.translation.vector - start.translation.vector;
         let theta = (start.rotation.inverse() * goal.rotation).scaled_axis();
         let (l, a) = (dp.norm(), theta.norm());

@@ -1,5 +1,18 @@
 //! The trapezoidal profile of a path parameter that the straight line and the rotating arc are timed by.
 
+use crate::errors::ControlError;
+
+/// The speed and acceleration limits a trapezoid-timed generator takes (`v_max`, `a_max`, `w_max`,
+/// `alpha_max`) must each be finite and > 0; `generator` names it in the refusal.
+pub(super) fn check_limits(generator: &str, limits: [(&str, f64); 4]) -> Result<(), ControlError> {
+    match limits.iter().find(|(_, x)| !(x.is_finite() && *x > 0.0)) {
+        Some((n, x)) => Err(ControlError::InvalidTrajectory {
+            reason: format!("{generator}: {n} must be > 0, got {x}"),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Trapezoidal profile of a path parameter `s` from 0 to 1: constant acceleration `sdd_max` up to
 /// `sd_max`, cruise, and down to rest (triangular when 1 is too short to reach the cruise rate).
 #[derive(Debug, Clone, Copy, PartialEq)]

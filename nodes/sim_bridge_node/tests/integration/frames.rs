@@ -5,16 +5,13 @@
 //! small parser (the model's parser is not the reference for itself).
 
 use std::collections::HashMap;
-use std::path::PathBuf;
 
 use coop_sim_bridge_node::outputs::Outputs;
 use coop_sim_bridge_node::setup::{self, WorldOverrides};
 use coop_world::World;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-fn root() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-}
+use coop_test_support::workspace_root as root;
 
 /// The fixed joints of a URDF: child link -> (parent link, xyz, rpy), by string search.
 fn fixed_joints(urdf: &str) -> HashMap<String, (String, [f64; 3], [f64; 3])> {

@@ -4,7 +4,6 @@
 //! supervisor's RUNNING (its stamp is t_s), the end at t_s + duration, the step count and the stamps of every
 //! output.
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use coop_lockstep::StepClock;
@@ -19,9 +18,7 @@ use coop_sim_bridge_node::{declare, SimBridge, DEFAULT_NAME};
 /// The sim bridge's steps of 1 ms.
 const MS: StepClock = StepClock::from_nanos(1_000_000);
 
-fn root() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-}
+use coop_test_support::workspace_root as root;
 
 fn header(k: u64) -> Header {
     Header {

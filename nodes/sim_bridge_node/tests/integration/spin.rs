@@ -5,7 +5,6 @@
 //! `Idle { until: next 1 kHz tick }` on the step grid t0 + (k+1) Ts and steps at that tick.
 //! Fixed ROS domains 53, 54 and 55 (one container each, in-memory delivery; no peers expected).
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use coop_lockstep::StepClock;
@@ -22,9 +21,7 @@ use coop_supervisor_node::Supervisor;
 /// The sim bridge's steps of 1 ms.
 const MS: StepClock = StepClock::from_nanos(1_000_000);
 
-fn root() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-}
+use coop_test_support::workspace_root as root;
 
 fn header(k: u64) -> Header {
     Header {

@@ -213,6 +213,15 @@ impl World {
     pub fn coupling_wrench_world(&self, i: usize) -> Vector6<f64> {
         self.arms[i].wrench
     }
+    /// The same in the object frame's axes (still at the end-effector origin): what the team wrench
+    /// equations (23)/(24) take, from the TRUE object orientation.
+    pub fn coupling_wrench_object(&self, i: usize) -> Vector6<f64> {
+        let r_o = self.object_pose().rotation;
+        let w = self.arms[i].wrench;
+        let f = r_o.inverse_transform_vector(&Vector3::new(w[0], w[1], w[2]));
+        let mu = r_o.inverse_transform_vector(&Vector3::new(w[3], w[4], w[5]));
+        Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z)
+    }
     /// TRUE end-effector pose of arm `i` in the world.
     pub fn ee_pose(&self, i: usize) -> Isometry3<f64> {
         self.arms[i].ee_world
