@@ -30,8 +30,8 @@
     max_angular_speed: 0.5
     stop:
       # Controlled stop (team STOPPED): deceleration bound of the platform's cmd_vel to zero [m/s^2]
-      linear_deceleration: 0.4
+      linear_deceleration: 0.8
       # Controlled stop: deceleration bound of omega_z [rad/s^2]
-      angular_deceleration: 0.8
+      angular_deceleration: 1.6
     # Fail-safe: no /team/status (the supervisor's heartbeat) or no ee_pose of an arm for this wall time starts the controlled stop [s]; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)
     silence_timeout: 0.0

@@ -52,9 +52,9 @@
       position: [0.0, 0.0, 0.0]
     stop:
       # Controlled stop (STOPPED/HOLDING): deceleration bound of the object origin along its path [m/s^2]
-      linear_deceleration: 0.4
+      linear_deceleration: 0.8
       # Controlled stop: deceleration bound of the object's rotation [rad/s^2]
-      angular_deceleration: 0.8
+      angular_deceleration: 1.6
     # Fail-safe: no /team/status (the supervisor's heartbeat) for this wall time while the trajectory runs starts the controlled stop [s]; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)
     silence_timeout: 0.0
     # arms: [] (string_array): Arms that must be in the RUNNING team status (empty: no check)

@@ -78,14 +78,14 @@ base_coordinator:
   stop:
     linear_deceleration:
       type: double
-      default_value: 0.4
+      default_value: 0.8
       read_only: true
       description: "Controlled stop (team STOPPED): deceleration bound of the platform's cmd_vel to zero [m/s^2]"
       validation:
         bounds<>: [0.001, 10.0]
     angular_deceleration:
       type: double
-      default_value: 0.8
+      default_value: 1.6
       read_only: true
       description: "Controlled stop: deceleration bound of omega_z [rad/s^2]"
       validation:

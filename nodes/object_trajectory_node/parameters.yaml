@@ -144,14 +144,14 @@ object_trajectory:
   stop:
     linear_deceleration:
       type: double
-      default_value: 0.4
+      default_value: 0.8
       read_only: true
       description: "Controlled stop (STOPPED/HOLDING): deceleration bound of the object origin along its path [m/s^2]"
       validation:
         bounds<>: [0.001, 10.0]
     angular_deceleration:
       type: double
-      default_value: 0.8
+      default_value: 1.6
       read_only: true
       description: "Controlled stop: deceleration bound of the object's rotation [rad/s^2]"
       validation:

@@ -1,8 +1,14 @@
 """rclpy (Fast DDS) peer that provokes a fault in a running team and times the stop from outside, by topics.
 
-  stop_watch.py --pid PID --signal KILL|STOP [--stop-for 0.2] --platforms platform1 [--after 2.0] [--timeout 60]
+  stop_watch.py --pid PID | --pid-file FILE --signal KILL|STOP [--stop-for 0.2] --platforms platform1 [--after 2.0]
+                [--timeout 60]
 
-Waits until every platform's /PLATFORM/cmd_vel has been heard non-zero for `--after` seconds (the team runs;
+With --pid-file the peer can start before the team (so that it discovers the nodes while the machine is
+quiet: started after a realtime team, a peer at normal priority beside SCHED_FIFO nodes on 2 cores was seen to
+hear no cmd_vel for 20-30 s); the victim's PID is read from FILE when the signal is due.
+
+Waits until every platform's /PLATFORM/cmd_vel has been heard above `--min-speed` (|v| + |w|, default: non-zero)
+for `--after` seconds (the team runs;
 coop_msgs/TeamStatus has no Python type here, so the status is judged by the test from the nodes' logs and
 summaries), then sends the signal to PID itself (KILL; or STOP, then CONT after `--stop-for` s), and watches
 every cmd_vel for `--watch` s more. Prints one JSON object:
@@ -23,11 +29,14 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPo
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--pid", type=int, required=True)
+    ap.add_argument("--pid", type=int)
+    ap.add_argument("--pid-file")
     ap.add_argument("--signal", choices=["KILL", "STOP"], required=True)
     ap.add_argument("--stop-for", type=float, default=0.2)
     ap.add_argument("--platforms", required=True)
     ap.add_argument("--after", type=float, default=2.0)
+    # moving: every platform's |v| + |w| above this (the fault at cruising speed, not during the start)
+    ap.add_argument("--min-speed", type=float, default=0.0)
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--watch", type=float, default=5.0)
     a = ap.parse_args()
@@ -54,7 +63,7 @@ def main():
     while time.monotonic() - t0 < a.timeout:
         rclpy.spin_once(node, timeout_sec=0.01)
         now = time.monotonic()
-        moving = all(c and c[-1][1] + c[-1][2] > 0.0 for c in cmds.values())
+        moving = all(c and c[-1][1] + c[-1][2] > a.min_speed for c in cmds.values())
         if not moving:
             moving_since = None
         elif moving_since is None:
@@ -65,16 +74,25 @@ def main():
         print(json.dumps({"ok": False, "why": "the team never ran with every platform moving",
                           "heard": {p: len(c) for p, c in cmds.items()}}))
         return
+    pid = a.pid
+    while pid is None:
+        try:
+            pid = int(open(a.pid_file).read().strip())
+        except (OSError, ValueError):
+            if time.monotonic() - t0 > a.timeout:
+                print(json.dumps({"ok": False, "why": f"no PID in {a.pid_file}"}))
+                return
+            rclpy.spin_once(node, timeout_sec=0.01)
     before = {p: cmds[p][-1] for p in platforms}
     n_before = {p: len(cmds[p]) for p in platforms}
     ts = time.monotonic()
     if a.signal == "KILL":
-        os.kill(a.pid, signal.SIGKILL)
+        os.kill(pid, signal.SIGKILL)
     else:
-        os.kill(a.pid, signal.SIGSTOP)
+        os.kill(pid, signal.SIGSTOP)
         while time.monotonic() - ts < a.stop_for:
             rclpy.spin_once(node, timeout_sec=0.005)
-        os.kill(a.pid, signal.SIGCONT)
+        os.kill(pid, signal.SIGCONT)
     while time.monotonic() - ts < a.watch:
         rclpy.spin_once(node, timeout_sec=0.005)
     out = {"ok": True, "signal": a.signal, "stop_for_s": a.stop_for if a.signal == "STOP" else None,

@@ -24,8 +24,8 @@ pub fn declarations() -> Vec<Param> {
         Param::f64("d_phi", 0.0).range(-3.2, 3.2, 0.0).description("Desired heading offset d_phi [rad]"),
         Param::f64("max_linear_speed", 0.5).range(0.0, 10.0, 0.0).description("Saturation of |(v_x, v_y)| [m/s]"),
         Param::f64("max_angular_speed", 0.5).range(0.0, 10.0, 0.0).description("Saturation of |omega_z| [rad/s]"),
-        Param::f64("stop.linear_deceleration", 0.4).range(0.001, 10.0, 0.0).read_only().description("Controlled stop (team STOPPED): deceleration bound of the platform's cmd_vel to zero [m/s^2]"),
-        Param::f64("stop.angular_deceleration", 0.8).range(0.001, 20.0, 0.0).read_only().description("Controlled stop: deceleration bound of omega_z [rad/s^2]"),
+        Param::f64("stop.linear_deceleration", 0.8).range(0.001, 10.0, 0.0).read_only().description("Controlled stop (team STOPPED): deceleration bound of the platform's cmd_vel to zero [m/s^2]"),
+        Param::f64("stop.angular_deceleration", 1.6).range(0.001, 20.0, 0.0).read_only().description("Controlled stop: deceleration bound of omega_z [rad/s^2]"),
         Param::f64("silence_timeout", 0.0).range(0.0, 3600.0, 0.0).read_only().description("Fail-safe: no /team/status (the supervisor's heartbeat) or no ee_pose of an arm for this wall time starts the controlled stop [s]; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)"),
     ]
 }
@@ -93,8 +93,8 @@ impl Default for Params {
             max_linear_speed: 0.5,
             max_angular_speed: 0.5,
             stop: Stop {
-                linear_deceleration: 0.4,
-                angular_deceleration: 0.8,
+                linear_deceleration: 0.8,
+                angular_deceleration: 1.6,
             },
             silence_timeout: 0.0,
         }

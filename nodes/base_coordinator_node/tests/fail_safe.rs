@@ -202,7 +202,7 @@ fn with_the_hardware_and_the_supervisor_gone_realtime_cmd_vel_reaches_zero_by_wa
         .filter(|a| a.2 == 0.0)
         .unwrap_or_else(|| panic!("cmd_vel never zero: {after:?}\n{}", node.log()));
     println!(
-        "realtime fail safe: {} cmd_vel after the silence, zero {:.3} s after it (bound 1 s + ramp 0.2 s), at step {k_zero}",
+        "realtime fail safe: {} cmd_vel after the silence, zero {:.3} s after it (bound 1 s + ramp 0.1 s), at step {k_zero}",
         after.len(),
         t_zero
     );

@@ -14,16 +14,21 @@ use crate::errors::ControlError;
 use crate::trajectory::{Trajectory, TrajectorySample};
 use nalgebra::Vector6;
 
-/// Default deceleration bound of a controlled stop for the object origin and the platforms, m/s^2:
-/// 0.4 m/s^2 stops the paper's figure eight (0.0785 m/s) in 0.20 s over 8 mm, so that a silent node
-/// (detected after 0.3 s in realtime, `coop_lockstep::liveness`) has every cmd_vel at zero about 0.5 s
-/// later, ros2_control's mobile-base command timeout; it is 40 % of the platforms'
-/// acceleration limit (`coop_world::PlatformDynamics::max_linear_acceleration`, 1.0 m/s^2), so the bases
-/// follow the stop without saturating. A design choice from that requirement, not a measured value.
-pub const DEFAULT_LINEAR_DECELERATION: f64 = 0.4;
+/// Default deceleration bound of a controlled stop for the object origin and the platforms, m/s^2, from
+/// the requirement that every cmd_vel is zero within ros2_control's 0.5 s mobile-base command timeout of a
+/// node's death: the silence is detected after 0.3 s in realtime (`coop_lockstep::liveness`), so the ramp
+/// must end within 0.2 s less the transport and scheduling delays (20-100 ms measured on the 2-core VM):
+/// 0.8 m/s^2 stops the paper's figure eight (0.0785 m/s) in 0.10 s over 4 mm (0.4 m/s^2 took 0.20 s and
+/// left no margin: 0.50-0.62 s measured). It is 80 % of the platforms' acceleration limit
+/// (`coop_world::PlatformDynamics::max_linear_acceleration`, 1.0 m/s^2; with the figure eight's own
+/// 0.025 m/s^2 of centripetal acceleration the bases still follow without saturating), and the object
+/// decelerates with the platforms, so the arms' impedance sees only the 2.6 N of the object's own
+/// inertia. A design choice from that requirement, not a measured value.
+pub const DEFAULT_LINEAR_DECELERATION: f64 = 0.8;
 /// Default deceleration bound of a controlled stop for rotations, rad/s^2 (twice the linear bound:
-/// a 0.5 m lever turns 0.2 m/s^2 of it into the same tangential deceleration). A design choice.
-pub const DEFAULT_ANGULAR_DECELERATION: f64 = 0.8;
+/// a 0.5 m lever turns 0.4 m/s^2 of it into the same tangential deceleration; 80 % of the platforms'
+/// `max_angular_acceleration`, 2.0 rad/s^2). A design choice.
+pub const DEFAULT_ANGULAR_DECELERATION: f64 = 1.6;
 
 /// The shortest time that brings a linear speed (m/s) and an angular speed (rad/s) to rest at once,
 /// each within its deceleration bound: `max(v / a_lin, w / a_ang)`.

@@ -18,7 +18,7 @@ use crate::Mode;
 pub const STATUS_PERIOD: Duration = Duration::from_millis(50);
 
 /// Realtime: a source silent this long (wall) stops the team (6 status periods; 300 cycles at 1 kHz). With
-/// the controlled stop's 0.2 s at the paper's speed every cmd_vel is zero about 0.5 s after a node died.
+/// the controlled stop's 0.1 s at the paper's speed every cmd_vel is zero within 0.5 s after a node died.
 /// 0.25 s was tried: the process shape on a loaded 2-core machine stalls a live arm that long right after
 /// the start, and the team was stopped for nothing.
 pub const REALTIME_SILENCE_TIMEOUT: Duration = Duration::from_millis(300);

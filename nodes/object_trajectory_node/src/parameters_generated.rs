@@ -32,8 +32,8 @@ pub fn declarations() -> Vec<Param> {
         Param::f64("arc.angular_accel", 0.05).range(0.0, 100.0, 0.0).read_only().description("Rotating arc: turn acceleration bound [rad/s^2]"),
         Param::f64("hold.duration", 10.0).range(0.0, 100000.0, 0.0).read_only().description("Hold: time at rest at the start pose [s]"),
         Param::f64_array("start.position", &[0.0, 0.0, 0.0]).read_only().description("Object initial position (world) [m]"),
-        Param::f64("stop.linear_deceleration", 0.4).range(0.001, 10.0, 0.0).read_only().description("Controlled stop (STOPPED/HOLDING): deceleration bound of the object origin along its path [m/s^2]"),
-        Param::f64("stop.angular_deceleration", 0.8).range(0.001, 20.0, 0.0).read_only().description("Controlled stop: deceleration bound of the object's rotation [rad/s^2]"),
+        Param::f64("stop.linear_deceleration", 0.8).range(0.001, 10.0, 0.0).read_only().description("Controlled stop (STOPPED/HOLDING): deceleration bound of the object origin along its path [m/s^2]"),
+        Param::f64("stop.angular_deceleration", 1.6).range(0.001, 20.0, 0.0).read_only().description("Controlled stop: deceleration bound of the object's rotation [rad/s^2]"),
         Param::f64("silence_timeout", 0.0).range(0.0, 3600.0, 0.0).read_only().description("Fail-safe: no /team/status (the supervisor's heartbeat) for this wall time while the trajectory runs starts the controlled stop [s]; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)"),
         Param::string_array("arms", &[]).read_only().description("Arms that must be in the RUNNING team status (empty: no check)"),
     ]
@@ -182,8 +182,8 @@ impl Default for Params {
                 position: vec![0.0, 0.0, 0.0],
             },
             stop: Stop {
-                linear_deceleration: 0.4,
-                angular_deceleration: 0.8,
+                linear_deceleration: 0.8,
+                angular_deceleration: 1.6,
             },
             silence_timeout: 0.0,
             arms: vec![],

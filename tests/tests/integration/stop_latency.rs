@@ -33,10 +33,40 @@ fn team(domain: u16, logs: &Path) -> Team {
     )
 }
 
-/// Starts the team, lets the peer send `signal` to `victim` once the platform moves, and returns the
-/// peer's JSON.
+/// Starts the peer, then the team, lets the peer send `signal` to `victim` once the platform moves, and
+/// returns the peer's JSON. The peer starts first and is told the victim's PID through a file: it
+/// discovers the nodes as they start, while the machine is quiet (a peer started after a realtime team
+/// was seen to hear no cmd_vel for 20-30 s, beside the SCHED_FIFO nodes on the 2 cores).
 fn provoke(team: &mut Team, logs: &Path, victim: &str, signal: &str) -> serde_json::Value {
     team.extra_args("supervisor", &["-p", "start_min_on_time_share:=0.0"]);
+    let pid_file = logs.join("victim.pid");
+    let _ = std::fs::remove_file(&pid_file);
+    let pid_arg = pid_file.display().to_string();
+    let peer = python(
+        "stop_watch.py",
+        &[
+            "--pid-file",
+            &pid_arg,
+            "--signal",
+            signal,
+            "--stop-for",
+            "0.5",
+            "--platforms",
+            "platform1",
+            // at the figure eight's cruising speed (0.075 m/s after the 1 s ramp): the slowest stop
+            "--after",
+            "1.0",
+            "--min-speed",
+            "0.05",
+            "--watch",
+            "2.5",
+        ],
+        team.domain,
+    )
+    .stdout(std::process::Stdio::piped())
+    .stderr(std::process::Stdio::piped())
+    .spawn()
+    .expect("stop_watch.py");
     team.start_all();
     assert!(
         team.wait_log("sim_bridge", "RUNNING", Duration::from_secs(60))
@@ -44,27 +74,10 @@ fn provoke(team: &mut Team, logs: &Path, victim: &str, signal: &str) -> serde_js
         "{}",
         logs_text(logs)
     );
-    let pid = team.pid(victim).to_string();
-    let out = python(
-        "stop_watch.py",
-        &[
-            "--pid",
-            &pid,
-            "--signal",
-            signal,
-            "--stop-for",
-            "0.5",
-            "--platforms",
-            "platform1",
-            "--after",
-            "1.0",
-            "--watch",
-            "2.5",
-        ],
-        team.domain,
-    )
-    .output()
-    .expect("stop_watch.py");
+    let tmp = pid_file.with_extension("tmp");
+    std::fs::write(&tmp, team.pid(victim).to_string()).unwrap();
+    std::fs::rename(&tmp, &pid_file).unwrap();
+    let out = peer.wait_with_output().expect("stop_watch.py");
     let text = String::from_utf8_lossy(&out.stdout);
     let v: serde_json::Value = serde_json::from_str(text.trim()).unwrap_or_else(|e| {
         panic!(
@@ -126,7 +139,7 @@ fn provoked(name: &str, domain: u16, victim: &str, signal: &str, sim_ends: bool)
     if !peer["ok"].as_bool().unwrap_or(false) {
         if let Some(stop) = own_stop(&team) {
             eprintln!(
-                "realtime {signal} {victim}: the team stopped before the fault, run again: {stop}"
+                "realtime {signal} {victim}: the team stopped before the fault, run again: {stop}\npeer: {peer}"
             );
             team.stop_all();
             logs = log_dir(&format!("{name}_again"));
@@ -154,9 +167,10 @@ fn provoked(name: &str, domain: u16, victim: &str, signal: &str, sim_ends: bool)
         p.zero_s * 1e3,
         p.peer["platforms"]["platform1"]["before"]["v"]
     );
-    // detection (0.3 s) plus the controlled ramp (0.2 s at the paper's speed): 0.50-0.62 s after a kill on
-    // this 2-core VM (printed); the bound catches a stop that never comes or waits for a second timeout, and
-    // leaves a loaded CI machine its stalls
+    // detection (0.3 s) plus the controlled ramp (0.1 s at the paper's speed, coop_control::controlled_stop)
+    // and the transport: within 0.5 s on a quiet 2-core VM (printed; the bound, measured in the
+    // notes); the test's bound catches a stop that never comes or waits for a second timeout, and leaves a
+    // loaded CI machine its stalls
     assert!(p.zero_s < 1.5, "{} s", p.zero_s);
     p
 }
