@@ -5,7 +5,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use coop_runtime::{NodeBuilder, NodeHandle, Spin, Turn};
+use coop_runtime::{ExitStatus, NodeBuilder, NodeHandle, Spin, Turn};
 
 /// Component kinds (the default node names of the node crates).
 pub const KINDS: &[&str] = &[
@@ -64,7 +64,7 @@ struct Steps<S, E, F> {
 impl<S, E, F> Stepped for Steps<S, E, F>
 where
     S: Spin<Error = E> + Send,
-    E: std::fmt::Display + ExitCode + Send,
+    E: std::fmt::Display + ExitStatus + Send,
     F: FnOnce(S, Option<E>) -> Result<(), Failure> + Send,
 {
     fn turn(&mut self, now: Instant) -> Result<Turn, Failure> {
@@ -83,32 +83,13 @@ where
     }
 }
 
-/// The exit code a node error maps to (the one its own binary uses).
-pub trait ExitCode {
-    fn exit_code(&self) -> u8;
-}
-
-macro_rules! exit_code_of {
-    ($($t:ty),*) => {$(
-        impl ExitCode for $t {
-            fn exit_code(&self) -> u8 {
-                <$t>::exit_code(self)
-            }
-        }
-    )*};
-}
-// the arm, base coordinator, object trajectory and supervisor nodes share coop_runtime's
-exit_code_of!(
-    coop_runtime::NodeError,
-    coop_sim_bridge_node::NodeError,
-    coop_internal_wrench_node::NodeError
-);
-
+// The exit code a node error maps to is its binary's (coop_runtime::ExitStatus, one home with the binaries'
+// coop_runtime::binary::node_main).
 /// A node in turns with nothing to do after its loop.
 pub fn stepped<S, E>(node: S) -> Box<dyn Stepped>
 where
     S: Spin<Error = E> + Send + 'static,
-    E: std::fmt::Display + ExitCode + Send + 'static,
+    E: std::fmt::Display + ExitStatus + Send + 'static,
 {
     Box::new(Steps {
         node,
@@ -128,7 +109,7 @@ where
 pub fn stepped_with<S, E, F>(node: S, finish: F) -> Box<dyn Stepped>
 where
     S: Spin<Error = E> + Send + 'static,
-    E: std::fmt::Display + ExitCode + Send + 'static,
+    E: std::fmt::Display + ExitStatus + Send + 'static,
     F: FnOnce(S, Option<E>) -> Result<(), Failure> + Send + 'static,
 {
     Box::new(Steps {

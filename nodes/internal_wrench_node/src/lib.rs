@@ -75,6 +75,12 @@ impl NodeError {
     }
 }
 
+impl coop_runtime::ExitStatus for NodeError {
+    fn exit_code(&self) -> u8 {
+        NodeError::exit_code(self)
+    }
+}
+
 /// Declares every parameter (the schema `nodes/internal_wrench_node/parameters.yaml`).
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
     parameters_generated::declare_parameters(b)

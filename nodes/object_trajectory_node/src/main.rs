@@ -1,38 +1,12 @@
 //! `object_trajectory_node --ros-args --params-file params/object_trajectory.yaml`
-use std::process::ExitCode;
-
-fn main() -> ExitCode {
-    let c = match coop_runtime::Container::from_env() {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("object_trajectory_node: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let node = match coop_object_trajectory_node::declare(
-        c.node(coop_object_trajectory_node::DEFAULT_NAME),
+//! (SCHED_FIFO in realtime mode: every arm needs its desired twist each step; exit codes: coop_runtime::binary)
+fn main() -> std::process::ExitCode {
+    coop_runtime::binary::node_main(
+        "object_trajectory_node",
+        coop_object_trajectory_node::DEFAULT_NAME,
+        coop_object_trajectory_node::declare,
+        Some(coop_runtime::realtime::priority::COORDINATION),
+        coop_object_trajectory_node::ObjectTrajectoryNode::new,
+        coop_object_trajectory_node::ObjectTrajectoryNode::run,
     )
-    .build()
-    {
-        Ok(n) => n,
-        Err(e) => {
-            eprintln!("object_trajectory_node: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let rt = node.clone();
-    let r = coop_object_trajectory_node::ObjectTrajectoryNode::new(node).and_then(|n| {
-        // SCHED_FIFO in realtime mode (COOP_RT): every arm needs its desired twist each step
-        let prio = coop_runtime::realtime::priority::COORDINATION;
-        coop_runtime::realtime::apply_for_binary(&rt, prio);
-        n.run()
-    });
-    c.close(std::time::Duration::from_millis(100));
-    match r {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("object_trajectory_node: {e}");
-            ExitCode::from(e.exit_code())
-        }
-    }
 }

@@ -49,6 +49,7 @@
 //! ```
 
 pub mod args;
+pub mod binary;
 pub mod builtin_msgs;
 pub mod clock;
 pub mod container;
@@ -73,6 +74,7 @@ mod param_services;
 mod pump;
 
 pub use args::{LogLevel, RosArgs};
+pub use binary::ExitStatus;
 pub use clock::Clock;
 pub use container::{Container, ContainerOptions};
 pub use crossbeam_channel::{never, select, Receiver};

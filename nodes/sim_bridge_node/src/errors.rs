@@ -57,3 +57,9 @@ impl NodeError {
         }
     }
 }
+
+impl coop_runtime::ExitStatus for NodeError {
+    fn exit_code(&self) -> u8 {
+        NodeError::exit_code(self)
+    }
+}
