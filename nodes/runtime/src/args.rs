@@ -178,13 +178,7 @@ impl RosArgs {
 
     /// Level for a logger: its own `--log-level name:=L`, else the default, else Info.
     pub fn level_for(&self, logger: &str) -> LogLevel {
-        self.logger_levels
-            .iter()
-            .rev()
-            .find(|(n, _)| n == logger)
-            .map(|(_, l)| *l)
-            .or(self.log_level)
-            .unwrap_or(LogLevel::Info)
+        level_for(&self.logger_levels, self.log_level, logger)
     }
 }
 
@@ -237,6 +231,22 @@ fn parse_param(rule: &str) -> Result<ParamRule, ArgsError> {
         name: name.to_string(),
         value,
     })
+}
+
+/// The rule of `--log-level`: a logger's own `name:=L` (the last one given), else the default level, else
+/// Info.
+pub(crate) fn level_for(
+    logger_levels: &[(String, LogLevel)],
+    default: Option<LogLevel>,
+    logger: &str,
+) -> LogLevel {
+    logger_levels
+        .iter()
+        .rev()
+        .find(|(n, _)| n == logger)
+        .map(|(_, l)| *l)
+        .or(default)
+        .unwrap_or(LogLevel::Info)
 }
 
 #[cfg(test)]

@@ -81,13 +81,7 @@ impl EffectiveArgs {
     }
 
     fn level_for(&self, logger: &str) -> LogLevel {
-        self.logger_levels
-            .iter()
-            .rev()
-            .find(|(n, _)| n == logger)
-            .map(|(_, l)| *l)
-            .or(self.log_level)
-            .unwrap_or(LogLevel::Info)
+        crate::args::level_for(&self.logger_levels, self.log_level, logger)
     }
 }
 
