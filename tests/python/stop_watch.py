@@ -29,8 +29,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPo
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--pid", type=int)
-    ap.add_argument("--pid-file")
+    victim = ap.add_mutually_exclusive_group(required=True)
+    victim.add_argument("--pid", type=int)
+    victim.add_argument("--pid-file")
     ap.add_argument("--signal", choices=["KILL", "STOP"], required=True)
     ap.add_argument("--stop-for", type=float, default=0.2)
     ap.add_argument("--platforms", required=True)
