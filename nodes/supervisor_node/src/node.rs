@@ -37,6 +37,12 @@ const TICK: Duration = Duration::from_millis(10);
 /// node the team starts after it, unchecked (logged).
 pub const INTERNAL_WRENCH_WAIT: Duration = Duration::from_secs(1);
 
+/// Queue depth of the live internal wrench: every message is a force-limit check, so none may be lost
+/// while the supervisor sleeps between wake-ups ([`TICK`]) or is preempted. 1 s of a 1 kHz team, past the
+/// realtime silence bound (0.3 s) after which the team is stopped anyway. (With the `reliable_state`
+/// keep-last 10, a 20 ms force spike on one sensor went unjudged when the supervisor woke 10 ms late.)
+pub const INTERNAL_WRENCH_DEPTH: usize = 1000;
+
 /// What the supervisor recorded about a fault stop (its summary's `fault`).
 #[derive(Debug, Clone, Default)]
 pub struct FaultLog {
@@ -94,6 +100,8 @@ pub struct Supervisor {
     refs_complete_at: Option<Instant>,
     /// Internal wrench messages dropped for a non-finite value.
     non_finite_internal: u64,
+    /// Live internal wrench messages taken (each one a force-limit check unless non-finite).
+    internal_judged: u64,
     /// Lockstep: the recorder the start waits for (`recorder.node`).
     recorder: RecorderWait,
     platforms: Vec<String>,
@@ -145,7 +153,12 @@ impl Supervisor {
         }
         let sub_twist = node.subscription(topics::OBJECT_DESIRED_TWIST, rel.clone())?;
         let sub_clock = node.subscription(topics::CLOCK, qos::clock())?;
-        let sub_internal = node.subscription(topics::OBJECT_INTERNAL_WRENCH, rel.clone())?;
+        let sub_internal = node.subscription(
+            topics::OBJECT_INTERNAL_WRENCH,
+            rel.clone().history(qos::History::KeepLast {
+                depth: INTERNAL_WRENCH_DEPTH,
+            }),
+        )?;
         let sub_resume = node.subscription(topics::TEAM_RESUME, rel)?;
         let pub_status = node.publisher(topics::TEAM_STATUS, qos::latched())?;
         let recorder = RecorderWait::new(
@@ -207,6 +220,7 @@ impl Supervisor {
             internal_heard: false,
             refs_complete_at: None,
             non_finite_internal: 0,
+            internal_judged: 0,
             recorder,
             platforms,
             arms,
@@ -263,6 +277,7 @@ impl Supervisor {
                 "best_share": self.gate.best_share,
             },
             "internal_wrench_heard": self.internal_heard,
+            "internal_wrench_judged": self.internal_judged,
             "recorder_wait": self.recorder.summary(),
             "internal_wrench_non_finite_dropped": self.non_finite_internal,
             "peak_live_internal_force": self.force.peak_force,
@@ -317,6 +332,7 @@ impl Supervisor {
         }
         while let Some(m) = self.sub_internal.try_recv() {
             self.internal_heard = true;
+            self.internal_judged += 1;
             self.magnitudes.clear();
             for a in &m.arms {
                 let (f, t) = (&a.internal.force, &a.internal.torque);
