@@ -7,8 +7,11 @@
 #                          [--executor single|threads] [--supervisor-param NAME:=VALUE ...]
 #                          [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
-# --shape: process (default) = one process per node; robot = one coop_container per robot, team = the whole
-# team and the sim in one coop_container (launch_scripts/shape_team.sh, which runs those two; --rt goes there).
+# --shape: process = one process per node; robot = one coop_container per robot, team = the whole team and the
+# sim in one coop_container (launch_scripts/shape_team.sh, which runs those two; --rt goes there). Default:
+# process in lockstep (every message over DDS, one node to debug or restart), team in realtime (the 1 kHz loop
+# in one process, as ros2_control's controller manager: on a 2-core machine the process shape keeps 61-93 % of
+# the cycles on time, the team shape 100 %; the README's "Deployment shapes").
 # --rt (default auto): real-time policy; auto = SCHED_FIFO for the sim/arm/coordinator loops (and the DDS threads
 # of their processes) in realtime mode; in the process shape the node binaries take it as COOP_RT.
 # --executor (robot/team shapes; default single): single = one thread per container steps its nodes, threads = a
@@ -34,9 +37,9 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 me=team.sh
 . "$root/launch_scripts/lib/team.sh"
 team_defaults
-usage() { sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,34p' "$0" | sed 's/^# \{0,1\}//'; }
 all_args=("$@")
-shape=process
+shape=
 while [ $# -gt 0 ]; do
   case "$1" in
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
@@ -46,9 +49,10 @@ while [ $# -gt 0 ]; do
   esac
 done
 team_check_mode
+[ -n "$shape" ] || { [ "$mode" = realtime ] && shape=team || shape=process; }
 case "$shape" in
   process) ;;
-  robot|team) exec bash "$root/launch_scripts/shape_team.sh" "${all_args[@]}" ;;
+  robot|team) exec bash "$root/launch_scripts/shape_team.sh" --shape "$shape" "${all_args[@]}" ;;
   *) echo "team.sh: --shape must be process, robot or team, got '$shape'" >&2; exit 2 ;;
 esac
 team_prepare

@@ -57,7 +57,7 @@ fn a_realtime_process_shape_bag_counts_what_it_lacks_exactly() {
         184,
         &logs,
         &[],
-        &["--record", &bag_arg],
+        &["--shape", "process", "--record", &bag_arg],
     );
     let pid = recorder_pid(&bag, Duration::from_secs(60))
         .unwrap_or_else(|| panic!("no recorder process\n{}", logs_text(&logs)));
