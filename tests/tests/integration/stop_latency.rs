@@ -60,6 +60,8 @@ fn provoke(team: &mut Team, logs: &Path, victim: &str, signal: &str) -> serde_js
             "0.05",
             "--watch",
             "2.5",
+            "--fifo-priority",
+            &coop_runtime::realtime::priority::DDS.to_string(),
         ],
         team.domain,
     )
@@ -127,25 +129,28 @@ fn provoked(name: &str, domain: u16, victim: &str, signal: &str, sim_ends: bool)
     let mut logs = log_dir(name);
     let mut team = team(domain, &logs);
     let mut peer = provoke(&mut team, &logs, victim, signal);
-    // A run in which the team stopped by itself before the peer could send the fault (a stall of the
-    // whole 2-core machine longer than the realtime silence bound, 0.3 s: every source "silent" at
-    // once) tested nothing: it is run once more, and the first stop is printed.
-    let own_stop = |team: &Team| {
-        team.log("sim_bridge")
+    // A run in which the peer sent no fault tested nothing: the team stopped by itself first (a stall
+    // of the whole 2-core machine longer than the realtime silence bound, 0.3 s: every source "silent"
+    // at once), or never moved fast enough for long enough. It is run again, at most ATTEMPTS times in
+    // all, and why is printed.
+    const ATTEMPTS: usize = 3;
+    for attempt in 2..=ATTEMPTS {
+        if peer["ok"].as_bool().unwrap_or(false) {
+            break;
+        }
+        let stop = team
+            .log("sim_bridge")
             .lines()
             .find(|l| l.contains("STOPPED at step"))
-            .map(str::to_string)
-    };
-    if !peer["ok"].as_bool().unwrap_or(false) {
-        if let Some(stop) = own_stop(&team) {
-            eprintln!(
-                "realtime {signal} {victim}: the team stopped before the fault, run again: {stop}\npeer: {peer}"
-            );
-            team.stop_all();
-            logs = log_dir(&format!("{name}_again"));
-            team = self::team(domain, &logs);
-            peer = provoke(&mut team, &logs, victim, signal);
-        }
+            .map_or_else(|| "no stop".to_string(), str::to_string);
+        eprintln!(
+            "realtime {signal} {victim}: no fault sent (attempt {}), run again: {stop}\npeer: {peer}",
+            attempt - 1
+        );
+        team.stop_all();
+        logs = log_dir(&format!("{name}_{attempt}"));
+        team = self::team(domain, &logs);
+        peer = provoke(&mut team, &logs, victim, signal);
     }
     assert!(
         peer["ok"].as_bool().unwrap_or(false),
