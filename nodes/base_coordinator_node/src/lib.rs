@@ -16,6 +16,10 @@
 //! its own when the team status (the supervisor's heartbeat) or an arm's ee_pose is silent for
 //! `silence_timeout`; in realtime, when no pose drives the loop any more during a stop, the ramp goes
 //! on by wall time, so the platform is commanded to rest even when the arms or the hardware are gone.
+//! That ramp publishes cmd_vel only, no compensation (33): with one arm silent (held by its hardware, it
+//! moves with the platform), the other arm's compensation goes stale and it holds its reference too, so the
+//! two move together instead of squeezing the object between them (a killed arm's stop raised the true
+//! internal force by up to 0.8 N while the ramp revived the live arm's compensation; with cmd_vel only, 0).
 
 pub mod parameters;
 #[rustfmt::skip]
@@ -448,7 +452,7 @@ impl BaseCoordinatorNode {
             Mode::Lockstep => next.max(stop.from_step + (stop.duration / ts).ceil() as i64),
         };
         let u = stop.velocity(k, ts);
-        self.publish_velocity(k, &u)?;
+        self.publish_velocity(k, &u, false)?;
         self.last_wall_publish = Some(now);
         Ok(now + WALL_RAMP_PERIOD)
     }
@@ -462,8 +466,14 @@ impl BaseCoordinatorNode {
         }
     }
 
-    /// Publishes `u` (vx, vy, wz) as cmd_vel and its compensation (33) for step `k`, and caches them.
-    fn publish_velocity(&mut self, k: i64, u: &Vector3<f64>) -> Result<(), NodeError> {
+    /// Publishes `u` (vx, vy, wz) as cmd_vel and, with `compensation`, its compensation (33) for step `k`,
+    /// and caches them.
+    fn publish_velocity(
+        &mut self,
+        k: i64,
+        u: &Vector3<f64>,
+        compensation: bool,
+    ) -> Result<(), NodeError> {
         let stamp = self.clock.stamp_of(k);
         // the outputs of the step before become `previous`; the older buffers are rebuilt in place
         // for this step and published as loaned copies
@@ -477,10 +487,13 @@ impl BaseCoordinatorNode {
             &Vector6::new(u.x, u.y, 0.0, 0.0, 0.0, u.z),
         );
         fill_twist(&mut comp, stamp, &self.platform, &ee_compensation(u));
-        let published = self
-            .cmd_pub
-            .publish_from(&cmd)
-            .and_then(|()| self.comp_pub.publish_from(&comp));
+        let published = self.cmd_pub.publish_from(&cmd).and_then(|()| {
+            if compensation {
+                self.comp_pub.publish_from(&comp)
+            } else {
+                Ok(())
+            }
+        });
         self.last = Some((k, cmd, comp));
         published?;
         Ok(())
@@ -507,7 +520,7 @@ impl BaseCoordinatorNode {
             self.rings[1].get(k).expect("checked"),
         );
         let u = self.velocity(k, &pl, &pr);
-        self.publish_velocity(k, &u)?;
+        self.publish_velocity(k, &u, true)?;
         self.last_computed = Some(Instant::now());
         Ok(true)
     }

@@ -63,6 +63,7 @@ struct Harness {
     right: Publisher<PoseStamped>,
     status: Publisher<TeamStatus>,
     cmd: Subscription<TwistStamped>,
+    comp: Subscription<TwistStamped>,
 }
 
 impl Harness {
@@ -82,7 +83,10 @@ impl Harness {
                 .publisher(coop_graph::topics::TEAM_STATUS, qos::latched())
                 .unwrap(),
             cmd: n
-                .subscription(&coop_graph::topics::cmd_vel("platform1"), deep)
+                .subscription(&coop_graph::topics::cmd_vel("platform1"), deep.clone())
+                .unwrap(),
+            comp: n
+                .subscription(&coop_graph::topics::ee_compensation("platform1"), deep)
                 .unwrap(),
             _c: c,
         }
@@ -213,6 +217,20 @@ fn with_the_hardware_and_the_supervisor_gone_realtime_cmd_vel_reaches_zero_by_wa
         "{after:?}"
     );
     assert!(after.len() >= 3, "not a ramp: {after:?}");
+    // the wall-clock ramp commands the platform only: no ee_compensation (33) for arms it cannot see (an
+    // arm still running holds its reference on a stale compensation, moving with its platform as a
+    // silent arm held by its hardware does)
+    let mut ramp_comps = vec![];
+    while let Some(m) = h.comp.try_recv() {
+        let s = m.header.stamp.to_nanos() / TS_NS;
+        if s >= k {
+            ramp_comps.push(s);
+        }
+    }
+    assert!(
+        ramp_comps.is_empty(),
+        "ee_compensation of steps {ramp_comps:?} during the wall ramp"
+    );
     assert!(
         node.log().contains("fail-safe: no team status"),
         "{}",

@@ -203,11 +203,22 @@ impl Provoked {
     }
 }
 
+/// How far the true internal force after a stop may exceed its value at the stop ("plus the noise"), N:
+/// three standard deviations of this team's wrist-sensor force noise (`noise_force` 0.1 N in
+/// params/world_2arms.yaml), which the arms' impedance passes on to the true force.
+const FORCE_NOISE: f64 = 0.3;
+
 #[test]
 fn sigkill_of_an_arm_brings_every_cmd_vel_to_zero() {
     let _g = lock();
     let mut p = provoked("stop_latency_arm", 180, "arm2", "KILL", true);
-    p.stopped_for("arm2");
+    let (at, after) = p.stopped_for("arm2");
+    // the killed arm is held by its hardware; its partner holds too (no compensation comes): the stop
+    // does not squeeze the object between them
+    assert!(
+        after <= at + FORCE_NOISE,
+        "|f_int| {at} N at the stop, {after} N after it"
+    );
 }
 
 #[test]
@@ -244,7 +255,10 @@ fn sigkill_of_the_supervisor_brings_every_cmd_vel_to_zero() {
 fn sigstop_of_an_arm_for_half_a_second_stops_the_team_without_raising_the_force() {
     let _g = lock();
     let mut p = provoked("stop_latency_sigstop", 182, "arm2", "STOP", true);
-    let (_, after) = p.stopped_for("arm2");
-    // the stalled arm comes back with its impedance running: the force after the stop stays below the limit
-    assert!(after < 40.0, "peak {after} N after the stop");
+    let (at, after) = p.stopped_for("arm2");
+    // the stalled arm comes back with its impedance running: the force after the stop does not rise
+    assert!(
+        after <= at + FORCE_NOISE,
+        "|f_int| {at} N at the stop, {after} N after it"
+    );
 }
