@@ -3,7 +3,8 @@
 //! coordinators ramp their cmd_vel down, every arm's impedance keeps running until the team is at rest,
 //! and only then are the references held. The internal force after the stop never exceeds its value at
 //! the stop (true grasp wrenches, the sim bridge's `fault.internal_forces`). Lockstep in the team shape:
-//! deterministic, one process. ROS domain 176.
+//! deterministic, one process. A force spike on one sensor: the rise of the true force after its stop is the
+//! spike's own push through the arm's impedance, the same without any stop. ROS domains 176-177.
 
 use std::process::Command;
 use std::time::Duration;
@@ -15,31 +16,53 @@ use coop_test_support::{ros_env, workspace_root};
 /// motion at the stop (the world's true wrenches carry no sensor noise).
 const RISE_TOLERANCE_N: f64 = 0.05;
 
-#[test]
-fn a_force_limit_stop_decelerates_to_rest_without_raising_the_internal_force() {
-    let logs = log_dir("controlled_stop");
+/// Runs `params` in lockstep in the team shape for `duration` s on `domain` (team.sh options `extra`, the
+/// sim bridge's parameters `sim`) and returns the sim bridge's summary.
+fn lockstep_team(
+    name: &str,
+    params: &str,
+    duration: &str,
+    domain: u16,
+    extra: &[&str],
+    sim: &[&str],
+) -> (std::path::PathBuf, serde_json::Value) {
+    let logs = log_dir(name);
     let root = workspace_root();
     let mut cmd = Command::new("bash");
     cmd.current_dir(&root)
         .arg(root.join("launch_scripts/team.sh"))
-        .args(["--shape", "team", "--params", "params/paper_biased.yaml"])
-        .args(["--mode", "lockstep", "--duration", "8.0"])
+        .args(["--shape", "team", "--params", params])
+        .args(["--mode", "lockstep", "--duration", duration])
         .arg("--log-dir")
         .arg(&logs)
         .args(["--timeout", "240"])
-        // the supervisor judges the live internal wrench (24) of the internal wrench node; the biased
-        // team's passes 4 N mid-loop, at about 0.07 m/s
-        .args(["--supervisor-param", "internal_force_limit:=4.0"])
-        .args(["--", "-p", "fault_hold_time:=0.5"])
+        .args(extra)
+        .arg("--")
+        .args(sim)
         .env("COOP_BIN_DIR", bin_dir());
-    ros_env(&mut cmd, 176);
+    ros_env(&mut cmd, domain);
     let _ = logged(
         cmd,
-        "team.sh --shape team (controlled stop)",
+        &format!("team.sh --shape team ({name})"),
         &logs.join("team.sh.log"),
     )
     .wait(Duration::from_secs(240));
     let sum = read_json(&logs.join("sim_summary.json"));
+    (logs, sum)
+}
+
+#[test]
+fn a_force_limit_stop_decelerates_to_rest_without_raising_the_internal_force() {
+    let (logs, sum) = lockstep_team(
+        "controlled_stop",
+        "params/paper_biased.yaml",
+        "8.0",
+        176,
+        // the supervisor judges the live internal wrench (24) of the internal wrench node; the biased
+        // team's passes 4 N mid-loop, at about 0.07 m/s
+        &["--supervisor-param", "internal_force_limit:=4.0"],
+        &["-p", "fault_hold_time:=0.5"],
+    );
     let f = &sum["fault"];
     let reason = f["reason"].as_str().unwrap_or("");
     assert!(
@@ -73,6 +96,77 @@ fn a_force_limit_stop_decelerates_to_rest_without_raising_the_internal_force() {
     eprintln!(
         "controlled stop at t = {:.3} s, at rest and held {to_rest:.3} s later; |f_int| at the stop -> largest after: {}",
         stop as f64 * ts,
+        lines.join(", ")
+    );
+}
+
+/// A 100 N spike for 20 ms on arm1's measured force, 1 s after t_s (`fault_injection.wrench_spike`; the
+/// world's true forces untouched): the supervisor stops the team on the live internal wrench at once, yet
+/// the true internal force goes on rising after the stop, because arm1's impedance (28) answers the 20 ms
+/// of false force with a motion that outlasts it. The same run without any limit (no stop) shows that the
+/// rise is the spike's: with the stop, no arm's true force after it exceeds the peak it reaches without.
+#[test]
+fn a_force_spike_stop_adds_nothing_to_the_spikes_own_push() {
+    let spike = [
+        "-p",
+        "fault_injection.wrench_spike.arm:=arm1",
+        "-p",
+        "fault_injection.wrench_spike.start:=1.0",
+        "-p",
+        "fault_injection.wrench_spike.duration:=0.02",
+        "-p",
+        "fault_injection.wrench_spike.force:=[100.0, 0.0, 0.0]",
+        "-p",
+        "fault_hold_time:=0.5",
+    ];
+    let params = "params/team_2arms.yaml";
+    let (logs, stopped) = lockstep_team("spike_stop", params, "3.0", 177, &[], &spike);
+    let f = &stopped["fault"];
+    assert!(
+        f["reason"]
+            .as_str()
+            .unwrap_or("")
+            .starts_with("internal force limit at "),
+        "{f:#}\n{}",
+        logs_text(&logs)
+    );
+    let (logs_free, free) = lockstep_team(
+        "spike_no_stop",
+        params,
+        "3.0",
+        177,
+        &[
+            "--supervisor-param",
+            "internal_force_limit:=0.0",
+            "--supervisor-param",
+            "internal_torque_limit:=0.0",
+        ],
+        &spike,
+    );
+    assert_eq!(
+        free["stop_reason"],
+        "duration reached",
+        "{}",
+        logs_text(&logs_free)
+    );
+    let peaks_free = free["internal_forces"]["peak_force_n"].as_array().unwrap();
+    let mut lines = vec![];
+    for (i, a) in f["internal_forces"].as_array().unwrap().iter().enumerate() {
+        let at = a["internal_force_at_stop"].as_f64().unwrap();
+        let after = a["peak_internal_force_after_stop"].as_f64().unwrap();
+        let without = peaks_free[i].as_f64().unwrap();
+        lines.push(format!(
+            "{} {at:.3} -> {after:.3} N (without a stop: peak {without:.3} N)",
+            a["arm"]
+        ));
+        assert!(
+            after <= without + RISE_TOLERANCE_N,
+            "{}: {after:.3} N after the stop, {without:.3} N at most without one",
+            a["arm"]
+        );
+    }
+    eprintln!(
+        "force spike, lockstep: |f_int| at the stop -> largest after: {}",
         lines.join(", ")
     );
 }
