@@ -1,8 +1,8 @@
 //! The stop as a user sees it from outside, in realtime: an rclpy peer (tests/python/stop_watch.py) watches
 //! every `/platformK/cmd_vel` of a running two-arm team, sends the fault itself (SIGKILL of an arm, of the
-//! sim bridge (the hardware), of the supervisor; SIGSTOP of an arm for 0.5 s) and times how long until every
-//! published cmd_vel is exactly zero. The sim bridge's summary gives the true internal force at the stop and
-//! its peak after it (the oracle). ROS domains 180-183, one team at a time (common::SERIAL).
+//! sim bridge (the hardware), of the supervisor; SIGSTOP of an arm for 0.5 s; SIGKILL of a coordinator of
+//! the paper's two-platform team) and times how long until every published cmd_vel is exactly zero. The sim bridge's summary gives the true internal force at the stop and
+//! its peak after it (the oracle). ROS domains 179-183, one team at a time (common::SERIAL).
 //! Needs the node binaries (`cargo build --release --bins`) and the venv.
 
 use crate::common;
@@ -12,7 +12,27 @@ use std::time::Duration;
 
 use common::*;
 
-const PARAMS: &str = "params/team_2arms.yaml";
+/// A team the peer watches: its parameter file, arms and platforms.
+#[derive(Clone, Copy)]
+struct Layout {
+    params: &'static str,
+    arms: &'static [&'static str],
+    platforms: &'static [&'static str],
+}
+
+/// The two-arm team on one platform (every fault but a coordinator's).
+const TWO_ARMS: Layout = Layout {
+    params: "params/team_2arms.yaml",
+    arms: &["arm1", "arm2"],
+    platforms: &["platform1"],
+};
+
+/// The paper's team, two platforms: a killed coordinator leaves the other platform's cmd_vel to watch.
+const PAPER: Layout = Layout {
+    params: "params/paper_unbiased.yaml",
+    arms: &["arm1", "arm2", "arm3", "arm4"],
+    platforms: &["platform1", "platform2"],
+};
 
 fn lock() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
@@ -20,11 +40,11 @@ fn lock() -> std::sync::MutexGuard<'static, ()> {
 
 /// The two-arm team in realtime, the supervisor's start gate off ([`provoke`]): this test is about the stop
 /// (the gate has its own test; on a loaded CI machine the process shape may not reach 90 % on time).
-fn team(domain: u16, logs: &Path) -> Team {
+fn team(layout: Layout, domain: u16, logs: &Path) -> Team {
     Team::new(
-        PARAMS,
-        &["arm1", "arm2"],
-        &["platform1"],
+        layout.params,
+        layout.arms,
+        layout.platforms,
         "realtime",
         30.0,
         domain,
@@ -37,7 +57,14 @@ fn team(domain: u16, logs: &Path) -> Team {
 /// returns the peer's JSON. The peer starts first and is told the victim's PID through a file: it
 /// discovers the nodes as they start, while the machine is quiet (a peer started after a realtime team
 /// was seen to hear no cmd_vel for 20-30 s, beside the SCHED_FIFO nodes on the 2 cores).
-fn provoke(team: &mut Team, logs: &Path, victim: &str, signal: &str) -> serde_json::Value {
+fn provoke(
+    team: &mut Team,
+    layout: Layout,
+    logs: &Path,
+    victim: &str,
+    signal: &str,
+) -> serde_json::Value {
+    let platforms = layout.platforms.join(",");
     team.extra_args("supervisor", &["-p", "start_min_on_time_share:=0.0"]);
     let pid_file = logs.join("victim.pid");
     let _ = std::fs::remove_file(&pid_file);
@@ -52,7 +79,7 @@ fn provoke(team: &mut Team, logs: &Path, victim: &str, signal: &str) -> serde_js
             "--stop-for",
             "0.5",
             "--platforms",
-            "platform1",
+            &platforms,
             // at the figure eight's cruising speed (0.075 m/s after the 1 s ramp): the slowest stop
             "--after",
             "1.0",
@@ -91,9 +118,9 @@ fn provoke(team: &mut Team, logs: &Path, victim: &str, signal: &str) -> serde_js
     v
 }
 
-/// The time from the signal until platform1's cmd_vel was zero for good, s (panics if it never was).
-fn zero_after(v: &serde_json::Value, logs: &Path) -> f64 {
-    let p = &v["platforms"]["platform1"];
+/// The time from the signal until `platform`'s cmd_vel was zero for good, s (panics if it never was).
+fn zero_after(v: &serde_json::Value, platform: &str, logs: &Path) -> f64 {
+    let p = &v["platforms"][platform];
     p["zero_after_s"]
         .as_f64()
         .unwrap_or_else(|| panic!("cmd_vel never came to zero: {p:#}\n{}", logs_text(logs)))
@@ -115,20 +142,27 @@ fn forces_at_and_after_stop(sum: &serde_json::Value) -> (f64, f64) {
     (at, after)
 }
 
-/// One provoked fault: the team, its log directory, the peer's JSON and the time to zero cmd_vel (s).
+/// One provoked fault: the team, its log directory and the time to zero cmd_vel (s, the slowest platform).
 struct Provoked {
     team: Team,
     logs: PathBuf,
-    peer: serde_json::Value,
     zero_s: f64,
 }
 
-/// Runs the team on `domain`, lets the peer send `signal` to `victim`, and times the zero cmd_vel. With
-/// `sim_ends`, waits for the sim bridge's end (its summary) before the team is stopped.
-fn provoked(name: &str, domain: u16, victim: &str, signal: &str, sim_ends: bool) -> Provoked {
+/// Runs the team on `domain`, lets the peer send `signal` to `victim`, and times the zero cmd_vel of every
+/// platform but the victim (a killed coordinator publishes nothing more). With `sim_ends`, waits for the
+/// sim bridge's end (its summary) before the team is stopped.
+fn provoked(
+    name: &str,
+    layout: Layout,
+    domain: u16,
+    victim: &str,
+    signal: &str,
+    sim_ends: bool,
+) -> Provoked {
     let mut logs = log_dir(name);
-    let mut team = team(domain, &logs);
-    let mut peer = provoke(&mut team, &logs, victim, signal);
+    let mut team = team(layout, domain, &logs);
+    let mut peer = provoke(&mut team, layout, &logs, victim, signal);
     // A run in which the peer sent no fault tested nothing: the team stopped by itself first (a stall
     // of the whole 2-core machine longer than the realtime silence bound, 0.3 s: every source "silent"
     // at once), or never moved fast enough for long enough. It is run again, at most ATTEMPTS times in
@@ -149,29 +183,28 @@ fn provoked(name: &str, domain: u16, victim: &str, signal: &str, sim_ends: bool)
         );
         team.stop_all();
         logs = log_dir(&format!("{name}_{attempt}"));
-        team = self::team(domain, &logs);
-        peer = provoke(&mut team, &logs, victim, signal);
+        team = self::team(layout, domain, &logs);
+        peer = provoke(&mut team, layout, &logs, victim, signal);
     }
     assert!(
         peer["ok"].as_bool().unwrap_or(false),
         "{peer:#}\n{}",
         logs_text(&logs)
     );
-    let zero_s = zero_after(&peer, &logs);
+    let mut zero_s: f64 = 0.0;
+    for pl in layout.platforms.iter().filter(|p| **p != victim) {
+        let z = zero_after(&peer, pl, &logs);
+        eprintln!(
+            "realtime {signal} {victim}: {pl} cmd_vel zero {:.0} ms after the signal (before: {:.4} m/s)",
+            z * 1e3,
+            peer["platforms"][pl]["before"]["v"]
+        );
+        zero_s = zero_s.max(z);
+    }
     if sim_ends {
         team.wait("sim_bridge", Duration::from_secs(30));
     }
-    let p = Provoked {
-        team,
-        logs,
-        peer,
-        zero_s,
-    };
-    eprintln!(
-        "realtime {signal} {victim}: platform1 cmd_vel zero {:.0} ms after the signal (before: {:.4} m/s)",
-        p.zero_s * 1e3,
-        p.peer["platforms"]["platform1"]["before"]["v"]
-    );
+    let p = Provoked { team, logs, zero_s };
     // detection (0.3 s) plus the controlled ramp (0.1 s at the paper's speed, coop_control::controlled_stop)
     // and the transport: within 0.5 s on a quiet 2-core VM (printed; the bound, measured in the
     // notes); the test's bound catches a stop that never comes or waits for a second timeout, and leaves a
@@ -211,7 +244,7 @@ const FORCE_NOISE: f64 = 0.3;
 #[test]
 fn sigkill_of_an_arm_brings_every_cmd_vel_to_zero() {
     let _g = lock();
-    let mut p = provoked("stop_latency_arm", 180, "arm2", "KILL", true);
+    let mut p = provoked("stop_latency_arm", TWO_ARMS, 180, "arm2", "KILL", true);
     let (at, after) = p.stopped_for("arm2");
     // the killed arm is held by its hardware; its partner holds too (no compensation comes): the stop
     // does not squeeze the object between them
@@ -224,7 +257,14 @@ fn sigkill_of_an_arm_brings_every_cmd_vel_to_zero() {
 #[test]
 fn sigkill_of_the_sim_bridge_brings_every_cmd_vel_to_zero() {
     let _g = lock();
-    let mut p = provoked("stop_latency_sim", 181, "sim_bridge", "KILL", false);
+    let mut p = provoked(
+        "stop_latency_sim",
+        TWO_ARMS,
+        181,
+        "sim_bridge",
+        "KILL",
+        false,
+    );
     let (supervisor, coordinator) = (p.team.log("supervisor"), p.team.log("platform1"));
     p.team.stop_all();
     // the supervisor is not the simulator: it names the hardware's silence and stops the team
@@ -242,7 +282,14 @@ fn sigkill_of_the_sim_bridge_brings_every_cmd_vel_to_zero() {
 #[test]
 fn sigkill_of_the_supervisor_brings_every_cmd_vel_to_zero() {
     let _g = lock();
-    let mut p = provoked("stop_latency_supervisor", 183, "supervisor", "KILL", false);
+    let mut p = provoked(
+        "stop_latency_supervisor",
+        TWO_ARMS,
+        183,
+        "supervisor",
+        "KILL",
+        false,
+    );
     let (coordinator, trajectory) = (p.team.log("platform1"), p.team.log("object_trajectory"));
     p.team.stop_all();
     // a silent supervisor stops the team: every coordinator and the trajectory on their own
@@ -254,11 +301,32 @@ fn sigkill_of_the_supervisor_brings_every_cmd_vel_to_zero() {
 #[test]
 fn sigstop_of_an_arm_for_half_a_second_stops_the_team_without_raising_the_force() {
     let _g = lock();
-    let mut p = provoked("stop_latency_sigstop", 182, "arm2", "STOP", true);
+    let mut p = provoked("stop_latency_sigstop", TWO_ARMS, 182, "arm2", "STOP", true);
     let (at, after) = p.stopped_for("arm2");
     // the stalled arm comes back with its impedance running: the force after the stop does not rise
     assert!(
         after <= at + FORCE_NOISE,
         "|f_int| {at} N at the stop, {after} N after it"
     );
+}
+
+#[test]
+fn sigkill_of_a_base_coordinator_brings_the_other_platforms_cmd_vel_to_zero() {
+    let _g = lock();
+    // the paper's team (two platforms, ten processes): the killed coordinator's platform gets zero from
+    // the hardware's cmd_vel_timeout; the other coordinator stops on the supervisor's STOPPED (platform1
+    // silent) or on its own (its arms' poses stop when the team is held)
+    let mut p = provoked(
+        "stop_latency_coordinator",
+        PAPER,
+        179,
+        "platform1",
+        "KILL",
+        true,
+    );
+    let (_, after) = p.stopped_for("platform1 base coordinator");
+    // not "no higher than at the stop": the killed coordinator's platform runs on at its last cmd_vel
+    // until the hardware's cmd_vel_timeout (0.5 s), its arms held on a stale compensation, while the
+    // other platform ramps down (the open item; measured in the notes)
+    assert!(after < 40.0, "peak {after} N after the stop");
 }
