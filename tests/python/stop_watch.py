@@ -1,7 +1,7 @@
 """rclpy (Fast DDS) peer that provokes a fault in a running team and times the stop from outside, by topics.
 
   stop_watch.py --pid PID | --pid-file FILE --signal KILL|STOP [--stop-for 0.2] --platforms platform1 [--after 2.0]
-                [--timeout 60] [--fifo-priority 70]
+                [--timeout 60]
 
 With --pid-file the peer can start before the team (so that it discovers the nodes while the machine is
 quiet: started after a realtime team, a peer at normal priority beside SCHED_FIFO nodes on 2 cores was seen to
@@ -21,7 +21,6 @@ import argparse
 import json
 import os
 import signal
-import sys
 import time
 
 import rclpy
@@ -41,15 +40,7 @@ def main():
     ap.add_argument("--min-speed", type=float, default=0.0)
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--watch", type=float, default=5.0)
-    # SCHED_FIFO priority of the peer and its DDS threads (0: none): the test gives the suite's own, so that
-    # the realtime nodes it watches cannot starve it on a small machine
-    ap.add_argument("--fifo-priority", type=int, default=0)
     a = ap.parse_args()
-    if a.fifo_priority > 0:
-        try:  # before rclpy.init(): Fast DDS's threads inherit it
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(a.fifo_priority))
-        except PermissionError as e:
-            print(f"stop_watch.py: no SCHED_FIFO {a.fifo_priority} ({e}); at normal priority", file=sys.stderr)
     from geometry_msgs.msg import TwistStamped
 
     rclpy.init()
