@@ -9,7 +9,7 @@
 use std::process::Command;
 use std::time::Duration;
 
-use crate::common::{bin_dir, log_dir, logged, logs_text, read_json};
+use crate::common::{bin_dir, log_dir, logged, logs_text, read_json, WRENCH_SPIKE_ON_ARM1};
 use coop_test_support::{ros_env, workspace_root};
 
 /// Largest rise of an arm's |f_int| after the stop over its value at the stop, N: a step of the world's
@@ -107,18 +107,7 @@ fn a_force_limit_stop_decelerates_to_rest_without_raising_the_internal_force() {
 /// rise is the spike's: with the stop, no arm's true force after it exceeds the peak it reaches without.
 #[test]
 fn a_force_spike_stop_adds_nothing_to_the_spikes_own_push() {
-    let spike = [
-        "-p",
-        "fault_injection.wrench_spike.arm:=arm1",
-        "-p",
-        "fault_injection.wrench_spike.start:=1.0",
-        "-p",
-        "fault_injection.wrench_spike.duration:=0.02",
-        "-p",
-        "fault_injection.wrench_spike.force:=[100.0, 0.0, 0.0]",
-        "-p",
-        "fault_hold_time:=0.5",
-    ];
+    let spike = WRENCH_SPIKE_ON_ARM1;
     let params = "params/team_2arms.yaml";
     let (logs, stopped) = lockstep_team("spike_stop", params, "3.0", 177, &[], &spike);
     let f = &stopped["fault"];

@@ -65,6 +65,21 @@ pub fn logged(cmd: Command, what: &str, log: &Path) -> Proc {
         .spawn()
 }
 
+/// The sim bridge's parameters of the force-spike fault of the tests: +100 N along x on arm1's measured
+/// force for 20 ms, 1 s after t_s (`fault_injection.wrench_spike`), and a 0.5 s hold before the run ends.
+pub const WRENCH_SPIKE_ON_ARM1: [&str; 10] = [
+    "-p",
+    "fault_injection.wrench_spike.arm:=arm1",
+    "-p",
+    "fault_injection.wrench_spike.start:=1.0",
+    "-p",
+    "fault_injection.wrench_spike.duration:=0.02",
+    "-p",
+    "fault_injection.wrench_spike.force:=[100.0, 0.0, 0.0]",
+    "-p",
+    "fault_hold_time:=0.5",
+];
+
 /// launch_scripts/team.sh for `params` (relative to the workspace root).
 pub fn team(params: &str, mode: &str, duration: f64, domain: u16, logs: &Path) -> Proc {
     team_with(params, mode, duration, domain, logs, &[], &[])

@@ -76,24 +76,7 @@ fn a_force_spike_on_one_sensor_in_realtime_stops_the_team_and_the_true_force_sta
     let limit = 40.0;
     let run = |name: &str| {
         let logs = log_dir(name);
-        let mut team = two_arm_team(
-            "realtime",
-            30.0,
-            198,
-            &logs,
-            &[
-                "-p",
-                "fault_injection.wrench_spike.arm:=arm1",
-                "-p",
-                "fault_injection.wrench_spike.start:=1.0",
-                "-p",
-                "fault_injection.wrench_spike.duration:=0.02",
-                "-p",
-                "fault_injection.wrench_spike.force:=[100.0, 0.0, 0.0]",
-                "-p",
-                "fault_hold_time:=0.5",
-            ],
-        );
+        let mut team = two_arm_team("realtime", 30.0, 198, &logs, &WRENCH_SPIKE_ON_ARM1);
         // about the stop, not the start gate (a loaded CI machine may not reach 90 % on time)
         team.extra_args(
             "supervisor",
