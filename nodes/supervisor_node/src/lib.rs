@@ -11,7 +11,8 @@
 //!   above `internal_force_limit` or `|mu_int|` above `internal_torque_limit` at any arm stops the team;
 //! - the start ([`start_gate`]): lockstep, RUNNING once every arm answered step 0 (the hardware waits at
 //!   step 0 for it); realtime, once a settling window had every arm's references on time (refused with the
-//!   measured share otherwise: STOPPED "refused to start ...");
+//!   measured share otherwise: STOPPED "refused to start ..."); in both, once the live internal wrench is
+//!   heard (the force limit armed), or `node::INTERNAL_WRENCH_WAIT` later without it (logged);
 //! - the task's end: STOPPED "duration reached" when the hardware's clock reaches `t_s + duration`.
 //!
 //! A stop is STOPPED with the reason and `arm_fault[]`; the others make the controlled stop (the object

@@ -32,9 +32,9 @@ pub const STALL: Duration = Duration::from_millis(500);
 /// The supervisor looks at the watchdog at least this often.
 const TICK: Duration = Duration::from_millis(10);
 
-/// Lockstep: once every arm answered step 0, RUNNING waits at most this long (wall) for step 0's live
-/// internal wrench, so that the force limit judges it before the team moves; without an internal wrench
-/// node the team starts after it, unchecked (logged).
+/// Once every arm answered step 0 (lockstep) or the start gate passed (realtime), RUNNING waits at most
+/// this long (wall) for the live internal wrench, so that the force limit is armed before the team moves;
+/// without an internal wrench node the team starts after it, unchecked (logged).
 pub const INTERNAL_WRENCH_WAIT: Duration = Duration::from_secs(1);
 
 /// Queue depth of the live internal wrench: every message is a force-limit check, so none may be lost
@@ -102,6 +102,9 @@ pub struct Supervisor {
     non_finite_internal: u64,
     /// Live internal wrench messages taken (each one a force-limit check unless non-finite).
     internal_judged: u64,
+    /// Realtime: the start gate passed (its window's on-time share, when): RUNNING waits for the live
+    /// internal wrench, at most [`INTERNAL_WRENCH_WAIT`].
+    gate_passed: Option<(f64, Instant)>,
     /// Lockstep: the recorder the start waits for (`recorder.node`).
     recorder: RecorderWait,
     platforms: Vec<String>,
@@ -221,6 +224,7 @@ impl Supervisor {
             refs_complete_at: None,
             non_finite_internal: 0,
             internal_judged: 0,
+            gate_passed: None,
             recorder,
             platforms,
             arms,
@@ -390,15 +394,36 @@ impl Supervisor {
         {
             return Ok(());
         }
+        let now = Instant::now();
+        let force_check = self.force.force_limit > 0.0 || self.force.torque_limit > 0.0;
+        if let Some((share, since)) = self.gate_passed {
+            // the gate passed: the team starts once the force limit is armed (the live internal wrench
+            // heard), or INTERNAL_WRENCH_WAIT later without it (logged), as in lockstep
+            let waited = now.saturating_duration_since(since) >= INTERNAL_WRENCH_WAIT;
+            if !(self.internal_heard || !force_check || waited) {
+                return Ok(());
+            }
+            if force_check && !self.internal_heard {
+                log_warn!(
+                    self.node.logger(),
+                    "no {} within {:.1} s of the start gate: the team starts without the internal-force limit",
+                    topics::OBJECT_INTERNAL_WRENCH,
+                    INTERNAL_WRENCH_WAIT.as_secs_f64()
+                );
+            }
+            self.gate_passed = None;
+            let why = format!(
+                "every arm's references arrived on time ({:.1} % of the settling window's cycles)",
+                100.0 * share
+            );
+            return self.run_from(k + self.start_delay_steps, why);
+        }
         let on_time = self.ref_step.iter().all(|&s| s >= k - 1);
-        match self.gate.step(on_time, Instant::now()) {
+        match self.gate.step(on_time, now) {
             Gate::Wait => Ok(()),
             Gate::Start(share) => {
-                let why = format!(
-                    "every arm's references arrived on time ({:.1} % of the settling window's cycles)",
-                    100.0 * share
-                );
-                self.run_from(k + self.start_delay_steps, why)
+                self.gate_passed = Some((share, now));
+                self.on_hardware_step(k)
             }
             Gate::Refuse(why) => {
                 log_error!(self.node.logger(), "{why}");

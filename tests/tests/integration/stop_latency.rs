@@ -69,7 +69,9 @@ fn provoke(
     let pid_file = logs.join("victim.pid");
     let _ = std::fs::remove_file(&pid_file);
     let pid_arg = pid_file.display().to_string();
-    let peer = python(
+    // a Proc: killed if the team fails to start and this panics (it would otherwise run on to its own
+    // 60 s timeout beside the next tests)
+    let mut peer = Proc::builder(python(
         "stop_watch.py",
         &[
             "--pid-file",
@@ -89,11 +91,10 @@ fn provoke(
             "2.5",
         ],
         team.domain,
-    )
-    .stdout(std::process::Stdio::piped())
-    .stderr(std::process::Stdio::piped())
-    .spawn()
-    .expect("stop_watch.py");
+    ))
+    .what("stop_watch.py")
+    .collect_stdout()
+    .spawn();
     team.start_all();
     assert!(
         team.wait_log("sim_bridge", "RUNNING", Duration::from_secs(60))
@@ -104,16 +105,16 @@ fn provoke(
     let tmp = pid_file.with_extension("tmp");
     std::fs::write(&tmp, team.pid(victim).to_string()).unwrap();
     std::fs::rename(&tmp, &pid_file).unwrap();
-    let out = peer.wait_with_output().expect("stop_watch.py");
-    let text = String::from_utf8_lossy(&out.stdout);
-    let v: serde_json::Value = serde_json::from_str(text.trim()).unwrap_or_else(|e| {
+    // the peer ends by itself: its --timeout (60 s) bounds the wait for motion, --watch (2.5 s) the rest
+    peer.wait(Duration::from_secs(90));
+    let text = peer.stdout_text();
+    serde_json::from_str(text.trim()).unwrap_or_else(|e| {
         panic!(
             "stop_watch.py: not JSON ({e}): {text}\n{}\n{}",
-            String::from_utf8_lossy(&out.stderr),
+            peer.log(),
             logs_text(logs)
         )
-    });
-    v
+    })
 }
 
 /// The time from the signal until `platform`'s cmd_vel was zero for good, s (panics if it never was).

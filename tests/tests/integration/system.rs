@@ -321,3 +321,35 @@ fn two_arm_team_runs() {
     run_team_ok("params/team_2arms.yaml", "lockstep", 2.0, 191, &logs);
     check_run(&logs, 2.0, 2, [0.0, 0.0, 0.9]);
 }
+
+/// (5) Realtime without an internal wrench node (`team.sh --no-internal-wrench`; the default shape in
+/// realtime, one container): the start gate passes, the supervisor waits for the live internal wrench that
+/// arms its force limit, and after `INTERNAL_WRENCH_WAIT` (1 s) starts the team without it, saying so; the
+/// run then goes to its end.
+#[test]
+fn realtime_without_an_internal_wrench_starts_after_the_wait_and_says_so() {
+    let logs = log_dir("no_internal_wrench");
+    let mut g = team_with(
+        "params/team_2arms.yaml",
+        "realtime",
+        1.0,
+        165,
+        &logs,
+        &[],
+        &["--no-internal-wrench"],
+    );
+    let status = g.wait(Duration::from_secs(120));
+    assert!(status.success(), "team.sh: {status}\n{}", logs_text(&logs));
+    // the team shape's container logs every node to team.log
+    let text = std::fs::read_to_string(logs.join("team.log")).unwrap_or_default();
+    assert!(
+        text.contains(
+            "no /object/internal_wrench within 1.0 s of the start gate: the team starts without the internal-force limit"
+        ),
+        "{text}"
+    );
+    let sum = read_json(&logs.join("sim_summary.json"));
+    assert_eq!(sum["stop_reason"], "duration reached", "{text}");
+    let sup = read_json(&logs.join("supervisor_summary.json"));
+    assert_eq!(sup["internal_wrench_heard"], false, "{sup:#}");
+}
