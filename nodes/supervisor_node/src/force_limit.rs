@@ -24,6 +24,11 @@ impl ForceLimit {
         }
     }
 
+    /// Whether either limit is on (a limit <= 0 is off).
+    pub fn is_on(&self) -> bool {
+        self.force_limit > 0.0 || self.torque_limit > 0.0
+    }
+
     /// Checks one step's magnitudes (arm order). `Some((arm, reason))` for the first arm over a limit, and
     /// every arm over a limit in `over` (cleared first). Non-finite values count as over the limit.
     ///

@@ -395,22 +395,12 @@ impl Supervisor {
             return Ok(());
         }
         let now = Instant::now();
-        let force_check = self.force.force_limit > 0.0 || self.force.torque_limit > 0.0;
         if let Some((share, since)) = self.gate_passed {
-            // the gate passed: the team starts once the force limit is armed (the live internal wrench
-            // heard), or INTERNAL_WRENCH_WAIT later without it (logged), as in lockstep
-            let waited = now.saturating_duration_since(since) >= INTERNAL_WRENCH_WAIT;
-            if !(self.internal_heard || !force_check || waited) {
+            // the gate passed: the team starts once the force limit is armed, as in lockstep
+            if !self.force_limit_ready(since, now) {
                 return Ok(());
             }
-            if force_check && !self.internal_heard {
-                log_warn!(
-                    self.node.logger(),
-                    "no {} within {:.1} s of the start gate: the team starts without the internal-force limit",
-                    topics::OBJECT_INTERNAL_WRENCH,
-                    INTERNAL_WRENCH_WAIT.as_secs_f64()
-                );
-            }
+            self.warn_if_unarmed("the start gate");
             self.gate_passed = None;
             let why = format!(
                 "every arm's references arrived on time ({:.1} % of the settling window's cycles)",
@@ -441,17 +431,8 @@ impl Supervisor {
                 if self.mode == Mode::Lockstep && self.ref_step.iter().all(|&s| s >= 0) =>
             {
                 let since = *self.refs_complete_at.get_or_insert(now);
-                let force_check = self.force.force_limit > 0.0 || self.force.torque_limit > 0.0;
-                let waited = now.saturating_duration_since(since) >= INTERNAL_WRENCH_WAIT;
-                if (self.internal_heard || !force_check || waited) && self.recorder_allows(now) {
-                    if force_check && !self.internal_heard {
-                        log_warn!(
-                            self.node.logger(),
-                            "no {} within {:.1} s of step 0: the team starts without the internal-force limit",
-                            topics::OBJECT_INTERNAL_WRENCH,
-                            INTERNAL_WRENCH_WAIT.as_secs_f64()
-                        );
-                    }
+                if self.force_limit_ready(since, now) && self.recorder_allows(now) {
+                    self.warn_if_unarmed("step 0");
                     let s = self.hw_step.max(0) + 1 + self.start_delay_steps;
                     self.run_from(s, "every arm answered step 0".into())?;
                 }
@@ -476,6 +457,27 @@ impl Supervisor {
             _ => {}
         }
         Ok(())
+    }
+
+    /// Whether the start, ready otherwise `since`, may go on: the live internal wrench heard (the force
+    /// limit armed), no force limit set, or [`INTERNAL_WRENCH_WAIT`] passed.
+    fn force_limit_ready(&self, since: Instant, now: Instant) -> bool {
+        self.internal_heard
+            || !self.force.is_on()
+            || now.saturating_duration_since(since) >= INTERNAL_WRENCH_WAIT
+    }
+
+    /// At the start: warns when a force limit is set but no live internal wrench was heard within
+    /// [`INTERNAL_WRENCH_WAIT`] of `ready` (what the wait began with).
+    fn warn_if_unarmed(&self, ready: &str) {
+        if self.force.is_on() && !self.internal_heard {
+            log_warn!(
+                self.node.logger(),
+                "no {} within {:.1} s of {ready}: the team starts without the internal-force limit",
+                topics::OBJECT_INTERNAL_WRENCH,
+                INTERNAL_WRENCH_WAIT.as_secs_f64()
+            );
+        }
     }
 
     /// Lockstep: whether the recorder the start waits for holds every step topic (or is waited for no

@@ -328,6 +328,7 @@ fn two_arm_team_runs() {
 /// run then goes to its end.
 #[test]
 fn realtime_without_an_internal_wrench_starts_after_the_wait_and_says_so() {
+    let _g = lock();
     let logs = log_dir("no_internal_wrench");
     let mut g = team_with(
         "params/team_2arms.yaml",
@@ -336,7 +337,13 @@ fn realtime_without_an_internal_wrench_starts_after_the_wait_and_says_so() {
         165,
         &logs,
         &[],
-        &["--no-internal-wrench"],
+        // about the wait for the internal wrench, not the start gate (a loaded CI machine may not reach
+        // 90 % on time)
+        &[
+            "--no-internal-wrench",
+            "--supervisor-param",
+            "start_min_on_time_share:=0.0",
+        ],
     );
     let status = g.wait(Duration::from_secs(120));
     assert!(status.success(), "team.sh: {status}\n{}", logs_text(&logs));
