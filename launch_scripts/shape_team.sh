@@ -4,7 +4,7 @@
 #
 #   launch_scripts/shape_team.sh [--shape process|robot|team] [--params FILE] [--mode lockstep|realtime]
 #                                [--duration S] [--log-dir DIR] [--timeout S] [--no-internal-wrench] [--markers] [--record DIR [--record-topics REGEX]]
-#                                [--rt auto|off|always|batch] [--executor single|threads]
+#                                [--rt auto|off|always|batch] [--executor single|threads] [--apart NODE]... [--keep-going]
 #                                [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
 # Shapes (the nodes, names, parameters and topics are the same in all three; only the processes differ):
@@ -25,6 +25,10 @@
 # --executor (containers only; default single): single = one thread steps every node of a container that runs in
 # turns (rclcpp's single-threaded component container; nodes with only a blocking loop keep a thread); threads = a
 # thread per node.
+# --apart NODE (robot/team shapes, repeatable): NODE (an arm, a platform's base coordinator, object_trajectory,
+# supervisor, internal_wrench, markers) runs as a process of its own beside the containers, e.g. to restart or
+# debug it alone, or to kill it alone (a node's death in a composed team). Every process's PID is in
+# LOG_DIR/NAME.pid.
 # Exit code: 0 if every process exited 0, else 1 (2 for bad usage).
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -34,12 +38,14 @@ team_defaults
 shape=process
 rt=auto
 executor=single
-usage() { sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; }
+apart=" "
+usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
     --rt) rt=${2:?--rt needs auto, off or always}; shift 2 ;;
     --executor) executor=${2:?--executor needs single or threads}; shift 2 ;;
+    --apart) apart+="${2:?--apart needs a node name} "; shift 2 ;;
     *) team_option "$@" || { echo "shape_team.sh: unknown option '$1'" >&2; usage >&2; exit 2; }; shift "$shifted" ;;
   esac
 done
@@ -69,6 +75,12 @@ node() {
   local group=$1 name=$2 kind=$3; shift 3
   if [ "$shape" = process ]; then
     start "$name" "$bindir/${kind}_node" --ros-args "$@"
+    return
+  fi
+  if [[ "$apart" == *" $name "* ]]; then
+    # the node binaries take the real-time policy as COOP_RT (the containers as --rt)
+    COOP_RT=$rt start "$name" "$bindir/${kind}_node" --ros-args "$@"
+    apart=${apart/ $name / }
     return
   fi
   local var="grp_${group//[^A-Za-z0-9_]/_}"
@@ -139,4 +151,5 @@ else
 fi
 echo "shape_team.sh: shape $shape, ${#pids[@]} processes (${names[*]}; arms: $arms_list; platforms: $platforms) on ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, mode $mode, logs in $logdir" >&2
 
+[ -z "${apart// /}" ] || { echo "shape_team.sh: --apart names no node of this team:$apart" >&2; stop_all; exit 2; }
 team_run process

@@ -4,7 +4,7 @@
 #
 #   launch_scripts/team.sh [--params FILE] [--mode lockstep|realtime] [--duration S] [--log-dir DIR]
 #                          [--timeout S] [--no-internal-wrench] [--markers] [--record DIR [--record-topics REGEX]] [--shape process|robot|team] [--rt auto|off|always|batch]
-#                          [--executor single|threads] [--supervisor-param NAME:=VALUE ...]
+#                          [--executor single|threads] [--apart NODE ...] [--keep-going] [--supervisor-param NAME:=VALUE ...]
 #                          [-- EXTRA_SIM_BRIDGE_ROS_ARGS...]
 #
 # --shape: process = one process per node; robot = one coop_container per robot, team = the whole team and the
@@ -16,6 +16,10 @@
 # of their processes) in realtime mode; in the process shape the node binaries take it as COOP_RT.
 # --executor (robot/team shapes; default single): single = one thread per container steps its nodes, threads = a
 # thread per node (shape_team.sh).
+# --apart NODE (robot/team shapes): that node as a process of its own beside the containers (shape_team.sh);
+# every process's PID is in LOG_DIR/NAME.pid.
+# --keep-going: a process that ends before the sim bridge does not stop the others (the default stops them all):
+# the team's supervisor stops the team safely, as it would on robots; the exit code is still 1.
 # --supervisor-param NAME:=VALUE: a parameter of the supervisor (the safe stop's limits and bounds, the start
 # gate: params/supervisor.yaml), e.g. --supervisor-param internal_force_limit:=4.0; after `--`: the sim
 # bridge's (the simulated hardware's).
@@ -37,7 +41,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 me=team.sh
 . "$root/launch_scripts/lib/team.sh"
 team_defaults
-usage() { sed -n '2,34p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,38p' "$0" | sed 's/^# \{0,1\}//'; }
 all_args=("$@")
 shape=
 while [ $# -gt 0 ]; do
@@ -45,13 +49,14 @@ while [ $# -gt 0 ]; do
     --shape) shape=${2:?--shape needs process, robot or team}; shift 2 ;;
     --rt) export COOP_RT=${2:?--rt needs auto, off or always}; shift 2 ;; # containers: shape_team.sh; nodes: COOP_RT
     --executor) case "${2:-}" in single|threads) ;; *) echo "team.sh: --executor must be single or threads" >&2; exit 2 ;; esac; shift 2 ;; # containers only
+    --apart) [ -n "${2:-}" ] || { echo "team.sh: --apart needs a node name" >&2; exit 2; }; apart_given=1; shift 2 ;; # containers only
     *) team_option "$@" || { echo "team.sh: unknown option '$1'" >&2; usage >&2; exit 2; }; shift "$shifted" ;;
   esac
 done
 team_check_mode
 [ -n "$shape" ] || { [ "$mode" = realtime ] && shape=team || shape=process; }
 case "$shape" in
-  process) ;;
+  process) [ -z "${apart_given:-}" ] || { echo "team.sh: --apart is for the robot and team shapes (in the process shape every node is apart)" >&2; exit 2; } ;;
   robot|team) exec bash "$root/launch_scripts/shape_team.sh" --shape "$shape" "${all_args[@]}" ;;
   *) echo "team.sh: --shape must be process, robot or team, got '$shape'" >&2; exit 2 ;;
 esac

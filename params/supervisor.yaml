@@ -21,6 +21,11 @@
     start_delay: 0.05
     # Stop the team (controlled stop) when a node (an arm's references, a coordinator's cmd_vel, the trajectory, the hardware's /clock) is silent this long (wall), s; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)
     stale_stop_timeout: 0.0
+    stop:
+      # Realtime, during a stop: a base coordinator silent for the silence bound whose last cmd_vel was not zero is stood in for (the supervisor ramps that velocity to zero on its platform's cmd_vel, over the object's stop within this bound or longer if the platform's speed needs it, then publishes zero: the platform does not run on to the hardware's command timeout) [m/s^2]; the object trajectory's and the coordinators' stop.linear_deceleration (coop_control::controlled_stop)
+      linear_deceleration: 0.8
+      # Realtime: the stand-in's deceleration bound of omega_z and of the object's rotation [rad/s^2]; the object trajectory's and the coordinators' stop.angular_deceleration
+      angular_deceleration: 1.6
     # Stop the team when |f_int| (24) of the live internal wrench (/object/internal_wrench) exceeds this at any arm, N (0: off)
     internal_force_limit: 40.0
     # Stop the team when |mu_int| (24) exceeds this at any arm, N m (0: off)

@@ -20,6 +20,7 @@ team_defaults() {
   record_topics=""
   extra=()
   supextra=()
+  keep_going=0
 }
 
 # One of the common options at "$@": sets `shifted` (how many words it took; `--` takes the rest as the
@@ -36,6 +37,7 @@ team_option() {
     --record) record=${2:?--record needs a bag folder}; shifted=2 ;;
     --record-topics) record_topics=${2:?--record-topics needs a regex}; shifted=2 ;;
     --supervisor-param) supextra+=(-p "${2:?--supervisor-param needs NAME:=VALUE}"); shifted=2 ;;
+    --keep-going) keep_going=1; shifted=1 ;;
     --) extra=("${@:2}"); shifted=$# ;;
     -h|--help) usage; exit 0 ;;
     *) return 1 ;;
@@ -126,6 +128,7 @@ start() { # name, command...
   local name=$1; shift
   "$@" >"$logdir/$name.log" 2>&1 &
   pids+=($!)
+  echo $! >"$logdir/$name.pid"
   names+=("$name")
 }
 # SIGINT to the processes given, SIGKILL to those still running 5 s later.
@@ -229,14 +232,19 @@ dump_threads() {
 # every process is stopped and the script exits 0 if every one exited 0, else 1. $1: what a process is
 # called in the last message (node, process).
 team_run() {
-  local what=$1 t_end="" failed="" i c rc=0
+  local what=$1 t_end="" failed="" ended=" " i c rc=0
   [ -n "$timeout" ] && t_end=$(( $(date +%s) + ${timeout%.*} ))
   while :; do
     if ! kill -0 "$sim_pid" 2>/dev/null; then break; fi
     for i in "${!pids[@]}"; do
       # (the sim bridge may end between the check above and this one: that is its normal end, no failure)
       [ "${pids[$i]}" = "$sim_pid" ] && continue
-      if ! kill -0 "${pids[$i]}" 2>/dev/null; then failed="${names[$i]}"; break 2; fi
+      [[ "$ended" == *" $i "* ]] && continue
+      if ! kill -0 "${pids[$i]}" 2>/dev/null; then
+        [ "$keep_going" = 1 ] || { failed="${names[$i]}"; break 2; }
+        echo "$me: ${names[$i]} ended early; --keep-going: the team goes on (its supervisor stops it safely)" >&2
+        ended+="$i "
+      fi
     done
     if [ -n "$t_end" ] && [ "$(date +%s)" -ge "$t_end" ]; then failed="timeout (${timeout} s)"; dump_threads; break; fi
     sleep 0.1
@@ -252,6 +260,7 @@ team_run() {
     fi
   done
   [ -n "$failed" ] && rc=1
+  [ "$ended" = " " ] || rc=1
   [ $rc = 0 ] && echo "$me: every $what exited cleanly; summaries in $logdir" >&2
   exit $rc
 }

@@ -61,6 +61,21 @@ supervisor:
     description: "Stop the team (controlled stop) when a node (an arm's references, a coordinator's cmd_vel, the trajectory, the hardware's /clock) is silent this long (wall), s; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)"
     validation:
       bounds<>: [0.0, 3600.0]
+  stop:
+    linear_deceleration:
+      type: double
+      default_value: 0.8
+      read_only: true
+      description: "Realtime, during a stop: a base coordinator silent for the silence bound whose last cmd_vel was not zero is stood in for (the supervisor ramps that velocity to zero on its platform's cmd_vel, over the object's stop within this bound or longer if the platform's speed needs it, then publishes zero: the platform does not run on to the hardware's command timeout) [m/s^2]; the object trajectory's and the coordinators' stop.linear_deceleration (coop_control::controlled_stop)"
+      validation:
+        bounds<>: [0.001, 10.0]
+    angular_deceleration:
+      type: double
+      default_value: 1.6
+      read_only: true
+      description: "Realtime: the stand-in's deceleration bound of omega_z and of the object's rotation [rad/s^2]; the object trajectory's and the coordinators' stop.angular_deceleration"
+      validation:
+        bounds<>: [0.001, 20.0]
   internal_force_limit:
     type: double
     default_value: 40.0

@@ -150,8 +150,8 @@ pub const TOPICS: &[TopicSpec] = &[
     TopicSpec {
         name: "/{platform}/cmd_vel",
         type_name: "geometry_msgs/msg/TwistStamped",
-        publisher: "base_coordinator",
-        subscribers: "sim_bridge",
+        publisher: "base_coordinator (realtime, in a stop: the supervisor for a silent one)",
+        subscribers: "sim_bridge, supervisor",
         qos: Qos::Reliable,
         content: "platform velocity (32), stamped with its step",
     },

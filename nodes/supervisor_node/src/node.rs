@@ -21,6 +21,7 @@ use coop_runtime::{
 
 use crate::force_limit::{ForceLimit, Magnitudes};
 use crate::recorder_wait::{step_topics, RecorderWait, Verdict};
+use crate::stand_in::StandIns;
 use crate::start_gate::{Gate, StartGate};
 use crate::watchdog::{arms_of, SourceKind, Watchdog};
 use crate::NodeError;
@@ -108,6 +109,12 @@ pub struct Supervisor {
     /// Lockstep: the recorder the start waits for (`recorder.node`).
     recorder: RecorderWait,
     platforms: Vec<String>,
+    /// Realtime: the stand-ins for silent base coordinators during a stop ([`crate::stand_in`]) and
+    /// their cmd_vel publishers, one per platform (none in lockstep: the hardware waits there for every
+    /// coordinator's cmd_vel, a dead one's platform does not move).
+    stand_ins: StandIns,
+    pub_cmds: Vec<Publisher<TwistStamped>>,
+    stand_in_cmd: TwistStamped,
 }
 
 impl Spin for Supervisor {
@@ -162,6 +169,12 @@ impl Supervisor {
                 depth: INTERNAL_WRENCH_DEPTH,
             }),
         )?;
+        let mut pub_cmds = vec![];
+        if mode == Mode::Realtime {
+            for pl in &platforms {
+                pub_cmds.push(node.publisher(&topics::cmd_vel(pl), rel.clone())?);
+            }
+        }
         let sub_resume = node.subscription(topics::TEAM_RESUME, rel)?;
         let pub_status = node.publisher(topics::TEAM_STATUS, qos::latched())?;
         let recorder = RecorderWait::new(
@@ -226,6 +239,13 @@ impl Supervisor {
             internal_judged: 0,
             gate_passed: None,
             recorder,
+            stand_ins: StandIns::new(
+                platforms.len(),
+                (p.stop.linear_deceleration, p.stop.angular_deceleration),
+                now,
+            ),
+            pub_cmds,
+            stand_in_cmd: TwistStamped::default(),
             platforms,
             arms,
             sub_refs,
@@ -313,13 +333,21 @@ impl Supervisor {
         for j in 0..self.sub_cmds.len() {
             while let Some(m) = self.sub_cmds[j].try_recv() {
                 let k = self.clock.step_of_time(&m.header.stamp);
-                self.watchdog.heard_at(SourceKind::Platform(j), k, now);
+                let (l, a) = (&m.twist.linear, &m.twist.angular);
+                if self.stand_ins.heard(j, k, [l.x, l.y, a.z]) {
+                    self.watchdog.heard_at(SourceKind::Platform(j), k, now);
+                }
                 self.sub_cmds[j].recycle(m);
                 any = true;
             }
         }
         while let Some(m) = self.sub_twist.try_recv() {
             let k = self.clock.step_of_time(&m.header.stamp);
+            let (l, a) = (&m.twist.linear, &m.twist.angular);
+            self.stand_ins.desired_object_speed(
+                (l.x * l.x + l.y * l.y + l.z * l.z).sqrt(),
+                (a.x * a.x + a.y * a.y + a.z * a.z).sqrt(),
+            );
             self.watchdog.heard_at(SourceKind::Trajectory, k, now);
             self.sub_twist.recycle(m);
             any = true;
@@ -456,6 +484,48 @@ impl Supervisor {
             }
             _ => {}
         }
+        if self.status.state == TeamStatus::STOPPED && !self.pub_cmds.is_empty() {
+            self.stand_in(now)?;
+        }
+        Ok(())
+    }
+
+    /// Realtime, STOPPED: stands in for every base coordinator silent for the bound whose platform still
+    /// moved ([`crate::stand_in`]), and publishes the stand-ins' cmd_vel every period.
+    fn stand_in(&mut self, now: Instant) -> Result<(), NodeError> {
+        for j in 0..self.pub_cmds.len() {
+            if !self.watchdog.is_silent(SourceKind::Platform(j), now) {
+                continue;
+            }
+            if let Some(r) = self.stand_ins.begin(j, now) {
+                log_warn!(
+                    self.node.logger(),
+                    "{} base coordinator silent during the stop: the supervisor stands in on {}, its last cmd_vel ({:.4}, {:.4}, {:.4}) ramps to zero in {:.3} s",
+                    self.platforms[j],
+                    topics::cmd_vel(&self.platforms[j]),
+                    r.u0[0],
+                    r.u0[1],
+                    r.u0[2],
+                    r.duration
+                );
+            }
+        }
+        if !self.stand_ins.due(now) {
+            return Ok(());
+        }
+        for j in 0..self.pub_cmds.len() {
+            let Some(r) = &self.stand_ins.ramps[j] else {
+                continue;
+            };
+            let u = r.velocity(now);
+            let k = self.stand_ins.stamp_step(j, self.hw_step.max(0));
+            let m = &mut self.stand_in_cmd;
+            m.header.stamp = self.clock.stamp_of(k);
+            m.twist.linear.x = u[0];
+            m.twist.linear.y = u[1];
+            m.twist.angular.z = u[2];
+            self.pub_cmds[j].publish_from(m)?;
+        }
         Ok(())
     }
 
@@ -584,6 +654,12 @@ impl Supervisor {
             return Ok(());
         }
         self.resumes += 1;
+        if self.stand_ins.end() {
+            log_info!(
+                self.node.logger(),
+                "the stand-ins for silent base coordinators end with the resume"
+            );
+        }
         self.status.arm_fault.iter_mut().for_each(|f| *f = false);
         self.watchdog.reset(now);
         let why = format!("resumed at step {k} by {} ('{data}')", topics::TEAM_RESUME);

@@ -20,3 +20,22 @@ fn validate(v: &ParamView) -> Result<(), String> {
 pub fn declare(b: NodeBuilder) -> NodeBuilder {
     crate::parameters_generated::declare_parameters(b).validator(validate)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Params;
+    use coop_control::controlled_stop::{
+        DEFAULT_ANGULAR_DECELERATION, DEFAULT_LINEAR_DECELERATION,
+    };
+
+    /// The stand-in ramps a silent coordinator's platform down as the coordinator would have: the
+    /// schema's stop bounds are the library's defaults, the coordinators' (checked, not copied).
+    #[test]
+    fn the_stand_in_decelerates_within_the_coordinators_stop_bounds() {
+        let p = Params::default();
+        assert_eq!(
+            [p.stop.linear_deceleration, p.stop.angular_deceleration],
+            [DEFAULT_LINEAR_DECELERATION, DEFAULT_ANGULAR_DECELERATION]
+        );
+    }
+}

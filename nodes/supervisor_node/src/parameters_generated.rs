@@ -21,6 +21,8 @@ pub fn declarations() -> Vec<Param> {
         Param::f64("duration", 0.0).range(0.0, 10000000.0, 0.0).read_only().description("Task time after the start t_s at which the team is STOPPED with 'duration reached' (the hardware's /clock decides), s; 0 = forever"),
         Param::f64("start_delay", 0.05).range(0.0, 3600.0, 0.0).read_only().description("Start time t_s of the trajectory after the RUNNING step, s (at least 20 steps)"),
         Param::f64("stale_stop_timeout", 0.0).range(0.0, 3600.0, 0.0).description("Stop the team (controlled stop) when a node (an arm's references, a coordinator's cmd_vel, the trajectory, the hardware's /clock) is silent this long (wall), s; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)"),
+        Param::f64("stop.linear_deceleration", 0.8).range(0.001, 10.0, 0.0).read_only().description("Realtime, during a stop: a base coordinator silent for the silence bound whose last cmd_vel was not zero is stood in for (the supervisor ramps that velocity to zero on its platform's cmd_vel, over the object's stop within this bound or longer if the platform's speed needs it, then publishes zero: the platform does not run on to the hardware's command timeout) [m/s^2]; the object trajectory's and the coordinators' stop.linear_deceleration (coop_control::controlled_stop)"),
+        Param::f64("stop.angular_deceleration", 1.6).range(0.001, 20.0, 0.0).read_only().description("Realtime: the stand-in's deceleration bound of omega_z and of the object's rotation [rad/s^2]; the object trajectory's and the coordinators' stop.angular_deceleration"),
         Param::f64("internal_force_limit", 40.0).range(0.0, 1000000.0, 0.0).description("Stop the team when |f_int| (24) of the live internal wrench (/object/internal_wrench) exceeds this at any arm, N (0: off)"),
         Param::f64("internal_torque_limit", 15.0).range(0.0, 1000000.0, 0.0).description("Stop the team when |mu_int| (24) exceeds this at any arm, N m (0: off)"),
         Param::f64("start_settling_time", 0.5).range(0.0, 60.0, 0.0).read_only().description("Realtime: the team starts (RUNNING) only after a window this long in which start_min_on_time_share of the cycles had every arm's reference on time, s (0: at the first references)"),
@@ -52,6 +54,8 @@ pub struct Params {
     pub start_delay: f64,
     /// `stale_stop_timeout` (double): Stop the team (controlled stop) when a node (an arm's references, a coordinator's cmd_vel, the trajectory, the hardware's /clock) is silent this long (wall), s; 0: the mode's bound (realtime 0.3 s, lockstep 5 s; coop_lockstep::liveness)
     pub stale_stop_timeout: f64,
+    /// The group `stop`.
+    pub stop: Stop,
     /// `internal_force_limit` (double): Stop the team when |f_int| (24) of the live internal wrench (/object/internal_wrench) exceeds this at any arm, N (0: off)
     pub internal_force_limit: f64,
     /// `internal_torque_limit` (double): Stop the team when |mu_int| (24) exceeds this at any arm, N m (0: off)
@@ -84,6 +88,15 @@ pub struct Recorder {
     pub timeout: f64,
 }
 
+/// The parameters `stop.*`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stop {
+    /// `stop.linear_deceleration` (double, read-only): Realtime, during a stop: a base coordinator silent for the silence bound whose last cmd_vel was not zero is stood in for (the supervisor ramps that velocity to zero on its platform's cmd_vel, over the object's stop within this bound or longer if the platform's speed needs it, then publishes zero: the platform does not run on to the hardware's command timeout) [m/s^2]; the object trajectory's and the coordinators' stop.linear_deceleration (coop_control::controlled_stop)
+    pub linear_deceleration: f64,
+    /// `stop.angular_deceleration` (double, read-only): Realtime: the stand-in's deceleration bound of omega_z and of the object's rotation [rad/s^2]; the object trajectory's and the coordinators' stop.angular_deceleration
+    pub angular_deceleration: f64,
+}
+
 impl Default for Params {
     fn default() -> Params {
         Params {
@@ -100,6 +113,10 @@ impl Default for Params {
             duration: 0.0,
             start_delay: 0.05,
             stale_stop_timeout: 0.0,
+            stop: Stop {
+                linear_deceleration: 0.8,
+                angular_deceleration: 1.6,
+            },
             internal_force_limit: 40.0,
             internal_torque_limit: 15.0,
             start_settling_time: 0.5,
@@ -128,6 +145,10 @@ impl Params {
             duration: r.read("duration")?,
             start_delay: r.read("start_delay")?,
             stale_stop_timeout: r.read("stale_stop_timeout")?,
+            stop: Stop {
+                linear_deceleration: r.read("stop.linear_deceleration")?,
+                angular_deceleration: r.read("stop.angular_deceleration")?,
+            },
             internal_force_limit: r.read("internal_force_limit")?,
             internal_torque_limit: r.read("internal_torque_limit")?,
             start_settling_time: r.read("start_settling_time")?,

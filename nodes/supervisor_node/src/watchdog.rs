@@ -121,6 +121,13 @@ impl Watchdog {
         v
     }
 
+    /// Whether the source `kind` is silent at `now` (quiet for longer than the bound; false for a kind not
+    /// watched).
+    pub fn is_silent(&self, kind: SourceKind, now: Instant) -> bool {
+        self.index(kind)
+            .is_some_and(|i| now.saturating_duration_since(self.sources[i].last) > self.bound)
+    }
+
     /// Whether any source is silent (allocation free: the per-step check).
     pub fn any_silent(&self, now: Instant) -> bool {
         self.sources

@@ -4,12 +4,16 @@
 //! and only then are the references held. The internal force after the stop never exceeds its value at
 //! the stop (true grasp wrenches, the sim bridge's `fault.internal_forces`). Lockstep in the team shape:
 //! deterministic, one process. A force spike on one sensor: the rise of the true force after its stop is the
-//! spike's own push through the arm's impedance, the same without any stop. ROS domains 176-177.
+//! spike's own push through the arm's impedance, the same without any stop. In realtime, a base coordinator
+//! killed while its platform moves: the supervisor stands in for it (`coop_supervisor_node::stand_in`).
+//! ROS domains 176-178.
 
 use std::process::Command;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
-use crate::common::{bin_dir, log_dir, logged, logs_text, read_json, WRENCH_SPIKE_ON_ARM1};
+use crate::common::{
+    bin_dir, log_dir, logged, logs_text, read_json, team_with, WRENCH_SPIKE_ON_ARM1,
+};
 use coop_test_support::{ros_env, workspace_root};
 
 /// Largest rise of an arm's |f_int| after the stop over its value at the stop, N: a step of the world's
@@ -156,6 +160,101 @@ fn a_force_spike_stop_adds_nothing_to_the_spikes_own_push() {
     }
     eprintln!(
         "force spike, lockstep: |f_int| at the stop -> largest after: {}",
+        lines.join(", ")
+    );
+}
+
+/// Largest rise of an arm's true |f_int| after the stop of a killed coordinator over its value at the
+/// stop, N. Not the target (the force at the stop plus the noise): what the stand-in achieves,
+/// measured, with its cause. Measured on the 2-core VM, three runs: +0.03 to +0.37 N at arms 1, 3, 4 and
+/// +1.32 to +1.37 N at arm 2 (its 7.5 N at the stop); without the stand-in +3.8 to +10.5 N at every arm
+/// (the same run, the supervisor of commit f3e14a0). The rest is the orphaned platform's velocity: it
+/// ramps down the coordinator's last cmd_vel, 0.3 s old at the stop, while the object decelerates from
+/// its newer one, and the platform's arms hold their references (their compensation is stale), so the
+/// difference of the two stopping distances goes into the grasps.
+const STAND_IN_RISE_BOUND_N: f64 = 2.0;
+
+/// Realtime, the paper's team in one container with platform1's base coordinator apart (`team.sh --apart
+/// platform1`), SIGKILL of that coordinator once the figure eight cruises: the supervisor stops the team
+/// on its silence (0.3 s) and stands in for it, ramping its platform's last cmd_vel to zero as the other
+/// coordinator ramps its own; the true internal force after the stop stays at its value at the stop.
+/// Without the stand-in the orphaned platform ran on to the hardware's 0.5 s command timeout while the
+/// other stopped: 2.3-7.6 N at the stop, 11.0-13.4 N after it.
+#[test]
+fn in_realtime_a_killed_coordinators_platform_is_ramped_down_by_the_supervisor() {
+    let logs = log_dir("stand_in");
+    let mut team = team_with(
+        "params/paper_unbiased.yaml",
+        "realtime",
+        30.0,
+        178,
+        &logs,
+        &[],
+        &[
+            "--shape",
+            "team",
+            "--apart",
+            "platform1",
+            // its death stops the team through the supervisor, not the launcher
+            "--keep-going",
+            // this test is about the stop, not the start gate (a loaded CI machine may not reach 90 %)
+            "--supervisor-param",
+            "start_min_on_time_share:=0.0",
+            "--",
+            "-p",
+            "fault_hold_time:=1.0",
+        ],
+    );
+    let team_log = logs.join("team.log");
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(&team_log).is_ok_and(|t| t.contains("RUNNING: ")) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60) && team.alive(),
+            "the team never ran\n{}",
+            logs_text(&logs)
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // the figure eight cruises 1 s after its start (0.075 m/s)
+    std::thread::sleep(Duration::from_millis(2500));
+    let pid = std::fs::read_to_string(logs.join("platform1.pid")).expect("platform1.pid");
+    let killed = Command::new("kill")
+        .args(["-KILL", pid.trim()])
+        .status()
+        .unwrap();
+    assert!(killed.success(), "kill {pid}");
+    let _ = team.wait(Duration::from_secs(60));
+    let sum = read_json(&logs.join("sim_summary.json"));
+    let f = &sum["fault"];
+    let reason = f["reason"].as_str().unwrap_or("");
+    assert!(
+        reason.contains("platform1 base coordinator (/platform1/cmd_vel) silent"),
+        "{f:#}\n{}",
+        logs_text(&logs)
+    );
+    let text = std::fs::read_to_string(&team_log).unwrap();
+    let stood_in = text
+        .lines()
+        .find(|l| l.contains("the supervisor stands in on /platform1/cmd_vel"))
+        .unwrap_or_else(|| panic!("no stand-in for platform1\n{}", logs_text(&logs)));
+    let mut lines = vec![];
+    for a in f["internal_forces"].as_array().unwrap() {
+        let at = a["internal_force_at_stop"].as_f64().unwrap();
+        let after = a["peak_internal_force_after_stop"].as_f64().unwrap();
+        lines.push(format!("{} {at:.3} -> {after:.3} N", a["arm"]));
+        assert!(
+            after <= at + STAND_IN_RISE_BOUND_N,
+            "{}: |f_int| rose from {at:.3} N at the stop to {after:.3} N\n{stood_in}",
+            a["arm"]
+        );
+    }
+    let v_end = f["platform_speed_at_end"].as_f64().unwrap();
+    assert!(
+        v_end < 1e-3,
+        "a platform still at {v_end} m/s after the hold"
+    );
+    eprintln!(
+        "realtime SIGKILL of platform1's coordinator: {reason}; |f_int| at the stop -> largest after: {}",
         lines.join(", ")
     );
 }
