@@ -1,36 +1,38 @@
 //! The stop as a user sees it from outside, in realtime: an rclpy peer (tests/python/stop_watch.py) watches
-//! every `/platformK/cmd_vel` of a running two-arm team, sends the fault itself (SIGKILL of an arm, of the
-//! sim bridge (the hardware), of the supervisor; SIGSTOP of an arm for 0.5 s; SIGKILL of a coordinator of
-//! the paper's two-platform team) and times how long until every published cmd_vel is exactly zero. The sim bridge's summary gives the true internal force at the stop and
-//! its peak after it (the oracle). ROS domains 179-183, one team at a time (common::SERIAL).
-//! Needs the node binaries (`cargo build --release --bins`) and the venv.
+//! every `/platformK/cmd_vel` of a running team, sends the fault itself (SIGKILL of an arm, of the sim
+//! bridge (the hardware), of the supervisor; SIGSTOP of an arm for 0.5 s: the two-arm team; SIGKILL of a
+//! base coordinator: the paper's two-platform team) and times how long until every published cmd_vel is
+//! exactly zero. The sim bridge's summary gives the true internal force at the stop and its peak after it
+//! (the oracle). The team runs as realtime runs by default, in one container (`team.sh --shape team`), the
+//! victim a process of its own (`--apart VICTIM --keep-going`): one process per node (ten realtime
+//! processes for the paper team) overloads a 2-core CI machine, and the normal-priority peer then fell
+//! seconds behind the cmd_vel it times (clean-clone CI, 2026-12-21: a 1.5 s "latency" and cmd_vel that
+//! "never came to zero" for ramps the coordinators had logged). ROS domains 179-183, one team at a time
+//! (common::SERIAL). Needs the node binaries (`cargo build --release --bins`) and the venv.
 
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use common::*;
 
-/// A team the peer watches: its parameter file, arms and platforms.
+/// A team the peer watches: its parameter file and platforms.
 #[derive(Clone, Copy)]
 struct Layout {
     params: &'static str,
-    arms: &'static [&'static str],
     platforms: &'static [&'static str],
 }
 
 /// The two-arm team on one platform (every fault but a coordinator's).
 const TWO_ARMS: Layout = Layout {
     params: "params/team_2arms.yaml",
-    arms: &["arm1", "arm2"],
     platforms: &["platform1"],
 };
 
-/// The paper's team, two platforms: a killed coordinator leaves the other platform's cmd_vel to watch.
+/// The paper's team, two platforms: a killed coordinator leaves two platforms to watch.
 const PAPER: Layout = Layout {
     params: "params/paper_unbiased.yaml",
-    arms: &["arm1", "arm2", "arm3", "arm4"],
     platforms: &["platform1", "platform2"],
 };
 
@@ -38,40 +40,82 @@ fn lock() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// The two-arm team in realtime, the supervisor's start gate off ([`provoke`]): this test is about the stop
-/// (the gate has its own test; on a loaded CI machine the process shape may not reach 90 % on time).
-fn team(layout: Layout, domain: u16, logs: &Path) -> Team {
-    Team::new(
-        layout.params,
-        layout.arms,
-        layout.platforms,
-        "realtime",
-        30.0,
-        domain,
-        logs,
-        &["-p", "fault_hold_time:=1.0"],
-    )
+/// The team in realtime, in one container but for `victim` (`team.sh --shape team --apart VICTIM
+/// --keep-going`: its death stops the team through the supervisor, not the launcher), the supervisor's
+/// start gate off: this test is about the stop (the gate has its own test).
+struct Composed {
+    proc: Proc,
+    logs: PathBuf,
 }
 
-/// Starts the peer, then the team, lets the peer send `signal` to `victim` once the platform moves, and
-/// returns the peer's JSON. The peer starts first and is told the victim's PID through a file: it
-/// discovers the nodes as they start, while the machine is quiet (a peer started after a realtime team
-/// was seen to hear no cmd_vel for 20-30 s, beside the SCHED_FIFO nodes on the 2 cores).
-fn provoke(
-    team: &mut Team,
-    layout: Layout,
-    logs: &Path,
-    victim: &str,
-    signal: &str,
-) -> serde_json::Value {
+impl Composed {
+    fn start(layout: Layout, domain: u16, logs: &Path, victim: &str) -> Composed {
+        let proc = team_with(
+            layout.params,
+            "realtime",
+            30.0,
+            domain,
+            logs,
+            &[],
+            &[
+                "--shape",
+                "team",
+                "--apart",
+                victim,
+                "--keep-going",
+                "--supervisor-param",
+                "start_min_on_time_share:=0.0",
+                "--",
+                "-p",
+                "fault_hold_time:=1.0",
+            ],
+        );
+        Composed {
+            proc,
+            logs: logs.to_path_buf(),
+        }
+    }
+
+    /// The container's log: every node but the victim, each line naming its node.
+    fn log(&self) -> String {
+        std::fs::read_to_string(self.logs.join("team.log")).unwrap_or_default()
+    }
+
+    /// Waits (at most 60 s) until the supervisor says RUNNING.
+    fn wait_running(&mut self) {
+        let t0 = Instant::now();
+        while !self.log().contains("RUNNING: ") {
+            assert!(
+                t0.elapsed() < Duration::from_secs(60) && self.proc.alive(),
+                "the team never ran\n{}",
+                logs_text(&self.logs)
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// The PID of a process the launcher started (`LOG_DIR/NAME.pid`).
+    fn pid(&self, name: &str) -> u32 {
+        let f = self.logs.join(format!("{name}.pid"));
+        std::fs::read_to_string(&f)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()))
+            .trim()
+            .parse()
+            .unwrap()
+    }
+}
+
+/// The peer, started before the team: it discovers the nodes as they start, while the machine is quiet
+/// (a peer started after a realtime team was seen to hear no cmd_vel for 20-30 s, beside the SCHED_FIFO
+/// nodes on the 2 cores), and sends `signal` to the PID written to the returned file once the platform
+/// moves. A Proc: killed if the team fails to start and the test panics (it would otherwise run on to its
+/// own 60 s timeout beside the next tests).
+fn watch_peer(layout: Layout, domain: u16, logs: &Path, signal: &str) -> (Proc, PathBuf) {
     let platforms = layout.platforms.join(",");
-    team.extra_args("supervisor", &["-p", "start_min_on_time_share:=0.0"]);
     let pid_file = logs.join("victim.pid");
     let _ = std::fs::remove_file(&pid_file);
     let pid_arg = pid_file.display().to_string();
-    // a Proc: killed if the team fails to start and this panics (it would otherwise run on to its own
-    // 60 s timeout beside the next tests)
-    let mut peer = Proc::builder(python(
+    let peer = Proc::builder(python(
         "stop_watch.py",
         &[
             "--pid-file",
@@ -90,22 +134,20 @@ fn provoke(
             "--watch",
             "2.5",
         ],
-        team.domain,
+        domain,
     ))
     .what("stop_watch.py")
     .collect_stdout()
     .spawn();
-    team.start_all();
-    assert!(
-        team.wait_log("sim_bridge", "RUNNING", Duration::from_secs(60))
-            .is_some(),
-        "{}",
-        logs_text(logs)
-    );
+    (peer, pid_file)
+}
+
+/// Tells the peer the victim's PID and returns its JSON once it ends: its --timeout (60 s) bounds the
+/// wait for motion, --watch (2.5 s) the rest.
+fn peer_result(mut peer: Proc, pid_file: &Path, pid: u32, logs: &Path) -> serde_json::Value {
     let tmp = pid_file.with_extension("tmp");
-    std::fs::write(&tmp, team.pid(victim).to_string()).unwrap();
-    std::fs::rename(&tmp, &pid_file).unwrap();
-    // the peer ends by itself: its --timeout (60 s) bounds the wait for motion, --watch (2.5 s) the rest
+    std::fs::write(&tmp, pid.to_string()).unwrap();
+    std::fs::rename(&tmp, pid_file).unwrap();
     peer.wait(Duration::from_secs(90));
     let text = peer.stdout_text();
     serde_json::from_str(text.trim()).unwrap_or_else(|e| {
@@ -115,6 +157,21 @@ fn provoke(
             logs_text(logs)
         )
     })
+}
+
+/// Starts the peer, then the team, lets the peer send `signal` to `victim` once the platform moves, and
+/// returns the peer's JSON.
+fn provoke(
+    team: &mut Composed,
+    layout: Layout,
+    domain: u16,
+    victim: &str,
+    signal: &str,
+) -> serde_json::Value {
+    let logs = team.logs.clone();
+    let (peer, pid_file) = watch_peer(layout, domain, &logs, signal);
+    team.wait_running();
+    peer_result(peer, &pid_file, team.pid(victim), &logs)
 }
 
 /// The time from the signal until `platform`'s cmd_vel was zero for good, s (panics if it never was).
@@ -143,14 +200,14 @@ fn forces_at_and_after_stop(sum: &serde_json::Value) -> (f64, f64) {
 
 /// One provoked fault: the team, its log directory and the time to zero cmd_vel (s, the slowest platform).
 struct Provoked {
-    team: Team,
+    team: Composed,
     logs: PathBuf,
     zero_s: f64,
 }
 
 /// Runs the team on `domain`, lets the peer send `signal` to `victim`, and times the zero cmd_vel of every
-/// platform but the victim (a killed coordinator publishes nothing more). With `sim_ends`, waits for the
-/// sim bridge's end (its summary) before the team is stopped.
+/// platform (a killed coordinator's through the supervisor's stand-in). With `sim_ends`, waits for the
+/// sim bridge's end (the run's) before the team is stopped.
 fn provoked(
     name: &str,
     layout: Layout,
@@ -160,8 +217,8 @@ fn provoked(
     sim_ends: bool,
 ) -> Provoked {
     let mut logs = log_dir(name);
-    let mut team = team(layout, domain, &logs);
-    let mut peer = provoke(&mut team, layout, &logs, victim, signal);
+    let mut team = Composed::start(layout, domain, &logs, victim);
+    let mut peer = provoke(&mut team, layout, domain, victim, signal);
     // A run in which the peer sent no fault tested nothing: the team stopped by itself first (a stall
     // of the whole 2-core machine longer than the realtime silence bound, 0.3 s: every source "silent"
     // at once), or never moved fast enough for long enough. It is run again, at most ATTEMPTS times in
@@ -172,7 +229,7 @@ fn provoked(
             break;
         }
         let stop = team
-            .log("sim_bridge")
+            .log()
             .lines()
             .find(|l| l.contains("STOPPED at step"))
             .map_or_else(|| "no stop".to_string(), str::to_string);
@@ -180,10 +237,10 @@ fn provoked(
             "realtime {signal} {victim}: no fault sent (attempt {}), run again: {stop}\npeer: {peer}",
             attempt - 1
         );
-        team.stop_all();
+        team.proc.stop();
         logs = log_dir(&format!("{name}_{attempt}"));
-        team = self::team(layout, domain, &logs);
-        peer = provoke(&mut team, layout, &logs, victim, signal);
+        team = Composed::start(layout, domain, &logs, victim);
+        peer = provoke(&mut team, layout, domain, victim, signal);
     }
     assert!(
         peer["ok"].as_bool().unwrap_or(false),
@@ -191,7 +248,7 @@ fn provoked(
         logs_text(&logs)
     );
     let mut zero_s: f64 = 0.0;
-    for pl in layout.platforms.iter().filter(|p| **p != victim) {
+    for pl in layout.platforms {
         let z = zero_after(&peer, pl, &logs);
         eprintln!(
             "realtime {signal} {victim}: {pl} cmd_vel zero {:.0} ms after the signal (before: {:.4} m/s)",
@@ -201,7 +258,7 @@ fn provoked(
         zero_s = zero_s.max(z);
     }
     if sim_ends {
-        team.wait("sim_bridge", Duration::from_secs(30));
+        let _ = team.proc.wait_exit(Duration::from_secs(30));
     }
     let p = Provoked { team, logs, zero_s };
     // detection (0.3 s) plus the controlled ramp (0.1 s at the paper's speed, coop_control::controlled_stop)
@@ -216,7 +273,7 @@ impl Provoked {
     /// The sim bridge's summary after a stop that names `culprit`, with the oracle's |f_int| at the stop and
     /// the peak after it (printed).
     fn stopped_for(&mut self, culprit: &str) -> (f64, f64) {
-        self.team.stop_all();
+        self.team.proc.stop();
         let sum = read_json(&self.logs.join("sim_summary.json"));
         let (at, after) = forces_at_and_after_stop(&sum);
         eprintln!(
@@ -232,6 +289,15 @@ impl Provoked {
             sum["fault"]
         );
         (at, after)
+    }
+
+    /// Whether a line of `node` in the container's log says `what`.
+    fn logged(&self, node: &str, what: &str) -> bool {
+        let tag = format!("[{node}]");
+        self.team
+            .log()
+            .lines()
+            .any(|l| l.contains(&tag) && l.contains(what))
     }
 }
 
@@ -264,17 +330,18 @@ fn sigkill_of_the_sim_bridge_brings_every_cmd_vel_to_zero() {
         "KILL",
         false,
     );
-    let (supervisor, coordinator) = (p.team.log("supervisor"), p.team.log("platform1"));
-    p.team.stop_all();
+    p.team.proc.stop();
+    let text = p.team.log();
     // the supervisor is not the simulator: it names the hardware's silence and stops the team
     assert!(
-        supervisor.contains("the hardware (/clock) silent"),
-        "{supervisor}"
+        p.logged("supervisor", "the hardware (/clock) silent"),
+        "{text}"
     );
     // the coordinator stops on the STOPPED status or, as fast, on its own arms' silent poses
     assert!(
-        coordinator.contains("team STOPPED") || coordinator.contains("fail-safe: no ee_pose"),
-        "{coordinator}"
+        p.logged("platform1.base_coordinator", "team STOPPED")
+            || p.logged("platform1.base_coordinator", "fail-safe: no ee_pose"),
+        "{text}"
     );
 }
 
@@ -289,11 +356,14 @@ fn sigkill_of_the_supervisor_brings_every_cmd_vel_to_zero() {
         "KILL",
         false,
     );
-    let (coordinator, trajectory) = (p.team.log("platform1"), p.team.log("object_trajectory"));
-    p.team.stop_all();
+    p.team.proc.stop();
     // a silent supervisor stops the team: every coordinator and the trajectory on their own
-    for log in [coordinator, trajectory] {
-        assert!(log.contains("fail-safe: no team status"), "{log}");
+    for node in ["platform1.base_coordinator", "object_trajectory"] {
+        assert!(
+            p.logged(node, "fail-safe: no team status"),
+            "{node}\n{}",
+            p.team.log()
+        );
     }
 }
 
@@ -307,17 +377,13 @@ fn sigstop_of_an_arm_for_half_a_second_stops_the_team_without_raising_the_force(
     assert!(after < 40.0, "peak {after} N after the stop");
 }
 
-/// A measurement for a quiet machine, not a CI test: the paper's team in realtime is ten processes, which
-/// a 2-core CI machine cannot run at 1 kHz (0.0-0.1 % of the cycles on time) and there the normal-priority
-/// peer fell 2 s behind the cmd_vel it watches (clean-clone CI, 2026-12-21). Run it with
-/// `cargo nextest run --release --workspace --test integration --run-ignored all -E 'test(sigkill_of_a_base)' --no-capture`.
+/// The paper's team (two platforms): the peer kills platform1's base coordinator; the supervisor stops
+/// the team on its silence and stands in for it (`coop_supervisor_node::stand_in`), so both platforms'
+/// cmd_vel reach zero, the orphan's too. (The force after this stop:
+/// `controlled_stop::in_realtime_a_killed_coordinators_platform_is_ramped_down_by_the_supervisor`.)
 #[test]
-#[ignore = "ten realtime processes: too heavy for a 2-core CI machine (see the doc comment)"]
-fn sigkill_of_a_base_coordinator_brings_the_other_platforms_cmd_vel_to_zero() {
+fn sigkill_of_a_base_coordinator_brings_every_cmd_vel_to_zero() {
     let _g = lock();
-    // the paper's team (two platforms, ten processes): the killed coordinator's platform gets zero from
-    // the hardware's cmd_vel_timeout; the other coordinator stops on the supervisor's STOPPED (platform1
-    // silent) or on its own (its arms' poses stop when the team is held)
     let mut p = provoked(
         "stop_latency_coordinator",
         PAPER,
@@ -326,9 +392,13 @@ fn sigkill_of_a_base_coordinator_brings_the_other_platforms_cmd_vel_to_zero() {
         "KILL",
         true,
     );
-    let (_, after) = p.stopped_for("platform1 base coordinator");
-    // not "no higher than at the stop": the killed coordinator's platform runs on at its last cmd_vel
-    // until the hardware's cmd_vel_timeout (0.5 s), its arms held on a stale compensation, while the
-    // other platform ramps down (the open item; measured in the notes)
-    assert!(after < 40.0, "peak {after} N after the stop");
+    p.stopped_for("platform1 base coordinator");
+    assert!(
+        p.logged(
+            "supervisor",
+            "the supervisor stands in on /platform1/cmd_vel"
+        ),
+        "{}",
+        p.team.log()
+    );
 }
