@@ -192,10 +192,12 @@ impl Component {
             Component::Arm => Some(priority::CONTROL),
             // the desired twist of every step: on the 1 kHz path of every arm
             // the supervisor's heartbeat is every coordinator's fail safe
-            Component::BaseCoordinator | Component::ObjectTrajectory | Component::Supervisor => {
-                Some(priority::COORDINATION)
-            }
-            Component::InternalWrench | Component::Markers | Component::Recorder => None,
+            // the live internal wrench is the supervisor's force limit
+            Component::BaseCoordinator
+            | Component::ObjectTrajectory
+            | Component::Supervisor
+            | Component::InternalWrench => Some(priority::COORDINATION),
+            Component::Markers | Component::Recorder => None,
         }
     }
 

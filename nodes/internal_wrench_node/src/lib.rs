@@ -44,6 +44,14 @@ pub use coop_runtime::executor::{Spin, Turn};
 /// Default node name.
 pub const DEFAULT_NAME: &str = "internal_wrench";
 
+/// Queue depth of each arm's wrench subscription, messages: 1 s of a 1 kHz team, past the realtime
+/// silence bound (0.3 s) after which the team is stopped anyway. Every step's internal wrench is a
+/// force-limit check of the supervisor, so a node woken late must still find every step: with a queue
+/// as deep as the ring (64), a node starved for more than 64 ms on a loaded 2-core machine lost the
+/// oldest wrenches to keep-last, and a 20 ms force spike on one sensor fell into the lost steps (17 577
+/// of a 30 s run's 30 000 steps published, the spike never judged, the team never stopped).
+pub const WRENCH_QUEUE_DEPTH: usize = 1000;
+
 /// Errors: configuration (exit 2) or runtime (exit 1).
 #[derive(Debug, thiserror::Error)]
 pub enum NodeError {
@@ -245,12 +253,10 @@ impl InternalWrenchNode {
         let subs = arms
             .iter()
             .map(|a| {
-                // as deep as the ring: a node a few dozen steps behind the team (not waited for)
-                // still sees every step instead of losing the oldest ones to keep-last 10
                 node.subscription::<WrenchStamped>(
                     &coop_graph::topics::wrench(a),
                     qos::reliable_state().history(qos::History::KeepLast {
-                        depth: collect::RING,
+                        depth: WRENCH_QUEUE_DEPTH,
                     }),
                 )
             })
@@ -324,17 +330,26 @@ impl InternalWrenchNode {
         }
     }
 
-    /// One non-blocking turn ([`Spin::spin_once`]): drains every arm's wrench queue in arm
-    /// order, publishes each step that completes (once) and republishes on a full resend. Busy if a
-    /// message was handled, else Idle until a message comes (no timer).
+    /// One non-blocking turn ([`Spin::spin_once`]): drains the arms' wrench queues one message per
+    /// arm at a time (a backlog of [`WRENCH_QUEUE_DEPTH`] steps completes step by step within the
+    /// collector's ring of [`collect::RING`]), publishes each step that completes (once) and
+    /// republishes on a full resend. Busy if a message was handled, else Idle until a message comes
+    /// (no timer).
     pub fn spin_once(&mut self, _now: Instant) -> Result<Turn, NodeError> {
         let mut busy = false;
-        for i in 0..self.subs.len() {
-            while let Some(m) = self.subs[i].try_recv() {
-                busy = true;
-                self.on_wrench(i, &m)?;
-                self.subs[i].recycle(m); // back to the topic's pool (coop_runtime::loan)
+        loop {
+            let mut took = false;
+            for i in 0..self.subs.len() {
+                if let Some(m) = self.subs[i].try_recv() {
+                    took = true;
+                    self.on_wrench(i, &m)?;
+                    self.subs[i].recycle(m); // back to the topic's pool (coop_runtime::loan)
+                }
             }
+            if !took {
+                break;
+            }
+            busy = true;
         }
         Ok(if busy {
             Turn::Busy

@@ -5,7 +5,8 @@ fn main() -> std::process::ExitCode {
         "internal_wrench_node",
         coop_internal_wrench_node::DEFAULT_NAME,
         coop_internal_wrench_node::declare,
-        None,
+        // SCHED_FIFO in realtime mode: the live internal wrench is the supervisor's force limit
+        Some(coop_runtime::realtime::priority::COORDINATION),
         coop_internal_wrench_node::InternalWrenchNode::new,
         coop_internal_wrench_node::InternalWrenchNode::run,
     )
