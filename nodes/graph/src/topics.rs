@@ -158,7 +158,7 @@ pub const TOPICS: &[TopicSpec] = &[
     TopicSpec {
         name: "/{platform}/ee_compensation",
         type_name: "geometry_msgs/msg/TwistStamped",
-        publisher: "base_coordinator",
+        publisher: "base_coordinator (realtime, in a stop: the supervisor for a silent one)",
         subscribers: "its two arms",
         qos: Qos::Reliable,
         content: "delta x-dot_i,b (33)",

@@ -18,8 +18,8 @@
 //! A stop is STOPPED with the reason and `arm_fault[]`; the others make the controlled stop (the object
 //! trajectory decelerates, the coordinators ramp their cmd_vel down, the hardware holds once at rest); in
 //! realtime the supervisor stands in for a silent coordinator whose platform still moves ([`stand_in`]:
-//! its cmd_vel ramped down as the coordinator would have, instead of running on to the hardware's command
-//! timeout). The
+//! its cmd_vel ramped down and its arms' compensation published as the coordinator would have, instead of
+//! the platform running on to the hardware's command timeout). The
 //! status is republished every 50 ms (`coop_lockstep::liveness::STATUS_PERIOD`): a silent supervisor stops
 //! the team too (every coordinator's and the trajectory's fail safe). Only a std_msgs/String on
 //! `/team/resume` resumes a fault stop, and only if every arm is heard again. `summary_file`: JSON at exit

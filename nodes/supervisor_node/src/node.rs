@@ -25,6 +25,8 @@ use crate::stand_in::StandIns;
 use crate::start_gate::{Gate, StartGate};
 use crate::watchdog::{arms_of, SourceKind, Watchdog};
 use crate::NodeError;
+use coop_control::base::ee_compensation;
+use nalgebra::{Vector3, Vector6};
 
 /// A gap between two turns longer than this means the supervisor itself was not running (starved by the
 /// OS): its inputs could not be heard, so that time is not counted as anybody's silence.
@@ -114,6 +116,7 @@ pub struct Supervisor {
     /// coordinator's cmd_vel, a dead one's platform does not move).
     stand_ins: StandIns,
     pub_cmds: Vec<Publisher<TwistStamped>>,
+    pub_comps: Vec<Publisher<TwistStamped>>,
     stand_in_cmd: TwistStamped,
 }
 
@@ -169,10 +172,11 @@ impl Supervisor {
                 depth: INTERNAL_WRENCH_DEPTH,
             }),
         )?;
-        let mut pub_cmds = vec![];
+        let (mut pub_cmds, mut pub_comps) = (vec![], vec![]);
         if mode == Mode::Realtime {
             for pl in &platforms {
                 pub_cmds.push(node.publisher(&topics::cmd_vel(pl), rel.clone())?);
+                pub_comps.push(node.publisher(&topics::ee_compensation(pl), rel.clone())?);
             }
         }
         let sub_resume = node.subscription(topics::TEAM_RESUME, rel)?;
@@ -245,6 +249,7 @@ impl Supervisor {
                 now,
             ),
             pub_cmds,
+            pub_comps,
             stand_in_cmd: TwistStamped::default(),
             platforms,
             arms,
@@ -513,6 +518,11 @@ impl Supervisor {
         if !self.stand_ins.due(now) {
             return Ok(());
         }
+        // the compensation only while no arm is faulty (the stop's: quiet for half the bound then) or
+        // silent since: beside a dead arm (which its hardware holds) a live partner must hold too, not
+        // push the object against it
+        let arms_live = !self.status.arm_fault.iter().any(|&f| f)
+            && (0..self.arms.len()).all(|i| !self.watchdog.is_silent(SourceKind::Arm(i), now));
         for j in 0..self.pub_cmds.len() {
             let Some(r) = &self.stand_ins.ramps[j] else {
                 continue;
@@ -521,10 +531,15 @@ impl Supervisor {
             let k = self.stand_ins.stamp_step(j, self.hw_step.max(0));
             let m = &mut self.stand_in_cmd;
             m.header.stamp = self.clock.stamp_of(k);
-            m.twist.linear.x = u[0];
-            m.twist.linear.y = u[1];
-            m.twist.angular.z = u[2];
+            m.header.frame_id.clear();
+            m.header.frame_id.push_str(&self.platforms[j]);
+            set_twist(m, &Vector6::new(u[0], u[1], 0.0, 0.0, 0.0, u[2]));
             self.pub_cmds[j].publish_from(m)?;
+            if arms_live {
+                // what the coordinator's ramp publishes with it: its arms' compensation (33)
+                set_twist(m, &ee_compensation(&Vector3::new(u[0], u[1], u[2])));
+                self.pub_comps[j].publish_from(m)?;
+            }
         }
         Ok(())
     }
@@ -689,4 +704,10 @@ impl Supervisor {
         self.pub_status.publish_from(&self.status)?;
         Ok(())
     }
+}
+
+/// The twist `(linear; angular)` of `m` set to `v`.
+fn set_twist(m: &mut TwistStamped, v: &Vector6<f64>) {
+    let (l, a) = (&mut m.twist.linear, &mut m.twist.angular);
+    (l.x, l.y, l.z, a.x, a.y, a.z) = (v[0], v[1], v[2], v[3], v[4], v[5]);
 }

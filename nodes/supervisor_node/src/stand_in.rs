@@ -3,18 +3,26 @@
 //! A base coordinator that dies (or stalls) leaves its platform running on the last cmd_vel it sent until
 //! the hardware's own command timeout (ros2_control's mobile-base controllers: 0.5 s), while the team's
 //! other platforms ramp down under their coordinators' controlled stop: the platforms part, and the
-//! rigidly held object between them is pulled (a killed coordinator of the paper's team raised the true
-//! internal force after the stop from 7.7-10.2 N to 13.4-16.5 N). So once the team is STOPPED, the
-//! supervisor stands in for every coordinator silent for the silence bound whose last cmd_vel was not
-//! zero: it publishes on that platform's cmd_vel a controlled-stop ramp (`coop_control::controlled_stop`:
-//! that last velocity brought linearly to zero, by wall time, every [`STAND_IN_PERIOD`]), then zero, until
-//! a resume. The ramp lasts as long as the object's own stop (from the last desired object twist, within
-//! the same bounds), or longer if the platform's velocity needs it: the arms of an orphaned platform hold
-//! their references once its compensation (33) is stale, so the platform carries their grasps and must
-//! come to rest where the object does (a ramp of the platform's own, shorter duration raised the true
-//! force 2.0 N after the stop, this one 1.35 N; the paper's team, realtime). A second publisher on the
-//! topic, as `twist_mux` is on a real base; the coordinator's own samples are ignored from then on (a
-//! coordinator back from a stall ramps down by itself too: both go to zero).
+//! rigidly held object between them is pulled (a killed coordinator of the paper's team: 2.3-7.9 N at the
+//! stop, 10.5-13.4 N after it). So once the team is STOPPED, the supervisor stands in for every
+//! coordinator silent for the silence bound whose last cmd_vel was not zero, and publishes what that
+//! coordinator's controlled stop would have: on the platform's cmd_vel, that last velocity brought
+//! linearly to zero (`coop_control::controlled_stop`, by wall time, every [`STAND_IN_PERIOD`]), then zero,
+//! until a resume; on its `ee_compensation`, the compensation (33) of that velocity
+//! (`coop_control::base::ee_compensation`), while every arm of the team is heard (beside a dead arm, which
+//! its hardware holds, the live partner must hold too).
+//!
+//! The ramp lasts as long as the object's own stop (from the last desired object twist, within the same
+//! bounds), or longer if the platform's velocity needs it: the platform carries its arms' grasps and comes
+//! to rest where the object does. The compensation brings the platform's arms, held on their stale
+//! compensation since 0.1 s after the coordinator died, back to their impedance law for the stop. Measured
+//! (the paper's team, realtime, true |f_int| after the stop over its value at the stop): cmd_vel over the
+//! platform's own ramp time, up to +2.0 N; over the object's stop time, up to +1.4 N (+2.8 N once on a
+//! slow machine); with the compensation too, +0.005 to +0.26 N.
+//!
+//! A second publisher on those topics, as `twist_mux` is on a real base; the coordinator's own cmd_vel
+//! samples are ignored from then on (a coordinator back from a stall ramps down by itself too: both go to
+//! zero).
 
 use std::time::{Duration, Instant};
 

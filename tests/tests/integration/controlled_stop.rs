@@ -164,22 +164,20 @@ fn a_force_spike_stop_adds_nothing_to_the_spikes_own_push() {
     );
 }
 
-/// Largest rise of the true |f_int| after the stop of a killed coordinator at the arms of the other
-/// platform, N: the object's deceleration through their impedance and a late cycle (measured +0.03 to
-/// +0.10 N on the 2-core VM; without the stand-in +8.3 to +10.7 N in three runs, the supervisor of commit f3e14a0).
-const OTHER_PLATFORM_RISE_N: f64 = 1.0;
+/// Largest rise of an arm's true |f_int| after the stop of a killed coordinator over its value at the
+/// stop, N: the noise (three sigma of the sensors' 0.1 N, as `stop_latency::FORCE_NOISE`) plus a margin
+/// for a loaded machine. Measured on the 2-core VM: +0.005 to +0.26 N (arm2 the largest), without the
+/// stand-in +3.2 to +10.7 N (the supervisor of commit f3e14a0, three runs).
+const STAND_IN_RISE_N: f64 = 0.5;
 
 /// Realtime, the paper's team in one container with platform1's base coordinator apart (`team.sh --apart
 /// platform1`), SIGKILL of that coordinator once the figure eight cruises: the supervisor stops the team
-/// on its silence (0.3 s) and stands in for it, ramping its platform's last cmd_vel to zero as the other
-/// coordinator ramps its own: the other platform's arms (arm3, arm4) keep their force at the stop.
+/// on its silence (0.3 s) and stands in for it, ramping its platform's last cmd_vel to zero over the
+/// object's stop and publishing the compensation (33) of that ramp to its arms, as the coordinator's own
+/// ramp would: the true internal force after the stop stays at its value at the stop, at every arm.
 /// Without the stand-in the orphaned platform ran on to the hardware's 0.5 s command timeout while the
-/// other stopped: 2.3-7.9 N at the stop, 10.5-13.4 N after it at every arm (three runs). The orphaned platform's own
-/// arms (arm1, arm2) still rise after the stop: +0.2 to +0.4 N and +1.3 to +1.4 N on a quiet VM, +2.8 N
-/// at arm2 in a clean-clone CI run on a slow hour; the cause: they hold their references once the dead
-/// coordinator's compensation (33) is stale (the right rule beside a dead partner arm), so their
-/// platform carries their grasps, and it ramps down the coordinator's last cmd_vel, 0.3 s old at the
-/// stop, while the object decelerates from its newer velocity. Asserted for them: below the force limit.
+/// other stopped: 2.3-7.9 N at the stop, 10.5-13.4 N after it (three runs). With the cmd_vel ramp alone
+/// (no compensation) the orphan's arms, held on their stale compensation, still rose +0.2 to +2.8 N.
 #[test]
 fn in_realtime_a_killed_coordinators_platform_is_ramped_down_by_the_supervisor() {
     let logs = log_dir("stand_in");
@@ -243,14 +241,8 @@ fn in_realtime_a_killed_coordinators_platform_is_ramped_down_by_the_supervisor()
         let after = a["peak_internal_force_after_stop"].as_f64().unwrap();
         let arm = a["arm"].as_str().unwrap();
         lines.push(format!("{arm} {at:.3} -> {after:.3} N"));
-        // params/paper_unbiased.yaml: arm1 and arm2 on platform1, arm3 and arm4 on platform2
-        let bound = if ["arm3", "arm4"].contains(&arm) {
-            at + OTHER_PLATFORM_RISE_N
-        } else {
-            40.0
-        };
         assert!(
-            after <= bound,
+            after <= at + STAND_IN_RISE_N,
             "{arm}: |f_int| rose from {at:.3} N at the stop to {after:.3} N\n{stood_in}"
         );
     }

@@ -57,7 +57,16 @@ fn a_realtime_process_shape_bag_counts_what_it_lacks_exactly() {
         184,
         &logs,
         &[],
-        &["--shape", "process", "--record", &bag_arg],
+        // about the bag's counts, not the start gate: on a slow hour of the 2-core VM the process shape
+        // did not reach the gate's 90 % on time and the team never started
+        &[
+            "--shape",
+            "process",
+            "--record",
+            &bag_arg,
+            "--supervisor-param",
+            "start_min_on_time_share:=0.0",
+        ],
     );
     let pid = recorder_pid(&bag, Duration::from_secs(60))
         .unwrap_or_else(|| panic!("no recorder process\n{}", logs_text(&logs)));
