@@ -9,10 +9,10 @@
 //! ROS domains 176-178.
 
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use crate::common::{
-    bin_dir, log_dir, logged, logs_text, read_json, team_with, WRENCH_SPIKE_ON_ARM1,
+    bin_dir, log_dir, logged, logs_text, read_json, ComposedTeam, WRENCH_SPIKE_ON_ARM1,
 };
 use coop_test_support::{ros_env, workspace_root};
 
@@ -181,47 +181,17 @@ const STAND_IN_RISE_N: f64 = 0.5;
 #[test]
 fn in_realtime_a_killed_coordinators_platform_is_ramped_down_by_the_supervisor() {
     let logs = log_dir("stand_in");
-    let mut team = team_with(
-        "params/paper_unbiased.yaml",
-        "realtime",
-        30.0,
-        178,
-        &logs,
-        &[],
-        &[
-            "--shape",
-            "team",
-            "--apart",
-            "platform1",
-            // its death stops the team through the supervisor, not the launcher
-            "--keep-going",
-            // this test is about the stop, not the start gate (a loaded CI machine may not reach 90 %)
-            "--supervisor-param",
-            "start_min_on_time_share:=0.0",
-            "--",
-            "-p",
-            "fault_hold_time:=1.0",
-        ],
-    );
-    let team_log = logs.join("team.log");
-    let t0 = Instant::now();
-    while !std::fs::read_to_string(&team_log).is_ok_and(|t| t.contains("RUNNING: ")) {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60) && team.alive(),
-            "the team never ran\n{}",
-            logs_text(&logs)
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let mut team = ComposedTeam::start("params/paper_unbiased.yaml", 178, &logs, "platform1");
+    team.wait_running();
     // the figure eight cruises 1 s after its start (0.075 m/s)
     std::thread::sleep(Duration::from_millis(2500));
-    let pid = std::fs::read_to_string(logs.join("platform1.pid")).expect("platform1.pid");
+    let pid = team.pid("platform1");
     let killed = Command::new("kill")
-        .args(["-KILL", pid.trim()])
+        .args(["-KILL", &pid.to_string()])
         .status()
         .unwrap();
     assert!(killed.success(), "kill {pid}");
-    let _ = team.wait(Duration::from_secs(60));
+    let _ = team.proc.wait_exit(Duration::from_secs(60));
     let sum = read_json(&logs.join("sim_summary.json"));
     let f = &sum["fault"];
     let reason = f["reason"].as_str().unwrap_or("");
@@ -230,7 +200,7 @@ fn in_realtime_a_killed_coordinators_platform_is_ramped_down_by_the_supervisor()
         "{f:#}\n{}",
         logs_text(&logs)
     );
-    let text = std::fs::read_to_string(&team_log).unwrap();
+    let text = team.log();
     let stood_in = text
         .lines()
         .find(|l| l.contains("the supervisor stands in on /platform1/cmd_vel"))

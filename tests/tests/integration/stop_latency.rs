@@ -13,7 +13,7 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use common::*;
 
@@ -38,71 +38,6 @@ const PAPER: Layout = Layout {
 
 fn lock() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// The team in realtime, in one container but for `victim` (`team.sh --shape team --apart VICTIM
-/// --keep-going`: its death stops the team through the supervisor, not the launcher), the supervisor's
-/// start gate off: this test is about the stop (the gate has its own test).
-struct Composed {
-    proc: Proc,
-    logs: PathBuf,
-}
-
-impl Composed {
-    fn start(layout: Layout, domain: u16, logs: &Path, victim: &str) -> Composed {
-        let proc = team_with(
-            layout.params,
-            "realtime",
-            30.0,
-            domain,
-            logs,
-            &[],
-            &[
-                "--shape",
-                "team",
-                "--apart",
-                victim,
-                "--keep-going",
-                "--supervisor-param",
-                "start_min_on_time_share:=0.0",
-                "--",
-                "-p",
-                "fault_hold_time:=1.0",
-            ],
-        );
-        Composed {
-            proc,
-            logs: logs.to_path_buf(),
-        }
-    }
-
-    /// The container's log: every node but the victim, each line naming its node.
-    fn log(&self) -> String {
-        std::fs::read_to_string(self.logs.join("team.log")).unwrap_or_default()
-    }
-
-    /// Waits (at most 60 s) until the supervisor says RUNNING.
-    fn wait_running(&mut self) {
-        let t0 = Instant::now();
-        while !self.log().contains("RUNNING: ") {
-            assert!(
-                t0.elapsed() < Duration::from_secs(60) && self.proc.alive(),
-                "the team never ran\n{}",
-                logs_text(&self.logs)
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-
-    /// The PID of a process the launcher started (`LOG_DIR/NAME.pid`).
-    fn pid(&self, name: &str) -> u32 {
-        let f = self.logs.join(format!("{name}.pid"));
-        std::fs::read_to_string(&f)
-            .unwrap_or_else(|e| panic!("{}: {e}", f.display()))
-            .trim()
-            .parse()
-            .unwrap()
-    }
 }
 
 /// The peer, started before the team: it discovers the nodes as they start, while the machine is quiet
@@ -162,7 +97,7 @@ fn peer_result(mut peer: Proc, pid_file: &Path, pid: u32, logs: &Path) -> serde_
 /// Starts the peer, then the team, lets the peer send `signal` to `victim` once the platform moves, and
 /// returns the peer's JSON.
 fn provoke(
-    team: &mut Composed,
+    team: &mut ComposedTeam,
     layout: Layout,
     domain: u16,
     victim: &str,
@@ -200,7 +135,7 @@ fn forces_at_and_after_stop(sum: &serde_json::Value) -> (f64, f64) {
 
 /// One provoked fault: the team, its log directory and the time to zero cmd_vel (s, the slowest platform).
 struct Provoked {
-    team: Composed,
+    team: ComposedTeam,
     logs: PathBuf,
     zero_s: f64,
 }
@@ -217,7 +152,7 @@ fn provoked(
     sim_ends: bool,
 ) -> Provoked {
     let mut logs = log_dir(name);
-    let mut team = Composed::start(layout, domain, &logs, victim);
+    let mut team = ComposedTeam::start(layout.params, domain, &logs, victim);
     let mut peer = provoke(&mut team, layout, domain, victim, signal);
     // A run in which the peer sent no fault tested nothing: the team stopped by itself first (a stall
     // of the whole 2-core machine longer than the realtime silence bound, 0.3 s: every source "silent"
@@ -239,7 +174,7 @@ fn provoked(
         );
         team.proc.stop();
         logs = log_dir(&format!("{name}_{attempt}"));
-        team = Composed::start(layout, domain, &logs, victim);
+        team = ComposedTeam::start(layout.params, domain, &logs, victim);
         peer = provoke(&mut team, layout, domain, victim, signal);
     }
     assert!(

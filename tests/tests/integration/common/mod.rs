@@ -116,6 +116,73 @@ pub fn team_with(
     )
 }
 
+/// A realtime team as realtime runs by default, in one container, but for `victim`, a process of its
+/// own (`team.sh --shape team --apart VICTIM --keep-going`: its death stops the team through the
+/// supervisor, not the launcher), so that one node can be killed alone; the supervisor's start gate
+/// off and a 1 s hold after a fault stop (the tests are about the stop, not the gate, which has its own
+/// test: a loaded CI machine may not reach 90 % on time).
+pub struct ComposedTeam {
+    pub proc: Proc,
+    pub logs: PathBuf,
+}
+
+impl ComposedTeam {
+    pub fn start(params: &str, domain: u16, logs: &Path, victim: &str) -> ComposedTeam {
+        let proc = team_with(
+            params,
+            "realtime",
+            30.0,
+            domain,
+            logs,
+            &[],
+            &[
+                "--shape",
+                "team",
+                "--apart",
+                victim,
+                "--keep-going",
+                "--supervisor-param",
+                "start_min_on_time_share:=0.0",
+                "--",
+                "-p",
+                "fault_hold_time:=1.0",
+            ],
+        );
+        ComposedTeam {
+            proc,
+            logs: logs.to_path_buf(),
+        }
+    }
+
+    /// The container's log: every node but the victim, each line naming its node.
+    pub fn log(&self) -> String {
+        std::fs::read_to_string(self.logs.join("team.log")).unwrap_or_default()
+    }
+
+    /// Waits (at most 60 s) until the supervisor says RUNNING.
+    pub fn wait_running(&mut self) {
+        let t0 = Instant::now();
+        while !self.log().contains("RUNNING: ") {
+            assert!(
+                t0.elapsed() < Duration::from_secs(60) && self.proc.alive(),
+                "the team never ran\n{}",
+                logs_text(&self.logs)
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// The PID of a process the launcher started (`LOG_DIR/NAME.pid`).
+    pub fn pid(&self, name: &str) -> u32 {
+        let f = self.logs.join(format!("{name}.pid"));
+        std::fs::read_to_string(&f)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()))
+            .trim()
+            .parse()
+            .unwrap()
+    }
+}
+
 pub fn read_json(path: &Path) -> serde_json::Value {
     let t = std::fs::read_to_string(path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
