@@ -12,7 +12,9 @@ for `--after` seconds (the team runs;
 coop_msgs/TeamStatus has no Python type here, so the status is judged by the test from the nodes' logs and
 summaries), then sends the signal to PID itself (KILL; or STOP, then CONT after `--stop-for` s), and watches
 every cmd_vel for `--watch` s more. Prints one JSON object:
-  signal_t: when the signal was sent (s, this process's monotonic clock), later times relative to it;
+  times (s) are from when the signal was sent, on this process's monotonic clock;
+  stop_for_s, stopped_for_s: a SIGSTOP's asked and measured length (from the signal to the SIGCONT);
+  signal_stamp_s: the latest stamp of a cmd_vel heard before the signal (the team's time at the signal, s);
   platforms[p]: the last cmd_vel heard before the signal (|v| m/s, |w| rad/s), zero_after_s: the time of the
     first message from which on every cmd_vel of p was exactly zero (null: it never was), last_nonzero_after_s,
     messages_after: how many were heard after the signal.
@@ -21,6 +23,7 @@ import argparse
 import json
 import os
 import signal
+import threading
 import time
 
 import rclpy
@@ -40,7 +43,13 @@ def main():
     ap.add_argument("--min-speed", type=float, default=0.0)
     ap.add_argument("--timeout", type=float, default=60.0)
     ap.add_argument("--watch", type=float, default=5.0)
+    # SCHED_FIFO priority of this peer and of every thread it starts (Fast DDS's among them), 0: none. A
+    # base driver under ros2_control hears cmd_vel in a realtime thread; a peer at normal priority beside
+    # the team's SCHED_FIFO threads and a loaded machine times its own scheduling delay instead of the stop.
+    ap.add_argument("--fifo", type=int, default=0)
     a = ap.parse_args()
+    if a.fifo:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(a.fifo))
     from geometry_msgs.msg import TwistStamped
 
     rclpy.init()
@@ -48,12 +57,13 @@ def main():
     rel = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
     platforms = a.platforms.split(",")
-    cmds = {p: [] for p in platforms}  # (t, |v|, |w|)
+    cmds = {p: [] for p in platforms}  # (t, |v|, |w|, stamp s)
 
     def on_cmd(p):
         def cb(m):
             v = (m.twist.linear.x ** 2 + m.twist.linear.y ** 2) ** 0.5
-            cmds[p].append((time.monotonic(), v, abs(m.twist.angular.z)))
+            stamp = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+            cmds[p].append((time.monotonic(), v, abs(m.twist.angular.z), stamp))
         return cb
 
     for p in platforms:
@@ -90,24 +100,35 @@ def main():
     if a.signal == "KILL":
         os.kill(pid, signal.SIGKILL)
     else:
+        # the SIGCONT from a thread of its own, on time whatever the main loop's callbacks take; the stall
+        # made is measured and reported (stopped_for_s)
+        cont = {}
+
+        def resume():
+            time.sleep(max(0.0, ts + a.stop_for - time.monotonic()))
+            os.kill(pid, signal.SIGCONT)
+            cont["t"] = time.monotonic()
+
+        resumer = threading.Thread(target=resume)
         os.kill(pid, signal.SIGSTOP)
-        while time.monotonic() - ts < a.stop_for:
-            rclpy.spin_once(node, timeout_sec=0.005)
-        os.kill(pid, signal.SIGCONT)
+        resumer.start()
     while time.monotonic() - ts < a.watch:
         rclpy.spin_once(node, timeout_sec=0.005)
+    if a.signal == "STOP":
+        resumer.join()
     out = {"ok": True, "signal": a.signal, "stop_for_s": a.stop_for if a.signal == "STOP" else None,
-           "platforms": {}}
+           "stopped_for_s": cont["t"] - ts if a.signal == "STOP" else None,
+           "signal_stamp_s": max(before[p][3] for p in platforms), "platforms": {}}
     for p in platforms:
         after = cmds[p][n_before[p]:]
         zero_from = None
-        for i, (t, v, w) in enumerate(after):
+        for i, (t, v, w, _) in enumerate(after):
             if v == 0.0 and w == 0.0:
                 if zero_from is None:
                     zero_from = i
             else:
                 zero_from = None
-        nonzero = [t for (t, v, w) in after if v != 0.0 or w != 0.0]
+        nonzero = [t for (t, v, w, _) in after if v != 0.0 or w != 0.0]
         out["platforms"][p] = {
             "before": {"v": before[p][1], "w": before[p][2]},
             "messages_after": len(after),

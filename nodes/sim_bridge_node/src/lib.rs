@@ -504,7 +504,7 @@ impl SimBridge {
         let with_tf = self.tf_every > 0 && k.is_multiple_of(self.tf_every);
         self.outputs.fill(&mut self.world, k, self.clock, with_tf);
         self.outputs.summary.latency.published(k);
-        self.outputs.summary.internal.track(&self.world);
+        self.outputs.summary.internal.track(&self.world, k);
         self.publish_cached(with_tf)?;
         if let Some(t) = self.tracer.as_mut() {
             if k.is_multiple_of(self.trace_every) {

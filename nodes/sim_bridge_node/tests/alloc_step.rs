@@ -50,7 +50,7 @@ fn a_thousand_sim_bridge_steps_allocate_nothing() {
         out.summary.record_step(k, &refs);
         out.fill(world, k, clock, k.is_multiple_of(10));
         out.summary.latency.published(k);
-        out.summary.internal.track(world);
+        out.summary.internal.track(world, k);
         for i in 0..refs.len() {
             out.summary.latency.arrived(i, k as i64);
         }

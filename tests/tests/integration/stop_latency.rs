@@ -1,14 +1,17 @@
-//! The stop as a user sees it from outside, in realtime: an rclpy peer (tests/python/stop_watch.py) watches
-//! every `/platformK/cmd_vel` of a running team, sends the fault itself (SIGKILL of an arm, of the sim
-//! bridge (the hardware), of the supervisor; SIGSTOP of an arm for 0.5 s: the two-arm team; SIGKILL of a
-//! base coordinator: the paper's two-platform team) and times how long until every published cmd_vel is
-//! exactly zero. The sim bridge's summary gives the true internal force at the stop and its peak after it
-//! (the oracle). The team runs as realtime runs by default, in one container (`team.sh --shape team`), the
-//! victim a process of its own (`--apart VICTIM --keep-going`): one process per node (ten realtime
+//! The stop as a user sees it from outside, in realtime: an rclpy peer (tests/python/stop_watch.py, at the
+//! team's SCHED_FIFO priority, as a base driver's realtime thread) watches every `/platformK/cmd_vel` of a
+//! running team, sends the fault itself (SIGKILL of an arm, of the sim bridge (the hardware), of the
+//! supervisor; SIGSTOP of an arm for 50, 200 or 500 ms: the two-arm team; SIGKILL of a base coordinator:
+//! the paper's two-platform team) and times how long until every published cmd_vel is exactly zero:
+//! within the 0.5 s ([`STOP_WITHIN_S`]). The sim bridge's summary gives the true internal force
+//! at the stop and its peak after it, and its 0.1 s window peaks around a stall the team rides through
+//! (the oracle). The team runs as realtime runs by default, in one container (`team.sh --shape team`),
+//! the victim a process of its own (`--apart VICTIM --keep-going`): one process per node (ten realtime
 //! processes for the paper team) overloads a 2-core CI machine, and the normal-priority peer then fell
 //! seconds behind the cmd_vel it times (clean-clone CI, 2026-12-21: a 1.5 s "latency" and cmd_vel that
-//! "never came to zero" for ramps the coordinators had logged). ROS domains 179-183, one team at a time
-//! (common::SERIAL). Needs the node binaries (`cargo build --release --bins`) and the venv.
+//! "never came to zero" for ramps the coordinators had logged). ROS domains 179-183 and 186-187, one team
+//! at a time (common::SERIAL; nextest runs these tests alone). Needs the node binaries (`cargo build
+//! --release --bins`) and the venv.
 
 use crate::common;
 
@@ -43,13 +46,24 @@ fn lock() -> std::sync::MutexGuard<'static, ()> {
 /// The peer, started before the team: it discovers the nodes as they start, while the machine is quiet
 /// (a peer started after a realtime team was seen to hear no cmd_vel for 20-30 s, beside the SCHED_FIFO
 /// nodes on the 2 cores), and sends `signal` to the PID written to the returned file once the platform
-/// moves. A Proc: killed if the team fails to start and the test panics (it would otherwise run on to its
-/// own 60 s timeout beside the next tests).
-fn watch_peer(layout: Layout, domain: u16, logs: &Path, signal: &str) -> (Proc, PathBuf) {
+/// moves (a SIGSTOP lasts `stop_for` s). A Proc: killed if the team fails to start and the test panics (it
+/// would otherwise run on to its own 60 s timeout beside the next tests).
+fn watch_peer(
+    layout: Layout,
+    domain: u16,
+    logs: &Path,
+    signal: &str,
+    stop_for: f64,
+) -> (Proc, PathBuf) {
     let platforms = layout.platforms.join(",");
     let pid_file = logs.join("victim.pid");
     let _ = std::fs::remove_file(&pid_file);
     let pid_arg = pid_file.display().to_string();
+    // the peer hears cmd_vel as a base driver under ros2_control would, in a realtime thread: at the
+    // team's own priority (at normal priority beside the team's SCHED_FIFO threads on a loaded 2-core
+    // machine it timed its own scheduling delay: a stop in 495 ms that the coordinator made in 400)
+    let fifo = coop_runtime::realtime::priority::DDS.to_string();
+    let stop_for = stop_for.to_string();
     let peer = Proc::builder(python(
         "stop_watch.py",
         &[
@@ -58,7 +72,7 @@ fn watch_peer(layout: Layout, domain: u16, logs: &Path, signal: &str) -> (Proc, 
             "--signal",
             signal,
             "--stop-for",
-            "0.5",
+            &stop_for,
             "--platforms",
             &platforms,
             // at the figure eight's cruising speed (0.075 m/s after the 1 s ramp): the slowest stop
@@ -68,6 +82,8 @@ fn watch_peer(layout: Layout, domain: u16, logs: &Path, signal: &str) -> (Proc, 
             "0.05",
             "--watch",
             "2.5",
+            "--fifo",
+            &fifo,
         ],
         domain,
     ))
@@ -94,19 +110,26 @@ fn peer_result(mut peer: Proc, pid_file: &Path, pid: u32, logs: &Path) -> serde_
     })
 }
 
-/// Starts the peer, then the team, lets the peer send `signal` to `victim` once the platform moves, and
-/// returns the peer's JSON.
+/// A fault the peer sends: `signal` to the node `victim`, a SIGSTOP for `stop_for` s.
+#[derive(Clone, Copy)]
+struct Fault<'a> {
+    victim: &'a str,
+    signal: &'a str,
+    stop_for: f64,
+}
+
+/// Starts the peer, then the team, lets the peer send the fault once the platform moves, and returns the
+/// peer's JSON.
 fn provoke(
     team: &mut ComposedTeam,
     layout: Layout,
     domain: u16,
-    victim: &str,
-    signal: &str,
+    fault: Fault,
 ) -> serde_json::Value {
     let logs = team.logs.clone();
-    let (peer, pid_file) = watch_peer(layout, domain, &logs, signal);
+    let (peer, pid_file) = watch_peer(layout, domain, &logs, fault.signal, fault.stop_for);
     team.wait_running();
-    peer_result(peer, &pid_file, team.pid(victim), &logs)
+    peer_result(peer, &pid_file, team.pid(fault.victim), &logs)
 }
 
 /// The time from the signal until `platform`'s cmd_vel was zero for good, s (panics if it never was).
@@ -133,31 +156,23 @@ fn forces_at_and_after_stop(sum: &serde_json::Value) -> (f64, f64) {
     (at, after)
 }
 
-/// One provoked fault: the team, its log directory and the time to zero cmd_vel (s, the slowest platform).
+/// One provoked fault: the team, its log directory, the peer's JSON and the time to zero cmd_vel (s, the
+/// slowest platform; 0 before [`provoked`] times it).
 struct Provoked {
     team: ComposedTeam,
     logs: PathBuf,
+    peer: serde_json::Value,
     zero_s: f64,
 }
 
-/// Runs the team on `domain`, lets the peer send `signal` to `victim`, and times the zero cmd_vel of every
-/// platform (a killed coordinator's through the supervisor's stand-in). With `sim_ends`, waits for the
-/// sim bridge's end (the run's) before the team is stopped.
-fn provoked(
-    name: &str,
-    layout: Layout,
-    domain: u16,
-    victim: &str,
-    signal: &str,
-    sim_ends: bool,
-) -> Provoked {
+/// Runs the team on `domain` and lets the peer send `fault` once it moves. A run in which the peer sent no
+/// fault tested nothing: the team stopped by itself first (a stall of the whole 2-core machine longer
+/// than the realtime silence bound, 0.3 s: every source "silent" at once), or never moved fast enough for
+/// long enough. It is run again, at most ATTEMPTS times in all, and why is printed.
+fn sent(name: &str, layout: Layout, domain: u16, fault: Fault) -> Provoked {
     let mut logs = log_dir(name);
-    let mut team = ComposedTeam::start(layout.params, domain, &logs, victim);
-    let mut peer = provoke(&mut team, layout, domain, victim, signal);
-    // A run in which the peer sent no fault tested nothing: the team stopped by itself first (a stall
-    // of the whole 2-core machine longer than the realtime silence bound, 0.3 s: every source "silent"
-    // at once), or never moved fast enough for long enough. It is run again, at most ATTEMPTS times in
-    // all, and why is printed.
+    let mut team = ComposedTeam::start(layout.params, domain, &logs, fault.victim);
+    let mut peer = provoke(&mut team, layout, domain, fault);
     const ATTEMPTS: usize = 3;
     for attempt in 2..=ATTEMPTS {
         if peer["ok"].as_bool().unwrap_or(false) {
@@ -169,38 +184,72 @@ fn provoked(
             .find(|l| l.contains("STOPPED at step"))
             .map_or_else(|| "no stop".to_string(), str::to_string);
         eprintln!(
-            "realtime {signal} {victim}: no fault sent (attempt {}), run again: {stop}\npeer: {peer}",
+            "realtime {} {}: no fault sent (attempt {}), run again: {stop}\npeer: {peer}",
+            fault.signal,
+            fault.victim,
             attempt - 1
         );
         team.proc.stop();
         logs = log_dir(&format!("{name}_{attempt}"));
-        team = ComposedTeam::start(layout.params, domain, &logs, victim);
-        peer = provoke(&mut team, layout, domain, victim, signal);
+        team = ComposedTeam::start(layout.params, domain, &logs, fault.victim);
+        peer = provoke(&mut team, layout, domain, fault);
     }
     assert!(
         peer["ok"].as_bool().unwrap_or(false),
         "{peer:#}\n{}",
         logs_text(&logs)
     );
-    let mut zero_s: f64 = 0.0;
+    Provoked {
+        team,
+        logs,
+        peer,
+        zero_s: 0.0,
+    }
+}
+
+/// The bound on the stop after a node is lost, realtime: every published cmd_vel zero within 0.5 s
+/// (ros2_control's mobile-base controllers' command timeout). On this 2-core VM, measured from the signal
+/// by a peer at the team's priority: 345-412 ms, 355-403 ms with two CPU hogs beside the team: the
+/// silence bound (0.3 s), then the controlled ramp (0.094 s from the figure eight's 0.075 m/s at
+/// coop_control's 0.8 m/s^2), then the transport.
+const STOP_WITHIN_S: f64 = 0.5;
+
+/// Runs the team on `domain`, lets the peer send `signal` to `victim` (a SIGSTOP: for 0.5 s), and times the
+/// zero cmd_vel of every platform (a killed coordinator's through the supervisor's stand-in): within
+/// [`STOP_WITHIN_S`]. With `sim_ends`, waits for the sim bridge's end (the run's) before the team is
+/// stopped.
+fn provoked(
+    name: &str,
+    layout: Layout,
+    domain: u16,
+    victim: &str,
+    signal: &str,
+    sim_ends: bool,
+) -> Provoked {
+    let fault = Fault {
+        victim,
+        signal,
+        stop_for: 0.5,
+    };
+    let mut p = sent(name, layout, domain, fault);
     for pl in layout.platforms {
-        let z = zero_after(&peer, pl, &logs);
+        let z = zero_after(&p.peer, pl, &p.logs);
         eprintln!(
             "realtime {signal} {victim}: {pl} cmd_vel zero {:.0} ms after the signal (before: {:.4} m/s)",
             z * 1e3,
-            peer["platforms"][pl]["before"]["v"]
+            p.peer["platforms"][pl]["before"]["v"]
         );
-        zero_s = zero_s.max(z);
+        p.zero_s = p.zero_s.max(z);
     }
     if sim_ends {
-        let _ = team.proc.wait_exit(Duration::from_secs(30));
+        let _ = p.team.proc.wait_exit(Duration::from_secs(30));
     }
-    let p = Provoked { team, logs, zero_s };
-    // detection (0.3 s) plus the controlled ramp (0.1 s at the paper's speed, coop_control::controlled_stop)
-    // and the transport: within 0.5 s on a quiet 2-core VM (printed; the bound, measured in the
-    // notes); the test's bound catches a stop that never comes or waits for a second timeout, and leaves a
-    // loaded CI machine its stalls
-    assert!(p.zero_s < 1.5, "{} s", p.zero_s);
+    assert!(
+        p.zero_s < STOP_WITHIN_S,
+        "cmd_vel zero {} s after the signal\n{}",
+        p.zero_s,
+        logs_text(&p.logs)
+    );
     p
 }
 
@@ -300,16 +349,105 @@ fn sigkill_of_the_supervisor_brings_every_cmd_vel_to_zero() {
             p.team.log()
         );
     }
+    // nobody told the sim bridge of a stop (the supervisor was its messenger): the force comes from its
+    // window peaks, the second before the kill against the rest of the run (the stop and the hold)
+    let sum = read_json(&p.logs.join("sim_summary.json"));
+    let t = p.peer["signal_stamp_s"].as_f64().unwrap();
+    let end = sum["sim_time"].as_f64().unwrap();
+    let (before, after) = (peak_between(&sum, t - 1.0, t), peak_between(&sum, t, end));
+    eprintln!(
+        "  |f_int| peak {before:.2} N over the second before the kill, {after:.2} N from it to the end ({:.1} s)",
+        end - t
+    );
+    assert!(
+        after <= before + FORCE_NOISE,
+        "|f_int| {before} N before the kill, {after} N after it"
+    );
 }
 
 #[test]
 fn sigstop_of_an_arm_for_half_a_second_stops_the_team_without_raising_the_force() {
     let _g = lock();
     let mut p = provoked("stop_latency_sigstop", TWO_ARMS, 182, "arm2", "STOP", true);
-    let (_, after) = p.stopped_for("arm2");
-    // the stalled arm comes back with its impedance running: the force after the stop stays below the
-    // limit (not "no higher than at the stop": it rose by about 1 N in 1 of 6 runs, the open item)
-    assert!(after < 40.0, "peak {after} N after the stop");
+    let (at, after) = p.stopped_for("arm2");
+    // the stalled arm comes back during the hold (0.5 s: after the 0.3 s bound and the 0.1 s ramp) with its
+    // DDS threads alive (rustdds patch 0012) and its impedance running: the force after the stop stays
+    // within the noise of its value at the stop
+    assert!(
+        after <= at + FORCE_NOISE,
+        "|f_int| {at} N at the stop, {after} N after it"
+    );
+}
+
+/// The oracle's largest |f_int| (any arm) from the team's time `from` to `to` (s; the sim bridge's 0.1 s
+/// window peaks, `internal_forces.window_peak_force_n`, of every window the span touches), N.
+fn peak_between(sum: &serde_json::Value, from: f64, to: f64) -> f64 {
+    let f = &sum["internal_forces"];
+    let peaks: Vec<f64> = f["window_peak_force_n"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no window peaks: {f:#}"))
+        .iter()
+        .map(|v| v.as_f64().unwrap_or(f64::NAN))
+        .collect();
+    let window = f["window_steps"].as_f64().unwrap() * sum["ts"].as_f64().unwrap();
+    let (a, b) = ((from / window).floor(), (to / window).ceil());
+    assert!(
+        a >= 0.0 && b as usize <= peaks.len() && a < b,
+        "{from}..{to} s: not inside the run's {} windows of {window} s",
+        peaks.len()
+    );
+    peaks[a as usize..b as usize]
+        .iter()
+        .copied()
+        .fold(0.0, f64::max)
+}
+
+/// A stall shorter than the silence bound (0.3 s) is a run of missed deadlines, not a lost node: the team
+/// rides through it (no stop: neither the silence bound nor the force limit trips). While the stalled
+/// arm's hardware holds its last reference the rest of the team moves on, and the true internal force
+/// rises (printed: the transient, 1.4-2.6 N here); once the arm is back its impedance takes that up, and
+/// from 0.5 s after the stall the force is within the noise of the second before it (measured: 0.1 N above
+/// it at most, against the 0.3 N allowed). (Stalls of the bound and longer stop
+/// the team: `sigstop_of_an_arm_for_half_a_second_stops_the_team_without_raising_the_force`.)
+#[test]
+fn sigstop_of_an_arm_shorter_than_the_silence_bound_is_ridden_through() {
+    let _g = lock();
+    for (stall_ms, domain) in [(50, 186), (200, 187)] {
+        let fault = Fault {
+            victim: "arm2",
+            signal: "STOP",
+            stop_for: f64::from(stall_ms) * 1e-3,
+        };
+        let mut p = sent(
+            &format!("stop_latency_stall_{stall_ms}"),
+            TWO_ARMS,
+            domain,
+            fault,
+        );
+        p.team.proc.stop();
+        let stalled = p.peer["stopped_for_s"].as_f64().unwrap();
+        let sum = read_json(&p.logs.join("sim_summary.json"));
+        assert!(
+            !sum["fault"]["stopped"].as_bool().unwrap_or(true),
+            "a {stall_ms} ms stall ({:.1} ms measured) stopped the team: {:#}\n{}",
+            stalled * 1e3,
+            sum["fault"],
+            logs_text(&p.logs)
+        );
+        let t = p.peer["signal_stamp_s"].as_f64().unwrap();
+        let end = t + stalled;
+        let before = peak_between(&sum, t - 1.0, t);
+        let during = peak_between(&sum, t, end + 0.5);
+        let settled = peak_between(&sum, end + 0.5, end + 1.5);
+        eprintln!(
+            "realtime SIGSTOP arm2 for {:.1} ms at t = {t:.3} s: ridden through; |f_int| peak {before:.2} N over the second before, {during:.2} N during it and the 0.5 s after, {settled:.2} N over the second after that",
+            stalled * 1e3
+        );
+        assert!(
+            settled <= before + FORCE_NOISE,
+            "{stall_ms} ms stall: |f_int| peak {before} N before, {settled} N once settled"
+        );
+    }
 }
 
 /// The paper's team (two platforms): the peer kills platform1's base coordinator; the supervisor stops
