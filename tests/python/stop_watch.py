@@ -5,7 +5,8 @@
 
 With --pid-file the peer can start before the team (so that it discovers the nodes while the machine is
 quiet: started after a realtime team, a peer at normal priority beside SCHED_FIFO nodes on 2 cores was seen to
-hear no cmd_vel for 20-30 s); the victim's PID is read from FILE when the signal is due.
+hear no cmd_vel for 20-30 s); the victims' PIDs (one or more, whitespace-separated: a double fault signals
+them all at once) are read from FILE when the signal is due.
 
 Waits until every platform's /PLATFORM/cmd_vel has been heard above `--min-speed` (|v| + |w|, default: non-zero)
 for `--after` seconds (the team runs;
@@ -85,10 +86,10 @@ def main():
         print(json.dumps({"ok": False, "why": "the team never ran with every platform moving",
                           "heard": {p: len(c) for p, c in cmds.items()}}))
         return
-    pid = a.pid
-    while pid is None:
+    pids = None if a.pid is None else [a.pid]
+    while pids is None:
         try:
-            pid = int(open(a.pid_file).read().strip())
+            pids = [int(p) for p in open(a.pid_file).read().split()] or None
         except (OSError, ValueError):
             if time.monotonic() - t0 > a.timeout:
                 print(json.dumps({"ok": False, "why": f"no PID in {a.pid_file}"}))
@@ -98,7 +99,8 @@ def main():
     n_before = {p: len(cmds[p]) for p in platforms}
     ts = time.monotonic()
     if a.signal == "KILL":
-        os.kill(pid, signal.SIGKILL)
+        for pid in pids:
+            os.kill(pid, signal.SIGKILL)
     else:
         # the SIGCONT from a thread of its own, on time whatever the main loop's callbacks take; the stall
         # made is measured and reported (stopped_for_s)
@@ -106,11 +108,13 @@ def main():
 
         def resume():
             time.sleep(max(0.0, ts + a.stop_for - time.monotonic()))
-            os.kill(pid, signal.SIGCONT)
+            for pid in pids:
+                os.kill(pid, signal.SIGCONT)
             cont["t"] = time.monotonic()
 
         resumer = threading.Thread(target=resume)
-        os.kill(pid, signal.SIGSTOP)
+        for pid in pids:
+            os.kill(pid, signal.SIGSTOP)
         resumer.start()
     while time.monotonic() - ts < a.watch:
         rclpy.spin_once(node, timeout_sec=0.005)

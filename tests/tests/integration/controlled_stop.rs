@@ -181,7 +181,7 @@ const STAND_IN_RISE_N: f64 = 0.5;
 #[test]
 fn in_realtime_a_killed_coordinators_platform_is_ramped_down_by_the_supervisor() {
     let logs = log_dir("stand_in");
-    let mut team = ComposedTeam::start("params/paper_unbiased.yaml", 178, &logs, "platform1");
+    let mut team = ComposedTeam::start("params/paper_unbiased.yaml", 178, &logs, &["platform1"]);
     team.wait_running();
     // the figure eight cruises 1 s after its start (0.075 m/s)
     std::thread::sleep(Duration::from_millis(2500));

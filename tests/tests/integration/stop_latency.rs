@@ -9,7 +9,7 @@
 //! the victim a process of its own (`--apart VICTIM --keep-going`): one process per node (ten realtime
 //! processes for the paper team) overloads a 2-core CI machine, and the normal-priority peer then fell
 //! seconds behind the cmd_vel it times (clean-clone CI, 2026-12-21: a 1.5 s "latency" and cmd_vel that
-//! "never came to zero" for ramps the coordinators had logged). ROS domains 179-183 and 186-187, one team
+//! "never came to zero" for ramps the coordinators had logged). ROS domains 179-183 and 186-188, one team
 //! at a time (common::SERIAL; nextest runs these tests alone). Needs the node binaries (`cargo build
 //! --release --bins`) and the venv.
 
@@ -95,9 +95,10 @@ fn watch_peer(
 
 /// Tells the peer the victim's PID and returns its JSON once it ends: its --timeout (60 s) bounds the
 /// wait for motion, --watch (2.5 s) the rest.
-fn peer_result(mut peer: Proc, pid_file: &Path, pid: u32, logs: &Path) -> serde_json::Value {
+fn peer_result(mut peer: Proc, pid_file: &Path, pids: &[u32], logs: &Path) -> serde_json::Value {
     let tmp = pid_file.with_extension("tmp");
-    std::fs::write(&tmp, pid.to_string()).unwrap();
+    let text: Vec<String> = pids.iter().map(u32::to_string).collect();
+    std::fs::write(&tmp, text.join(" ")).unwrap();
     std::fs::rename(&tmp, pid_file).unwrap();
     peer.wait(Duration::from_secs(90));
     let text = peer.stdout_text();
@@ -110,10 +111,10 @@ fn peer_result(mut peer: Proc, pid_file: &Path, pid: u32, logs: &Path) -> serde_
     })
 }
 
-/// A fault the peer sends: `signal` to the node `victim`, a SIGSTOP for `stop_for` s.
+/// A fault the peer sends: `signal` to the nodes `victims` at once, a SIGSTOP for `stop_for` s.
 #[derive(Clone, Copy)]
 struct Fault<'a> {
-    victim: &'a str,
+    victims: &'a [&'a str],
     signal: &'a str,
     stop_for: f64,
 }
@@ -129,7 +130,8 @@ fn provoke(
     let logs = team.logs.clone();
     let (peer, pid_file) = watch_peer(layout, domain, &logs, fault.signal, fault.stop_for);
     team.wait_running();
-    peer_result(peer, &pid_file, team.pid(fault.victim), &logs)
+    let pids: Vec<u32> = fault.victims.iter().map(|v| team.pid(v)).collect();
+    peer_result(peer, &pid_file, &pids, &logs)
 }
 
 /// The time from the signal until `platform`'s cmd_vel was zero for good, s (panics if it never was).
@@ -171,7 +173,7 @@ struct Provoked {
 /// long enough. It is run again, at most ATTEMPTS times in all, and why is printed.
 fn sent(name: &str, layout: Layout, domain: u16, fault: Fault) -> Provoked {
     let mut logs = log_dir(name);
-    let mut team = ComposedTeam::start(layout.params, domain, &logs, fault.victim);
+    let mut team = ComposedTeam::start(layout.params, domain, &logs, fault.victims);
     let mut peer = provoke(&mut team, layout, domain, fault);
     const ATTEMPTS: usize = 3;
     for attempt in 2..=ATTEMPTS {
@@ -186,12 +188,12 @@ fn sent(name: &str, layout: Layout, domain: u16, fault: Fault) -> Provoked {
         eprintln!(
             "realtime {} {}: no fault sent (attempt {}), run again: {stop}\npeer: {peer}",
             fault.signal,
-            fault.victim,
+            fault.victims.join("+"),
             attempt - 1
         );
         team.proc.stop();
         logs = log_dir(&format!("{name}_{attempt}"));
-        team = ComposedTeam::start(layout.params, domain, &logs, fault.victim);
+        team = ComposedTeam::start(layout.params, domain, &logs, fault.victims);
         peer = provoke(&mut team, layout, domain, fault);
     }
     assert!(
@@ -227,7 +229,7 @@ fn provoked(
     sim_ends: bool,
 ) -> Provoked {
     let fault = Fault {
-        victim,
+        victims: &[victim],
         signal,
         stop_for: 0.5,
     };
@@ -414,7 +416,7 @@ fn sigstop_of_an_arm_shorter_than_the_silence_bound_is_ridden_through() {
     let _g = lock();
     for (stall_ms, domain) in [(50, 186), (200, 187)] {
         let fault = Fault {
-            victim: "arm2",
+            victims: &["arm2"],
             signal: "STOP",
             stop_for: f64::from(stall_ms) * 1e-3,
         };
@@ -448,6 +450,60 @@ fn sigstop_of_an_arm_shorter_than_the_silence_bound_is_ridden_through() {
             "{stall_ms} ms stall: |f_int| peak {before} N before, {settled} N once settled"
         );
     }
+}
+
+/// A double fault: an arm and the supervisor killed at once. Nobody is left to declare the stop: the
+/// coordinator and the trajectory stop on their own after the silence bound (the missing status, or the
+/// arm's silent pose), the killed arm's hardware holds it, its partner holds on its stale compensation;
+/// every cmd_vel zero within the bound, and the true internal force after the stop within the noise of
+/// its value at the stop, as for the arm alone. (The force rises before the stop, during the bound: the
+/// held arm against the moving team, 0.2 -> 2.5 N here, as when the arm is killed alone.) The sim bridge
+/// hears of no stop (the supervisor was its messenger): the force comes from its window peaks.
+#[test]
+fn sigkill_of_an_arm_and_the_supervisor_together_brings_every_cmd_vel_to_zero() {
+    let _g = lock();
+    let fault = Fault {
+        victims: &["arm2", "supervisor"],
+        signal: "KILL",
+        stop_for: 0.0,
+    };
+    let mut p = sent("stop_latency_double", TWO_ARMS, 188, fault);
+    let z = zero_after(&p.peer, "platform1", &p.logs);
+    eprintln!(
+        "realtime KILL arm2+supervisor: platform1 cmd_vel zero {:.0} ms after the signal",
+        z * 1e3
+    );
+    p.team.proc.stop();
+    assert!(
+        z < STOP_WITHIN_S,
+        "cmd_vel zero {z} s after the signal\n{}",
+        logs_text(&p.logs)
+    );
+    let text = p.team.log();
+    assert!(
+        p.logged("platform1.base_coordinator", "fail-safe: no ee_pose")
+            || p.logged("platform1.base_coordinator", "fail-safe: no team status"),
+        "{text}"
+    );
+    let sum = read_json(&p.logs.join("sim_summary.json"));
+    let t = p.peer["signal_stamp_s"].as_f64().unwrap();
+    let stop = t + coop_lockstep::liveness::REALTIME_SILENCE_TIMEOUT.as_secs_f64();
+    let end = sum["sim_time"].as_f64().unwrap();
+    // the 0.1 s windows: the one the stop falls in, and every one after it
+    let window =
+        sum["internal_forces"]["window_steps"].as_f64().unwrap() * sum["ts"].as_f64().unwrap();
+    let next = ((stop / window).floor() + 1.0) * window;
+    let before = peak_between(&sum, t - 1.0, t);
+    let at = peak_between(&sum, stop, next - 1e-6);
+    let after = peak_between(&sum, next, end);
+    eprintln!(
+        "  |f_int| peak {before:.2} N over the second before the kill, {at:.2} N at the stop, {after:.2} N from it to the end ({:.1} s)",
+        end - next
+    );
+    assert!(
+        after <= at + FORCE_NOISE,
+        "|f_int| {at} N at the stop, {after} N after it"
+    );
 }
 
 /// The paper's team (two platforms): the peer kills platform1's base coordinator; the supervisor stops

@@ -116,9 +116,9 @@ pub fn team_with(
     )
 }
 
-/// A realtime team as realtime runs by default, in one container, but for `victim`, a process of its
-/// own (`team.sh --shape team --apart VICTIM --keep-going`: its death stops the team through the
-/// supervisor, not the launcher), so that one node can be killed alone; the supervisor's start gate
+/// A realtime team as realtime runs by default, in one container, but for each of the `victims`, a
+/// process of its own (`team.sh --shape team --apart VICTIM --keep-going`: its death stops the team
+/// through the supervisor, not the launcher), so that a node can be killed alone; the supervisor's start gate
 /// off and a 1 s hold after a fault stop (the tests are about the stop, not the gate, which has its own
 /// test: a loaded CI machine may not reach 90 % on time).
 pub struct ComposedTeam {
@@ -127,27 +127,20 @@ pub struct ComposedTeam {
 }
 
 impl ComposedTeam {
-    pub fn start(params: &str, domain: u16, logs: &Path, victim: &str) -> ComposedTeam {
-        let proc = team_with(
-            params,
-            "realtime",
-            30.0,
-            domain,
-            logs,
-            &[],
-            &[
-                "--shape",
-                "team",
-                "--apart",
-                victim,
-                "--keep-going",
-                "--supervisor-param",
-                "start_min_on_time_share:=0.0",
-                "--",
-                "-p",
-                "fault_hold_time:=1.0",
-            ],
-        );
+    pub fn start(params: &str, domain: u16, logs: &Path, victims: &[&str]) -> ComposedTeam {
+        let mut args = vec!["--shape", "team"];
+        for v in victims {
+            args.extend(["--apart", v]);
+        }
+        args.extend([
+            "--keep-going",
+            "--supervisor-param",
+            "start_min_on_time_share:=0.0",
+            "--",
+            "-p",
+            "fault_hold_time:=1.0",
+        ]);
+        let proc = team_with(params, "realtime", 30.0, domain, logs, &[], &args);
         ComposedTeam {
             proc,
             logs: logs.to_path_buf(),
