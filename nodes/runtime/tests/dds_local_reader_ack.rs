@@ -7,71 +7,23 @@
 
 use std::time::{Duration, Instant};
 
-use ros2_client::dds::rustdds::{
-    policy, DomainParticipant, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, Topic,
-    TopicKind,
-};
-use serde::{Deserialize, Serialize};
+#[path = "rustdds_direct/mod.rs"]
+mod rustdds_direct;
+
+use rustdds_direct::{participant, reader, reliable, topic, writer, Sample};
 
 const DOMAIN: u16 = 84;
-
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-struct Sample {
-    n: i32,
-}
-
-fn participant() -> DomainParticipant {
-    DomainParticipantBuilder::new(DOMAIN)
-        .with_only_networks([std::net::Ipv4Addr::LOCALHOST])
-        .build()
-        .expect("participant")
-}
-
-fn reliable() -> QosPolicies {
-    QosPolicyBuilder::new()
-        .reliability(policy::Reliability::Reliable {
-            max_blocking_time: rustdds_duration(0.1),
-        })
-        .durability(policy::Durability::Volatile)
-        .history(policy::History::KeepLast { depth: 100 })
-        .build()
-}
-
-fn rustdds_duration(s: f64) -> ros2_client::dds::rustdds::Duration {
-    ros2_client::dds::rustdds::Duration::from_std(Duration::from_secs_f64(s))
-}
-
-fn topic(dp: &DomainParticipant, qos: &QosPolicies) -> Topic {
-    dp.create_topic(
-        "coop_test_local_ack".into(),
-        "coop::Sample".into(),
-        qos,
-        TopicKind::NoKey,
-    )
-    .unwrap()
-}
+const TOPIC: &str = "coop_test_local_ack";
 
 #[test]
 fn a_writer_read_by_its_own_participant_completes_its_acknowledgements() {
-    let (a, b) = (participant(), participant());
+    let (a, b) = (participant(DOMAIN), participant(DOMAIN));
     let qos = reliable();
-    let (topic_a, topic_b) = (topic(&a, &qos), topic(&b, &qos));
-    let writer = a
-        .create_publisher(&qos)
-        .unwrap()
-        .create_datawriter_no_key_cdr::<Sample>(&topic_a, None)
-        .unwrap();
+    let (topic_a, topic_b) = (topic(&a, TOPIC, &qos), topic(&b, TOPIC, &qos));
+    let writer = writer(&a, &topic_a, &qos);
     // The same-participant reader: matched by the writer, served in memory, never acknowledging.
-    let _local = a
-        .create_subscriber(&qos)
-        .unwrap()
-        .create_datareader_no_key_cdr::<Sample>(&topic_a, None)
-        .unwrap();
-    let mut remote = b
-        .create_subscriber(&qos)
-        .unwrap()
-        .create_datareader_no_key_cdr::<Sample>(&topic_b, None)
-        .unwrap();
+    let _local = reader(&a, &topic_a, &qos);
+    let mut remote = reader(&b, &topic_b, &qos);
 
     // Matching: number -1 until B has one (a loaded machine: up to 60 s).
     let t0 = Instant::now();

@@ -11,67 +11,16 @@
 //! Two participants on loopback, rustdds directly (no ROS layer). ROS_DOMAIN_ID 86 (fixed, this test
 //! only).
 
+#[path = "rustdds_direct/mod.rs"]
+mod rustdds_direct;
+
 use std::time::{Duration, Instant};
 
 use ros2_client::dds::rustdds::no_key::{DataReaderCdr, DataWriterCdr};
-use ros2_client::dds::rustdds::{
-    policy, DomainParticipant, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, TopicKind,
-};
-use serde::{Deserialize, Serialize};
+use rustdds_direct::{participant, reader, reliable, topic, writer, Sample};
 
 const DOMAIN: u16 = 86;
-
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-struct Sample {
-    n: i32,
-}
-
-fn participant() -> DomainParticipant {
-    DomainParticipantBuilder::new(DOMAIN)
-        .with_only_networks([std::net::Ipv4Addr::LOCALHOST])
-        .build()
-        .expect("participant")
-}
-
-fn reliable() -> QosPolicies {
-    QosPolicyBuilder::new()
-        .reliability(policy::Reliability::Reliable {
-            max_blocking_time: ros2_client::dds::rustdds::Duration::from_millis(100),
-        })
-        .durability(policy::Durability::Volatile)
-        .history(policy::History::KeepLast { depth: 100 })
-        .build()
-}
-
-fn writer(dp: &DomainParticipant, qos: &QosPolicies) -> DataWriterCdr<Sample> {
-    let topic = dp
-        .create_topic(
-            "coop_test_signals".into(),
-            "coop::Sample".into(),
-            qos,
-            TopicKind::NoKey,
-        )
-        .unwrap();
-    dp.create_publisher(qos)
-        .unwrap()
-        .create_datawriter_no_key_cdr::<Sample>(&topic, None)
-        .unwrap()
-}
-
-fn reader(dp: &DomainParticipant, qos: &QosPolicies) -> DataReaderCdr<Sample> {
-    let topic = dp
-        .create_topic(
-            "coop_test_signals".into(),
-            "coop::Sample".into(),
-            qos,
-            TopicKind::NoKey,
-        )
-        .unwrap();
-    dp.create_subscriber(qos)
-        .unwrap()
-        .create_datareader_no_key_cdr::<Sample>(&topic, None)
-        .unwrap()
-}
+const TOPIC: &str = "coop_test_signals";
 
 /// Writes `n` until `reader` has a sample numbered `n` (a loaded machine: up to `within`).
 fn arrives(
@@ -130,9 +79,9 @@ fn dds_threads_survive_interrupted_waits() {
         assert_eq!(libc::sigaction(libc::SIGUSR1, &sa, std::ptr::null_mut()), 0);
     }
     let qos = reliable();
-    let (a, b) = (participant(), participant());
-    let w = writer(&a, &qos);
-    let mut r = reader(&b, &qos);
+    let (a, b) = (participant(DOMAIN), participant(DOMAIN));
+    let w = writer(&a, &topic(&a, TOPIC, &qos), &qos);
+    let mut r = reader(&b, &topic(&b, TOPIC, &qos), &qos);
     assert!(
         arrives(&w, &mut r, -1, Duration::from_secs(60)),
         "B's reader did not match A's writer within 60 s"
@@ -161,8 +110,8 @@ fn dds_threads_survive_interrupted_waits() {
         "a sample written after the signals reached B"
     );
     // discovery still works: a participant created now is found by A and matches its writer
-    let c = participant();
-    let mut rc = reader(&c, &qos);
+    let c = participant(DOMAIN);
+    let mut rc = reader(&c, &topic(&c, TOPIC, &qos), &qos);
     assert!(
         arrives(&w, &mut rc, 2, Duration::from_secs(60)),
         "a participant created after the signals was discovered and matched"

@@ -277,6 +277,28 @@ impl Provoked {
         (at, after)
     }
 
+    /// A stop the sim bridge heard nothing of (the supervisor dead: the coordinators and the trajectory
+    /// stopped on their own after the silence bound): the oracle's |f_int| (its 0.1 s window peaks) in the
+    /// window of the stop (the signal plus the bound) and the largest after it, N (printed, with the
+    /// second before the signal).
+    fn unannounced_stop_forces(&self) -> (f64, f64) {
+        let sum = read_json(&self.logs.join("sim_summary.json"));
+        let t = self.peer["signal_stamp_s"].as_f64().unwrap();
+        let stop = t + coop_lockstep::liveness::REALTIME_SILENCE_TIMEOUT.as_secs_f64();
+        let end = sum["sim_time"].as_f64().unwrap();
+        let window =
+            sum["internal_forces"]["window_steps"].as_f64().unwrap() * sum["ts"].as_f64().unwrap();
+        let next = ((stop / window).floor() + 1.0) * window;
+        let before = peak_between(&sum, t - 1.0, t);
+        let at = peak_between(&sum, stop, next - 1e-6);
+        let after = peak_between(&sum, next, end);
+        eprintln!(
+            "  |f_int| peak {before:.2} N over the second before the signal, {at:.2} N at the stop, {after:.2} N from it to the end ({:.1} s)",
+            end - next
+        );
+        (at, after)
+    }
+
     /// Whether a line of `node` in the container's log says `what`.
     fn logged(&self, node: &str, what: &str) -> bool {
         let tag = format!("[{node}]");
@@ -292,6 +314,15 @@ impl Provoked {
 /// params/world_2arms.yaml), which the arms' impedance passes on to the true force.
 const FORCE_NOISE: f64 = 0.3;
 
+/// The rule for a stop: the true internal force after it (`after`, N) never exceeds its value at
+/// the stop (`at`) plus the noise.
+fn assert_no_rise_after_the_stop(at: f64, after: f64) {
+    assert!(
+        after <= at + FORCE_NOISE,
+        "|f_int| {at} N at the stop, {after} N after it"
+    );
+}
+
 #[test]
 fn sigkill_of_an_arm_brings_every_cmd_vel_to_zero() {
     let _g = lock();
@@ -299,10 +330,7 @@ fn sigkill_of_an_arm_brings_every_cmd_vel_to_zero() {
     let (at, after) = p.stopped_for("arm2");
     // the killed arm is held by its hardware; its partner holds too (no compensation comes): the stop
     // does not squeeze the object between them
-    assert!(
-        after <= at + FORCE_NOISE,
-        "|f_int| {at} N at the stop, {after} N after it"
-    );
+    assert_no_rise_after_the_stop(at, after);
 }
 
 #[test]
@@ -351,20 +379,9 @@ fn sigkill_of_the_supervisor_brings_every_cmd_vel_to_zero() {
             p.team.log()
         );
     }
-    // nobody told the sim bridge of a stop (the supervisor was its messenger): the force comes from its
-    // window peaks, the second before the kill against the rest of the run (the stop and the hold)
-    let sum = read_json(&p.logs.join("sim_summary.json"));
-    let t = p.peer["signal_stamp_s"].as_f64().unwrap();
-    let end = sum["sim_time"].as_f64().unwrap();
-    let (before, after) = (peak_between(&sum, t - 1.0, t), peak_between(&sum, t, end));
-    eprintln!(
-        "  |f_int| peak {before:.2} N over the second before the kill, {after:.2} N from it to the end ({:.1} s)",
-        end - t
-    );
-    assert!(
-        after <= before + FORCE_NOISE,
-        "|f_int| {before} N before the kill, {after} N after it"
-    );
+    // nobody told the sim bridge of a stop (the supervisor was its messenger)
+    let (at, after) = p.unannounced_stop_forces();
+    assert_no_rise_after_the_stop(at, after);
 }
 
 #[test]
@@ -375,10 +392,7 @@ fn sigstop_of_an_arm_for_half_a_second_stops_the_team_without_raising_the_force(
     // the stalled arm comes back during the hold (0.5 s: after the 0.3 s bound and the 0.1 s ramp) with its
     // DDS threads alive (rustdds patch 0012) and its impedance running: the force after the stop stays
     // within the noise of its value at the stop
-    assert!(
-        after <= at + FORCE_NOISE,
-        "|f_int| {at} N at the stop, {after} N after it"
-    );
+    assert_no_rise_after_the_stop(at, after);
 }
 
 /// The oracle's largest |f_int| (any arm) from the team's time `from` to `to` (s; the sim bridge's 0.1 s
@@ -485,25 +499,8 @@ fn sigkill_of_an_arm_and_the_supervisor_together_brings_every_cmd_vel_to_zero() 
             || p.logged("platform1.base_coordinator", "fail-safe: no team status"),
         "{text}"
     );
-    let sum = read_json(&p.logs.join("sim_summary.json"));
-    let t = p.peer["signal_stamp_s"].as_f64().unwrap();
-    let stop = t + coop_lockstep::liveness::REALTIME_SILENCE_TIMEOUT.as_secs_f64();
-    let end = sum["sim_time"].as_f64().unwrap();
-    // the 0.1 s windows: the one the stop falls in, and every one after it
-    let window =
-        sum["internal_forces"]["window_steps"].as_f64().unwrap() * sum["ts"].as_f64().unwrap();
-    let next = ((stop / window).floor() + 1.0) * window;
-    let before = peak_between(&sum, t - 1.0, t);
-    let at = peak_between(&sum, stop, next - 1e-6);
-    let after = peak_between(&sum, next, end);
-    eprintln!(
-        "  |f_int| peak {before:.2} N over the second before the kill, {at:.2} N at the stop, {after:.2} N from it to the end ({:.1} s)",
-        end - next
-    );
-    assert!(
-        after <= at + FORCE_NOISE,
-        "|f_int| {at} N at the stop, {after} N after it"
-    );
+    let (at, after) = p.unannounced_stop_forces();
+    assert_no_rise_after_the_stop(at, after);
 }
 
 /// The paper's team (two platforms): the peer kills platform1's base coordinator; the supervisor stops
