@@ -39,6 +39,7 @@
 pub mod errors;
 mod inputs;
 mod lockstep;
+pub mod oracle;
 pub mod outputs;
 pub mod parameters;
 #[rustfmt::skip]
@@ -73,7 +74,7 @@ use coop_lockstep::{diagnostics, DropTable, StepClock};
 pub use errors::NodeError;
 use outputs::Outputs;
 pub use parameters::declare;
-use safety::{FaultRecord, ForceMonitor};
+use safety::FaultRecord;
 use setup::WorldOverrides;
 use stepping::Stepping;
 pub use stepping::{Spin, Turn};
@@ -123,10 +124,9 @@ pub struct SimBridge {
     /// Joint names of each arm (world order) and the permutation from a message's order, if it differs.
     joint_names: Vec<Vec<String>>,
     /// The safe stop: how long a held stop waits for a resume, the hardware's cmd_vel timeout (realtime),
-    /// the true internal-force monitor (the oracle), what happened.
+    /// what happened (the true internal forces, the oracle: `outputs.summary.internal`).
     fault_hold_time: Duration,
     cmd_vel_timeout: Duration,
-    monitor: ForceMonitor,
     fault: FaultRecord,
     arm_fault: Vec<bool>,
     drops: DropTable,
@@ -259,7 +259,7 @@ impl SimBridge {
                 &platforms,
             )?)
         };
-        let monitor = ForceMonitor::new(&world);
+        outputs.summary.internal = oracle::TrueInternalForces::new(&world);
         let sub_twist = node
             .subscription::<TwistStamped>(coop_graph::topics::OBJECT_DESIRED_TWIST, rel.clone())?;
         let waits = coop_runtime::WaitSet::new();
@@ -275,7 +275,6 @@ impl SimBridge {
         Ok(SimBridge {
             fault_hold_time: Duration::from_secs_f64(p.fault_hold_time),
             cmd_vel_timeout: Duration::from_secs_f64(p.cmd_vel_timeout),
-            monitor,
             fault: FaultRecord::default(),
             arm_fault: vec![false; arms.len()],
             drops: DropTable::with_capacity(
@@ -421,7 +420,9 @@ impl SimBridge {
         self.fault.platform_speed_at_end = (0..self.world.num_platforms())
             .map(|j| self.world.platform_velocity(j).xy().norm())
             .fold(0.0, f64::max);
-        self.outputs.summary.fault = self.fault.to_json(Some(&self.monitor), &self.arms);
+        self.outputs.summary.fault = self
+            .fault
+            .to_json(Some(&self.outputs.summary.internal), &self.arms);
         self.publish_diagnostics();
         self.outputs.summary.finish(&self.world);
         if let Some(t) = self.tracer.as_mut() {
@@ -464,7 +465,13 @@ impl SimBridge {
                 format!("{a} internal force peak N"),
                 format!(
                     "{:.3}",
-                    self.monitor.peak_force.get(i).copied().unwrap_or(0.0)
+                    self.outputs
+                        .summary
+                        .internal
+                        .peak_force
+                        .get(i)
+                        .copied()
+                        .unwrap_or(0.0)
                 ),
             ));
         }

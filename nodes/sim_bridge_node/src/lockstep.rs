@@ -268,7 +268,6 @@ impl SimBridge {
                 if wall > 0.0 { sim / wall } else { 0.0 }
             );
         }
-        self.monitor.measure(&self.world, k);
         self.publish_step(k)?;
         st.last_send = Instant::now();
         st.step_sent = st.last_send;

@@ -185,7 +185,6 @@ impl SimBridge {
         let k = k + 1;
         st.k = k;
         self.outputs.summary.wall_time = st.t0.elapsed().as_secs_f64();
-        self.monitor.measure(&self.world, k);
         if self.duration_reached(k, st.ks) && st.stopped.is_none() {
             return self.end(DURATION_REACHED.to_string());
         }

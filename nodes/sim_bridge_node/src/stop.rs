@@ -67,7 +67,7 @@ impl SimBridge {
                 *stopped = None;
                 self.fault.resumes += 1;
                 self.arm_fault.iter_mut().for_each(|f| *f = false);
-                self.monitor.reset_latest();
+                self.outputs.summary.internal.reset_latest();
                 log_info!(
                     self.node.logger(),
                     "RUNNING: {} (the hardware at step {k})",
@@ -106,7 +106,7 @@ impl SimBridge {
             .filter(|(_, f)| **f)
             .map(|(a, _)| a.clone())
             .collect();
-        self.monitor.mark_stop();
+        self.outputs.summary.internal.mark_stop();
         log_error!(
             self.node.logger(),
             "STOPPED at step {k} (t = {:.3} s): {reason}; the world steps on with every arm's live reference until the team is at rest, then holds",

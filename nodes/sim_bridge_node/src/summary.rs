@@ -8,9 +8,9 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use coop_world::{JointReference, World};
-use nalgebra::{Vector3, Vector6};
 
 use crate::errors::NodeError;
+use crate::oracle::TrueInternalForces;
 
 /// FNV-1a 64 over the bits of `xs`, continuing from `h`.
 pub fn fnv1a(mut h: u64, xs: &[f64]) -> u64 {
@@ -199,92 +199,6 @@ impl LatencyRecorder {
     }
 }
 
-/// Steps per window of [`InternalForces::window_peak_force`]: 0.1 s at the paper's 1 kHz.
-pub const FORCE_WINDOW_STEPS: u64 = 100;
-
-/// Windows of [`InternalForces::window_peak_force`] kept: 10 min at 1 kHz (48 KB, reserved at the
-/// first step); the steps after them are in the peaks but in no window.
-pub const FORCE_WINDOWS: usize = 6000;
-
-/// Peak and last |f_int| (force part of (24)) per arm from the TRUE coupling wrenches at the TRUE grasps,
-/// every step, any team size (the bench's check that a team settles rather than fights itself).
-/// Buffers are sized at the first step; no allocation after that.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct InternalForces {
-    rho: Vec<Vector3<f64>>,
-    f: Vec<Vector6<f64>>,
-    out: Vec<Vector6<f64>>,
-    /// Largest |f_int,i| of each arm over the run (NaN once any was NaN).
-    pub peak_force: Vec<f64>,
-    /// |f_int,i| of each arm at the last step tracked.
-    pub last_force: Vec<f64>,
-    /// Largest |f_int,i| of any arm over steps `w FORCE_WINDOW_STEPS ..< (w + 1) FORCE_WINDOW_STEPS`,
-    /// window `w` (0 for a window before the first step tracked): the force before and after an event
-    /// that stops nothing (a stalled process the team rides through), from the oracle.
-    pub window_peak_force: Vec<f64>,
-    /// Steps tracked.
-    pub steps: u64,
-}
-
-impl InternalForces {
-    /// Evaluates the world's current state, that of step `k`.
-    pub fn track(&mut self, world: &World, k: u64) {
-        let n = world.num_arms();
-        if self.rho.len() != n {
-            self.rho = (0..n).map(|i| world.true_grasp(i).rho).collect();
-            self.f = vec![Vector6::zeros(); n];
-            self.out = vec![Vector6::zeros(); n];
-            self.peak_force = vec![0.0; n];
-            self.last_force = vec![0.0; n];
-            self.window_peak_force = Vec::with_capacity(FORCE_WINDOWS);
-        }
-        for i in 0..n {
-            self.f[i] = world.coupling_wrench_object(i);
-        }
-        // sizes match by construction (buffers sized above); a zero-arm world has nothing to track
-        let _ = coop_control::team::internal_wrench(&self.rho, &self.f, &mut self.out);
-        for i in 0..n {
-            let a = self.out[i].fixed_rows::<3>(0).norm();
-            self.last_force[i] = a;
-            if a > self.peak_force[i] || a.is_nan() {
-                self.peak_force[i] = a;
-            }
-        }
-        self.note_window(k);
-        self.steps += 1;
-    }
-
-    /// Folds the last forces (those of step `k`) into `k`'s window.
-    fn note_window(&mut self, k: u64) {
-        let w = (k / FORCE_WINDOW_STEPS) as usize;
-        if w < FORCE_WINDOWS {
-            if self.window_peak_force.len() <= w {
-                // within the capacity reserved above: no allocation
-                self.window_peak_force.resize(w + 1, 0.0);
-            }
-            let peak = &mut self.window_peak_force[w];
-            for &a in &self.last_force {
-                if a > *peak || a.is_nan() {
-                    *peak = a;
-                }
-            }
-        }
-    }
-
-    pub fn to_json(&self) -> serde_json::Value {
-        let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
-        serde_json::json!({
-            "steps": self.steps,
-            "peak_force_n": self.peak_force,
-            "last_force_n": self.last_force,
-            "max_peak_force_n": max(&self.peak_force),
-            "max_last_force_n": max(&self.last_force),
-            "window_steps": FORCE_WINDOW_STEPS,
-            "window_peak_force_n": self.window_peak_force,
-        })
-    }
-}
-
 /// Loop timing of a realtime run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RealtimeStats {
@@ -339,7 +253,7 @@ pub struct Summary {
     /// Sensor-to-reference latency per arm (both modes).
     pub latency: LatencyRecorder,
     /// Internal forces of the true grasp wrenches, every published step.
-    pub internal: InternalForces,
+    pub internal: TrueInternalForces,
 }
 
 impl Summary {
@@ -604,33 +518,5 @@ mod tests {
         r.published_at(LATENCY_RING as u64 + 1, 10_000);
         r.arrived_at(0, 1, 10_500);
         assert_eq!(r.per_arm[0].count, 1);
-    }
-
-    #[test]
-    fn window_peaks_hold_the_largest_force_of_any_arm_per_window() {
-        let mut f = InternalForces {
-            window_peak_force: Vec::with_capacity(FORCE_WINDOWS),
-            ..Default::default()
-        };
-        let w = FORCE_WINDOW_STEPS;
-        for (k, forces) in [
-            (0, [1.0, 2.0]),
-            (w - 1, [3.0, 0.5]),
-            (w, [0.2, 0.1]),
-            (3 * w + 5, [0.0, 7.0]),
-        ] {
-            f.last_force = forces.to_vec();
-            f.note_window(k);
-        }
-        // a window no step fell in (the second and third here) is 0
-        assert_eq!(f.window_peak_force, vec![3.0, 0.2, 0.0, 7.0]);
-        // a step past the kept windows is in no window and allocates nothing
-        let cap = f.window_peak_force.capacity();
-        f.note_window(FORCE_WINDOWS as u64 * w);
-        assert_eq!(f.window_peak_force.len(), 4);
-        assert_eq!(f.window_peak_force.capacity(), cap);
-        f.last_force = vec![f64::NAN, 1.0];
-        f.note_window(0);
-        assert!(f.window_peak_force[0].is_nan());
     }
 }
