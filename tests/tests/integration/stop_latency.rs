@@ -357,6 +357,14 @@ fn sigkill_of_the_sim_bridge_brings_every_cmd_vel_to_zero() {
             || p.logged("platform1.base_coordinator", "fail-safe: no ee_pose"),
         "{text}"
     );
+    // every arm holds its last reference: no joint state comes (the hardware is gone, and with it the
+    // oracle: no force is measured after this stop)
+    for arm in ["arm1", "arm2"] {
+        assert!(
+            p.logged(&format!("{arm}.arm"), "no joint_states/wrench for"),
+            "{arm}\n{text}"
+        );
+    }
 }
 
 #[test]
