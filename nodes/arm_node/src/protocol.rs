@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use coop_graph::topics;
 use coop_lockstep::{DropTable, Mode, StepClass, StepClock, StepRing};
 use coop_msgs::builtin_interfaces::Time;
-use coop_runtime::{LogLevel, NodeHandle};
+use coop_runtime::{log_throttle, LogLevel, NodeHandle};
 use nalgebra::Vector6;
 
 use crate::inputs::JointStateProblem;
@@ -112,9 +112,6 @@ pub struct Steps {
     /// (bad inputs, non-finite outputs) at the last drop report.
     reported: (u64, u64),
     drop_log: AtomicI64,
-    /// Throttle of the silence warning, this arm's own (`log_throttle!` keeps one per call site, which
-    /// the arms of one container share: one arm's warning hid its partner's).
-    silence_log: AtomicI64,
     /// Realtime: inputs older than this (step time; joint states: wall time) hold the last reference [s].
     /// Live-tunable (`crate::tuning`).
     pub stale_timeout: f64,
@@ -142,7 +139,6 @@ impl Steps {
             drops: drop_table(platform),
             reported: (0, 0),
             drop_log: AtomicI64::new(coop_runtime::logging::THROTTLE_INIT),
-            silence_log: AtomicI64::new(coop_runtime::logging::THROTTLE_INIT),
             stale_timeout,
             last_js_wall: None,
             last_js_step: None,
@@ -364,13 +360,11 @@ impl Steps {
             let age = t.elapsed().as_secs_f64();
             if age > self.stale_timeout {
                 let why = format!("no joint_states/wrench for {age:.3} s (stale_timeout {} s): the last reference (step {}) is held", self.stale_timeout, self.last.unwrap_or(-1));
-                node.logger().log_throttle(
+                log_throttle!(
+                    node.logger(),
                     LogLevel::Warn,
                     Duration::from_secs(1),
-                    &self.silence_log,
-                    file!(),
-                    line!(),
-                    || why.clone(),
+                    "{why}"
                 );
                 self.holding = Some(why);
             }

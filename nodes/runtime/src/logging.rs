@@ -4,7 +4,7 @@
 //! `log_throttle!(node.logger(), LogLevel::Warn, Duration::from_secs(1), "late")`.
 
 use std::io::Write;
-use std::sync::atomic::{AtomicI64, AtomicU64, AtomicU8, Ordering};
+use std::sync::atomic::{AtomicI64, AtomicU64, AtomicU8, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -20,6 +20,8 @@ struct Inner {
     stderr: bool,
     clock: Clock,
     emitted: AtomicU64,
+    /// The state of each `log_throttle!` call site for this logger, by [`ThrottleSite`] index.
+    throttle: Box<[AtomicI64]>,
 }
 
 /// A node's logger (cheap to clone, usable from any thread).
@@ -55,6 +57,9 @@ impl Logger {
                 stderr,
                 clock,
                 emitted: AtomicU64::new(0),
+                throttle: (0..THROTTLE_SITES)
+                    .map(|_| AtomicI64::new(THROTTLE_INIT))
+                    .collect(),
             }),
         }
     }
@@ -114,7 +119,7 @@ impl Logger {
     }
 
     /// Logs at most once per `period` for the call site whose state is `last` (the
-    /// `log_throttle!` macro keeps one per call site). Uses the node's clock, as rclcpp.
+    /// `log_throttle!` macro keeps one per call site and logger). Uses the node's clock, as rclcpp.
     pub fn log_throttle(
         &self,
         level: LogLevel,
@@ -177,6 +182,49 @@ impl Logger {
 /// State of one `log_throttle!` call site.
 pub const THROTTLE_INIT: i64 = i64::MIN;
 
+/// Call sites of `log_throttle!` / `log_throttle_wall!` with a state of their own in every logger
+/// (the workspace has about a dozen); later ones share one state per call site among the loggers.
+pub const THROTTLE_SITES: usize = 64;
+
+/// Call-site indices handed out so far.
+static SITES: AtomicUsize = AtomicUsize::new(0);
+
+/// One `log_throttle!` call site (a `static` of the macro). Its state is kept per logger, so that the
+/// nodes of one container do not throttle each other: with one state per call site, as rclcpp's THROTTLE
+/// macros keep, one arm's warning hid its partner's for the period.
+pub struct ThrottleSite {
+    index: AtomicUsize,
+    shared: AtomicI64,
+}
+
+impl ThrottleSite {
+    #[allow(clippy::new_without_default)]
+    pub const fn new() -> ThrottleSite {
+        ThrottleSite {
+            index: AtomicUsize::new(usize::MAX),
+            shared: AtomicI64::new(THROTTLE_INIT),
+        }
+    }
+
+    /// This call site's state in `logger` (the shared state once [`THROTTLE_SITES`] are handed out).
+    pub fn state<'a>(&'a self, logger: &'a Logger) -> &'a AtomicI64 {
+        let mut i = self.index.load(Ordering::Relaxed);
+        if i == usize::MAX {
+            let mine = SITES.fetch_add(1, Ordering::Relaxed);
+            i = match self.index.compare_exchange(
+                usize::MAX,
+                mine,
+                Ordering::AcqRel,
+                Ordering::Acquire,
+            ) {
+                Ok(_) => mine,
+                Err(theirs) => theirs, // another thread named the site first
+            };
+        }
+        logger.inner.throttle.get(i).unwrap_or(&self.shared)
+    }
+}
+
 #[macro_export]
 macro_rules! log_at {
     ($logger:expr, $lvl:expr, $($arg:tt)+) => {{
@@ -198,14 +246,13 @@ macro_rules! log_error { ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logge
 macro_rules! log_fatal { ($logger:expr, $($arg:tt)+) => { $crate::log_at!($logger, $crate::LogLevel::Fatal, $($arg)+) }; }
 
 /// `log_throttle!(logger, level, period, "fmt", args...)`: at most once per period per
-/// call site.
+/// call site and logger ([`logging::ThrottleSite`](crate::logging::ThrottleSite)).
 #[macro_export]
 macro_rules! log_throttle {
     ($logger:expr, $lvl:expr, $period:expr, $($arg:tt)+) => {{
-        static LAST: ::std::sync::atomic::AtomicI64 =
-            ::std::sync::atomic::AtomicI64::new($crate::logging::THROTTLE_INIT);
+        static SITE: $crate::logging::ThrottleSite = $crate::logging::ThrottleSite::new();
         let l: &$crate::Logger = &$logger;
-        l.log_throttle($lvl, $period, &LAST, file!(), line!(), || format!($($arg)+));
+        l.log_throttle($lvl, $period, SITE.state(l), file!(), line!(), || format!($($arg)+));
     }};
 }
 
@@ -213,10 +260,9 @@ macro_rules! log_throttle {
 #[macro_export]
 macro_rules! log_throttle_wall {
     ($logger:expr, $lvl:expr, $period:expr, $($arg:tt)+) => {{
-        static LAST: ::std::sync::atomic::AtomicI64 =
-            ::std::sync::atomic::AtomicI64::new($crate::logging::THROTTLE_INIT);
+        static SITE: $crate::logging::ThrottleSite = $crate::logging::ThrottleSite::new();
         let l: &$crate::Logger = &$logger;
-        l.log_throttle_wall($lvl, $period, &LAST, file!(), line!(), || format!($($arg)+));
+        l.log_throttle_wall($lvl, $period, SITE.state(l), file!(), line!(), || format!($($arg)+));
     }};
 }
 
@@ -277,5 +323,23 @@ mod tests {
         // Another call site has its own state.
         crate::log_throttle!(l, LogLevel::Info, Duration::from_millis(100), "other");
         assert_eq!(l.emitted(), 3);
+    }
+
+    #[test]
+    fn two_loggers_at_one_call_site_do_not_throttle_each_other() {
+        // two nodes of one container (two arms) warning from the same line
+        let ((a, _, _), (b, _, _)) = (logger(), logger());
+        let site = |l: &Logger| {
+            crate::log_throttle_wall!(l, LogLevel::Warn, Duration::from_secs(60), "silent");
+        };
+        site(&a);
+        site(&b);
+        site(&a);
+        site(&b);
+        assert_eq!(
+            (a.emitted(), b.emitted()),
+            (1, 1),
+            "each logger once per period"
+        );
     }
 }

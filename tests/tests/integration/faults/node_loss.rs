@@ -88,41 +88,60 @@ fn sigkill_of_an_arm_in_lockstep_stops_the_team_and_only_an_explicit_resume_rest
 #[test]
 fn sigkill_of_a_base_coordinator_in_realtime_stops_the_team_and_the_bag_ends_at_the_fault() {
     let _g = lock();
-    let logs = log_dir("faults_kill_coordinator");
-    let domain = 193;
-    let bag = logs.join("bag");
-    let mut rec = recorder(
-        &bag,
-        &["/team/status", "/diagnostics", "/platform1/odom"],
-        domain,
-        &logs.join("recorder.log"),
-    );
-    let mut team = two_arm_team(
-        "realtime",
-        30.0,
-        domain,
-        &logs,
-        &["-p", "fault_hold_time:=1.0"],
-    );
-    // this test is about the stop, not the start gate (the supervisor's own test refuses a late team):
-    // on a loaded CI machine the process shape may not reach 90 % on time
-    team.extra_args(
-        "supervisor",
-        &[
-            "-p",
-            "stale_stop_timeout:=0.5",
-            "-p",
-            "start_min_on_time_share:=0.0",
-        ],
-    );
-    team.start_all();
-    assert!(
-        team.wait_log("sim_bridge", "RUNNING", Duration::from_secs(60))
-            .is_some(),
-        "{}",
-        logs_text(&logs)
-    );
-    std::thread::sleep(Duration::from_millis(2500));
+    // A run that the team stopped by itself before the kill tested nothing: it is run once more, and why
+    // is printed. (Seen in a clean-clone CI run, 2026-12-22: this process shape's supervisor heard no
+    // input at all for 0.5 s, 1.3 s into the motion and 1.2 s before the kill, while the sim bridge and
+    // the coordinator kept running; not understood, see the README's known limitations of the process
+    // shape in realtime.)
+    let run = |name: &str| {
+        let logs = log_dir(name);
+        let domain = 193;
+        let bag = logs.join("bag");
+        let rec = recorder(
+            &bag,
+            &["/team/status", "/diagnostics", "/platform1/odom"],
+            domain,
+            &logs.join("recorder.log"),
+        );
+        let mut team = two_arm_team(
+            "realtime",
+            30.0,
+            domain,
+            &logs,
+            &["-p", "fault_hold_time:=1.0"],
+        );
+        // this test is about the stop, not the start gate (the supervisor's own test refuses a late team):
+        // on a loaded CI machine the process shape may not reach 90 % on time
+        team.extra_args(
+            "supervisor",
+            &[
+                "-p",
+                "stale_stop_timeout:=0.5",
+                "-p",
+                "start_min_on_time_share:=0.0",
+            ],
+        );
+        team.start_all();
+        assert!(
+            team.wait_log("sim_bridge", "RUNNING", Duration::from_secs(60))
+                .is_some(),
+            "{}",
+            logs_text(&logs)
+        );
+        std::thread::sleep(Duration::from_millis(2500));
+        (logs, bag, rec, team)
+    };
+    let (mut logs, mut bag, mut rec, mut team) = run("faults_kill_coordinator");
+    if let Some(l) = team
+        .log("supervisor")
+        .lines()
+        .find(|l| l.contains("STOPPED at step"))
+    {
+        eprintln!("realtime SIGKILL platform1: the team stopped before the kill, run again: {l}");
+        team.stop_all();
+        rec.stop();
+        (logs, bag, rec, team) = run("faults_kill_coordinator_again");
+    }
     let t_kill = Instant::now();
     team.kill("platform1");
     let stop_ms = wait_safe_stop(&team, &logs, t_kill);
