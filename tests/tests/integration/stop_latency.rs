@@ -158,13 +158,11 @@ fn forces_at_and_after_stop(sum: &serde_json::Value) -> (f64, f64) {
     (at, after)
 }
 
-/// One provoked fault: the team, its log directory, the peer's JSON and the time to zero cmd_vel (s, the
-/// slowest platform; 0 before [`provoked`] times it).
+/// One provoked fault: the team, its log directory and the peer's JSON.
 struct Provoked {
     team: ComposedTeam,
     logs: PathBuf,
     peer: serde_json::Value,
-    zero_s: f64,
 }
 
 /// Runs the team on `domain` and lets the peer send `fault` once it moves. A run in which the peer sent no
@@ -201,17 +199,12 @@ fn sent(name: &str, layout: Layout, domain: u16, fault: Fault) -> Provoked {
         "{peer:#}\n{}",
         logs_text(&logs)
     );
-    Provoked {
-        team,
-        logs,
-        peer,
-        zero_s: 0.0,
-    }
+    Provoked { team, logs, peer }
 }
 
 /// The bound on the stop after a node is lost, realtime: every published cmd_vel zero within 0.5 s
 /// (ros2_control's mobile-base controllers' command timeout). On this 2-core VM, measured from the signal
-/// by a peer at the team's priority: 345-412 ms, 355-403 ms with two CPU hogs beside the team: the
+/// by a peer at the team's priority: 341-412 ms, 355-403 ms with two CPU hogs beside the team: the
 /// silence bound (0.3 s), then the controlled ramp (0.094 s from the figure eight's 0.075 m/s at
 /// coop_control's 0.8 m/s^2), then the transport.
 const STOP_WITHIN_S: f64 = 0.5;
@@ -234,6 +227,8 @@ fn provoked(
         stop_for: 0.5,
     };
     let mut p = sent(name, layout, domain, fault);
+    // the slowest platform's time to zero cmd_vel, s
+    let mut zero_s: f64 = 0.0;
     for pl in layout.platforms {
         let z = zero_after(&p.peer, pl, &p.logs);
         eprintln!(
@@ -241,15 +236,14 @@ fn provoked(
             z * 1e3,
             p.peer["platforms"][pl]["before"]["v"]
         );
-        p.zero_s = p.zero_s.max(z);
+        zero_s = zero_s.max(z);
     }
     if sim_ends {
         let _ = p.team.proc.wait_exit(Duration::from_secs(30));
     }
     assert!(
-        p.zero_s < STOP_WITHIN_S,
-        "cmd_vel zero {} s after the signal\n{}",
-        p.zero_s,
+        zero_s < STOP_WITHIN_S,
+        "cmd_vel zero {zero_s} s after the signal\n{}",
         logs_text(&p.logs)
     );
     p
