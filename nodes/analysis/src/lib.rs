@@ -9,7 +9,7 @@
 //! | [`params`] | grasp estimates and truths, sensor offsets, from ROS 2 parameter files | IV-A |
 //! | [`stats`] | mean, std, peaks, moving average | IV-B |
 //! | [`analysis`] | the whole run: forces, tracking, end-effector drift, platforms | (9), (24), IV-B |
-//! | [`schema`] | the JSON written (`coop_analysis/run/v4`, `coop_analysis/report/v1`) | - |
+//! | [`schema`] | the JSON written (`coop_analysis/run/v5`, `coop_analysis/report/v1`) | - |
 //! | [`plots`] | Fig. 6, Fig. 7/8 and more as PNG + SVG | Fig. 6-8 |
 //! | [`report`] | markdown per run, the comparison with the paper, the profiles (ideal, hardware) | IV-B |
 //! | [`force_series`] | `<run>_internal_force.csv`: |f_int| per arm over time, for the report's figure | Fig. 7/8 |

@@ -14,10 +14,14 @@ use crate::completeness::Completeness;
 use crate::recording::TopicSummary;
 use crate::stats::Peak;
 
-pub const RUN_SCHEMA: &str = "coop_analysis/run/v4";
+pub const RUN_SCHEMA: &str = "coop_analysis/run/v5";
 /// Run schemas [`crate::report::read_runs`] reads (the older ones with the newer fields' defaults).
-pub const RUN_SCHEMAS_READ: [&str; 3] =
-    ["coop_analysis/run/v2", "coop_analysis/run/v3", RUN_SCHEMA];
+pub const RUN_SCHEMAS_READ: [&str; 4] = [
+    "coop_analysis/run/v2",
+    "coop_analysis/run/v3",
+    "coop_analysis/run/v4",
+    RUN_SCHEMA,
+];
 
 /// The simulated world's profile: the ideal world (`params/world_paper.yaml`) or the hardware one
 /// (`params/world_paper_hardware.yaml`: steered wheels, the JR3 sensor chain).
@@ -261,6 +265,29 @@ pub struct TrajectoryReport {
     /// Sign changes of the desired object velocity in x and y (s).
     pub x_reversals: Vec<f64>,
     pub y_reversals: Vec<f64>,
+    /// The paper's time axis: pairs `[t, t_task]` (s from t_s, every 0.1 s), `t_task = s(t) / v_max` with
+    /// `s(t)` the desired path's length up to `t` and `v_max` its peak speed: when the desired object would
+    /// have reached the same point at its peak speed throughout, as in the paper's unramped task (2 T =
+    /// 40 s). A 1 s ramp from rest puts every later event 0.5 s after its paper time. Empty (runs of
+    /// schema v4 and older, or no motion): the identity.
+    #[serde(default)]
+    pub task_time: Vec<[f64; 2]>,
+}
+
+impl TrajectoryReport {
+    /// `t` (s from t_s) on the paper's time axis ([`TrajectoryReport::task_time`]), linear between the
+    /// samples and held past either end; the identity without samples.
+    pub fn to_task_time(&self, t: f64) -> f64 {
+        let m = &self.task_time;
+        match m.iter().position(|p| p[0] >= t) {
+            None => m.last().map_or(t, |p| p[1]),
+            Some(0) => m[0][1],
+            Some(i) => {
+                let ([t0, u0], [t1, u1]) = (m[i - 1], m[i]);
+                u0 + (u1 - u0) * (t - t0) / (t1 - t0)
+            }
+        }
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -336,7 +363,8 @@ pub struct PeakNear {
     pub arm_id: u32,
     /// The paper's peak time (s).
     pub paper_t: f64,
-    /// Our nearest detected peak of this arm (s from t_s) and its value (N); null: none.
+    /// Our nearest detected peak of this arm (s on the paper's axis, [`TrajectoryReport::task_time`]) and its
+    /// value (N); null: none.
     pub nearest_t: Option<f64>,
     pub nearest_value: Option<f64>,
     /// |nearest_t - paper_t| <= tolerance_s.

@@ -116,18 +116,21 @@ pub fn seeds_summary(runs: &[(PathBuf, RunReport)]) -> Result<SeedsSummary, Stri
     let mut peaks = Vec::new();
     if let Some(i) = median_idx {
         let (a1, a4) = arms_1_and_4(full[i]);
+        // on the paper's time axis (TrajectoryReport::task_time)
+        let task = |t: f64| full[i].trajectory.to_task_time(t);
         for a in [a1, a4].into_iter().flatten() {
             for tp in paper::PEAK_TIMES {
                 let best = a
                     .peaks
                     .iter()
-                    .min_by(|x, y| (x.t - tp).abs().total_cmp(&(y.t - tp).abs()));
+                    .map(|p| (task(p.t), p.value))
+                    .min_by(|x, y| (x.0 - tp).abs().total_cmp(&(y.0 - tp).abs()));
                 peaks.push(PeakNear {
                     arm_id: a.arm_id,
                     paper_t: tp,
-                    nearest_t: best.map(|p| p.t),
-                    nearest_value: best.map(|p| p.value),
-                    within: best.is_some_and(|p| (p.t - tp).abs() <= PEAK_TOLERANCE_S),
+                    nearest_t: best.map(|p| p.0),
+                    nearest_value: best.map(|p| p.1),
+                    within: best.is_some_and(|p| (p.0 - tp).abs() <= PEAK_TOLERANCE_S),
                     tolerance_s: PEAK_TOLERANCE_S,
                 });
             }
@@ -227,9 +230,9 @@ pub fn seeds_markdown(s: &Result<SeedsSummary, String>) -> String {
         let _ = writeln!(
             md,
             "Force peaks in the median run `{m}` (the median of sigma(f1) + sigma(f4)), {} of {} \
-             within {} s of the paper's 15 s and 36 s: {}. Peak times are seconds from our \
-             trajectory start t_s, compared with the paper's times as they stand, as in the claims \
-             table above.\n",
+             within {} s of the paper's 15 s and 36 s: {}. Peak times are on the paper's time axis \
+             (the desired path's length so far over its peak speed: our ramp from rest taken out), as \
+             in the claims table above.\n",
             n_within,
             s.peaks.len(),
             PEAK_TOLERANCE_S,

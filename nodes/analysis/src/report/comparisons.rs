@@ -66,15 +66,17 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
             });
         }
         // peaks near the reversal points
+        // every time on the paper's axis (the ramp's shift taken out: TrajectoryReport::task_time)
+        let task = |t: f64| r.trajectory.to_task_time(t);
         let mut ours_peaks: Vec<(u32, f64, f64)> = Vec::new();
         for a in [a1, a4].into_iter().flatten() {
             for p in &a.peaks {
-                ours_peaks.push((a.arm_id, p.t, p.value));
+                ours_peaks.push((a.arm_id, task(p.t), p.value));
             }
         }
-        let mut reversals: Vec<f64> = r.trajectory.x_reversals.clone();
+        let mut reversals: Vec<f64> = r.trajectory.x_reversals.iter().map(|t| task(*t)).collect();
         for p in &r.platforms {
-            reversals.extend(p.x_reversals.iter().copied());
+            reversals.extend(p.x_reversals.iter().map(|t| task(*t)));
         }
         let mut parts = Vec::new();
         let mut all_near = !ours_peaks.is_empty();
@@ -90,7 +92,7 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
                     let near = (t - tp).abs() <= 2.0;
                     all_near &= near;
                     parts.push(format!(
-                        "the paper's {tp} s peak is {} s from our nearest (arm {arm}, t = {} s, {} N{})",
+                        "the paper's {tp} s peak is {} s from our nearest (arm {arm}, t = {} s on the paper's axis, {} N{})",
                         f((t - tp).abs(), 2),
                         f(*t, 2),
                         f(*v, 2),
@@ -119,7 +121,7 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
             } else {
                 ours_peaks
                     .iter()
-                    .map(|(a, t, _)| format!("arm {a}: {} s", f(*t, 2)))
+                    .map(|(a, t, _)| format!("arm {a}: {} s (paper's axis)", f(*t, 2)))
                     .collect::<Vec<_>>()
                     .join(", ")
             },

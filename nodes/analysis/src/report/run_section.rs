@@ -138,6 +138,22 @@ pub fn run_markdown(r: &RunReport) -> String {
             .join(", "),
         f(r.trajectory.motion_end, 2)
     );
+    if let Some([t, u]) = r
+        .trajectory
+        .task_time
+        .iter()
+        .find(|p| p[0] >= 0.5 * r.trajectory.motion_end)
+    {
+        let _ = writeln!(
+            s,
+            "Times in this section are seconds from t_s. The paper's time axis has no ramp from rest: \
+             on it, a time is the desired path's length so far over its peak speed, so our {} s is the \
+             paper's {} s ({} s earlier; the claims table compares peak times on the paper's axis).\n",
+            f(*t, 2),
+            f(*u, 2),
+            f(t - u, 2)
+        );
+    }
     if !r.platforms.is_empty() {
         let _ = writeln!(
             s,

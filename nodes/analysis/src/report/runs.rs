@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::errors::AnalysisError;
 use crate::schema::*;
 
-/// Reads every run JSON (schema run/v3, or the older run/v2) in a folder, or a JSON file given
+/// Reads every run JSON (schema run/v5, or the older run/v2 to v4) in a folder, or a JSON file given
 /// directly.
 pub fn read_runs(path: &Path) -> Result<Vec<(PathBuf, RunReport)>, AnalysisError> {
     let mut files = Vec::new();

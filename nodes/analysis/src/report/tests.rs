@@ -109,6 +109,7 @@ pub(crate) fn run(name: &str, biased: bool, world_file: &str, s1: f64, s4: f64) 
             extent: [-0.25, 0.25, -0.5, 0.5],
             x_reversals: vec![5.0, 15.0, 25.0, 35.0],
             y_reversals: vec![],
+            task_time: vec![],
         },
         platforms: vec![],
         figures: vec![],

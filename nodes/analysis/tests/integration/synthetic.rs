@@ -602,7 +602,7 @@ fn synthetic_run_end_to_end() {
             "JSON key set changed: bump the schema version and re-bless (COOP_ANALYSIS_BLESS=1)"
         );
     }
-    assert_eq!(json["schema"], "coop_analysis/run/v4");
+    assert_eq!(json["schema"], "coop_analysis/run/v5");
     // no world file in the plain analysis file: the ideal profile
     assert_eq!(json["profile"], "ideal");
     let csv = coop_analysis::force_series::ForceSeries::read(

@@ -66,7 +66,7 @@ fn world_seed_and_ideal_give_coop_worlds_true_grasps_and_are_recorded() {
     );
     let text = std::fs::read_to_string(dir.join("seed7/seed7.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(json["schema"], "coop_analysis/run/v4");
+    assert_eq!(json["schema"], "coop_analysis/run/v5");
     assert_eq!(json["profile"], "hardware");
     assert_eq!(json["source"]["world_seed"], 7);
     assert_eq!(
