@@ -19,7 +19,7 @@
 # unbiased_hardware_seedS; --seeds 1: none. The report gives sigma(f1), sigma(f4) over the seeds.
 # --sensitivity (default; --no-sensitivity: off; hardware profile and run unbiased only): the hardware
 # profile's unbiased run (seed 1) with one imperfection switched back to ideal, for each of wheels, jr3,
-# seating (-p "world.ideal:=[<part>]"), run unbiased_hardware_ideal_<part>; the report's Sensitivity table.
+# seating, jaw (-p "world.ideal:=[<part>]"), run unbiased_hardware_ideal_<part>; the report's Sensitivity table.
 # Each run's analysis is told its seed and ideal parts (coop-analyze --world-seed, --world-ideal).
 # --shape (default team: the whole team and the sim in one container, the recorder a component of it,
 # in memory): robot = one container per robot, process = one process per node (the recorder then a
@@ -109,7 +109,7 @@ if [ $hw = 1 ]; then
     add_run "unbiased_hardware_seed$s" params/paper_unbiased.yaml "$hardware_world" "$s" ""
   done
   if [ $sensitivity = 1 ]; then
-    for part in wheels jr3 seating; do
+    for part in wheels jr3 seating jaw; do
       add_run "unbiased_hardware_ideal_$part" params/paper_unbiased.yaml "$hardware_world" "" "$part"
     done
   fi

@@ -39,7 +39,7 @@
     # world.grip_closing_wrench: [] (double_array): Gripper squeeze, 6 per arm, ee frame (empty: world file)
     # world.platform_delay: [] (double_array): Wheel actuation delay per platform, s (empty: world file)
     # world.platform_lag: [] (double_array): Wheel actuation lag per platform, s (empty: world file)
-    # world.ideal: [] (string_array): Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating: coop_world::imperfection), e.g. for a sensitivity table (empty: none)
+    # world.ideal: [] (string_array): Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating, jaw: coop_world::imperfection), e.g. for a sensitivity table (empty: none)
     # uncertainty.encoder_offsets: [] (double_array): Encoder offsets, one per joint of every arm (7 N), rad (empty: world file)
     # uncertainty.arm_length_scale: [] (double_array): Controller-side link-length scale per arm (empty: world file)
     # JSON summary written at exit (empty: none)

@@ -1,6 +1,6 @@
 # The paper's world as IMPERFECT as its hardware (issue 15's hardware profile), read by sim_bridge_node
 # (parameter world_file). Everything not listed here is params/world_paper.yaml's ideal world (object, grasps,
-# gains, encoder offsets, arm 4's 2 N squeeze), written out again because a world file is read whole.
+# gains, encoder offsets), written out again because a world file is read whole.
 # Each imperfection is a physical model in coop_world with its parameters fixed BEFORE the comparison with the
 # paper, never adjusted toward its numbers; the source of each value is beside it (coop_world::wheels and
 # coop_world::jr3 carry the full references).
@@ -24,6 +24,13 @@
 #   jaws' closing axis ee y (the parallel gripper centres itself; assumed, plausible 0.1-0.5 mm), and a seating
 #   rotation of 0.5 deg per axis (assumed: metal fingers on a frame profile; plausible 0.2-2 deg). Seeded by
 #   `seed`: every seed seats the grippers anew.
+# Jaws (coop_world::jaw): the paper's "initial tension when closing the gripper jaw", the cause it names for
+#   f4's offset. Every arm's PG70 closes on a handhold that sits off the open jaws' centre line; closing pulls
+#   the gripper, held against the closed others, by that misalignment along ee y, away from the grasp its
+#   controller measured with the jaws open: 2 mm standard deviation (assumed: an arm jogged to a handhold by
+#   eye; plausible 0.5-5 mm), clamped at 5 mm per side (assumed: the jaws opened a little beyond the
+#   handhold; plausible 1 mm up to the PG70's stroke). Seeded per arm. It replaces the ideal profile's 2 N
+#   squeeze on arm 4 (grip_closing_wrench), a wrench inside gripper and handhold that barely reaches the wrist.
 ts: 0.001
 substeps: 2
 gravity: [0.0, 0.0, -9.81]
@@ -57,6 +64,7 @@ arms:
     sensor_link: left_iiwa_ft_sensor
     grasp: {rho: [0.39, -0.24, 0.0], eta: [0.0, 0.0, 0.0, 1.0]}
     gains: {kp: 2500.0, kd: 100.0}
+    jaw: {misalignment_sigma: 0.002, free_play: 0.005}
     initial_guess: [0.07, -0.48, -0.07, -1.28, -0.05, -0.8, 0.02]
     sensor: {noise_force: 0.0, noise_torque: 0.0, bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
       jr3: {full_scale: [200.0, 200.0, 400.0, 12.0, 12.0, 12.0], counts_per_full_scale: 16384.0, filter: 2, internal_rate: 8000.0, noise_force: 0.15, noise_torque: 0.009, drift_force: 0.005, drift_torque: 0.0003, warmup_drift: [0.05, 0.05, 0.1, 0.003, 0.003, 0.003], warmup_time_constant: 600.0}}
@@ -68,6 +76,7 @@ arms:
     sensor_link: right_iiwa_ft_sensor
     grasp: {rho: [0.39, 0.24, 0.0], eta: [0.0, 0.0, 0.0, 1.0]}
     gains: {kp: 2500.0, kd: 100.0}
+    jaw: {misalignment_sigma: 0.002, free_play: 0.005}
     initial_guess: [-0.27, -0.49, 0.12, -1.28, 0.08, -0.79, 0.11]
     sensor: {noise_force: 0.0, noise_torque: 0.0, bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
       jr3: {full_scale: [200.0, 200.0, 400.0, 12.0, 12.0, 12.0], counts_per_full_scale: 16384.0, filter: 2, internal_rate: 8000.0, noise_force: 0.15, noise_torque: 0.009, drift_force: 0.005, drift_torque: 0.0003, warmup_drift: [0.05, 0.05, 0.1, 0.003, 0.003, 0.003], warmup_time_constant: 600.0}}
@@ -79,6 +88,7 @@ arms:
     sensor_link: right_lwr_ft_sensor
     grasp: {rho: [-0.39, -0.28, 0.0], eta: [1.0, 0.0, 0.0, 0.0]}
     gains: {kp: 2500.0, kd: 100.0}
+    jaw: {misalignment_sigma: 0.002, free_play: 0.005}
     initial_guess: [-1.18, 0.55, 0.23, 1.34, 0.16, 0.8, 0.87]
     sensor: {noise_force: 0.0, noise_torque: 0.0, bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
       jr3: {full_scale: [200.0, 200.0, 400.0, 12.0, 12.0, 12.0], counts_per_full_scale: 16384.0, filter: 2, internal_rate: 8000.0, noise_force: 0.15, noise_torque: 0.009, drift_force: 0.005, drift_torque: 0.0003, warmup_drift: [0.05, 0.05, 0.1, 0.003, 0.003, 0.003], warmup_time_constant: 600.0}}
@@ -89,7 +99,7 @@ arms:
     sensor_link: left_lwr_ft_sensor
     grasp: {rho: [-0.39, 0.28, 0.0], eta: [1.0, 0.0, 0.0, 0.0]}
     gains: {kp: 2500.0, kd: 100.0}
+    jaw: {misalignment_sigma: 0.002, free_play: 0.005}
     initial_guess: [-1.19, 0.61, 0.27, 1.34, 0.22, 0.76, 0.81]
     sensor: {noise_force: 0.0, noise_torque: 0.0, bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
       jr3: {full_scale: [200.0, 200.0, 400.0, 12.0, 12.0, 12.0], counts_per_full_scale: 16384.0, filter: 2, internal_rate: 8000.0, noise_force: 0.15, noise_torque: 0.009, drift_force: 0.005, drift_torque: 0.0003, warmup_drift: [0.05, 0.05, 0.1, 0.003, 0.003, 0.003], warmup_time_constant: 600.0}}
-    grip_closing_wrench: [0.0, 2.0, 0.0, 0.0, 0.0, 0.0]

@@ -115,7 +115,7 @@ sim_bridge:
       type: string_array
       default_value: []
       read_only: true
-      description: "Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating: coop_world::imperfection), e.g. for a sensitivity table (empty: none)"
+      description: "Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating, jaw: coop_world::imperfection), e.g. for a sensitivity table (empty: none)"
   uncertainty:
     encoder_offsets:
       type: double_array

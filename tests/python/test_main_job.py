@@ -3,7 +3,7 @@ side, each on its own ROS domain), recording, analysis and report, checked with 
 (mcap-ros2-support): every message published is in the bag, topic by topic. With --seeds 2 (one seed
 run of the hardware profile) and the sensitivity runs, so that the report's sections "Hardware profile
 over seeds" and "Sensitivity" are made from real runs. COOP_MAIN_JOB_DOMAIN: the first ROS domain
-(default 97; the runs take it and the next 7)."""
+(default 97; the runs take it and the next 8)."""
 import json
 import os
 import pathlib
@@ -80,11 +80,11 @@ def test_paper_experiment_short(tmp_path=None):
     assert "1.08-4.32" in seeds and "0.67-2.68" in seeds, seeds
     sens = md.split("## Sensitivity", 1)[1].split("\n## ", 1)[0]
     assert "Skipped" not in sens, sens
-    for part in ("wheels", "jr3", "seating"):
+    for part in ("wheels", "jr3", "seating", "jaw"):
         assert f"{part} off `unbiased_hardware_ideal_{part}`" in sens, sens
         assert f"Switching {part} off changes" in sens, sens
     assert [r["seed"] for r in report["seeds"]["rows"]] == [1, 2], report["seeds"]
-    assert report["sensitivity"]["parts"] == ["wheels", "jr3", "seating"]
+    assert report["sensitivity"]["parts"] == ["wheels", "jr3", "seating", "jaw"]
     assert len(report["sensitivity"]["rows"]) == 4
     seed2 = json.loads((out / "unbiased_hardware_seed2" / "unbiased_hardware_seed2.json").read_text())
     assert seed2["source"]["world_seed"] == 2 and seed2["source"]["world_ideal"] == []

@@ -38,7 +38,7 @@ OPTIONS (run):
   --world-seed S           the seed the run's sim bridge had (its world.seed; -1: the world
                            file's): the true grasps are seated with it; recorded in the JSON
   --world-ideal A,B        the world file's imperfections the run had switched back to ideal (the
-                           sim bridge's world.ideal: wheels, jr3, seating); recorded in the JSON
+                           sim bridge's world.ideal: wheels, jr3, seating, jaw); recorded in the JSON
   --no-plots               no figures (JSON, markdown and NAME_internal_force.csv only)
   --shape NAME             the deployment shape the run used (process, robot, team), for the report
   --record-summary FILE    the recorder's per-topic counts (its summary_file): the report says, per
@@ -181,7 +181,7 @@ fn run(args: Vec<String>) -> Result<(), (u8, AnalysisError)> {
                 };
             }
             "--world-ideal" => {
-                let v = val("imperfections (wheels, jr3, seating)")?;
+                let v = val("imperfections (wheels, jr3, seating, jaw)")?;
                 world.ideal.clear();
                 for n in v.split(',').map(str::trim).filter(|n| !n.is_empty()) {
                     let part = coop_world::imperfection::Imperfection::parse(n).map_err(|r| {

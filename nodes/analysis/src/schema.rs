@@ -93,7 +93,7 @@ pub struct Source {
     #[serde(default)]
     pub world_seed: Option<u64>,
     /// The world file's imperfections the run had switched back to ideal (`--world-ideal`, the sim
-    /// bridge's `world.ideal`: `wheels`, `jr3`, `seating`); empty: none (and in older JSON).
+    /// bridge's `world.ideal`: `wheels`, `jr3`, `seating`, `jaw`); empty: none (and in older JSON).
     #[serde(default)]
     pub world_ideal: Vec<String>,
 }
@@ -231,6 +231,10 @@ pub struct ArmReport {
     pub grasp: GraspReport,
     /// Smoothed internal force (24), the paper's Fig. 7/8 signal.
     pub internal_force: Vec3Stats,
+    /// The same, the wrenches rotated with the TRUE grasps (known in simulation) while `internal_force` has
+    /// the estimates; null: true grasps unknown, or `internal_force` has them already.
+    #[serde(default)]
+    pub internal_force_true_grasp: Option<Vec3Stats>,
     /// Before smoothing.
     pub internal_force_raw: Vec3Stats,
     pub internal_torque: Vec3Stats,
@@ -404,7 +408,7 @@ pub struct SensitivitySummary {
     /// The full run (every imperfection on).
     pub full_run: String,
     pub seed: Option<u64>,
-    /// The imperfections (`wheels`, `jr3`, `seating`) and the run of each (null: missing).
+    /// The imperfections (`wheels`, `jr3`, `seating`, `jaw`) and the run of each (null: missing).
     pub parts: Vec<String>,
     pub runs: Vec<Option<String>>,
     pub rows: Vec<SensitivityRow>,

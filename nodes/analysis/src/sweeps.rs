@@ -538,19 +538,20 @@ mod tests {
         let s = sensitivity_summary(&runs).unwrap();
         assert_eq!(s.full_run, "unbiased_hardware");
         assert_eq!(s.seed, Some(1));
-        assert_eq!(s.parts, ["wheels", "jr3", "seating"]);
+        assert_eq!(s.parts, ["wheels", "jr3", "seating", "jaw"]);
         assert_eq!(
             s.runs,
             [
                 Some("unbiased_hardware_ideal_wheels".to_string()),
                 None,
-                Some("unbiased_hardware_ideal_seating".to_string())
+                Some("unbiased_hardware_ideal_seating".to_string()),
+                None
             ]
         );
         assert_eq!(s.rows.len(), 4);
         let r1 = &s.rows[0];
         assert_eq!((r1.arm_id, r1.sigma_full), (1, 2.16));
-        assert_eq!(r1.sigma_ideal, [Some(1.16), None, Some(2.0)]);
+        assert_eq!(r1.sigma_ideal, [Some(1.16), None, Some(2.0), None]);
         assert!((r1.difference[0].unwrap() + 1.0).abs() < 1e-12);
         assert_eq!(r1.difference[1], None);
         let r4 = &s.rows[3];
@@ -558,15 +559,15 @@ mod tests {
         let md = sensitivity_markdown(&Ok(s.clone()));
         assert!(md.starts_with("## Sensitivity\n"), "{md}");
         assert!(
-            md.contains("| arm | full `unbiased_hardware` | wheels off `unbiased_hardware_ideal_wheels` | jr3 off (missing) | seating off `unbiased_hardware_ideal_seating` |"),
+            md.contains("| arm | full `unbiased_hardware` | wheels off `unbiased_hardware_ideal_wheels` | jr3 off (missing) | seating off `unbiased_hardware_ideal_seating` | jaw off (missing) |"),
             "{md}"
         );
         assert!(
-            md.contains("| 1 (arm1) | 2.160 | 1.160 (-1.000) | - | 2.000 (-0.160) |"),
+            md.contains("| 1 (arm1) | 2.160 | 1.160 (-1.000) | - | 2.000 (-0.160) | - |"),
             "{md}"
         );
         assert!(
-            md.contains("| 2 (arm2) | 0.300 | 0.300 (+0.000) | - | 0.300 (+0.000) |"),
+            md.contains("| 2 (arm2) | 0.300 | 0.300 (+0.000) | - | 0.300 (+0.000) | - |"),
             "{md}"
         );
         assert!(md.contains("Switching wheels off changes the internal force (sigma) of arm 1 by -1.000 N, arm 2 by +0.000 N, arm 3 by +0.000 N, arm 4 by -0.680 N."), "{md}");

@@ -32,7 +32,7 @@ pub fn declarations() -> Vec<Param> {
         Param::f64_array("world.grip_closing_wrench", &[]).read_only().description("Gripper squeeze, 6 per arm, ee frame (empty: world file)"),
         Param::f64_array("world.platform_delay", &[]).read_only().description("Wheel actuation delay per platform, s (empty: world file)"),
         Param::f64_array("world.platform_lag", &[]).read_only().description("Wheel actuation lag per platform, s (empty: world file)"),
-        Param::string_array("world.ideal", &[]).read_only().description("Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating: coop_world::imperfection), e.g. for a sensitivity table (empty: none)"),
+        Param::string_array("world.ideal", &[]).read_only().description("Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating, jaw: coop_world::imperfection), e.g. for a sensitivity table (empty: none)"),
         Param::f64_array("uncertainty.encoder_offsets", &[]).read_only().description("Encoder offsets, one per joint of every arm (7 N), rad (empty: world file)"),
         Param::f64_array("uncertainty.arm_length_scale", &[]).read_only().description("Controller-side link-length scale per arm (empty: world file)"),
         Param::string("summary_file", "").description("JSON summary written at exit (empty: none)"),
@@ -126,7 +126,7 @@ pub struct World {
     pub platform_delay: Vec<f64>,
     /// `world.platform_lag` (double_array, read-only): Wheel actuation lag per platform, s (empty: world file)
     pub platform_lag: Vec<f64>,
-    /// `world.ideal` (string_array, read-only): Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating: coop_world::imperfection), e.g. for a sensitivity table (empty: none)
+    /// `world.ideal` (string_array, read-only): Imperfections of the world file replaced by their ideal counterparts (wheels, jr3, seating, jaw: coop_world::imperfection), e.g. for a sensitivity table (empty: none)
     pub ideal: Vec<String>,
 }
 

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::errors::WorldError;
 use crate::grasp::GraspSpring;
+use crate::jaw::JawClosing;
 use crate::platform::PlatformDynamics;
 use crate::sensor::SensorConfig;
 use crate::uncertainty::ArmUncertainty;
@@ -171,6 +172,9 @@ pub struct ArmConfig {
     /// origin (force; torque), present from the closed gripper on (the paper's "initial tension").
     #[serde(default)]
     pub grip_closing_wrench: [f64; 6],
+    /// How the gripper's closing jaws move the true grasp ([`crate::jaw`]; none: not at all).
+    #[serde(default)]
+    pub jaw: Option<JawClosing>,
     /// Kinematic uncertainty of the arm's controllers.
     #[serde(default)]
     pub uncertainty: ArmUncertainty,
@@ -178,13 +182,21 @@ pub struct ArmConfig {
 
 impl WorldConfig {
     /// The TRUE grasp of arm `i`: its `grasp`, seated within `grasp_tolerance` when one is given
-    /// ([`crate::seating::GraspTolerance::seat`], a pure function of the seed and the arm).
+    /// ([`crate::seating::GraspTolerance::seat`]), then moved along the closing axis by its jaws when they
+    /// are modelled ([`crate::jaw::JawClosing::misalignment`]); both pure functions of the seed and the arm.
     pub fn true_grasp(&self, i: usize) -> GraspConfig {
         let g = self.arms[i].grasp;
-        match &self.grasp_tolerance {
+        let mut g = match &self.grasp_tolerance {
             Some(t) => t.seat(&g, self.seed, i),
             None => g,
+        };
+        if let Some(jaw) = &self.arms[i].jaw {
+            let eta = crate::grasp::quaternion_wxyz(g.eta);
+            let m = jaw.misalignment(self.seed, i);
+            let rho = nalgebra::Vector3::from(g.rho) + eta * nalgebra::Vector3::new(0.0, m, 0.0);
+            g.rho = rho.into();
         }
+        g
     }
 
     /// Resolves a (possibly relative) URDF path against `urdf_dir`.

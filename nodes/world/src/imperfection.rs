@@ -6,6 +6,7 @@
 //! | `wheels` | [`crate::wheels`]: steered and driven wheels | the platform's delay and lag, set to the wheels' `command_delay` and `drive_lag` (the drive stays, the steering goes) |
 //! | `jr3` | [`crate::jr3`]: the JR3 receiver's chain | white noise of [`SensorConfig::default`], the same `bias` |
 //! | `seating` | [`crate::seating`]: true grasps around the measured ones | the true grasps are the measured ones |
+//! | `jaw` | [`crate::jaw`]: the closing jaws pull the true grasp along their axis | the jaws close on centre |
 
 use crate::config::WorldConfig;
 use crate::sensor::SensorConfig;
@@ -16,22 +17,25 @@ pub enum Imperfection {
     Wheels,
     Jr3,
     Seating,
+    Jaw,
 }
 
 impl Imperfection {
     /// Every imperfection, in the order of the sensitivity table.
-    pub const ALL: [Imperfection; 3] = [
+    pub const ALL: [Imperfection; 4] = [
         Imperfection::Wheels,
         Imperfection::Jr3,
         Imperfection::Seating,
+        Imperfection::Jaw,
     ];
 
-    /// The name in parameter files (`wheels`, `jr3`, `seating`).
+    /// The name in parameter files (`wheels`, `jr3`, `seating`, `jaw`).
     pub fn name(self) -> &'static str {
         match self {
             Imperfection::Wheels => "wheels",
             Imperfection::Jr3 => "jr3",
             Imperfection::Seating => "seating",
+            Imperfection::Jaw => "jaw",
         }
     }
 
@@ -40,7 +44,7 @@ impl Imperfection {
     /// ```
     /// use coop_world::imperfection::Imperfection;
     /// assert_eq!(Imperfection::parse("jr3"), Ok(Imperfection::Jr3));
-    /// assert!(Imperfection::parse("tyres").unwrap_err().contains("wheels, jr3, seating"));
+    /// assert!(Imperfection::parse("tyres").unwrap_err().contains("wheels, jr3, seating, jaw"));
     /// ```
     pub fn parse(s: &str) -> Result<Imperfection, String> {
         Imperfection::ALL
@@ -75,6 +79,11 @@ impl WorldConfig {
                 }
             }
             Imperfection::Seating => self.grasp_tolerance = None,
+            Imperfection::Jaw => {
+                for a in self.arms.iter_mut() {
+                    a.jaw = None;
+                }
+            }
         }
     }
 }
@@ -118,8 +127,26 @@ mod tests {
         let mut s = hw.clone();
         s.make_ideal(Imperfection::Seating);
         assert_eq!(s.grasp_tolerance, None);
-        assert_eq!(s.true_grasp(3), hw.arms[3].grasp);
         assert_ne!(hw.true_grasp(3), hw.arms[3].grasp);
+        // left: the jaws' pull, along the closing axis (ee y) alone; the orientation is the measured one
+        let (t, m) = (s.true_grasp(3), hw.arms[3].grasp);
+        assert_eq!(t.eta, m.eta);
+        let eta = crate::grasp::quaternion_wxyz(m.eta);
+        let d = eta.inverse() * (nalgebra::Vector3::from(t.rho) - nalgebra::Vector3::from(m.rho));
+        let want = hw.arms[3].jaw.unwrap().misalignment(hw.seed, 3);
+        assert!(want != 0.0 && (d - nalgebra::Vector3::new(0.0, want, 0.0)).norm() < 1e-15);
+
+        let mut jw = hw.clone();
+        jw.make_ideal(Imperfection::Jaw);
+        assert!(jw.arms.iter().all(|a| a.jaw.is_none()));
+        assert_eq!(jw.grasp_tolerance, hw.grasp_tolerance);
+        assert_eq!(jw.platforms, hw.platforms);
+        let both = {
+            let mut b = s.clone();
+            b.make_ideal(Imperfection::Jaw);
+            b
+        };
+        assert_eq!(both.true_grasp(3), hw.arms[3].grasp);
 
         // all three off: a world that builds, as ideal as the ideal profile's models
         let mut all = hw;

@@ -13,6 +13,7 @@
 //! | [`platform`] | omnidirectional platform with delay and lag, or with [`wheels`] | (30) |
 //! | [`wheels`] | four steered and driven wheels (hardware profile) | IV-A |
 //! | [`seating`] | true grasps around the ruler-measured ones (hardware profile) | IV-A |
+//! | [`jaw`] | the closing jaws' pull on the true grasp: the "initial tension" (hardware profile) | IV-B |
 //! | [`arm`] | joint dynamics (ABA) under computed torque + J^T f | (11)-(13) |
 //! | [`uncertainty`] | estimated grasps, arm geometry, encoder offsets | (6)-(9), (15)-(17) |
 //! | [`world`] | construction (IK, settling) and the 1 ms step | |
@@ -31,6 +32,7 @@ pub mod errors;
 pub mod grasp;
 pub mod ik;
 pub mod imperfection;
+pub mod jaw;
 pub mod jr3;
 pub mod object;
 pub mod platform;

@@ -42,6 +42,8 @@ pub(super) struct RunSteps<'a> {
     pub cfg: &'a AnalysisConfig,
     pub maps: &'a SensorMaps,
     pub iw: &'a InternalWrenches,
+    /// The same with the true grasps, where known and `iw` has the estimates.
+    pub iw_true: Option<&'a InternalWrenches>,
     pub window: &'a Window,
     /// Per arm: largest difference to the recorded internal force (N).
     pub recorded_diff: &'a [Option<f64>],
@@ -71,6 +73,9 @@ pub(super) fn arm(
         platform: paths.platform.clone(),
         grasp: grasp_report(a, &paths, run.maps.offsets[i]),
         internal_force: st,
+        internal_force_true_grasp: run
+            .iw_true
+            .map(|w| vec3_stats(tw, &in_window(&w.internal[i], window, lin))),
         internal_force_raw: vec3_stats(tw, &in_window(&iw.internal_raw[i], window, lin)),
         internal_torque: vec3_stats(tw, &in_window(&iw.internal[i], window, ang)),
         external_force: vec3_stats(tw, &in_window(&iw.external[i], window, lin)),

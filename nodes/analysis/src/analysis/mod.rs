@@ -163,6 +163,20 @@ pub fn analyze(
     let tl = Timeline::new(rec, params, cfg)?;
     let maps = sensor_frames::sensor_maps(rec, params, cfg, &mut warnings);
     let iw = internal_force::internal_wrenches(&tl, params, cfg, &maps)?;
+    // the same wrenches rotated with the true grasps too, where they are known and not already used: what
+    // the offset of an arm is judged with besides the estimates (a wrong estimate rotates a force into it)
+    let iw_true = if !cfg.use_true_grasp && params.arms.iter().all(|a| a.true_eta.is_some()) {
+        let t = AnalysisConfig {
+            use_true_grasp: true,
+            ..cfg.clone()
+        };
+        let maps_true = sensor_frames::sensor_maps(rec, params, &t, &mut Vec::new());
+        Some(internal_force::internal_wrenches(
+            &tl, params, &t, &maps_true,
+        )?)
+    } else {
+        None
+    };
     let window = statistics_window(&tl, cfg, &iw.stamps, &iw.t)?;
     let rec_diff = internal_force::recorded_internal_diff(rec, params, &iw);
     let (trk, tracking) = tracking::object_tracking(&tl, window.bounds, &mut warnings);
@@ -173,6 +187,7 @@ pub fn analyze(
         cfg,
         maps: &maps,
         iw: &iw,
+        iw_true: iw_true.as_ref(),
         window: &window,
         recorded_diff: &rec_diff,
     };

@@ -458,12 +458,16 @@ mod tests {
             }),
         );
         assert_ne!(s1.arms[0].true_rho, s7.arms[0].true_rho);
-        // seating made ideal: the true grasps are the file's exactly, whatever the seed
+        // seating and jaws made ideal: the true grasps are the file's exactly, whatever the seed
         let tp = read(&WorldOptions {
             seed: Some(7),
-            ideal: vec![Imperfection::Seating, Imperfection::Wheels],
+            ideal: vec![
+                Imperfection::Seating,
+                Imperfection::Jaw,
+                Imperfection::Wheels,
+            ],
         });
-        assert_eq!(tp.world_ideal, ["seating", "wheels"]);
+        assert_eq!(tp.world_ideal, ["seating", "jaw", "wheels"]);
         for (i, a) in tp.arms.iter().enumerate() {
             assert_eq!(a.true_rho.unwrap(), Vector3::from(cfg.arms[i].grasp.rho));
         }

@@ -131,37 +131,57 @@ pub fn comparisons(r: &RunReport) -> Vec<Comparison> {
             sentence: format!("{}.", parts.join("; ")),
         });
         if let Some(a) = a4 {
-            let m = a.internal_force.mean;
-            let mn = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
-            let sd = a.internal_force.std_vector;
-            let others: Vec<f64> = r
-                .arms
-                .iter()
-                .filter(|x| x.name != a.name)
-                .map(|x| {
-                    let m = x.internal_force.mean;
-                    (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt()
-                })
-                .collect();
-            let om = others.iter().copied().fold(0.0, f64::max);
-            let has = mn > sd && mn > om;
+            // distinct: the norm of arm 4's mean above its spread and above every other arm's mean, with the
+            // estimated grasps (the paper's rotation) and, where known, with the true ones too
+            let norm = |m: [f64; 3]| (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+            let offset = |st: &dyn Fn(&crate::schema::ArmReport) -> Option<Vec3Stats>| {
+                let own = st(a)?;
+                let others = r
+                    .arms
+                    .iter()
+                    .filter(|x| x.name != a.name)
+                    .map(|x| st(x).map(|s| norm(s.mean)))
+                    .collect::<Option<Vec<f64>>>()?;
+                let om = others.iter().copied().fold(0.0, f64::max);
+                let mn = norm(own.mean);
+                Some((mn, own.std_vector, om, mn > own.std_vector && mn > om))
+            };
+            let est =
+                offset(&|x| Some(x.internal_force.clone())).expect("estimates are always there");
+            let tru = offset(&|x| x.internal_force_true_grasp.clone());
+            let (mn, sd, om, has_est) = est;
+            let has = has_est && tru.is_none_or(|t| t.3);
+            let with_true = tru.map_or(String::new(), |(m, s, o, h)| {
+                format!(
+                    "; rotated with the true grasps: norm of the mean {} N, std {} N, largest other {} N ({})",
+                    f(m, 3),
+                    f(s, 3),
+                    f(o, 3),
+                    if h { "distinct" } else { "not distinct" }
+                )
+            });
             out.push(Comparison {
                 id: "offset_f4".into(),
                 run_name: name.clone(),
                 quantity: format!("offset (mean) of the internal force of arm {}", a.arm_id),
                 paper: "a distinct offset on f4 (gripper jaw tension)".into(),
-                ours: format!("norm of the mean {} N, std {} N, largest other norm of the mean {} N", f(mn, 3), f(sd, 3), f(om, 3)),
+                ours: format!(
+                    "norm of the mean {} N, std {} N, largest other norm of the mean {} N{with_true}",
+                    f(mn, 3),
+                    f(sd, 3),
+                    f(om, 3)
+                ),
                 ours_value: Some(mn),
                 paper_value: None,
                 agrees: Some(has),
                 sentence: if has {
                     format!(
-                        "Arm {} shows an offset: its mean {} N exceeds both its spread {} N and every other arm's mean ({} N at most).",
+                        "Arm {} shows an offset: its mean {} N exceeds both its spread {} N and every other arm's mean ({} N at most){with_true}.",
                         a.arm_id, f(mn, 3), f(sd, 3), f(om, 3)
                     )
                 } else {
                     format!(
-                        "Arm {} shows no distinct offset: norm of the mean {} N against a spread of {} N and other arms' means up to {} N.",
+                        "Arm {} shows no distinct offset: norm of the mean {} N against a spread of {} N and other arms' means up to {} N{with_true}.",
                         a.arm_id, f(mn, 3), f(sd, 3), f(om, 3)
                     )
                 },
@@ -271,4 +291,45 @@ pub(crate) fn arms_1_and_4(r: &RunReport) -> (Option<&ArmReport>, Option<&ArmRep
         .and_then(|b| r.arms.iter().find(|a| &a.name == b))
         .or_else(|| arm_by_id(r, 4, true));
     (arm_by_id(r, 1, false), a4)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::comparisons;
+    use crate::report::tests::{run, IDEAL};
+
+    fn offset(r: &crate::schema::RunReport) -> crate::schema::Comparison {
+        comparisons(r)
+            .into_iter()
+            .find(|c| c.id == "offset_f4")
+            .unwrap()
+    }
+
+    /// Arm 4's offset is distinct only when it is with the estimated grasps AND, where the true grasps are
+    /// known, with them too (a wrong estimate rotates a force into the mean).
+    #[test]
+    fn the_offset_of_f4_is_judged_with_the_estimated_and_the_true_grasps() {
+        let mut r = run("unbiased", false, IDEAL, 0.3, 0.3);
+        r.arms[3].internal_force.mean = [1.0, 0.0, 0.0];
+        let c = offset(&r);
+        assert_eq!(c.agrees, Some(true), "{}", c.sentence);
+        assert!(!c.sentence.contains("true grasps"), "{}", c.sentence);
+
+        for a in r.arms.iter_mut() {
+            a.internal_force_true_grasp = Some(a.internal_force.clone());
+        }
+        let c = offset(&r);
+        assert_eq!(c.agrees, Some(true), "{}", c.sentence);
+        assert!(
+            c.sentence
+                .contains("rotated with the true grasps: norm of the mean 1.000 N"),
+            "{}",
+            c.sentence
+        );
+
+        r.arms[3].internal_force_true_grasp.as_mut().unwrap().mean = [0.2, 0.0, 0.0];
+        let c = offset(&r);
+        assert_eq!(c.agrees, Some(false), "{}", c.sentence);
+        assert!(c.sentence.contains("(not distinct)"), "{}", c.sentence);
+    }
 }

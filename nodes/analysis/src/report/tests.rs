@@ -45,6 +45,7 @@ fn arm(id: u32, sigma: f64) -> ArmReport {
             sensor_offset_source: "urdf".into(),
         },
         internal_force: stats(sigma),
+        internal_force_true_grasp: None,
         internal_force_raw: stats(sigma),
         internal_torque: stats(0.01),
         external_force: stats(0.5),

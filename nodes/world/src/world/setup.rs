@@ -141,6 +141,9 @@ impl World {
                     "{what}.grasp / grip_closing_wrench must be finite"
                 )));
             }
+            if let Some(jaw) = &a.jaw {
+                jaw.validate(&what)?;
+            }
             if !(a.gains.kp.is_finite()
                 && a.gains.kp > 0.0
                 && a.gains.kd.is_finite()
