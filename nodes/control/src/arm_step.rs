@@ -183,6 +183,10 @@ pub struct ArmOutput<const N: usize> {
     /// Measured wrench at the end effector (base axes, gripper weight removed) and `Delta f_i`.
     pub wrench_ee: Vector6<f64>,
     pub delta_f: Vector6<f64>,
+    /// The reading (sensor frame, at its origin) an unbiased sensor gives in this state with the object at
+    /// rest: the gripper weight and, with the gravity compensation on, the weight share `h_i,g` (what
+    /// [`crate::tare::SensorTare`] takes as the zero).
+    pub expected_sensor_wrench: Vector6<f64>,
     /// Impedance deflection `(Delta p; theta)` and twist `Delta xdot_imp` of this cycle.
     pub deflection: Vector6<f64>,
     pub impedance_twist: Vector6<f64>,
@@ -265,7 +269,7 @@ pub fn arm_step<K: ArmKinematics<N>, const N: usize>(
     let wrench_ee = join(&f, &tau_e);
 
     // gravity compensation h_i,g = G^dagger (m_o g; 0), object axes -> base axes
-    let delta_f = if p.gravity_compensation && p.object_mass > 0.0 {
+    let h_g = if p.gravity_compensation && p.object_mass > 0.0 {
         let r_bo = ee.rotation * p.grasp.eta.inverse();
         let g_o = r_bo.inverse() * p.gravity_base;
         let (hf, ht) = split(&gravity_compensation_wrench(
@@ -274,9 +278,24 @@ pub fn arm_step<K: ArmKinematics<N>, const N: usize>(
             &g_o,
             &p.grasp.rho,
         ));
-        wrench_ee - join(&(r_bo * hf), &(r_bo * ht))
+        join(&(r_bo * hf), &(r_bo * ht))
     } else {
-        wrench_ee
+        Vector6::zeros()
+    };
+    let delta_f = wrench_ee - h_g;
+    // what an unbiased sensor reads in this state, the object at rest: h_g and the gripper weight, back
+    // through the transforms above (what the tare subtracts: crate::tare)
+    let expected_sensor_wrench = {
+        let (hf, ht) = split(&h_g);
+        let mut f_b = hf;
+        let mut tau_b = ht - (t_bs.translation.vector - ee.translation.vector).cross(&hf);
+        if p.tool_mass > 0.0 {
+            let fw = p.gravity_base * p.tool_mass;
+            f_b += fw;
+            tau_b += (r_bs * p.tool_com).cross(&fw);
+        }
+        let r_sb = r_bs.inverse();
+        join(&(r_sb * f_b), &(r_sb * tau_b))
     };
 
     // impedance output at k, then advance with Delta f(k)  (28)
@@ -320,6 +339,7 @@ pub fn arm_step<K: ArmKinematics<N>, const N: usize>(
         desired_twist: xdot_d,
         wrench_ee,
         delta_f,
+        expected_sensor_wrench,
         deflection,
         impedance_twist: imp.twist,
         sigma_min: c.sigma_min,

@@ -33,6 +33,9 @@
 //!   the internal wrench (dead zone, cone/ball projection, convergence flag, reference arm);
 //! - [`object_impedance`]: the user's object impedance (27) -> block-diagonal arm impedances (28),
 //!   refused below the grasp spread.
+//!
+//! ## For real sensors
+//! - [`tare`]: the wrist sensor's offset, measured against the arm's expected reading and blended in.
 
 // Index loops over joints/arms mirror the equations; iterator chains would obscure them.
 #![allow(clippy::needless_range_loop)]
@@ -52,6 +55,7 @@ pub mod load_distribution;
 pub mod object;
 pub mod object_impedance;
 pub mod so3;
+pub mod tare;
 pub mod team;
 pub mod trajectory;
 pub mod tuning;

@@ -341,3 +341,47 @@ mod random_inputs {
         assert!(ArmParams::paper(-0.001, g, 4, kin.limits()).is_err());
     }
 }
+
+/// `expected_sensor_wrench` inverts the cycle's own sensor chain: fed back as the reading (with a tool
+/// mass, an offset sensor frame and the gravity compensation on), it leaves `Delta f = 0`; with the
+/// compensation off it is the gripper weight alone, in the sensor frame.
+#[test]
+fn the_expected_sensor_reading_is_what_leaves_no_force_error() {
+    let mut kin = lwr();
+    let mut p = ArmParams::paper(
+        0.001,
+        GraspGeometry::from_paper([-0.39, 0.28, 0.0], [0.999, 0.0, 0.0, 0.0436]),
+        4,
+        kin.limits(),
+    )
+    .unwrap();
+    p.tool_mass = 1.2;
+    p.tool_com = Vector3::new(0.01, -0.02, 0.06);
+    let sensor_in_ee = Isometry3::from_parts(
+        Vector3::new(0.0, 0.0, -0.08).into(),
+        UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3),
+    );
+    let q = q0();
+    let mut inp = inputs(q);
+    inp.sensor_in_ee = sensor_in_ee;
+    let mut s = ArmState::new(&mut kin, q);
+    let first = arm_step(&p, &mut s, &mut kin, &inp);
+    inp.wrench_sensor = first.expected_sensor_wrench;
+    let mut s = ArmState::new(&mut kin, q);
+    let out = arm_step(&p, &mut s, &mut kin, &inp);
+    assert!(out.delta_f.norm() < 1e-12, "{:?}", out.delta_f);
+    assert_eq!(out.expected_sensor_wrench, first.expected_sensor_wrench);
+
+    p.gravity_compensation = false;
+    let mut s = ArmState::new(&mut kin, q);
+    let out = arm_step(&p, &mut s, &mut kin, &inp);
+    let r_bs = (kin.pose(&q) * sensor_in_ee).rotation;
+    let fw = r_bs.inverse() * (Vector3::new(0.0, 0.0, -9.81) * 1.2);
+    let tw = r_bs.inverse() * (r_bs * p.tool_com).cross(&(Vector3::new(0.0, 0.0, -9.81) * 1.2));
+    let want = Vector6::new(fw.x, fw.y, fw.z, tw.x, tw.y, tw.z);
+    assert!(
+        (out.expected_sensor_wrench - want).norm() < 1e-12,
+        "{:?} vs {want:?}",
+        out.expected_sensor_wrench
+    );
+}
