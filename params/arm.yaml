@@ -55,6 +55,13 @@
       mass: 0.0
       # Its centre of mass in the sensor frame [m]
       com: [0.0, 0.0, 0.0]
+    tare:
+      # Tare the wrist sensor on the first steps (coop_control::tare): zero = the tool weight and, held at rest, the object weight share; also takes away any internal force present then
+      at_start: false
+      # Steps a tare averages (the ~/tare service and tare.at_start)
+      samples: 200
+      # A new sensor offset replaces the old one linearly over this time, so the reference stays smooth [s]
+      blend_time: 0.5
     object_impedance:
       # Issue 9: derive this arm's impedance (28) from the desired object impedance (M_o, D_o, K_o) and team.rho (coop_control::object_impedance); impedance.* are then ignored
       enabled: false

@@ -136,6 +136,26 @@ arm:
       type: double_array
       default_value: [0.0, 0.0, 0.0]
       description: "Its centre of mass in the sensor frame [m]"
+  tare:
+    at_start:
+      type: bool
+      default_value: false
+      read_only: true
+      description: "Tare the wrist sensor on the first steps (coop_control::tare): zero = the tool weight and, held at rest, the object weight share; also takes away any internal force present then"
+    samples:
+      type: int
+      default_value: 200
+      read_only: true
+      description: "Steps a tare averages (the ~/tare service and tare.at_start)"
+      validation:
+        bounds<>: [1, 100000]
+    blend_time:
+      type: double
+      default_value: 0.5
+      read_only: true
+      description: "A new sensor offset replaces the old one linearly over this time, so the reference stays smooth [s]"
+      validation:
+        bounds<>: [0.0, 60.0]
   object_impedance:
     enabled:
       type: bool

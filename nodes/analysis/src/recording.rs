@@ -40,6 +40,9 @@ pub struct ArmRecording {
     pub ee_frame: String,
     /// `/armI/joint_reference`: first point's positions.
     pub joint_reference: Vec<(Nanos, Vec<f64>)>,
+    /// `/armI/sensor_offset`: the offset the arm subtracts from its wrench from each stamp on (its tare;
+    /// empty: none, i.e. zero).
+    pub sensor_offset: Vec<(Nanos, Vector6<f64>)>,
 }
 
 /// A transform of `/tf` (parent -> child) over time.
@@ -90,6 +93,7 @@ enum Kind {
     JointStates(String),
     EePose(String),
     JointReference(String),
+    SensorOffset(String),
     Odom(String),
     ObjectPose,
     ObjectDesiredPose,
@@ -98,6 +102,13 @@ enum Kind {
     TeamStatus,
     Tf,
     Other,
+}
+
+/// The value of a piecewise-constant `series` (stamps ascending) in force at `t`: the last with a stamp at
+/// or before `t`.
+pub fn in_force_at<T>(series: &[(Nanos, T)], t: Nanos) -> Option<&T> {
+    let i = series.partition_point(|x| x.0 <= t);
+    i.checked_sub(1).map(|j| &series[j].1)
 }
 
 /// Normalises `pkg/Type` and `pkg/msg/Type` to `pkg/msg/Type`.
@@ -133,6 +144,7 @@ fn classify(topic: &str) -> (Kind, Option<&'static str>) {
             "joint_states" => (Kind::JointStates(ns), Some(JointState::TYPE_NAME)),
             "ee_pose" => (Kind::EePose(ns), Some(PoseStamped::TYPE_NAME)),
             "joint_reference" => (Kind::JointReference(ns), Some(JointTrajectory::TYPE_NAME)),
+            "sensor_offset" => (Kind::SensorOffset(ns), Some(WrenchStamped::TYPE_NAME)),
             "odom" => (Kind::Odom(ns), Some(Odometry::TYPE_NAME)),
             _ => (Kind::Other, None),
         };
@@ -340,6 +352,16 @@ impl Recording {
                     a.wrench_frame = m.header.frame_id;
                 }
             }
+            Kind::SensorOffset(ns) => {
+                let m: WrenchStamped = de(file, topic, data)?;
+                let w = &m.wrench;
+                let v = Vector6::new(
+                    w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
+                );
+                self.arm(&ns)
+                    .sensor_offset
+                    .push((m.header.stamp.to_nanos(), v));
+            }
             Kind::JointStates(ns) => {
                 let m: JointState = de(file, topic, data)?;
                 self.arm(&ns)
@@ -447,6 +469,7 @@ impl Recording {
             dedup(&mut a.joint_states);
             dedup(&mut a.ee_pose);
             dedup(&mut a.joint_reference);
+            dedup(&mut a.sensor_offset);
         }
         for p in self.platforms.values_mut() {
             p.sort_by_key(|x| x.0);
@@ -518,6 +541,15 @@ mod tests {
     #[test]
     fn classify_topics() {
         assert_eq!(classify("/arm3/wrench").0, Kind::Wrench("arm3".into()));
+        assert_eq!(
+            classify("/arm3/sensor_offset").0,
+            Kind::SensorOffset("arm3".into())
+        );
+        let s = [(10, 'a'), (20, 'b')];
+        assert_eq!(
+            [5, 10, 15, 20, 99].map(|t| in_force_at(&s, t).copied()),
+            [None, Some('a'), Some('a'), Some('b'), Some('b')]
+        );
         assert_eq!(
             classify("/platform2/odom").0,
             Kind::Odom("platform2".into())

@@ -1,13 +1,15 @@
 //! One step's computation ([`Control::step`]): `coop_control::arm_step::arm_step` (impedance (28), (5),
-//! (33), (34), CLIK (15)) on the step's inputs, then the issue-9 options' step
+//! (33), (34), CLIK (15)) on the step's inputs, the wrench less the sensor tare's offset
+//! (`coop_control::tare`), then the issue-9 options' step
 //! (`crate::options_runtime::OptionsRuntime::after_step`). A held step (realtime, stale inputs) or a
 //! non-finite result keeps the last reference at zero velocity and is counted.
 
 use std::time::Duration;
 
-use coop_control::arm_step::{arm_step, ArmInputs, ArmParams, ArmState};
+use coop_control::arm_step::{arm_step, expected_sensor_wrench, ArmInputs, ArmParams, ArmState};
 use coop_control::kinematics::ArmKinematics;
-use coop_runtime::{log_throttle, LogLevel, NodeHandle};
+use coop_control::tare::SensorTare;
+use coop_runtime::{log_info, log_throttle, LogLevel, NodeHandle};
 use nalgebra::{Isometry3, SVector};
 
 use crate::kinematics::{ModelKinematics, ARM_DOF};
@@ -29,6 +31,8 @@ pub struct Control {
     /// None until the first step (q_r(0) from the first joint state).
     state: Option<ArmState<ARM_DOF>>,
     sensor_in_ee: Isometry3<f64>,
+    /// The wrist sensor's offset, subtracted from every reading.
+    pub tare: SensorTare,
 }
 
 impl Control {
@@ -36,12 +40,14 @@ impl Control {
         kin: ModelKinematics,
         params: ArmParams<ARM_DOF>,
         sensor_in_ee: Isometry3<f64>,
+        tare: SensorTare,
     ) -> Control {
         Control {
             kin,
             params,
             state: None,
             sensor_in_ee,
+            tare,
         }
     }
 
@@ -79,9 +85,15 @@ impl Control {
                 (state.clik.q_r, SVector::zeros(), SVector::zeros())
             }
             None => {
+                // the first tare averaging: the arm holds on the expected reading (coop_control::tare)
+                let wrench_sensor = if self.tare.holding() {
+                    expected_sensor_wrench(&self.params, &mut self.kin, &qv, &self.sensor_in_ee)
+                } else {
+                    s.wrench - self.tare.offset()
+                };
                 let inputs = ArmInputs {
                     q: qv,
-                    wrench_sensor: s.wrench,
+                    wrench_sensor,
                     sensor_in_ee: self.sensor_in_ee,
                     object_twist: s.twist,
                     platform_compensation: s.compensation,
@@ -95,6 +107,24 @@ impl Control {
                     .chain(out.q_r_ddot.iter())
                     .all(|x| x.is_finite());
                 if finite {
+                    let tares = self.tare.count();
+                    self.tare.observe(&s.wrench, &out.expected_sensor_wrench);
+                    self.tare.advance();
+                    if self.tare.count() != tares {
+                        let o = self.tare.tare_target();
+                        log_info!(
+                            node.logger(),
+                            "step {k}: sensor tare {} done: offset ({:.3}, {:.3}, {:.3}) N, ({:.4}, {:.4}, {:.4}) N m, blended in over {} steps",
+                            self.tare.count(),
+                            o[0],
+                            o[1],
+                            o[2],
+                            o[3],
+                            o[4],
+                            o[5],
+                            self.tare.blend_steps()
+                        );
+                    }
                     opts.after_step(
                         k,
                         team,

@@ -35,10 +35,10 @@
 //! | [`options`] | the issue-9 options: their validated configuration and per-step maths | `params` |
 //! | [`options_runtime`] | the options' topics and the team input of each step | `options`, `params`, `topics` |
 //! | [`protocol`] | lockstep/realtime step bookkeeping on `coop_lockstep`: input rings, which step to compute, past/duplicate/future inputs, the step grid, drop accounting | `inputs`, `kinematics`, `topics` |
-//! | `outputs` | `joint_reference`, `ee_pose`, `/diagnostics`, the cache for resends | `kinematics`, `topics` |
-//! | `compute` | one step's computation (`arm_step`, then the options' step) | `kinematics`, `options_runtime`, `protocol` |
+//! | `outputs` | `joint_reference`, `ee_pose`, `sensor_offset`, `/diagnostics`, the cache for resends | `kinematics`, `topics` |
+//! | `compute` | one step's computation (the wrench less the sensor tare's offset, `arm_step`, then the options' step) | `kinematics`, `options_runtime`, `protocol` |
 //! | `tuning` | live parameter changes (the parameter thread, applying [`Tunables`]) | `kinematics`, `options_runtime`, `params` |
-//! | [`node`] | [`ArmNode`]: the struct, its set-up and its turn (`coop_runtime::Spin`) | all of the above |
+//! | [`node`] | [`ArmNode`]: the struct, its set-up and its turn (`coop_runtime::Spin`), the `~/tare` service ([`TARE_SERVICE`]) | all of the above |
 //!
 //! In short: `params <- options <- options_runtime <- {compute, tuning} <- node`, with
 //! `kinematics <- inputs <- protocol <- compute` and `{kinematics, topics} <- outputs <- node`.
@@ -58,7 +58,7 @@ pub mod topics;
 mod tuning;
 
 pub use kinematics::{ModelKinematics, ARM_DOF};
-pub use node::ArmNode;
+pub use node::{ArmNode, TARE_SERVICE};
 pub use params::{declare, Tunables};
 
 /// Default node name (`-r __node:=` renames it).

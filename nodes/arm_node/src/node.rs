@@ -2,12 +2,14 @@
 //! hands each received message to the pieces of the crate (module graph: crate doc) and computes every
 //! step that became complete.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use coop_control::arm_step::ArmParams;
 use coop_control::clik::ClikParams;
 use coop_control::kinematics::ArmKinematics;
+use coop_control::tare::SensorTare;
 use coop_graph::topics;
 use coop_lockstep::{DropTable, Mode, StepClock};
 use coop_model::Model;
@@ -46,7 +48,13 @@ pub struct ArmNode {
     team_rx: Receiver<InternalWrenchArray>,
     /// Since when no input arrived (the 100 ms waiting report and stale check).
     quiet_since: Instant,
+    /// Calls of `~/tare` so far (the service thread counts) and how many of them were taken.
+    tare_requests: Arc<AtomicU64>,
+    tare_requests_taken: u64,
 }
+
+/// The arm node's sensor-tare service, `~/tare` (std_srvs/srv/Trigger).
+pub const TARE_SERVICE: &str = "tare";
 
 impl ArmNode {
     /// Validates the parameters, loads the arm chain from the URDF, creates topics.
@@ -124,8 +132,39 @@ impl ArmNode {
         let comp_sub =
             node.subscription::<TwistStamped>(&topics::ee_compensation(&platform), rel)?;
         let clock = StepClock::from_secs(ts);
-        let outputs = Outputs::new(&node, clock, &platform, joint_names.clone())?;
+        let outputs = Outputs::new(
+            &node,
+            clock,
+            &platform,
+            joint_names.clone(),
+            // the arm's name is its namespace (`/arm1/arm`), as the sim bridge's sensor frames are named
+            &coop_graph::frames::arm_ft_sensor(node.namespace().trim_start_matches('/')),
+        )?;
         let tunables = tuning::spawn(&node)?;
+        // the sensor tare: at start if asked, and on every call of ~/tare (std_srvs/Trigger), handed to the
+        // control path by a counter (the service thread never touches the controller)
+        let mut tare = SensorTare::new(
+            p.tare.samples as usize,
+            (p.tare.blend_time / ts).round() as usize,
+        );
+        if p.tare.at_start {
+            tare.request_initial();
+        }
+        let tare_requests = Arc::new(AtomicU64::new(0));
+        {
+            let (requests, notify) = (Arc::clone(&tare_requests), Arc::clone(node.notify()));
+            let (n, blend) = (tare.samples(), p.tare.blend_time);
+            node.trigger_service(TARE_SERVICE, move || {
+                requests.fetch_add(1, Ordering::Relaxed);
+                notify.notify();
+                (
+                    true,
+                    format!(
+                        "tare requested: the next {n} steps' wrench minus its expected value is the new offset, blended in over {blend} s"
+                    ),
+                )
+            })?;
+        }
         log_info!(
             node.logger(),
             "{} up ({mode:?}, ts {ts} s): chain {root} -> {tip} of {urdf}, joints {joint_names:?}, sensor {sensor}, platform {platform}",
@@ -133,7 +172,9 @@ impl ArmNode {
         );
         Ok(ArmNode {
             steps: Steps::new(mode, clock, &platform, t.stale_timeout),
-            control: Control::new(kin, params, sensor_in_ee),
+            control: Control::new(kin, params, sensor_in_ee, tare),
+            tare_requests,
+            tare_requests_taken: 0,
             outputs,
             joint_names,
             js_sub,
@@ -250,6 +291,9 @@ impl ArmNode {
         let published = self.outputs.publish_reference(s.k, &pos, &vel, &acc, &x);
         self.steps.computed(s.k);
         published?;
+        // the offset the next step subtracts, stamped with that step
+        self.outputs
+            .publish_sensor_offset(s.k + 1, &self.control.tare.offset())?;
         Ok(true)
     }
 }
@@ -268,6 +312,23 @@ impl Spin for ArmNode {
     /// waiting report / stale check after 100 ms without input.
     fn spin_once(&mut self, now: std::time::Instant) -> Result<Turn, NodeError> {
         let mut busy = false;
+        let asked = self.tare_requests.load(Ordering::Relaxed);
+        if asked != self.tare_requests_taken {
+            self.tare_requests_taken = asked;
+            let started = self.control.tare.request();
+            log_info!(
+                self.node.logger(),
+                "~/{TARE_SERVICE}: {}",
+                if started {
+                    format!(
+                        "taring the sensor over the next {} steps",
+                        self.control.tare.samples()
+                    )
+                } else {
+                    "a tare is averaging already; the request joins it".into()
+                }
+            );
+        }
         loop {
             let mut got = false;
             // every received message goes back to its topic's pool after its handler

@@ -1,7 +1,8 @@
 //! The arm node's outputs: `joint_reference` (q_r, qdot_r, qddot_r) of each computed step and `ee_pose`
 //! (x_i, platform frame), both rebuilt in place in a cache that answers a resend of the computed step
-//! ([`Outputs::republish`]), and the 1 Hz `/diagnostics`. Every message is built in a kept or loaned
-//! message: no allocation per step after the first.
+//! ([`Outputs::republish`]), `sensor_offset` (the sensor tare's offset, on every change) and the 1 Hz
+//! `/diagnostics`. Every message is built in a kept or loaned message: no allocation per step after the
+//! first.
 
 use std::time::Instant;
 
@@ -10,10 +11,12 @@ use coop_graph::topics;
 use coop_lockstep::{diagnostics, DropTable, StepClock};
 use coop_msgs::builtin_interfaces::Duration as RosDuration;
 use coop_msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
-use coop_msgs::geometry_msgs::{Point, Pose, PoseStamped, Quaternion as QuatMsg};
+use coop_msgs::geometry_msgs::{
+    Point, Pose, PoseStamped, Quaternion as QuatMsg, Vector3 as Vec3Msg, WrenchStamped,
+};
 use coop_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use coop_runtime::{qos, NodeHandle, Publisher};
-use nalgebra::{Isometry3, SVector};
+use nalgebra::{Isometry3, SVector, Vector6};
 
 use crate::kinematics::ARM_DOF;
 use crate::topics::{own_topic, DIAGNOSTICS};
@@ -54,6 +57,10 @@ pub struct Outputs {
     ref_pub: Publisher<JointTrajectory>,
     pose_pub: Publisher<PoseStamped>,
     diag_pub: Publisher<DiagnosticArray>,
+    offset_pub: Publisher<WrenchStamped>,
+    /// The last published sensor offset (none yet: the first step publishes it) and its message.
+    offset_sent: Option<Vector6<f64>>,
+    offset_msg: WrenchStamped,
     last: Option<Cached>,
     /// Wall time of the last diagnostics.
     pub last_diag: Instant,
@@ -66,13 +73,21 @@ impl Outputs {
         clock: StepClock,
         platform: &str,
         joint_names: Vec<String>,
+        sensor_frame: &str,
     ) -> Result<Outputs, NodeError> {
         let rel = qos::reliable_state();
         let ref_pub =
             node.publisher::<JointTrajectory>(&own_topic(topics::joint_reference), rel.clone())?;
         let pose_pub = node.publisher::<PoseStamped>(&own_topic(topics::ee_pose), rel.clone())?;
         let diag_pub = node.publisher::<DiagnosticArray>(DIAGNOSTICS, rel)?;
+        let offset_pub =
+            node.publisher::<WrenchStamped>(&own_topic(topics::sensor_offset), qos::latched())?;
+        let mut offset_msg = WrenchStamped::default();
+        offset_msg.header.frame_id = sensor_frame.to_string();
         Ok(Outputs {
+            offset_pub,
+            offset_sent: None,
+            offset_msg,
             clock,
             platform: platform.to_string(),
             joint_names,
@@ -136,6 +151,33 @@ impl Outputs {
         let published = self.ref_pub.publish_from(&cached.reference);
         self.last = Some(cached);
         published?;
+        Ok(())
+    }
+
+    /// Publishes the sensor offset subtracted from step `k` on when it differs from the last one published
+    /// (and at the first step): latched, so a late subscriber gets the one in force.
+    pub fn publish_sensor_offset(
+        &mut self,
+        k: i64,
+        offset: &Vector6<f64>,
+    ) -> Result<(), NodeError> {
+        if self.offset_sent.as_ref() == Some(offset) {
+            return Ok(());
+        }
+        self.offset_sent = Some(*offset);
+        let m = &mut self.offset_msg;
+        m.header.stamp = self.clock.stamp_of(k);
+        m.wrench.force = Vec3Msg {
+            x: offset[0],
+            y: offset[1],
+            z: offset[2],
+        };
+        m.wrench.torque = Vec3Msg {
+            x: offset[3],
+            y: offset[4],
+            z: offset[5],
+        };
+        self.offset_pub.publish_from(&self.offset_msg)?;
         Ok(())
     }
 

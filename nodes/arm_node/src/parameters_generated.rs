@@ -35,6 +35,9 @@ pub fn declarations() -> Vec<Param> {
         Param::f64("stale_timeout", 0.1).range(0.0, 3600.0, 0.0).description("Realtime: hold the last reference when the desired twist or the compensation is older than this [s of step time]"),
         Param::f64("tool.mass", 0.0).range(0.0, 100.0, 0.0).description("Mass between sensor and grasp counted in the wrench [kg], removed"),
         Param::f64_array("tool.com", &[0.0, 0.0, 0.0]).description("Its centre of mass in the sensor frame [m]"),
+        Param::bool("tare.at_start", false).read_only().description("Tare the wrist sensor on the first steps (coop_control::tare): zero = the tool weight and, held at rest, the object weight share; also takes away any internal force present then"),
+        Param::i64("tare.samples", 200).int_range(1, 100000, 0).read_only().description("Steps a tare averages (the ~/tare service and tare.at_start)"),
+        Param::f64("tare.blend_time", 0.5).range(0.0, 60.0, 0.0).read_only().description("A new sensor offset replaces the old one linearly over this time, so the reference stays smooth [s]"),
         Param::bool("object_impedance.enabled", false).description("Issue 9: derive this arm's impedance (28) from the desired object impedance (M_o, D_o, K_o) and team.rho (coop_control::object_impedance); impedance.* are then ignored"),
         Param::f64_array("object_impedance.mass", &[24.0, 24.0, 24.0, 3.632, 5.6504, 7.2824]).description("diag M_o (translational kg; rotational kg m^2), object frame at the centre of mass").constraints("6 finite values; rotational part above the grasp spread"),
         Param::f64_array("object_impedance.damping", &[800.0, 800.0, 800.0, 94.4, 161.68, 216.08]).description("diag D_o (N s/m; N m s/rad)").constraints("6 finite values; rotational part at least the grasp spread"),
@@ -106,6 +109,8 @@ pub struct Params {
     pub stale_timeout: f64,
     /// The group `tool`.
     pub tool: Tool,
+    /// The group `tare`.
+    pub tare: Tare,
     /// The group `object_impedance`.
     pub object_impedance: ObjectImpedance,
     /// The group `internal_force_feedback`.
@@ -165,6 +170,17 @@ pub struct Tool {
     pub mass: f64,
     /// `tool.com` (double_array): Its centre of mass in the sensor frame [m]
     pub com: Vec<f64>,
+}
+
+/// The parameters `tare.*`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tare {
+    /// `tare.at_start` (bool, read-only): Tare the wrist sensor on the first steps (coop_control::tare): zero = the tool weight and, held at rest, the object weight share; also takes away any internal force present then
+    pub at_start: bool,
+    /// `tare.samples` (int, read-only): Steps a tare averages (the ~/tare service and tare.at_start)
+    pub samples: i64,
+    /// `tare.blend_time` (double, read-only): A new sensor offset replaces the old one linearly over this time, so the reference stays smooth [s]
+    pub blend_time: f64,
 }
 
 /// The parameters `object_impedance.*`.
@@ -277,6 +293,11 @@ impl Default for Params {
                 mass: 0.0,
                 com: vec![0.0, 0.0, 0.0],
             },
+            tare: Tare {
+                at_start: false,
+                samples: 200,
+                blend_time: 0.5,
+            },
             object_impedance: ObjectImpedance {
                 enabled: false,
                 mass: vec![24.0, 24.0, 24.0, 3.632, 5.6504, 7.2824],
@@ -354,6 +375,11 @@ impl Params {
             tool: Tool {
                 mass: r.read("tool.mass")?,
                 com: r.read("tool.com")?,
+            },
+            tare: Tare {
+                at_start: r.read("tare.at_start")?,
+                samples: r.read("tare.samples")?,
+                blend_time: r.read("tare.blend_time")?,
             },
             object_impedance: ObjectImpedance {
                 enabled: r.read("object_impedance.enabled")?,

@@ -210,6 +210,57 @@ fn join(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
+/// The gravity compensation `h_i,g = G^dagger (m_o g; 0)` at the end effector `ee` (base frame): the arm's
+/// share of the object weight, object axes -> base axes, at the end-effector origin; zero when it is off.
+fn weight_share<const N: usize>(p: &ArmParams<N>, ee: &Isometry3<f64>) -> Vector6<f64> {
+    if !(p.gravity_compensation && p.object_mass > 0.0) {
+        return Vector6::zeros();
+    }
+    let r_bo = ee.rotation * p.grasp.eta.inverse();
+    let g_o = r_bo.inverse() * p.gravity_base;
+    let (hf, ht) = split(&gravity_compensation_wrench(
+        p.n_arms,
+        p.object_mass,
+        &g_o,
+        &p.grasp.rho,
+    ));
+    join(&(r_bo * hf), &(r_bo * ht))
+}
+
+/// What an unbiased sensor reads with the end effector at `ee` and the sensor at `t_bs` (base frame), the
+/// object at rest: the share `h_g` and the gripper weight, back through the cycle's sensor chain (sensor
+/// frame, at its origin).
+fn expected_reading<const N: usize>(
+    p: &ArmParams<N>,
+    ee: &Isometry3<f64>,
+    t_bs: &Isometry3<f64>,
+    h_g: &Vector6<f64>,
+) -> Vector6<f64> {
+    let (hf, ht) = split(h_g);
+    let r_bs = t_bs.rotation;
+    let mut f_b = hf;
+    let mut tau_b = ht - (t_bs.translation.vector - ee.translation.vector).cross(&hf);
+    if p.tool_mass > 0.0 {
+        let fw = p.gravity_base * p.tool_mass;
+        f_b += fw;
+        tau_b += (r_bs * p.tool_com).cross(&fw);
+    }
+    let r_sb = r_bs.inverse();
+    join(&(r_sb * f_b), &(r_sb * tau_b))
+}
+
+/// [`ArmOutput::expected_sensor_wrench`] at the joint positions `q` without a cycle: what the sensor of a
+/// resting arm should read there (what an arm holds its impedance on while its first tare averages).
+pub fn expected_sensor_wrench<K: ArmKinematics<N>, const N: usize>(
+    p: &ArmParams<N>,
+    kin: &mut K,
+    q: &SVector<f64, N>,
+    sensor_in_ee: &Isometry3<f64>,
+) -> Vector6<f64> {
+    let ee = kin.pose(q);
+    expected_reading(p, &ee, &(ee * sensor_in_ee), &weight_share(p, &ee))
+}
+
 /// One control cycle of arm `i` (see the module doc for the order and frames).
 pub fn arm_step<K: ArmKinematics<N>, const N: usize>(
     p: &ArmParams<N>,
@@ -268,35 +319,9 @@ pub fn arm_step<K: ArmKinematics<N>, const N: usize>(
     let tau_e = tau_s + (t_bs.translation.vector - ee.translation.vector).cross(&f);
     let wrench_ee = join(&f, &tau_e);
 
-    // gravity compensation h_i,g = G^dagger (m_o g; 0), object axes -> base axes
-    let h_g = if p.gravity_compensation && p.object_mass > 0.0 {
-        let r_bo = ee.rotation * p.grasp.eta.inverse();
-        let g_o = r_bo.inverse() * p.gravity_base;
-        let (hf, ht) = split(&gravity_compensation_wrench(
-            p.n_arms,
-            p.object_mass,
-            &g_o,
-            &p.grasp.rho,
-        ));
-        join(&(r_bo * hf), &(r_bo * ht))
-    } else {
-        Vector6::zeros()
-    };
+    let h_g = weight_share(p, &ee);
     let delta_f = wrench_ee - h_g;
-    // what an unbiased sensor reads in this state, the object at rest: h_g and the gripper weight, back
-    // through the transforms above (what the tare subtracts: crate::tare)
-    let expected_sensor_wrench = {
-        let (hf, ht) = split(&h_g);
-        let mut f_b = hf;
-        let mut tau_b = ht - (t_bs.translation.vector - ee.translation.vector).cross(&hf);
-        if p.tool_mass > 0.0 {
-            let fw = p.gravity_base * p.tool_mass;
-            f_b += fw;
-            tau_b += (r_bs * p.tool_com).cross(&fw);
-        }
-        let r_sb = r_bs.inverse();
-        join(&(r_sb * f_b), &(r_sb * tau_b))
-    };
+    let expected_sensor_wrench = expected_reading(p, &ee, &t_bs, &h_g);
 
     // impedance output at k, then advance with Delta f(k)  (28)
     let imp = s.impedance.output();

@@ -11,7 +11,11 @@
 //! is the price of taring a closed grasp.
 //!
 //! The new offset replaces the old one over `blend_steps` steps, linearly, so the corrected wrench, and the
-//! impedance (28) it drives, see a ramp instead of a step: the joint reference stays smooth.
+//! impedance (28) it drives, see a ramp instead of a step: the joint reference stays smooth. The first tare
+//! of a sensor nobody used yet ([`SensorTare::request_initial`], a tare at start) is the exception: while it
+//! averages the arm holds its impedance on the expected reading (as a controller started after its sensor
+//! was tared), so the offset does not drive the arm into the object during the averaging, and the offset
+//! found applies at once.
 //!
 //! ```
 //! use coop_control::tare::SensorTare;
@@ -21,7 +25,9 @@
 //! let expected = Vector6::new(0.0, 0.0, 7.8, 0.0, 0.0, 0.0);
 //! assert!(tare.request());
 //! for _ in 0..4 {
+//!     // each step: subtract tare.offset() from the reading, then
 //!     tare.observe(&(expected + bias), &expected);
+//!     tare.advance();
 //! }
 //! // blended in over two steps, then held
 //! assert_eq!(tare.offset(), bias * 0.5);
@@ -50,6 +56,9 @@ pub struct SensorTare {
     samples: usize,
     blend_steps: usize,
     phase: TarePhase,
+    /// The first tare of a sensor never used ([`SensorTare::request_initial`]): the arm holds while it
+    /// averages and the offset is applied at once.
+    initial: bool,
     sum: Vector6<f64>,
     /// The offset subtracted from the reading this step.
     offset: Vector6<f64>,
@@ -67,6 +76,7 @@ impl SensorTare {
             samples: samples.max(1),
             blend_steps,
             phase: TarePhase::Idle,
+            initial: false,
             sum: Vector6::zeros(),
             offset: Vector6::zeros(),
             from: Vector6::zeros(),
@@ -87,6 +97,23 @@ impl SensorTare {
         true
     }
 
+    /// Starts the first tare of a sensor the arm has not used yet (a tare at start): while it averages,
+    /// [`SensorTare::holding`] says the arm must not act on the reading (it holds its impedance on the
+    /// expected reading instead, as an arm tared before its controller starts); the offset found is applied
+    /// at once, with nothing to blend from. `false` while a tare is averaging already.
+    pub fn request_initial(&mut self) -> bool {
+        let started = self.request();
+        if started {
+            self.initial = true;
+        }
+        started
+    }
+
+    /// True while the first tare ([`SensorTare::request_initial`]) averages: the reading is not to be used.
+    pub fn holding(&self) -> bool {
+        self.initial && matches!(self.phase, TarePhase::Averaging { .. })
+    }
+
     /// The offset to subtract from this step's reading (sensor frame, (force; torque)).
     pub fn offset(&self) -> Vector6<f64> {
         self.offset
@@ -102,8 +129,23 @@ impl SensorTare {
         self.count
     }
 
+    /// The offset of the last completed tare (where the blend goes).
+    pub fn tare_target(&self) -> Vector6<f64> {
+        self.to
+    }
+
+    /// Steps a tare averages.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// Steps a new offset is blended in over.
+    pub fn blend_steps(&self) -> usize {
+        self.blend_steps
+    }
+
     /// One step's raw reading and the reading an unbiased sensor would give now (both sensor frame): taken
-    /// while averaging; the last sample starts the blend (its first step applied at once). Non-finite
+    /// while averaging; the last sample starts the blend, which [`SensorTare::advance`] moves. Non-finite
     /// samples are skipped (the tare waits for finite ones).
     pub fn observe(&mut self, raw: &Vector6<f64>, expected: &Vector6<f64>) {
         if let TarePhase::Averaging { remaining } = self.phase {
@@ -121,9 +163,10 @@ impl SensorTare {
                 self.to = self.sum / self.samples as f64;
                 self.count += 1;
                 self.phase = TarePhase::Blending {
-                    remaining: self.blend_steps,
+                    // nothing used the sensor before the first tare: no blend
+                    remaining: if self.initial { 0 } else { self.blend_steps },
                 };
-                self.advance();
+                self.initial = false;
             }
         }
     }
@@ -190,7 +233,6 @@ mod tests {
         t.request();
         let mut seen = vec![t.offset()];
         t.observe(&b, &Vector6::zeros());
-        seen.push(t.offset());
         for _ in 0..5 {
             t.advance();
             seen.push(t.offset());
@@ -205,6 +247,32 @@ mod tests {
     }
 
     #[test]
+    fn the_initial_tare_holds_the_arm_and_applies_at_once() {
+        let mut t = SensorTare::new(3, 500);
+        assert!(!t.holding());
+        assert!(t.request_initial());
+        for _ in 0..3 {
+            assert!(t.holding());
+            t.observe(&Vector6::repeat(2.0), &Vector6::zeros());
+            t.advance();
+        }
+        assert!(!t.holding());
+        assert_eq!(
+            t.offset(),
+            Vector6::repeat(2.0),
+            "no blend after the initial tare"
+        );
+        // a later tare blends and never holds
+        t.request();
+        assert!(!t.holding());
+        for _ in 0..3 {
+            t.observe(&Vector6::repeat(4.0), &Vector6::zeros());
+            t.advance();
+        }
+        assert!(t.offset()[0] < 2.01, "{:?}", t.offset());
+    }
+
+    #[test]
     fn non_finite_samples_are_skipped() {
         let mut t = SensorTare::new(2, 0);
         t.request();
@@ -212,6 +280,7 @@ mod tests {
         assert_eq!(t.phase(), TarePhase::Averaging { remaining: 2 });
         t.observe(&Vector6::repeat(1.0), &Vector6::zeros());
         t.observe(&Vector6::repeat(3.0), &Vector6::zeros());
+        t.advance();
         assert_eq!(t.offset(), Vector6::repeat(2.0));
         assert_eq!(t.phase(), TarePhase::Idle);
     }

@@ -68,6 +68,10 @@ pub fn joint_reference(arm: &str) -> String {
 pub fn ee_pose(arm: &str) -> String {
     format!("/{arm}/ee_pose")
 }
+/// `/{arm}/sensor_offset`
+pub fn sensor_offset(arm: &str) -> String {
+    format!("/{arm}/sensor_offset")
+}
 /// `/{arm}/grasp_estimate`
 pub fn grasp_estimate(arm: &str) -> String {
     format!("/{arm}/grasp_estimate")
@@ -138,6 +142,14 @@ pub const TOPICS: &[TopicSpec] = &[
         subscribers: "sim_bridge",
         qos: Qos::Reliable,
         content: "q_r, q_r-dot, q_r-ddot (15), tracked by computed torque (12)-(13)",
+    },
+    TopicSpec {
+        name: "/{arm}/sensor_offset",
+        type_name: "geometry_msgs/msg/WrenchStamped",
+        publisher: "arm",
+        subscribers: "internal_wrench, recorder",
+        qos: Qos::Latched,
+        content: "the wrist sensor's offset the arm subtracts (its tare, coop_control::tare), sensor frame; on every change, stamped with its step",
     },
     TopicSpec {
         name: "/{arm}/ee_pose",
@@ -303,6 +315,7 @@ mod tests {
             wrench("{arm}"),
             joint_reference("{arm}"),
             ee_pose("{arm}"),
+            sensor_offset("{arm}"),
             grasp_estimate("{arm}"),
             cmd_vel("{platform}"),
             ee_compensation("{platform}"),

@@ -1,6 +1,8 @@
 //! # coop_internal_wrench_node: the internal wrench of the team, live
 //!
-//! Subscribes to every arm's wrist wrench (`/{arm}/wrench`), brings each into the object frame with the arm's
+//! Subscribes to every arm's wrist wrench (`/{arm}/wrench`), less the offset its arm subtracts
+//! (`/{arm}/sensor_offset`, the arm's sensor tare: the latest heard, zero before any), brings each into the
+//! object frame with the arm's
 //! ESTIMATED grasp (see [`analysis`] for how and why no joint state is needed), splits the stacked wrench into
 //! its internal (24) and external (26) parts with the no-squeeze inverse (25) (`coop_control`), and publishes
 //! one `coop_msgs/msg/InternalWrenchArray` per step on `/object/internal_wrench` (stamp = the step's,
@@ -137,6 +139,13 @@ pub fn sensor_in_ee(
     Ok(pt.inverse() * ps)
 }
 
+/// `(force; torque)` of a wrench message.
+fn wrench_of(w: &Wrench) -> Vector6<f64> {
+    Vector6::new(
+        w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
+    )
+}
+
 /// Statistics per arm over the run.
 #[derive(Debug, Clone)]
 struct Stats {
@@ -170,6 +179,9 @@ pub struct InternalWrenchNode {
     arms: Vec<String>,
     geometry: Vec<ArmGeometry>,
     subs: Vec<Subscription<WrenchStamped>>,
+    /// Each arm's `/{arm}/sensor_offset` and the latest offset heard (sensor frame).
+    offset_subs: Vec<Subscription<WrenchStamped>>,
+    offsets: Vec<Vector6<f64>>,
     publisher: Publisher<InternalWrenchArray>,
     summary_file: String,
     stats: Vec<Stats>,
@@ -261,6 +273,15 @@ impl InternalWrenchNode {
                 )
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let offset_subs = arms
+            .iter()
+            .map(|a| {
+                node.subscription::<WrenchStamped>(
+                    &coop_graph::topics::sensor_offset(a),
+                    qos::latched(),
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let publisher = node.publisher(
             coop_graph::topics::OBJECT_INTERNAL_WRENCH,
             qos::reliable_state(),
@@ -315,6 +336,8 @@ impl InternalWrenchNode {
             arms,
             geometry,
             subs,
+            offset_subs,
+            offsets: vec![Vector6::zeros(); n],
             publisher,
             stats,
             node,
@@ -339,6 +362,17 @@ impl InternalWrenchNode {
         let mut busy = false;
         loop {
             let mut took = false;
+            for i in 0..self.offset_subs.len() {
+                while let Some(m) = self.offset_subs[i].try_recv() {
+                    let h = wrench_of(&m.wrench);
+                    // a non-finite offset is never applied (the arm never publishes one)
+                    if h.iter().all(|x| x.is_finite()) {
+                        self.offsets[i] = h;
+                    }
+                    self.offset_subs[i].recycle(m);
+                    took = true;
+                }
+            }
             for i in 0..self.subs.len() {
                 if let Some(m) = self.subs[i].try_recv() {
                     took = true;
@@ -361,14 +395,12 @@ impl InternalWrenchNode {
     fn on_wrench(&mut self, i: usize, m: &WrenchStamped) -> Result<(), NodeError> {
         let (sec, nanosec) = (m.header.stamp.sec, m.header.stamp.nanosec);
         let k = self.clock.step_of(sec, nanosec);
-        let w = &m.wrench;
-        let h = Vector6::new(
-            w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
-        );
+        let h = wrench_of(&m.wrench);
         if !h.iter().all(|x| x.is_finite()) {
             self.counts.non_finite += 1;
             return Ok(());
         }
+        let h = h - self.offsets[i];
         match self.collector.offer(i, k, (sec, nanosec), h) {
             Offer::Complete(k) => self.compute(k),
             Offer::Resent(k) => {

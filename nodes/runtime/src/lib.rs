@@ -22,6 +22,7 @@
 //!   (in memory, counted, lossless in lockstep).
 //! - [`published`]: what each topic's publishers published, written at close
 //!   (`COOP_PUBLISHED_REPORT`), so a recorder over DDS counts what its bag lacks exactly.
+//! - [`services`]: `std_srvs/srv/Trigger` servers of a node ([`NodeHandle::trigger_service`]).
 //!
 //! ```no_run
 //! use coop_msgs::geometry_msgs::WrenchStamped as Wrench;
@@ -68,6 +69,7 @@ pub mod pubsub;
 pub mod qos;
 pub mod realtime;
 pub mod record_tap;
+pub mod services;
 pub mod shutdown;
 
 mod param_services;

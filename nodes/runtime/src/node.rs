@@ -315,6 +315,14 @@ pub struct NodeHandle {
 }
 
 impl NodeHandle {
+    /// The ros2-client node (for the runtime's servers).
+    pub(crate) fn ros_node(&self) -> std::sync::MutexGuard<'_, ros2_client::Node> {
+        self.inner.ros.lock().unwrap()
+    }
+    /// The container's pump (the thread that serves DDS readers and services).
+    pub(crate) fn pump(&self) -> &crate::pump::Pump {
+        &self.inner.container.inner.pump
+    }
     pub fn name(&self) -> &str {
         &self.inner.name
     }

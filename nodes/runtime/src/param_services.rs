@@ -15,10 +15,10 @@ use crate::errors::RuntimeError;
 use crate::params::{NumericRange, ParamDescriptor, ParamStore, ParamValue};
 use crate::pump::{Pump, PumpItem};
 
-struct ServiceItem<Req: RcMessage, Resp: RcMessage, F> {
-    server: Server<Req, Resp>,
-    handler: F,
-    name: &'static str,
+pub(crate) struct ServiceItem<Req: RcMessage, Resp: RcMessage, F> {
+    pub(crate) server: Server<Req, Resp>,
+    pub(crate) handler: F,
+    pub(crate) name: &'static str,
 }
 
 impl<Req, Resp, F> PumpItem for ServiceItem<Req, Resp, F>
@@ -117,11 +117,27 @@ where
     Req: RcMessage + Clone + 'static,
     Resp: RcMessage + 'static,
 {
+    server_of(node, fqn, name, "rcl_interfaces", ty)
+}
+
+/// A service server `{fqn}/{name}` of type `{package}/srv/{ty}` with the services' QoS (what every
+/// service of the suite uses).
+pub(crate) fn server_of<Req, Resp>(
+    node: &mut ros2_client::Node,
+    fqn: &str,
+    name: &str,
+    package: &str,
+    ty: &str,
+) -> Result<Server<Req, Resp>, RuntimeError>
+where
+    Req: RcMessage + Clone + 'static,
+    Resp: RcMessage + 'static,
+{
     let qos = crate::qos::services();
     node.create_server::<Req, Resp>(
         ServiceMapping::Enhanced,
         &Name::new(fqn, name).map_err(RuntimeError::dds)?,
-        &ServiceTypeName::new("rcl_interfaces", ty),
+        &ServiceTypeName::new(package, ty),
         qos.clone(),
         qos,
     )

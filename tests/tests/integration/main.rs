@@ -14,3 +14,4 @@ mod recording;
 mod scenarios;
 mod stop_latency;
 mod system;
+mod tare;

@@ -1,6 +1,6 @@
 //! The internal wrenches (24) and external parts (26) of every arm in the object frame, at the
-//! steps with a wrench of every arm, smoothed by the moving average T_ma; the difference to the
-//! recorded `/object/internal_wrench`.
+//! steps with a wrench of every arm (less the offset its arm subtracted, `/{arm}/sensor_offset`),
+//! smoothed by the moving average T_ma; the difference to the recorded `/object/internal_wrench`.
 
 use coop_control::team::{internal_wrench, sensor_to_object};
 use nalgebra::{Vector3, Vector6};
@@ -11,7 +11,7 @@ use super::timeline::{Timeline, Window};
 use super::AnalysisConfig;
 use crate::errors::AnalysisError;
 use crate::params::TeamParams;
-use crate::recording::{lookup, Nanos, Recording};
+use crate::recording::{in_force_at, lookup, Nanos, Recording};
 use crate::stats::moving_average6;
 
 /// Per arm (parameter order), one wrench a step.
@@ -47,8 +47,15 @@ fn object_frame_wrenches(
     let mut row = vec![Vector6::zeros(); n];
     'steps: for (t, _) in first {
         for (i, a) in params.arms.iter().enumerate() {
-            match lookup(&rec.arms[&a.name].wrench, *t, 0) {
-                Some(w) => row[i] = sensor_to_object(&maps[i].0, &maps[i].1, w),
+            let arm = &rec.arms[&a.name];
+            match lookup(&arm.wrench, *t, 0) {
+                // less the offset the arm subtracted (its sensor tare), as the live node does
+                Some(w) => {
+                    let off = in_force_at(&arm.sensor_offset, *t)
+                        .copied()
+                        .unwrap_or_else(Vector6::zeros);
+                    row[i] = sensor_to_object(&maps[i].0, &maps[i].1, &(w - off))
+                }
                 None => continue 'steps,
             }
         }

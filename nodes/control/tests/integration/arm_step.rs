@@ -385,3 +385,62 @@ fn the_expected_sensor_reading_is_what_leaves_no_force_error() {
         out.expected_sensor_wrench
     );
 }
+
+/// A tare on a biased sensor (coop_control::tare) at rest: the offset it finds is the bias, and blending
+/// it in keeps the joint reference smooth. Taken at once (no blend), the corrected wrench steps by the bias
+/// and so does the impedance's acceleration (28): the reference acceleration jumps; blended over 0.5 s, its
+/// largest change per step is a small fraction of that jump.
+#[test]
+fn a_tare_finds_the_bias_and_its_blend_keeps_the_reference_smooth() {
+    use coop_control::tare::SensorTare;
+    let bias = Vector6::new(4.0, -2.0, 1.0, 0.05, 0.0, -0.03);
+    let run = |blend_steps: usize| {
+        let mut kin = lwr();
+        let p = ArmParams::paper(
+            0.001,
+            GraspGeometry::from_paper([-0.39, 0.28, 0.0], [1.0, 0.0, 0.0, 0.0]),
+            4,
+            kin.limits(),
+        )
+        .unwrap();
+        let mut s = ArmState::new(&mut kin, q0());
+        let mut q = q0();
+        let mut tare = SensorTare::new(100, blend_steps);
+        assert!(tare.request());
+        // the reading of an unbiased sensor at rest here, plus the bias
+        let mut expected = arm_step(&p, &mut ArmState::new(&mut kin, q), &mut kin, &inputs(q))
+            .expected_sensor_wrench;
+        let mut qdd = vec![];
+        for _ in 0..1500 {
+            let reading = expected + bias;
+            let mut inp = inputs(q);
+            inp.wrench_sensor = reading - tare.offset();
+            let out = arm_step(&p, &mut s, &mut kin, &inp);
+            tare.observe(&reading, &out.expected_sensor_wrench);
+            tare.advance();
+            expected = out.expected_sensor_wrench;
+            q = out.q_r;
+            qdd.push(out.q_r_ddot);
+        }
+        // largest step of the reference acceleration from the tare's end (step 100) on
+        let jump = qdd[99..]
+            .windows(2)
+            .map(|w| (w[1] - w[0]).amax())
+            .fold(0.0, f64::max);
+        (jump, tare.offset())
+    };
+    let (at_once, off_at_once) = run(0);
+    let (blended, off_blended) = run(500);
+    for off in [off_at_once, off_blended] {
+        assert!(
+            (off - bias).amax() < 0.02,
+            "offset {off:?} vs bias {bias:?}"
+        );
+    }
+    eprintln!("reference acceleration: largest step {at_once:.4} rad/s^2 taken at once, {blended:.6} blended");
+    assert!(
+        at_once > 0.1,
+        "the unblended tare should step the reference acceleration: {at_once}"
+    );
+    assert!(blended < 0.02 * at_once, "{blended} vs {at_once}");
+}

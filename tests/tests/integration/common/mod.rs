@@ -510,6 +510,17 @@ pub fn recorder(bag: &Path, topics: &[&str], domain: u16, log: &Path) -> Proc {
     logged(cmd, "recorder_node", log)
 }
 
+/// The JSON a peer printed on stdout (a panic with its stdout and stderr if it is not JSON).
+pub fn json_out(out: &std::process::Output, what: &str) -> serde_json::Value {
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.trim()).unwrap_or_else(|e| {
+        panic!(
+            "{what}: output is not JSON ({e}): {text}\nstderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    })
+}
+
 /// Runs a python script of tests/python with the venv; (exit status, stdout, stderr).
 pub fn python(script: &str, args: &[&str], domain: u16) -> Command {
     let mut cmd = Command::new(venv_python());

@@ -62,16 +62,6 @@ fn code(s: std::process::ExitStatus) -> Option<i32> {
     s.code()
 }
 
-fn json_out(out: &std::process::Output, what: &str) -> serde_json::Value {
-    let text = String::from_utf8_lossy(&out.stdout);
-    serde_json::from_str(text.trim()).unwrap_or_else(|e| {
-        panic!(
-            "{what}: output is not JSON ({e}): {text}\nstderr: {}",
-            String::from_utf8_lossy(&out.stderr)
-        )
-    })
-}
-
 fn diag_count(d: &serde_json::Value, node: &str, key: &str) -> u64 {
     d[node][key]
         .as_str()
