@@ -11,47 +11,28 @@ use crate::error::{ferr, ScenarioError};
 /// The true grasp of each arm (for the estimate errors): `(rho, eta)` by arm name.
 pub type TrueGrasps = BTreeMap<String, (Vector3<f64>, UnitQuaternion<f64>)>;
 
-/// Reads the true grasps from a coop_world WorldConfig YAML (`arms[].name`, `arms[].grasp.rho/eta` w x y z).
+/// The true grasps of a world file, as the world seats them ([`coop_world::WorldConfig::true_grasp`]: the
+/// file's grasps, seated and pulled by the closing jaws when its profile models them), by arm name. The
+/// file may extend others (`coop_world::world_file`).
 pub fn true_grasps(world_file: &Path) -> Result<TrueGrasps, ScenarioError> {
-    let text = std::fs::read_to_string(world_file).map_err(|e| ferr(world_file, e))?;
-    let v: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| ferr(world_file, e))?;
-    let mut out = TrueGrasps::new();
-    let arms = v
-        .get("arms")
-        .and_then(|a| a.as_sequence())
-        .ok_or_else(|| ferr(world_file, "no arms list"))?;
-    for (i, a) in arms.iter().enumerate() {
-        let name = a
-            .get("name")
-            .and_then(|n| n.as_str())
-            .ok_or_else(|| ferr(world_file, format!("arms[{i}]: no name")))?;
-        let nums = |k: &str, n: usize| -> Result<Vec<f64>, ScenarioError> {
-            let s = a
-                .get("grasp")
-                .and_then(|g| g.get(k))
-                .and_then(|x| x.as_sequence());
-            let v: Vec<f64> = s
-                .map(|s| s.iter().filter_map(|x| x.as_f64()).collect())
-                .unwrap_or_default();
-            if v.len() != n {
-                return Err(ferr(
-                    world_file,
-                    format!("arms[{i}].grasp.{k} needs {n} numbers"),
-                ));
-            }
-            Ok(v)
-        };
-        let r = nums("rho", 3)?;
-        let e = nums("eta", 4)?;
-        out.insert(
-            name.to_string(),
+    let cfg =
+        coop_world::WorldConfig::from_yaml_file(world_file).map_err(|e| ferr(world_file, e))?;
+    Ok(cfg
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let g = cfg.true_grasp(i);
+            let [w, x, y, z] = g.eta;
             (
-                Vector3::new(r[0], r[1], r[2]),
-                UnitQuaternion::from_quaternion(Quaternion::new(e[0], e[1], e[2], e[3])),
-            ),
-        );
-    }
-    Ok(out)
+                a.name.clone(),
+                (
+                    Vector3::from(g.rho),
+                    UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
+                ),
+            )
+        })
+        .collect())
 }
 
 /// Reads the sim bridge's object trace CSV (header with `t,x,y,z,qw,qx,qy,qz` among its columns):

@@ -231,12 +231,23 @@ impl WorldConfig {
     }
 
     /// A world file: [`WorldConfig::from_yaml_str`] of its text, with a relative `urdf_dir` (or none)
-    /// taken relative to the file's directory.
+    /// taken relative to the file's directory; a file that `extends` others is merged with them first
+    /// ([`crate::world_file`]).
     pub fn from_yaml_file(path: &Path) -> Result<WorldConfig, WorldError> {
         let text = std::fs::read_to_string(path).map_err(|e| WorldError::File {
             file: path.to_path_buf(),
             reason: format!("cannot read: {e}"),
         })?;
+        let extends = serde_yaml::from_str::<serde_yaml::Value>(&text)
+            .ok()
+            .is_some_and(|v| v.get(crate::world_file::EXTENDS).is_some());
+        if extends {
+            let v = crate::world_file::load(path)?;
+            return serde_yaml::from_value(v).map_err(|e| WorldError::File {
+                file: path.to_path_buf(),
+                reason: format!("(merged with what it extends) {e}"),
+            });
+        }
         let mut cfg = Self::from_yaml_str(&text, &path.display().to_string())?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         cfg.urdf_dir = Some(match cfg.urdf_dir.take() {

@@ -19,6 +19,7 @@
 //! | [`world`] | construction (IK, settling) and the 1 ms step | |
 //! | [`disturbance`] | scheduled external wrenches on the object (pushes, loads) | |
 //! | [`config`] | the world as data, [`WorldConfig::paper_team`] | IV |
+//! | [`world_file`] | world files that extend others (a profile applied to any world) | |
 //!
 //! Conventions: SI units; twists and wrenches (linear; angular); quaternions in config files (w, x, y, z).
 //! Frames: `world` (z up), platform frame = the robot's `base_link` (x forward, z up, origin on the floor),
@@ -42,6 +43,7 @@ pub mod sensor;
 pub mod uncertainty;
 pub mod wheels;
 pub mod world;
+pub mod world_file;
 
 pub use arm::JointReference;
 pub use config::{ArmConfig, GraspConfig, JointGains, ObjectConfig, PlatformConfig, WorldConfig};

@@ -31,14 +31,19 @@ fn params_with_arm2(logs: &Path, lines: &[&str]) -> PathBuf {
     file
 }
 
-/// The largest true |f_int| of any arm in the last `secs` of the run (the oracle's 0.1 s window peaks).
-fn true_force_at_the_end(sum: &serde_json::Value, secs: f64) -> f64 {
-    let w: Vec<f64> = sum["internal_forces"]["window_peak_force_n"]
+/// The oracle's true |f_int| peak of any arm per 0.1 s window of the run (the sim summary's).
+fn window_peaks(sum: &serde_json::Value) -> Vec<f64> {
+    sum["internal_forces"]["window_peak_force_n"]
         .as_array()
         .unwrap()
         .iter()
         .map(|x| x.as_f64().unwrap())
-        .collect();
+        .collect()
+}
+
+/// The largest true |f_int| of any arm in the last `secs` of the run (the oracle's 0.1 s window peaks).
+fn true_force_at_the_end(sum: &serde_json::Value, secs: f64) -> f64 {
+    let w = window_peaks(sum);
     let n = (secs / 0.1).round() as usize;
     w[w.len().saturating_sub(n)..]
         .iter()
@@ -222,12 +227,7 @@ fn in_realtime_a_call_of_the_tare_service_takes_the_offset_away_while_the_team_m
     let off = logged_offset_y(&log, 1).unwrap_or_else(|| panic!("arm2 logged no tare\n{log}"));
     let k = logged_tare_step(&log, 1).unwrap() as usize;
     let sum = read_json(&logs.join("sim_summary.json"));
-    let w: Vec<f64> = sum["internal_forces"]["window_peak_force_n"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let w = window_peaks(&sum);
     // the second before the tare began (its 200 samples), in 0.1 s windows; the run's last second
     let start = (k - 200) / 100;
     assert!(

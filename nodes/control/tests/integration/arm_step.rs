@@ -50,16 +50,21 @@ fn inputs(q: SVector<f64, 7>) -> ArmInputs<7> {
     }
 }
 
-#[test]
-fn rest_is_a_fixed_point() {
-    let mut kin = lwr();
-    let p = ArmParams::paper(
+/// The paper's parameters (4 arms) for arm 4's grasp point on the LWR, with grasp orientation `eta` (w x y z).
+fn arm4_params(kin: &ModelKinematics<7>, eta: [f64; 4]) -> ArmParams<7> {
+    ArmParams::paper(
         0.001,
-        GraspGeometry::from_paper([-0.39, 0.28, 0.0], [1.0, 0.0, 0.0, 0.0]),
+        GraspGeometry::from_paper([-0.39, 0.28, 0.0], eta),
         4,
         kin.limits(),
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn rest_is_a_fixed_point() {
+    let mut kin = lwr();
+    let p = arm4_params(&kin, [1.0, 0.0, 0.0, 0.0]);
     let mut s = ArmState::new(&mut kin, q0());
     let mut q = q0();
     let mut last: Option<ArmOutput<7>> = None;
@@ -181,13 +186,7 @@ fn grasp_bias_of_5_deg_drifts_as_eq_9_predicts() {
 #[test]
 fn constant_push_deflects_by_f_over_k() {
     let mut kin = lwr();
-    let mut p = ArmParams::paper(
-        0.001,
-        GraspGeometry::from_paper([-0.39, 0.28, 0.0], [1.0, 0.0, 0.0, 0.0]),
-        4,
-        kin.limits(),
-    )
-    .unwrap();
+    let mut p = arm4_params(&kin, [1.0, 0.0, 0.0, 0.0]);
     p.object_mass = 0.0;
     let mut s = ArmState::new(&mut kin, q0());
     let x0 = kin.pose(&q0());
@@ -221,13 +220,7 @@ fn constant_push_deflects_by_f_over_k() {
 #[test]
 fn platform_compensation_keeps_ee_fixed_in_world() {
     let mut kin = lwr();
-    let mut p = ArmParams::paper(
-        0.001,
-        GraspGeometry::from_paper([-0.39, 0.28, 0.0], [1.0, 0.0, 0.0, 0.0]),
-        4,
-        kin.limits(),
-    )
-    .unwrap();
+    let mut p = arm4_params(&kin, [1.0, 0.0, 0.0, 0.0]);
     p.object_mass = 0.0;
     // arm base on a torso: 5 cm forward, 26 cm left, 1 m up, z axis forward (DESIGN / model_api mount)
     p.base_in_platform = Isometry3::from_parts(
@@ -348,13 +341,7 @@ mod random_inputs {
 #[test]
 fn the_expected_sensor_reading_is_what_leaves_no_force_error() {
     let mut kin = lwr();
-    let mut p = ArmParams::paper(
-        0.001,
-        GraspGeometry::from_paper([-0.39, 0.28, 0.0], [0.999, 0.0, 0.0, 0.0436]),
-        4,
-        kin.limits(),
-    )
-    .unwrap();
+    let mut p = arm4_params(&kin, [0.999, 0.0, 0.0, 0.0436]);
     p.tool_mass = 1.2;
     p.tool_com = Vector3::new(0.01, -0.02, 0.06);
     let sensor_in_ee = Isometry3::from_parts(
@@ -396,13 +383,7 @@ fn a_tare_finds_the_bias_and_its_blend_keeps_the_reference_smooth() {
     let bias = Vector6::new(4.0, -2.0, 1.0, 0.05, 0.0, -0.03);
     let run = |blend_steps: usize| {
         let mut kin = lwr();
-        let p = ArmParams::paper(
-            0.001,
-            GraspGeometry::from_paper([-0.39, 0.28, 0.0], [1.0, 0.0, 0.0, 0.0]),
-            4,
-            kin.limits(),
-        )
-        .unwrap();
+        let p = arm4_params(&kin, [1.0, 0.0, 0.0, 0.0]);
         let mut s = ArmState::new(&mut kin, q0());
         let mut q = q0();
         let mut tare = SensorTare::new(100, blend_steps);

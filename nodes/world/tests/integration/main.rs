@@ -6,4 +6,5 @@
 
 mod external_wrench;
 mod pinocchio_reference;
+mod profiles;
 mod world_paper;

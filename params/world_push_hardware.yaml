@@ -1,0 +1,3 @@
+# The world of params/world_push.yaml under the hardware profile of the paper's team (params/hardware_paper_team.yaml:
+# each model and its source there), for `launch_scripts/scenario.sh --profile hardware`.
+extends: [world_push.yaml, hardware_paper_team.yaml]
