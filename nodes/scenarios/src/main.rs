@@ -29,7 +29,8 @@ fn run(args: &[String]) -> Result<(), ScenarioError> {
             let bag = PathBuf::from(arg(args, "--bag")?);
             let scenario = arg(args, "--scenario")?;
             let variant = arg(args, "--variant")?;
-            let truth = true_grasps(Path::new(&arg(args, "--world")?))?;
+            let world = arg(args, "--world")?;
+            let truth = true_grasps(Path::new(&world))?;
             let out = PathBuf::from(arg(args, "--out")?);
             let mut r = Run::read(&bag)?;
             // the sim's own complete trace for the push windows (the best-effort bag can have gaps)
@@ -38,7 +39,8 @@ fn run(args: &[String]) -> Result<(), ScenarioError> {
                 r.object_trace = read_object_trace(&p)?;
             }
             let windows = (scenario == "push" || scenario == "impedance").then_some([(0.8, 1.1), (2.0, 3.4), (5.0, 6.7)]);
-            let s = summarize(&r, &scenario, &variant, &truth, windows);
+            let mut s = summarize(&r, &scenario, &variant, &truth, windows);
+            s.world = world;
             write(&out, &serde_json::to_string_pretty(&s).expect("serialisable"))?;
             eprintln!("coop-scenario: {scenario}/{variant}: peak |f_int| {:.3} N, path error max {:.4} m -> {}", s.peak_internal_force, s.path_error_max, out.display());
             Ok(())
@@ -64,7 +66,10 @@ fn run(args: &[String]) -> Result<(), ScenarioError> {
                 coop_scenarios::figures::scenario_figure(&out.join(n), n, off, on)?;
                 figs.push_str(&format!("- {n}: [{n}/figures.png]({n}/figures.png) ([SVG]({n}/figures.svg))\n"));
             }
-            let md = format!("# Issue 9 scenarios\n\nEach scenario through the real node suite, without (off) and with (on) the options; internal forces smoothed by 300 ms.\n\n{}{figs}", markdown(&lines));
+            let mut worlds: Vec<&str> = all.iter().map(|s| s.world.as_str()).filter(|w| !w.is_empty()).collect();
+            worlds.sort();
+            worlds.dedup();
+            let md = format!("# Issue 9 scenarios\n\nEach scenario through the real node suite, without (off) and with (on) the options; internal forces smoothed by 300 ms. Worlds: {}.\n\n{}{figs}", worlds.join(", "), markdown(&lines));
             write(&out.join("report.md"), &md)?;
             let j = serde_json::json!({ "lines": lines, "runs": all });
             write(&out.join("report.json"), &serde_json::to_string_pretty(&j).expect("serialisable"))?;

@@ -32,6 +32,9 @@ pub struct ArmForces {
 pub struct Summary {
     pub scenario: String,
     pub variant: String,
+    /// The world file the run's truth came from (`summarize --world`; the profile is in its name).
+    #[serde(default)]
+    pub world: String,
     pub duration: f64,
     pub arms: Vec<ArmForces>,
     /// Peak smoothed `|f_int|` over all arms (N).
