@@ -24,7 +24,7 @@ pub const RUN_SCHEMAS_READ: [&str; 4] = [
 ];
 
 /// The simulated world's profile: the ideal world (`params/world_paper.yaml`) or the hardware one
-/// (`params/world_paper_hardware.yaml`: steered wheels, the JR3 sensor chain).
+/// (`params/world_paper_hardware.yaml`: steered wheels, the JR3 sensor chain, seated grasps, closing jaws).
 pub const PROFILE_IDEAL: &str = "ideal";
 pub const PROFILE_HARDWARE: &str = "hardware";
 /// Profiles in the order the report lists them.

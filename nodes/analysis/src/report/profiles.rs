@@ -92,8 +92,9 @@ pub fn profiles_markdown(ps: &[ProfileSummary], figure: &ProfilesFigure) -> Stri
     let _ = writeln!(
         s,
         "The simulated world of a run, from the name of the world file it used: `hardware` when \
-         the name contains `hardware` (params/world_paper_hardware.yaml: steered wheels, the JR3 \
-         sensor chain), else `ideal` (params/world_paper.yaml). Per profile, sigma (std of the \
+         the name contains `hardware` (params/world_paper_hardware.yaml: the paper's world under \
+         params/hardware_paper_team.yaml's steered wheels, JR3 sensor chain, seated grasps and closing \
+         jaws), else `ideal` (params/world_paper.yaml). Per profile, sigma (std of the \
          smoothed internal force vector) of arms 1 and 4 in the unbiased run against the paper's \
          real robots.\n"
     );
