@@ -288,12 +288,15 @@ impl ArmNode {
             self.control
                 .step(&s, team, &mut self.opts, &mut self.steps, &self.node)?;
         let x = self.control.ee_pose(&s.q);
+        // the offset the next step subtracts, stamped with that step, before the reference that lets the
+        // sim bridge publish that step's wrench
+        let offset = self
+            .outputs
+            .publish_sensor_offset(s.k + 1, &self.control.tare.offset());
         let published = self.outputs.publish_reference(s.k, &pos, &vel, &acc, &x);
         self.steps.computed(s.k);
+        offset?;
         published?;
-        // the offset the next step subtracts, stamped with that step
-        self.outputs
-            .publish_sensor_offset(s.k + 1, &self.control.tare.offset())?;
         Ok(true)
     }
 }

@@ -1,8 +1,8 @@
 //! # coop_internal_wrench_node: the internal wrench of the team, live
 //!
-//! Subscribes to every arm's wrist wrench (`/{arm}/wrench`), less the offset its arm subtracts
-//! (`/{arm}/sensor_offset`, the arm's sensor tare: the latest heard, zero before any), brings each into the
-//! object frame with the arm's
+//! Subscribes to every arm's wrist wrench (`/{arm}/wrench`), less the offset its arm subtracted at that
+//! step (`/{arm}/sensor_offset`, the arm's sensor tare, stamped with the step it applies from: [`offsets`];
+//! zero before any), brings each into the object frame with the arm's
 //! ESTIMATED grasp (see [`analysis`] for how and why no joint state is needed), splits the stacked wrench into
 //! its internal (24) and external (26) parts with the no-squeeze inverse (25) (`coop_control`), and publishes
 //! one `coop_msgs/msg/InternalWrenchArray` per step on `/object/internal_wrench` (stamp = the step's,
@@ -24,6 +24,7 @@
 pub mod parameters_generated;
 pub mod analysis;
 pub mod collect;
+pub mod offsets;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -179,9 +180,9 @@ pub struct InternalWrenchNode {
     arms: Vec<String>,
     geometry: Vec<ArmGeometry>,
     subs: Vec<Subscription<WrenchStamped>>,
-    /// Each arm's `/{arm}/sensor_offset` and the latest offset heard (sensor frame).
+    /// Each arm's `/{arm}/sensor_offset` and the offsets heard, by the step each applies from.
     offset_subs: Vec<Subscription<WrenchStamped>>,
-    offsets: Vec<Vector6<f64>>,
+    offsets: offsets::SensorOffsets,
     publisher: Publisher<InternalWrenchArray>,
     summary_file: String,
     stats: Vec<Stats>,
@@ -337,7 +338,7 @@ impl InternalWrenchNode {
             geometry,
             subs,
             offset_subs,
-            offsets: vec![Vector6::zeros(); n],
+            offsets: offsets::SensorOffsets::default(),
             publisher,
             stats,
             node,
@@ -367,7 +368,10 @@ impl InternalWrenchNode {
                     let h = wrench_of(&m.wrench);
                     // a non-finite offset is never applied (the arm never publishes one)
                     if h.iter().all(|x| x.is_finite()) {
-                        self.offsets[i] = h;
+                        let k = self
+                            .clock
+                            .step_of(m.header.stamp.sec, m.header.stamp.nanosec);
+                        self.offsets.record(i, k, h);
                     }
                     self.offset_subs[i].recycle(m);
                     took = true;
@@ -400,7 +404,6 @@ impl InternalWrenchNode {
             self.counts.non_finite += 1;
             return Ok(());
         }
-        let h = h - self.offsets[i];
         match self.collector.offer(i, k, (sec, nanosec), h) {
             Offer::Complete(k) => self.compute(k),
             Offer::Resent(k) => {
@@ -423,7 +426,8 @@ impl InternalWrenchNode {
             return Ok(());
         };
         for (j, h) in raw.iter().enumerate() {
-            self.f_obj[j] = self.geometry[j].to_object(h);
+            // less the offset its arm subtracted at this step (its sensor tare)
+            self.f_obj[j] = self.geometry[j].to_object(&(h - self.offsets.at(j, k)));
         }
         if let Err(e) = split(&self.rho, &self.f_obj, &mut self.out) {
             // sizes are checked in new(): unreachable, but never a panic
