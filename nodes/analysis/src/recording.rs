@@ -72,8 +72,12 @@ pub struct Recording {
     /// MCAP files read.
     pub files: Vec<PathBuf>,
     pub arms: BTreeMap<String, ArmRecording>,
-    /// `/platformK/odom`: pose in the world and twist (linear; angular) in the platform frame.
+    /// Each platform's true pose in the world and twist (linear; angular) in the platform frame:
+    /// `/platformK/ground_truth` where it was recorded, else `/platformK/odom`.
     pub platforms: BTreeMap<String, OdomSeries>,
+    /// `/platformK/odom` of the platforms whose ground truth was recorded too: what the robot's own
+    /// odometry said (the wheel encoders' dead reckoning), beside the truth in `platforms`.
+    pub odometry: BTreeMap<String, OdomSeries>,
     pub object_pose: Vec<(Nanos, Isometry3<f64>)>,
     pub object_desired_pose: Vec<(Nanos, Isometry3<f64>)>,
     /// Desired object body twist (object frame).
@@ -95,6 +99,7 @@ enum Kind {
     JointReference(String),
     SensorOffset(String),
     Odom(String),
+    GroundTruth(String),
     ObjectPose,
     ObjectDesiredPose,
     ObjectDesiredTwist,
@@ -146,6 +151,7 @@ fn classify(topic: &str) -> (Kind, Option<&'static str>) {
             "joint_reference" => (Kind::JointReference(ns), Some(JointTrajectory::TYPE_NAME)),
             "sensor_offset" => (Kind::SensorOffset(ns), Some(WrenchStamped::TYPE_NAME)),
             "odom" => (Kind::Odom(ns), Some(Odometry::TYPE_NAME)),
+            "ground_truth" => (Kind::GroundTruth(ns), Some(Odometry::TYPE_NAME)),
             _ => (Kind::Other, None),
         };
     }
@@ -339,6 +345,7 @@ impl Recording {
                 reason: format!("CDR decoding failed: {e}"),
             })
         }
+        let truth = matches!(kind, Kind::GroundTruth(_));
         match kind {
             Kind::Wrench(ns) => {
                 let m: WrenchStamped = de(file, topic, data)?;
@@ -385,7 +392,7 @@ impl Recording {
                         .push((m.header.stamp.to_nanos(), p.positions));
                 }
             }
-            Kind::Odom(ns) => {
+            Kind::Odom(ns) | Kind::GroundTruth(ns) => {
                 let m: Odometry = de(file, topic, data)?;
                 let t = &m.twist.twist;
                 let v = Vector6::new(
@@ -396,7 +403,14 @@ impl Recording {
                     t.angular.y,
                     t.angular.z,
                 );
-                self.platforms.entry(ns).or_default().push((
+                // odometry into `odometry` for now; sort() makes it the platform's series when no
+                // ground truth came
+                let series = if truth {
+                    &mut self.platforms
+                } else {
+                    &mut self.odometry
+                };
+                series.entry(ns).or_default().push((
                     m.header.stamp.to_nanos(),
                     pose_to_iso(&m.pose.pose),
                     v,
@@ -471,7 +485,19 @@ impl Recording {
             dedup(&mut a.joint_reference);
             dedup(&mut a.sensor_offset);
         }
-        for p in self.platforms.values_mut() {
+        // a platform without a recorded ground truth: its odometry is the best truth there is
+        let reported: Vec<String> = self.odometry.keys().cloned().collect();
+        for ns in reported {
+            if !self.platforms.contains_key(&ns) {
+                let o = self.odometry.remove(&ns).unwrap_or_default();
+                self.platforms.insert(ns, o);
+            }
+        }
+        for p in self
+            .platforms
+            .values_mut()
+            .chain(self.odometry.values_mut())
+        {
             p.sort_by_key(|x| x.0);
             p.dedup_by_key(|x| x.0);
         }
@@ -541,6 +567,10 @@ mod tests {
     #[test]
     fn classify_topics() {
         assert_eq!(classify("/arm3/wrench").0, Kind::Wrench("arm3".into()));
+        assert_eq!(
+            classify("/platform1/ground_truth").0,
+            Kind::GroundTruth("platform1".into())
+        );
         assert_eq!(
             classify("/arm3/sensor_offset").0,
             Kind::SensorOffset("arm3".into())

@@ -309,6 +309,12 @@ pub struct PlatformReport {
     /// base potential (31) keeps it at (d_x, d_y) when decoupling works.
     pub ee_centre_mean: Option<[f64; 2]>,
     pub ee_centre_std: Option<[f64; 2]>,
+    /// How far the robot's own odometry (`/platformK/odom`, the wheel encoders' dead reckoning) is from the
+    /// truth (`/platformK/ground_truth`) at the end of the window, m and deg; null: no ground truth recorded.
+    #[serde(default)]
+    pub odometry_drift_m: Option<f64>,
+    #[serde(default)]
+    pub odometry_drift_deg: Option<f64>,
 }
 
 // ---- report.json ----

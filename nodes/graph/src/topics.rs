@@ -88,6 +88,10 @@ pub fn ee_compensation(platform: &str) -> String {
 pub fn odom(platform: &str) -> String {
     format!("/{platform}/odom")
 }
+/// `/{platform}/ground_truth`
+pub fn ground_truth(platform: &str) -> String {
+    format!("/{platform}/ground_truth")
+}
 /// `/{robot}/robot_description`
 pub fn robot_description(robot: &str) -> String {
     format!("/{robot}/robot_description")
@@ -181,7 +185,15 @@ pub const TOPICS: &[TopicSpec] = &[
         publisher: "sim_bridge",
         subscribers: "anyone",
         qos: Qos::Reliable,
-        content: "platform pose (30)",
+        content: "platform pose (30) as its odometry says: the wheel encoders' dead reckoning with the nominal radius where the world models wheels (drifts), else the true pose",
+    },
+    TopicSpec {
+        name: "/{platform}/ground_truth",
+        type_name: "nav_msgs/msg/Odometry",
+        publisher: "sim_bridge",
+        subscribers: "analysis, recorder",
+        qos: Qos::Reliable,
+        content: "the simulator's true platform pose and body twist, every step (what Gazebo's p3d plugin gives)",
     },
     TopicSpec {
         name: OBJECT_POSE,
@@ -320,6 +332,7 @@ mod tests {
             cmd_vel("{platform}"),
             ee_compensation("{platform}"),
             odom("{platform}"),
+            ground_truth("{platform}"),
             robot_description("{robot}"),
         ] {
             assert!(has(&built), "{built} missing from TOPICS");

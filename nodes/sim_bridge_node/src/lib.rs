@@ -5,7 +5,9 @@
 //!
 //! - at step `k` it publishes `/clock` (t_k = k Ts), per arm `joint_states` (encoder readings, offsets
 //!   included; velocities; commanded torques as efforts) and `wrench` (wrist F/T sensor, frame
-//!   `armI_ft_sensor`), per platform `odom` (world -> platformK), `/object/pose`, `/tf` every `tf_every` steps,
+//!   `armI_ft_sensor`), per platform `odom` (world -> platformK, as its odometry says: the wheel encoders'
+//!   dead reckoning where the world models wheels) and `ground_truth` (the true pose), `/object/pose`, `/tf`
+//!   (true) every `tf_every` steps,
 //!   and once, latched, every robot's URDF on `/{robot}/robot_description`;
 //! - `lockstep`: it then waits for `joint_reference(k)` of every arm and `cmd_vel(k-1)` of every platform
 //!   (k = 0: zero velocity; step 0 also for the supervisor's RUNNING), resending step k's outputs every
@@ -113,6 +115,7 @@ pub struct SimBridge {
     pub_joint_states: Vec<Publisher<JointState>>,
     pub_wrench: Vec<Publisher<WrenchStamped>>,
     pub_odom: Vec<Publisher<Odometry>>,
+    pub_ground_truth: Vec<Publisher<Odometry>>,
     pub_object: Publisher<PoseStamped>,
     pub_tf: Publisher<TFMessage>,
     _pub_descriptions: Vec<Publisher<StringMsg>>,
@@ -207,9 +210,12 @@ impl SimBridge {
             sub_refs.push(node.subscription(&coop_graph::topics::joint_reference(a), rel.clone())?);
         }
         let mut pub_odom = vec![];
+        let mut pub_ground_truth = vec![];
         let mut sub_cmds = vec![];
         for pl in &platforms {
             pub_odom.push(node.publisher(&coop_graph::topics::odom(pl), rel.clone())?);
+            pub_ground_truth
+                .push(node.publisher(&coop_graph::topics::ground_truth(pl), rel.clone())?);
             sub_cmds.push(node.subscription(&coop_graph::topics::cmd_vel(pl), rel.clone())?);
         }
         let pub_object = node.publisher(coop_graph::topics::OBJECT_POSE, rel.clone())?;
@@ -308,6 +314,7 @@ impl SimBridge {
             pub_joint_states,
             pub_wrench,
             pub_odom,
+            pub_ground_truth,
             pub_object,
             pub_tf,
             _pub_descriptions: pub_descriptions,
@@ -537,6 +544,9 @@ impl SimBridge {
             p.publish_from(m)?;
         }
         for (p, m) in self.pub_odom.iter().zip(&o.odoms) {
+            p.publish_from(m)?;
+        }
+        for (p, m) in self.pub_ground_truth.iter().zip(&o.ground_truths) {
             p.publish_from(m)?;
         }
         self.pub_object.publish_from(&o.object_pose)?;

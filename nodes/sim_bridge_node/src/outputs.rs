@@ -37,7 +37,9 @@ pub struct Outputs {
     pub clock: Clock,
     pub joint_states: Vec<JointState>,
     pub wrenches: Vec<WrenchStamped>,
+    /// Per platform: its odometry (`odom`) and the true pose (`ground_truth`).
     pub odoms: Vec<Odometry>,
+    pub ground_truths: Vec<Odometry>,
     pub object_pose: PoseStamped,
     pub tf: TFMessage,
     tf_sources: Vec<TfSource>,
@@ -112,7 +114,7 @@ impl Outputs {
                 ..Default::default()
             })
             .collect();
-        let odoms = platforms
+        let odoms: Vec<Odometry> = platforms
             .iter()
             .map(|p| Odometry {
                 header: header(frames::WORLD),
@@ -120,6 +122,7 @@ impl Outputs {
                 ..Default::default()
             })
             .collect();
+        let ground_truths = odoms.clone();
         let mut tf = TFMessage::default();
         let mut src = vec![];
         for (k, p) in platforms.iter().enumerate() {
@@ -179,6 +182,7 @@ impl Outputs {
             joint_states,
             wrenches,
             odoms,
+            ground_truths,
             object_pose: PoseStamped {
                 header: header(frames::WORLD),
                 pose: Pose::default(),
@@ -221,14 +225,24 @@ impl Outputs {
                 w.wrench.force.z += f[2];
             }
         }
-        for (kk, o) in self.odoms.iter_mut().enumerate() {
-            o.header.stamp = stamp.clone();
-            set_pose(&mut o.pose.pose, &world.platform(kk).isometry());
-            let v = world.platform_velocity(kk);
-            o.twist.twist.linear.x = v.x;
-            o.twist.twist.linear.y = v.y;
-            o.twist.twist.linear.z = 0.0;
-            o.twist.twist.angular.z = v.z;
+        for (kk, (o, g)) in self
+            .odoms
+            .iter_mut()
+            .zip(self.ground_truths.iter_mut())
+            .enumerate()
+        {
+            let p = world.platform(kk);
+            for (m, iso, v) in [
+                (o, p.odometry_isometry(), p.odometry_velocity()),
+                (g, p.isometry(), p.velocity()),
+            ] {
+                m.header.stamp = stamp.clone();
+                set_pose(&mut m.pose.pose, &iso);
+                m.twist.twist.linear.x = v.x;
+                m.twist.twist.linear.y = v.y;
+                m.twist.twist.linear.z = 0.0;
+                m.twist.twist.angular.z = v.z;
+            }
         }
         self.object_pose.header.stamp = stamp.clone();
         set_pose(&mut self.object_pose.pose, &world.object_pose());

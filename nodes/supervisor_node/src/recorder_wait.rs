@@ -85,6 +85,7 @@ pub fn step_topics(arms: &[String], platforms: &[String], internal_wrench: bool)
             topics::cmd_vel(p),
             topics::ee_compensation(p),
             topics::odom(p),
+            topics::ground_truth(p),
         ]);
     }
     t
@@ -244,9 +245,10 @@ mod tests {
     #[test]
     fn the_step_topics_name_every_arm_and_platform() {
         let t = step_topics(&req(&["arm1", "arm2"]), &req(&["platform1"]), true);
-        assert_eq!(t.len(), 5 + 2 * 4 + 3);
+        assert_eq!(t.len(), 5 + 2 * 4 + 4);
         assert!(t.contains(&"/arm2/ee_pose".to_string()));
         assert!(t.contains(&"/platform1/odom".to_string()));
+        assert!(t.contains(&"/platform1/ground_truth".to_string()));
         assert!(t.contains(&"/object/internal_wrench".to_string()));
     }
 }

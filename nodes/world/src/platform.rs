@@ -99,6 +99,11 @@ pub struct OmniPlatform {
     applied: Vector3<f64>,
     /// The wheel model, when configured (it then owns the delay and the drive lag).
     wheels: Option<SteeredWheelBase>,
+    /// Odometry (x, y, phi): the body twist the wheel encoders report with the nominal radius
+    /// ([`SteeredWheelBase::odometry_twist`]), integrated from the start pose; the true pose without wheels.
+    odometry: Vector3<f64>,
+    /// The body twist the odometry integrates (vx, vy, wz).
+    odometry_velocity: Vector3<f64>,
 }
 
 impl OmniPlatform {
@@ -132,6 +137,8 @@ impl OmniPlatform {
             delay_line,
             applied: Vector3::zeros(),
             wheels,
+            odometry: Vector3::from(pose),
+            odometry_velocity: Vector3::zeros(),
         })
     }
 
@@ -185,6 +192,34 @@ impl OmniPlatform {
         self.pose.x += (c * self.velocity.x - s * self.velocity.y) * h;
         self.pose.y += (s * self.velocity.x + c * self.velocity.y) * h;
         self.pose.z += self.velocity.z * h;
+        // dead reckoning as the robot does it: the encoders' twist at the odometry's own heading
+        self.odometry_velocity = match &self.wheels {
+            Some(wh) => wh.odometry_twist(),
+            None => self.velocity,
+        };
+        let v = self.odometry_velocity;
+        let phi_mid = self.odometry.z + 0.5 * v.z * h;
+        let (s, c) = phi_mid.sin_cos();
+        self.odometry.x += (c * v.x - s * v.y) * h;
+        self.odometry.y += (s * v.x + c * v.y) * h;
+        self.odometry.z += v.z * h;
+    }
+
+    /// The odometry's planar pose (x, y, phi): the true pose without wheels, else dead reckoning from the
+    /// wheel encoders, which drifts with the wheels' radius errors and slip.
+    pub fn odometry_pose(&self) -> Vector3<f64> {
+        self.odometry
+    }
+    /// The odometry's pose as a platform frame in the world.
+    pub fn odometry_isometry(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(self.odometry.x, self.odometry.y, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.odometry.z),
+        )
+    }
+    /// The body twist (vx, vy, wz) the odometry reports.
+    pub fn odometry_velocity(&self) -> Vector3<f64> {
+        self.odometry_velocity
     }
 
     /// Planar pose (x, y, phi).
@@ -304,6 +339,49 @@ mod tests {
         assert!((p.pose().x - (1.19 - 0.1)).abs() < 1e-6, "{}", p.pose());
         assert!(p.pose().y.abs() < 1e-9);
         assert!((p.linear_velocity_world() - Vector3::new(-0.1, 0.0, 0.0)).norm() < 1e-9);
+    }
+
+    #[test]
+    fn odometry_is_the_truth_without_wheels_and_drifts_with_the_wheels_radius_errors() {
+        let cmd = Vector3::new(0.078, 0.03, 0.05);
+        let mut ideal =
+            OmniPlatform::new(PlatformDynamics::default(), [1.0, 2.0, 0.3], TS, "p").unwrap();
+        run(&mut ideal, cmd, 5000, 2);
+        assert_eq!(ideal.odometry_pose(), ideal.pose());
+        assert_eq!(ideal.odometry_velocity(), ideal.velocity());
+        let wheeled = |radius_error: [f64; 4]| {
+            let dyn_ = PlatformDynamics {
+                delay: 0.0,
+                lag: 0.0,
+                wheels: Some(SteeredWheelConfig {
+                    radius_error,
+                    ..Default::default()
+                }),
+                ..Default::default()
+            };
+            let mut p = OmniPlatform::new(dyn_, [1.0, 2.0, 0.3], TS, "p").unwrap();
+            // 20 s straight ahead at the paper's speed
+            run(&mut p, Vector3::new(0.078, 0.0, 0.0), 20_000, 2);
+            let d = p.odometry_pose() - p.pose();
+            (
+                Vector2::new(d.x, d.y).norm(),
+                d.z,
+                (p.pose() - Vector3::new(1.0, 2.0, 0.3)).xy().norm(),
+            )
+        };
+        // exact wheels: the encoders see the true motion
+        let (e0, yaw0, _) = wheeled([0.0; 4]);
+        assert!(e0 < 1e-6 && yaw0.abs() < 1e-6, "{e0} {yaw0}");
+        // every wheel 0.5 % larger: the platform goes 0.5 % further than the odometry says
+        let (e, yaw, dist) = wheeled([0.005; 4]);
+        assert!(
+            (e / dist - 0.005 / 1.005).abs() < 2e-4,
+            "drift {e} m over {dist} m"
+        );
+        assert!(yaw.abs() < 1e-6);
+        // larger wheels on one side: the platform turns while the odometry goes straight
+        let (_, yaw, _) = wheeled([0.005, -0.005, 0.005, -0.005]);
+        assert!(yaw.abs() > 1e-3, "{yaw}");
     }
 
     #[test]

@@ -54,7 +54,8 @@ fn ee_centre(
     }
 }
 
-/// The report of platform `name` from its odometry `s` (`None`: no sample in the window).
+/// The report of platform `name` from its true poses `s` (ground truth, else odometry; `None`: no sample in the
+/// window), with its odometry's drift from the truth where both were recorded.
 fn platform_report(
     tl: &Timeline,
     window: (f64, f64),
@@ -78,7 +79,24 @@ fn platform_report(
     let vw: Vec<Vector3<f64>> = sel.iter().map(|x| x.1.rotation * lin(&x.2)).collect();
     let tt: Vec<f64> = sel.iter().map(|x| tl.secs(x.0)).collect();
     let (cm, cs) = ee_centre(tl, window, name, arms);
+    // the odometry against the truth at the last truth sample of the window
+    let end = sel.last().unwrap();
+    let drift = tl
+        .rec
+        .odometry
+        .get(name)
+        .and_then(|o| o.iter().rev().find(|x| x.0 <= end.0))
+        .map(|o| {
+            (
+                (o.1.translation.vector - end.1.translation.vector)
+                    .xy()
+                    .norm(),
+                o.1.rotation.angle_to(&end.1.rotation).to_degrees(),
+            )
+        });
     Some(PlatformReport {
+        odometry_drift_m: drift.map(|d| d.0),
+        odometry_drift_deg: drift.map(|d| d.1),
         name: name.to_string(),
         samples: sel.len(),
         path_length_m: len,

@@ -157,9 +157,9 @@ pub fn run_markdown(r: &RunReport) -> String {
     if !r.platforms.is_empty() {
         let _ = writeln!(
             s,
-            "| platform | path length (m) | displacement (m) | max speed (m/s) | max yaw rate (rad/s) | yaw range (deg) | x reversals (s) | EE centre in platform frame mean / std (m) |"
+            "| platform | path length (m) | displacement (m) | max speed (m/s) | max yaw rate (rad/s) | yaw range (deg) | x reversals (s) | EE centre in platform frame mean / std (m) | odometry drift at the end (m, deg) |"
         );
-        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- |");
+        let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
         for p in &r.platforms {
             let c = match (p.ee_centre_mean, p.ee_centre_std) {
                 (Some(m), Some(sd)) => format!(
@@ -171,9 +171,13 @@ pub fn run_markdown(r: &RunReport) -> String {
                 ),
                 _ => "n/a".into(),
             };
+            let drift = match (p.odometry_drift_m, p.odometry_drift_deg) {
+                (Some(m), Some(d)) => format!("{}, {}", f(m, 4), f(d, 3)),
+                _ => "n/a".into(),
+            };
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 p.name,
                 f(p.path_length_m, 3),
                 f(p.displacement_m, 3),
@@ -185,7 +189,8 @@ pub fn run_markdown(r: &RunReport) -> String {
                     .map(|t| f(*t, 2))
                     .collect::<Vec<_>>()
                     .join(", "),
-                c
+                c,
+                drift
             );
         }
     }
