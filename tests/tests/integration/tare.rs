@@ -172,7 +172,7 @@ fn in_realtime_a_call_of_the_tare_service_takes_the_offset_away_while_the_team_m
         let mut p = team_with(
             params.to_str().unwrap(),
             "realtime",
-            10.0,
+            14.0,
             domain,
             &logs,
             &[],
@@ -191,8 +191,10 @@ fn in_realtime_a_call_of_the_tare_service_takes_the_offset_away_while_the_team_m
             &[
                 "--service",
                 "/arm2/arm/tare",
+                // 3 s after the service appeared: the team has run a second or more by then, and a
+                // loaded machine's slow discovery still leaves the blend and a last second in the 14 s
                 "--after",
-                "4.0",
+                "3.0",
                 "--timeout",
                 "60",
             ],
