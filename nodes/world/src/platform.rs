@@ -83,6 +83,14 @@ impl PlatformDynamics {
     }
 }
 
+/// The frame of a planar pose (x, y, phi): origin on the floor, z up.
+fn planar_frame(pose: &Vector3<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(pose.x, pose.y, 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), pose.z),
+    )
+}
+
 /// Omnidirectional platform state and its actuation pipeline.
 #[derive(Debug, Clone)]
 pub struct OmniPlatform {
@@ -212,10 +220,7 @@ impl OmniPlatform {
     }
     /// The odometry's pose as a platform frame in the world.
     pub fn odometry_isometry(&self) -> Isometry3<f64> {
-        Isometry3::from_parts(
-            Translation3::new(self.odometry.x, self.odometry.y, 0.0),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.odometry.z),
-        )
+        planar_frame(&self.odometry)
     }
     /// The body twist (vx, vy, wz) the odometry reports.
     pub fn odometry_velocity(&self) -> Vector3<f64> {
@@ -228,10 +233,7 @@ impl OmniPlatform {
     }
     /// Platform frame in the world (origin on the floor, z up).
     pub fn isometry(&self) -> Isometry3<f64> {
-        Isometry3::from_parts(
-            Translation3::new(self.pose.x, self.pose.y, 0.0),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.pose.z),
-        )
+        planar_frame(&self.pose)
     }
     /// Body-frame velocity (vx, vy, wz), what nav_msgs/Odometry carries as twist.
     pub fn velocity(&self) -> Vector3<f64> {
