@@ -109,6 +109,14 @@ enum Kind {
     Other,
 }
 
+/// `(force; torque)` of a wrench message.
+fn wrench6(m: &WrenchStamped) -> Vector6<f64> {
+    let w = &m.wrench;
+    Vector6::new(
+        w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
+    )
+}
+
 /// The value of a piecewise-constant `series` (stamps ascending) in force at `t`: the last with a stamp at
 /// or before `t`.
 pub fn in_force_at<T>(series: &[(Nanos, T)], t: Nanos) -> Option<&T> {
@@ -349,10 +357,7 @@ impl Recording {
         match kind {
             Kind::Wrench(ns) => {
                 let m: WrenchStamped = de(file, topic, data)?;
-                let w = &m.wrench;
-                let v = Vector6::new(
-                    w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
-                );
+                let v = wrench6(&m);
                 let a = self.arm(&ns);
                 a.wrench.push((m.header.stamp.to_nanos(), v));
                 if a.wrench_frame.is_empty() {
@@ -361,10 +366,7 @@ impl Recording {
             }
             Kind::SensorOffset(ns) => {
                 let m: WrenchStamped = de(file, topic, data)?;
-                let w = &m.wrench;
-                let v = Vector6::new(
-                    w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
-                );
+                let v = wrench6(&m);
                 self.arm(&ns)
                     .sensor_offset
                     .push((m.header.stamp.to_nanos(), v));

@@ -250,11 +250,10 @@ impl WorldConfig {
         }
         let mut cfg = Self::from_yaml_str(&text, &path.display().to_string())?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        cfg.urdf_dir = Some(match cfg.urdf_dir.take() {
-            Some(d) if d.is_relative() => dir.join(d),
-            Some(d) => d,
-            None => dir,
-        });
+        cfg.urdf_dir = Some(crate::world_file::urdf_dir_of(
+            &dir,
+            cfg.urdf_dir.as_deref(),
+        ));
         Ok(cfg)
     }
 

@@ -68,6 +68,17 @@ fn file_error(path: &Path, reason: impl Into<String>) -> WorldError {
     }
 }
 
+/// The URDF directory of a world file in `file_dir` that writes `written` (or none): a relative one is
+/// relative to the file's directory, none is that directory (the one rule; `WorldConfig::from_yaml_file`
+/// uses it too).
+pub fn urdf_dir_of(file_dir: &Path, written: Option<&Path>) -> PathBuf {
+    match written {
+        Some(d) if d.is_relative() => file_dir.join(d),
+        Some(d) => d.to_path_buf(),
+        None => file_dir.to_path_buf(),
+    }
+}
+
 /// The YAML of the world file `path` with every file it extends merged in, its `urdf_dir` made absolute
 /// (relative to the file that wrote it; the file's own directory when none did).
 pub fn load(path: &Path) -> Result<Value, WorldError> {
@@ -76,7 +87,8 @@ pub fn load(path: &Path) -> Result<Value, WorldError> {
     if let Value::Mapping(m) = &mut v {
         if !m.contains_key("urdf_dir") {
             let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            m.insert("urdf_dir".into(), dir.display().to_string().into());
+            let d = urdf_dir_of(&dir, None);
+            m.insert("urdf_dir".into(), d.display().to_string().into());
         }
     }
     Ok(v)
@@ -110,10 +122,8 @@ fn load_inner(path: &Path, chain: &mut Vec<PathBuf>) -> Result<Value, WorldError
     };
     m.remove(DEFINITIONS);
     if let Some(Value::String(d)) = m.get("urdf_dir") {
-        let d = PathBuf::from(d);
-        if d.is_relative() {
-            m.insert("urdf_dir".into(), dir.join(d).display().to_string().into());
-        }
+        let d = urdf_dir_of(&dir, Some(Path::new(d)));
+        m.insert("urdf_dir".into(), d.display().to_string().into());
     }
     let bases: Vec<String> = match m.remove(EXTENDS) {
         None => vec![],
